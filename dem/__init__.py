@@ -1,0 +1,3 @@
+"""The bonded-particle discrete element model and the pattern generator."""
+
+__all__: list[str] = []

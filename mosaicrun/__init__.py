@@ -1,0 +1,1 @@
+"""Orchestration: the ``mosaic`` command and the sweep runner. Nothing imports this package."""

@@ -1,0 +1,67 @@
+"""Pieces every subcommand shares: the --json option, report output, the progress bar."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+
+
+def add_json_option(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--json", metavar="PATH", help="write the report as JSON ('-' for stdout)")
+
+
+def add_seed_option(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--seed", type=int, default=0, help="random seed (default 0): same seed, same bytes")
+
+
+def positive_int(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a positive integer, got {text!r}") from None
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"expected a positive integer, got {value}")
+    return value
+
+
+def positive_float(text: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a positive number, got {text!r}") from None
+    if not value > 0 or value == float("inf"):
+        raise argparse.ArgumentTypeError(f"expected a positive finite number, got {text}")
+    return value
+
+
+def emit_report(report, json_path) -> None:
+    """Write the report where --json says, or a short summary on stdout."""
+    from globalchart.report import write_report
+
+    if json_path:
+        write_report(report, json_path)
+        if json_path == "-":
+            return
+    print(summary_line(report))
+
+
+def summary_line(report) -> str:
+    r = report
+    if r.kind == "polyhedral":
+        core = f"f̄ = {r.f_mean:.3f}, v̄ = {r.v_mean:.3f}, fragments = {r.n_fragments}"
+    else:
+        core = (f"n̄ = {r.n_mean:.3f}, v̄ = {r.v_mean:.3f} (formula {r.v_formula:.3f}), p = {r.p:.3f}, "
+                f"nodes = {r.n_nodes}, cells = {r.n_cells}")
+        if r.kind == "spherical":
+            core += f", μ = {r.mu:.4f}, V−E+F = {r.euler}"
+    att = f"; nearest attractor {r.attractor['name']} at {r.attractor['distance']:.3f}" if r.attractor else ""
+    label = f"{r.label}: " if r.label else ""
+    return label + core + att
+
+
+def progress(iterable=None, *, total=None, desc: str = "", unit: str = "it"):
+    """A tqdm progress bar on a terminal, silent otherwise (CI logs, pipes)."""
+    from tqdm import tqdm
+
+    return tqdm(iterable, total=total, desc=desc, unit=unit, disable=not sys.stderr.isatty(),
+                dynamic_ncols=True, leave=False)

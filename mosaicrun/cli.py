@@ -1,0 +1,101 @@
+"""The ``mosaic`` command.
+
+Subcommands live one per module in :mod:`mosaicrun.commands`; each module
+defines ``NAME``, ``HELP`` (one line), ``EXAMPLE``, ``add_arguments(parser)``
+and ``run(args) -> int``, and may define ``demo(out_dir) -> list[Path]`` with
+``DEMO_ORDER`` to add a step to ``mosaic demo``. Modules import only the
+standard library at top level so that ``--help`` answers at once; the heavy
+imports happen inside ``run``.
+
+Exit status: 0 success, 2 bad input or usage (one line on stderr), 1 internal error.
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+import os
+import pkgutil
+import sys
+from types import ModuleType
+
+PROG = "mosaic"
+
+
+class UsageError(Exception):
+    """Raised by the parser instead of printing usage and exiting."""
+
+
+class _Parser(argparse.ArgumentParser):
+    def error(self, message):  # one line, not usage + message
+        raise UsageError(f"{self.prog}: {message} (see '{self.prog} --help')")
+
+
+def command_modules() -> list[ModuleType]:
+    """The subcommand modules, sorted by name."""
+    from . import commands
+
+    mods = []
+    for info in sorted(pkgutil.iter_modules(commands.__path__), key=lambda i: i.name):
+        if info.name.startswith("_"):
+            continue
+        mods.append(importlib.import_module(f"{commands.__name__}.{info.name}"))
+    return mods
+
+
+def build_parser() -> tuple[argparse.ArgumentParser, dict[str, ModuleType]]:
+    from globalchart import __version__
+
+    parser = _Parser(prog=PROG, description="Geometry of fracture mosaics on the global chart "
+                     "(n̄, v̄, p in 2D; f̄, v̄ in 3D).",
+                     epilog="Run 'mosaic demo --out demo-out' for the bundled samples end to end.")
+    parser.add_argument("--version", action="version", version=f"%(prog)s {__version__}")
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
+    table = {}
+    for mod in command_modules():
+        p = sub.add_parser(mod.NAME, help=mod.HELP, description=mod.HELP,
+                           epilog=f"example:\n  {mod.EXAMPLE}" if getattr(mod, "EXAMPLE", "") else None,
+                           formatter_class=argparse.RawDescriptionHelpFormatter)
+        mod.add_arguments(p)
+        table[mod.NAME] = mod
+    return parser, table
+
+
+def main(argv: list[str] | None = None) -> int:
+    from globalchart.errors import MosaicError
+
+    argv = sys.argv[1:] if argv is None else argv
+    try:
+        parser, table = build_parser()
+        args = parser.parse_args(argv)
+        if not args.command:
+            parser.print_help()
+            return 0
+        return int(table[args.command].run(args) or 0)
+    except UsageError as exc:
+        _say(str(exc))
+        return 2
+    except MosaicError as exc:
+        _say(f"{PROG}: error: {exc}")
+        return 2
+    except (FileNotFoundError, IsADirectoryError, PermissionError, NotADirectoryError) as exc:
+        _say(f"{PROG}: error: {exc.strerror or exc}: {exc.filename}")
+        return 2
+    except KeyboardInterrupt:
+        _say(f"{PROG}: interrupted")
+        return 130
+    except SystemExit as exc:  # argparse --help / --version
+        return int(exc.code or 0) if not isinstance(exc.code, str) else 2
+    except Exception as exc:  # noqa: BLE001 - the last line of defence
+        if os.environ.get("MOSAIC_DEBUG"):
+            raise
+        _say(f"{PROG}: internal error: {type(exc).__name__}: {exc} (set MOSAIC_DEBUG=1 for a traceback)")
+        return 1
+
+
+def _say(line: str) -> None:
+    sys.stderr.write(line.replace("\n", " ") + "\n")
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())

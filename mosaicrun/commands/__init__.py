@@ -1,0 +1,1 @@
+"""One module per ``mosaic`` subcommand (see :mod:`mosaicrun.cli` for the protocol)."""

@@ -1,0 +1,58 @@
+"""``mosaic chart``: place reports on the global chart(s)."""
+
+from __future__ import annotations
+
+NAME = "chart"
+HELP = "place report JSON files on the global chart(s) of the paper (PNG or SVG)"
+EXAMPLE = "mosaic chart mudcrack.json plates.json --out chart.png"
+PANELS = ("symbolic2d", "symbolic3d", "euler")
+DEMO_ORDER = 0
+
+
+def add_arguments(parser) -> None:
+    parser.add_argument("reports", nargs="*", metavar="REPORT.json",
+                        help="reports to place; none draws the reference charts alone")
+    parser.add_argument("--out", required=True, metavar="FILE", help="output picture, .png or .svg")
+    parser.add_argument("--labels", metavar="A,B,...", help="labels for the reports, comma-separated "
+                        "(default: each report's label, else its file name)")
+    parser.add_argument("--panels", metavar="P,Q", help=f"charts to draw, from {', '.join(PANELS)} "
+                        "(default: what the reports need)")
+    parser.add_argument("--title", help="figure title")
+
+
+def run(args) -> int:
+    from pathlib import Path
+
+    from globalchart.charts import chart_figure, save_chart
+    from globalchart.errors import MosaicValueError
+    from globalchart.report import read_report
+
+    out = Path(args.out)
+    if out.suffix.lower() not in (".png", ".svg"):
+        raise MosaicValueError(f"--out must end in .png or .svg; got {out.name!r}")
+    reports = [read_report(p) for p in args.reports]
+    labels = [r.label or Path(p).stem for r, p in zip(reports, args.reports)]
+    if args.labels:
+        given = args.labels.split(",")
+        if len(given) != len(reports):
+            raise MosaicValueError(f"--labels has {len(given)} names for {len(reports)} reports")
+        labels = given
+    panels = None
+    if args.panels:
+        panels = [p.strip() for p in args.panels.split(",") if p.strip()]
+        bad = [p for p in panels if p not in PANELS]
+        if bad:
+            raise MosaicValueError(f"--panels: unknown chart {bad[0]!r}; choose from {', '.join(PANELS)}")
+    fig = chart_figure(reports, panels=panels, labels=labels, title=args.title)
+    save_chart(fig, out)
+    print(f"wrote {out} ({len(reports)} report(s))")
+    return 0
+
+
+def demo(out_dir):
+    """Demo step: the three reference charts of the paper, nothing placed on them."""
+    from globalchart.charts import chart_figure, save_chart
+
+    path = out_dir / "reference_charts.png"
+    save_chart(chart_figure([], title="Reference mosaics of Domokos et al. (2020)"), path)
+    return [], [path]
