@@ -1,3 +1,11 @@
-"""Planar and spherical mosaics from crack photos, traced line maps and polygon maps."""
+"""Planar and spherical mosaics from crack photos, traced line maps and polygon maps.
 
-__all__: list[str] = []
+Every source ends in :func:`mosaic2d.mosaic.from_wedges`, which applies the
+DESIGN.md definitions of corners, n, v and p in one place.
+"""
+
+from .corners import DEFAULT_STRAIGHT_TOL, classify_nodes, corner_mask, wedges
+from .mosaic import PlanarMosaic, bootstrap_intervals, from_wedges
+
+__all__ = ["DEFAULT_STRAIGHT_TOL", "classify_nodes", "corner_mask", "wedges", "PlanarMosaic",
+           "bootstrap_intervals", "from_wedges"]
