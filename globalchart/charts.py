@@ -181,7 +181,7 @@ def chart_figure(reports: Sequence = (), *, panels: Sequence[str] | None = None,
     for ax, panel in zip(axes[0], panels):
         _DRAW[panel](ax)
         place_reports(ax, reports, panel, labels=labels)
-        ax.legend(fontsize=6.5, loc="upper right", framealpha=0.85)
+        ax.legend(fontsize=6.5, loc="lower right" if panel == "euler" else "upper right", framealpha=0.85)
     if title:
         fig.suptitle(title)
     fig.tight_layout()

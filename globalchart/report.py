@@ -111,13 +111,20 @@ class Report:
         names = {f.name for f in fields(cls)} - {"extra"}
         known = {k: v for k, v in data.items() if k in names}
         extra = {k: v for k, v in data.items() if k not in names}
-        if "warnings" in known:
-            known["warnings"] = tuple(known["warnings"])
-        if "histograms" in known:
-            known["histograms"] = {
-                name: {_key(k): int(c) for k, c in h.items()} for name, h in known["histograms"].items()
-            }
-        return cls(**known, extra=extra)
+        try:
+            if "warnings" in known:
+                known["warnings"] = tuple(known["warnings"])
+            if "histograms" in known:
+                known["histograms"] = {name: {_key(k): int(c) for k, c in h.items()}
+                                       for name, h in known["histograms"].items()}
+            for key in ("n_mean", "v_mean", "v_formula", "p", "h", "f_mean", "mu"):
+                if known.get(key) is not None:
+                    known[key] = float(known[key])
+            return cls(**known, extra=extra)
+        except MosaicValueError as exc:
+            raise MosaicInputError(f"not a valid report: {exc}") from None
+        except (TypeError, ValueError, AttributeError) as exc:
+            raise MosaicInputError(f"not a valid report: {type(exc).__name__}: {exc}") from None
 
     def to_json(self, *, indent: int = 2) -> str:
         return json.dumps(self.to_dict(), indent=indent, sort_keys=False, allow_nan=False) + "\n"

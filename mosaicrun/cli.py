@@ -43,13 +43,24 @@ def command_modules() -> list[ModuleType]:
     return mods
 
 
-def build_parser() -> tuple[argparse.ArgumentParser, dict[str, ModuleType]]:
-    from globalchart import __version__
+class _Version(argparse.Action):
+    """--version without importing the packages (and numpy) for every --help."""
 
+    def __init__(self, option_strings, dest=argparse.SUPPRESS, default=argparse.SUPPRESS, help=None):
+        super().__init__(option_strings, dest=dest, default=default, nargs=0, help=help)
+
+    def __call__(self, parser, namespace, values, option_string=None):
+        from globalchart import __version__
+
+        print(f"{PROG} {__version__}")
+        parser.exit()
+
+
+def build_parser() -> tuple[argparse.ArgumentParser, dict[str, ModuleType]]:
     parser = _Parser(prog=PROG, description="Geometry of fracture mosaics on the global chart "
                      "(n̄, v̄, p in 2D; f̄, v̄ in 3D).",
                      epilog="Run 'mosaic demo --out demo-out' for the bundled samples end to end.")
-    parser.add_argument("--version", action="version", version=f"%(prog)s {__version__}")
+    parser.add_argument("--version", action=_Version, help="print the version and exit")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
     table = {}
     for mod in command_modules():
@@ -62,8 +73,6 @@ def build_parser() -> tuple[argparse.ArgumentParser, dict[str, ModuleType]]:
 
 
 def main(argv: list[str] | None = None) -> int:
-    from globalchart.errors import MosaicError
-
     argv = sys.argv[1:] if argv is None else argv
     try:
         parser, table = build_parser()
@@ -75,22 +84,31 @@ def main(argv: list[str] | None = None) -> int:
     except UsageError as exc:
         _say(str(exc))
         return 2
-    except MosaicError as exc:
-        _say(f"{PROG}: error: {exc}")
-        return 2
-    except (FileNotFoundError, IsADirectoryError, PermissionError, NotADirectoryError) as exc:
-        _say(f"{PROG}: error: {exc.strerror or exc}: {exc.filename}")
-        return 2
+    except Exception as exc:  # noqa: BLE001 - classified below, imported late to keep --help light
+        return _fail(exc)
     except KeyboardInterrupt:
         _say(f"{PROG}: interrupted")
         return 130
     except SystemExit as exc:  # argparse --help / --version
         return int(exc.code or 0) if not isinstance(exc.code, str) else 2
-    except Exception as exc:  # noqa: BLE001 - the last line of defence
-        if os.environ.get("MOSAIC_DEBUG"):
-            raise
-        _say(f"{PROG}: internal error: {type(exc).__name__}: {exc} (set MOSAIC_DEBUG=1 for a traceback)")
-        return 1
+
+
+def _fail(exc: Exception) -> int:
+    from globalchart.errors import MosaicError
+
+    if isinstance(exc, MosaicError):
+        _say(f"{PROG}: error: {exc}")
+        return 2
+    if isinstance(exc, (FileNotFoundError, IsADirectoryError, PermissionError, NotADirectoryError)):
+        _say(f"{PROG}: error: {exc.strerror or exc}: {exc.filename}")
+        return 2
+    if isinstance(exc, MemoryError):
+        _say(f"{PROG}: error: out of memory; try a smaller input or a lighter --preset")
+        return 2
+    if os.environ.get("MOSAIC_DEBUG"):
+        raise exc
+    _say(f"{PROG}: internal error: {type(exc).__name__}: {exc} (set MOSAIC_DEBUG=1 for a traceback)")
+    return 1
 
 
 def _say(line: str) -> None:

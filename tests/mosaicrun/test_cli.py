@@ -1,0 +1,74 @@
+"""The `mosaic` command: help is light, bad input is one line and exit 2, chart and demo work."""
+
+import json
+import subprocess
+import sys
+
+import pytest
+
+from globalchart import planar_report, polyhedral_report, write_report
+from mosaicrun.cli import command_modules, main
+
+
+def _run(*args, cwd=None):
+    return subprocess.run([sys.executable, "-m", "mosaicrun", *args], capture_output=True, text=True,
+                          cwd=cwd, timeout=120)
+
+
+def test_help_imports_nothing_heavy():
+    code = ("import sys; from mosaicrun.cli import build_parser; build_parser(); "
+            "heavy = [m for m in ('numpy', 'matplotlib', 'scipy', 'cv2', 'skimage', 'shapely', 'trimesh') "
+            "if m in sys.modules]; print(heavy)")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert out.stdout.strip() == "[]"
+
+
+@pytest.mark.parametrize("mod", command_modules(), ids=lambda m: m.NAME)
+def test_every_subcommand_has_help_with_example(mod, capsys):
+    assert main([mod.NAME, "--help"]) == 0
+    out = capsys.readouterr().out
+    assert "example:" in out and f"mosaic {mod.NAME}" in out
+
+
+def test_bad_arguments_one_line_exit_2(capsys):
+    assert main(["chart"]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "--out" in err
+    assert main(["no-such-command"]) == 2
+    assert capsys.readouterr().err.count("\n") == 1
+
+
+def test_chart_on_two_reports(tmp_path):
+    a = tmp_path / "mud.json"
+    b = tmp_path / "cut.json"
+    write_report(planar_report([3, 3, 3, 2], [1, 1, 1, 0], [6, 5], mode="geometric"), a)
+    write_report(polyhedral_report([6, 7], [8, 10]), b)
+    out = tmp_path / "chart.png"
+    r = _run("chart", str(a), str(b), "--out", str(out))
+    assert r.returncode == 0, r.stderr
+    assert out.read_bytes()[:4] == b"\x89PNG"
+
+
+@pytest.mark.parametrize("args,match", [
+    (["chart", "missing.json", "--out", "c.png"], "cannot read report"),
+    (["chart", "bad.json", "--out", "c.png"], "not a JSON report"),
+    (["chart", "--out", "c.jpg"], ".png or .svg"),
+    (["chart", "--out", "nodir/c.png"], "does not exist"),
+    (["chart", "--out", "c.png", "--panels", "cubic"], "unknown chart"),
+])
+def test_chart_bad_input(tmp_path, args, match):
+    (tmp_path / "bad.json").write_text("{oops")
+    r = _run(*args, cwd=tmp_path)
+    assert r.returncode == 2
+    assert r.stderr.count("\n") == 1 and match in r.stderr, r.stderr
+    assert "Traceback" not in r.stderr
+    assert not (tmp_path / "c.png").exists()
+
+
+def test_demo_writes_reports_and_charts(tmp_path):
+    r = _run("demo", "--out", str(tmp_path / "d"))
+    assert r.returncode == 0, r.stderr
+    assert (tmp_path / "d" / "reference_charts.png").stat().st_size > 10_000
+    assert (tmp_path / "d" / "global_chart.png").stat().st_size > 10_000
+    for p in (tmp_path / "d").glob("*.json"):
+        assert "kind" in json.loads(p.read_text())
