@@ -1,11 +1,13 @@
 """Shared fixtures: the real data beside the project and a temporary output folder."""
 
+import os
 from pathlib import Path
 
 import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
-SHARED_DATA = ROOT.parent / "shared" / "data"
+# MOSAIC_SHARED_DATA points elsewhere (a git worktree is not beside ../shared)
+SHARED_DATA = Path(os.environ.get("MOSAIC_SHARED_DATA", ROOT.parent / "shared" / "data"))
 
 
 @pytest.fixture(scope="session")

@@ -1,0 +1,53 @@
+"""Overlay picture of a vector map: branches, cells shaded by v, nodes coloured by kind."""
+
+from __future__ import annotations
+
+import numpy as np
+
+__all__ = ["plot_vector_overlay"]
+
+KIND_COLOURS = {"X": "tab:red", "Y": "tab:blue", "T": "tab:orange", "R": "tab:purple", "I": "black"}
+
+
+def plot_vector_overlay(mosaic, geometry: dict, path, *, title: str = "") -> None:
+    """Draw the noded map with its nodes by kind and write it to ``path`` (PNG/SVG, atomically)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    import shapely
+    from matplotlib.collections import LineCollection, PatchCollection
+    from matplotlib.patches import Polygon as MplPolygon
+
+    from globalchart._io import atomic_path
+
+    ox, oy = geometry["origin"]
+    fig, ax = plt.subplots(figsize=(8, 8), dpi=120)
+    cells = geometry["cells"]
+    if cells.size:
+        patches = [MplPolygon(shapely.get_coordinates(shapely.get_exterior_ring(c)) + [ox, oy], closed=True)
+                   for c in cells]
+        v = mosaic.cells["v"].astype(float)
+        pc = PatchCollection(patches, cmap="viridis", alpha=0.35, edgecolor="none")
+        pc.set_array(np.where(mosaic.cells["frame"], np.nan, v))
+        ax.add_collection(pc)
+        fig.colorbar(pc, ax=ax, shrink=0.7, label="cell degree v (interior cells)")
+    segs = [shapely.get_coordinates(b) + [ox, oy] for b in geometry["branches"]]
+    ax.add_collection(LineCollection(segs, colors="0.2", linewidths=0.6))
+    kind, frame = mosaic.nodes["kind"], mosaic.nodes["frame"]
+    x, y = mosaic.nodes["x"], mosaic.nodes["y"]
+    for k, colour in KIND_COLOURS.items():
+        sel = (kind == k) & ~frame
+        if sel.any():
+            ax.scatter(x[sel], y[sel], s=8, color=colour, label=f"{k} ({int(sel.sum())})", zorder=3)
+    sel = frame & mosaic.nodes["is_node"]
+    if sel.any():
+        ax.scatter(x[sel], y[sel], s=10, marker="s", facecolor="none", edgecolor="tab:green",
+                   label=f"E, frame ({int(sel.sum())})", zorder=3)
+    ax.set_aspect("equal")
+    ax.autoscale_view()
+    ax.legend(loc="upper right", fontsize=8, markerscale=1.5)
+    ax.set_title(title or "vector map")
+    with atomic_path(path) as tmp:
+        fig.savefig(tmp, bbox_inches="tight")
+    plt.close(fig)

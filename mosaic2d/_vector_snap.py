@@ -1,0 +1,158 @@
+"""Snapping, clipping and noding of traced fracture maps (after fractopo's conventions).
+
+Hand-digitised traces end *near* the trace they abut, rarely exactly on it.
+Within the snapping tolerance an end point is made a vertex of the trace it
+nearly touches (that trace is bent through it, by at most the tolerance), so
+the noder then finds the junction exactly, with no offset probing; an end
+point near the area boundary is extended onto it and becomes a frame (E) node.
+Duplicate traces (equal at the tolerance's precision) are dropped; after
+clipping, pieces shorter than about twice the tolerance are dropped as
+fractopo does. Every step is counted for the report.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import shapely
+from shapely.geometry import LineString, Point
+
+__all__ = ["prepare_traces"]
+
+MAX_SNAP_ROUNDS = 10
+#: noding grid as a fraction of the snapping tolerance
+TOL_GRID = 0.01
+
+
+def _dedupe(traces: np.ndarray, snap: float):
+    digits = max(0, int(np.ceil(-np.log10(snap)))) if snap > 0 else 12
+    seen, keep = set(), []
+    for i, t in enumerate(traces):
+        c = np.round(shapely.get_coordinates(t), digits) + 0.0  # + 0.0 turns -0.0 into 0.0 (same bytes)
+        key = min(c.tobytes(), c[::-1].tobytes())  # a trace digitised backwards is the same trace
+        if key not in seen:
+            seen.add(key)
+            keep.append(i)
+    return traces[keep], len(traces) - len(keep)
+
+
+def _insert(line: LineString, p) -> LineString:
+    """``line`` bent through point ``p`` (inserted after the segment it projects on, or appended)."""
+    c = shapely.get_coordinates(line)
+    s = line.project(Point(p))
+    if s <= 0:
+        return LineString(np.vstack([[p], c]))
+    if s >= line.length:
+        return LineString(np.vstack([c, [p]]))
+    cum = np.concatenate([[0.0], np.cumsum(np.hypot(*np.diff(c, axis=0).T))])
+    i = int(np.clip(np.searchsorted(cum, s, side="right"), 1, len(c) - 1))
+    return LineString(np.vstack([c[:i], [p], c[i:]]))
+
+
+def _snap_to_traces(traces: list, snap: float) -> int:
+    """Make end points within ``snap`` of another trace vertices of it (in place); return the count."""
+    total = 0
+    for _ in range(MAX_SNAP_ROUNDS):
+        arr = np.asarray(traces, dtype=object)
+        ends = np.vstack([shapely.get_coordinates(shapely.get_point(arr, 0)),
+                          shapely.get_coordinates(shapely.get_point(arr, -1))])
+        owner = np.concatenate([np.arange(arr.size)] * 2)
+        pts = shapely.points(ends)
+        pi, ti = shapely.STRtree(arr).query(pts, predicate="dwithin", distance=snap)
+        ok = owner[pi] != ti
+        pi, ti = pi[ok], ti[ok]
+        if pi.size:
+            dist = shapely.distance(pts[pi], arr[ti])
+            pi, ti = pi[dist > 0], ti[dist > 0]
+        if not pi.size:
+            break
+        for k, j in zip(pi.tolist(), ti.tolist()):
+            traces[j] = _insert(traces[j], ends[k])
+        total += int(pi.size)
+    return total
+
+
+def _node_on_boundary(pieces: np.ndarray, rings: np.ndarray, snap: float) -> np.ndarray:
+    """Bend the boundary rings through the clipped ends of traces that lie (almost) on them.
+
+    Clipping computes the crossing point in floating point: it lies within
+    rounding of the boundary but not exactly on it, so the noder would miss it.
+    """
+    rings = list(rings)
+    if not pieces.size or not rings:
+        return np.asarray(rings, dtype=object)
+    ends = np.vstack([shapely.get_coordinates(shapely.get_point(pieces, 0)),
+                      shapely.get_coordinates(shapely.get_point(pieces, -1))])
+    pts = shapely.points(ends)
+    pi, ri = shapely.STRtree(np.asarray(rings, dtype=object)).query(pts, predicate="dwithin", distance=snap)
+    for k, j in zip(pi.tolist(), ri.tolist()):
+        if rings[j].distance(pts[k]) > 0:
+            rings[j] = _insert(rings[j], ends[k])
+    return np.asarray(rings, dtype=object)
+
+
+def _snap_to_boundary(traces: list, area, boundary, snap: float) -> int:
+    """Extend end points inside the area and within ``snap`` of its boundary just across it."""
+    arr = np.asarray(traces, dtype=object)
+    count = 0
+    for which in (0, -1):
+        ends = shapely.get_coordinates(shapely.get_point(arr, which))
+        pts = shapely.points(ends)
+        dist = shapely.distance(pts, boundary)
+        # only ends inside: an end just outside is cut at the crossing by the clip anyway
+        near = np.flatnonzero((dist > 0) & (dist < snap) & shapely.contains(area, pts))
+        for k in near.tolist():
+            q = shapely.get_coordinates(shapely.shortest_line(pts[k], boundary))[1]
+            step = q - ends[k]
+            beyond = q + step / np.hypot(*step) * 0.1 * snap
+            c = shapely.get_coordinates(arr[k])
+            c = np.vstack([c, [beyond]]) if which == -1 else np.vstack([[beyond], c])
+            arr[k] = LineString(c)
+            count += 1
+    traces[:] = list(arr)
+    return count
+
+
+def prepare_traces(traces, *, area, snap: float):
+    """Dedupe, snap, clip and node traced fracture lines.
+
+    Parameters
+    ----------
+    traces : (T,) array of LineString
+        Traces in (shifted) map coordinates.
+    area : Polygon or MultiPolygon or None
+        Mapped area; its boundary becomes part of the network (the frame).
+    snap : float
+        Snapping tolerance, map units.
+
+    Returns
+    -------
+    branches : (B,) array of LineString
+        Noded line work: trace branches and, with an area, the boundary pieces.
+    stats : dict
+        ``n_traces``, ``n_duplicates_removed``, ``n_snapped_to_traces``,
+        ``n_snapped_to_boundary``, ``n_short_pieces_removed``.
+    """
+    traces = np.asarray(traces, dtype=object)
+    stats = {"n_traces": int(traces.size)}
+    traces, stats["n_duplicates_removed"] = _dedupe(traces, snap)
+    work = list(traces)
+    boundary = None if area is None else shapely.boundary(area)
+    stats["n_snapped_to_boundary"] = _snap_to_boundary(work, area, boundary, snap) if area is not None and work else 0
+    stats["n_snapped_to_traces"] = _snap_to_traces(work, snap) if len(work) > 1 else 0
+    lines = np.asarray(work, dtype=object)
+    if area is not None:
+        lines = shapely.get_parts(shapely.intersection(lines, area))
+        lines = lines[np.isin(shapely.get_type_id(lines), (1, 2))]
+        lines = shapely.get_parts(lines)
+        short = shapely.length(lines) <= 2.01 * snap
+        stats["n_short_pieces_removed"] = int(short.sum())
+        lines = lines[~short]
+        lines = np.concatenate([lines, _node_on_boundary(lines, shapely.get_parts(boundary), snap)])
+    else:
+        stats["n_short_pieces_removed"] = 0
+    if lines.size == 0:
+        return lines, stats
+    # snap rounding on a fine grid makes the noding robust (no floating-point near misses)
+    with np.errstate(divide="ignore", invalid="ignore"):  # GEOS raises FP flags on denormal input
+        noded = shapely.get_parts(shapely.unary_union(lines, grid_size=TOL_GRID * snap if snap > 0 else None))
+    return noded[shapely.get_type_id(noded) == 1], stats

@@ -1,0 +1,295 @@
+"""Traced maps and polygon maps: planar mosaics from vector data.
+
+Traced fracture maps (line strings) are snapped, clipped to the mapped area and
+noded; polygon maps (cells) have their shared boundaries noded; both are then
+polygonized into cells and measured by :func:`mosaic2d.from_wedges`, so the
+report is the same as for photos. Geometry is map (x, y), y up, in the map's
+units; the snapping tolerance is in those units.
+
+Node kinds: in geometric mode X, Y, T by angles (a junction where one cell runs
+straight is a T), I for free ends; junctions on the area boundary (traces
+ending on it) are frame nodes, called E in fracture-network studies, excluded
+from the means and counted. The report's ``topology_counts`` gives the counts
+by number of branches (I = 1, Y = 3 with T lumped in, X = 4 or more, E on the
+frame), which is how fractopo (Ovaskainen et al.) counts them.
+"""
+
+from __future__ import annotations
+
+import time
+from pathlib import Path
+
+import numpy as np
+
+from globalchart._checks import check_choice
+from globalchart.errors import MosaicInputError, MosaicTypeError, MosaicValueError
+
+from ._vector_net import TOL, bbox_diagonal, network_mosaic
+from .corners import DEFAULT_STRAIGHT_TOL, MODES
+from .mosaic import PlanarMosaic
+
+__all__ = ["analyze_traces", "analyze_polygons", "analyze_vector_file", "topology_counts", "read_area"]
+
+
+def _check_snap(snap, default: float) -> tuple[float, bool]:
+    if snap is None:
+        return default, True
+    try:
+        snap = float(snap)
+    except (TypeError, ValueError):
+        raise MosaicTypeError(f"snap must be a number of map units, got {snap!r:.40}") from None
+    if not (np.isfinite(snap) and snap >= 0):
+        raise MosaicValueError(f"snap must be a finite number >= 0 (map units), got {snap}")
+    return snap, False
+
+
+def _as_geoms(items, kinds, what: str) -> np.ndarray:
+    import shapely
+
+    arr = np.asarray(list(items) if not isinstance(items, np.ndarray) else items, dtype=object).ravel()
+    if arr.size and not all(isinstance(g, shapely.Geometry) for g in arr):
+        raise MosaicTypeError(f"{what} must be shapely geometries")
+    arr = shapely.get_parts(arr) if arr.size else arr
+    bad = [g.geom_type for g in arr if g.geom_type not in kinds]
+    if bad:
+        raise MosaicTypeError(f"{what} must be {' or '.join(kinds)}; got a {bad[0]}")
+    return arr
+
+
+def _shift(geoms: np.ndarray, *others):
+    """Move geometries to a local origin (float64 keeps its precision on projected maps)."""
+    import shapely
+
+    b = shapely.total_bounds(geoms)
+    origin = (float(b[0]), float(b[1])) if np.all(np.isfinite(b)) else (0.0, 0.0)
+    move = lambda g: None if g is None else shapely.transform(g, lambda c: c - origin)
+    return origin, move(geoms), *(move(o) for o in others)
+
+
+def topology_counts(mosaic: PlanarMosaic) -> dict:
+    """Nodes by number of branches, as fracture-network tools count them.
+
+    ``I`` free ends, ``K`` two branches (two traces joined end to end, not a
+    node of the mosaic), ``Y`` three (Y and T junctions together), ``X`` four or
+    more, ``E`` junctions on the frame (traces ending on the area boundary).
+
+    >>> import numpy as np
+    >>> from mosaic2d import from_wedges
+    >>> m = from_wedges([(0, 0)], [0, 0, 0], np.radians([0, 90, 180]), [0, 1, 2], n_cells=3)
+    >>> topology_counts(m)
+    {'I': 0, 'K': 0, 'Y': 1, 'X': 0, 'E': 0}
+    """
+    nb, frame = mosaic.nodes["n_branches"], mosaic.nodes["frame"]
+    inner = ~frame
+    return {"I": int(np.sum(inner & (nb == 1))), "K": int(np.sum(inner & (nb == 2))),
+            "Y": int(np.sum(inner & (nb == 3))), "X": int(np.sum(inner & (nb >= 4))),
+            "E": int(np.sum(frame & (nb >= 3)))}
+
+
+def analyze_traces(traces, *, area=None, snap=None, mode: str = "geometric",
+                   straight_tol: float = DEFAULT_STRAIGHT_TOL, params=None) -> PlanarMosaic:
+    """The planar mosaic of a traced fracture map.
+
+    Parameters
+    ----------
+    traces : sequence of LineString or MultiLineString
+        Traces in map coordinates.
+    area : Polygon or MultiPolygon, optional
+        Mapped area: traces are clipped to it and its boundary closes the cells;
+        junctions on it are frame (E) nodes. Without it the frame is the outer
+        boundary of the network.
+    snap : float, optional
+        Snapping tolerance in map units (end points this close to another trace
+        or to the boundary are joined to it). Default: ``TOL.snap_traces`` times
+        the bounding-box diagonal; the value used is in ``params["snap"]``.
+    mode : {"geometric", "topological"}
+    straight_tol : float
+        θ_straight in degrees (geometric mode).
+
+    Examples
+    --------
+    A square frame cut by a cross and one crack ending on it (a T):
+
+    >>> from shapely.geometry import LineString, box
+    >>> lines = [LineString([(0, 2), (4, 2)]), LineString([(2, 0), (2, 4)]),
+    ...          LineString([(3, 2), (3, 4)])]
+    >>> m = analyze_traces(lines, area=box(0, 0, 4, 4))
+    >>> sorted(m.nodes["kind"][m.interior_nodes].tolist())
+    ['T', 'X']
+    >>> topology_counts(m)["E"]
+    5
+    """
+    return _traces(traces, area=area, snap=snap, mode=mode, straight_tol=straight_tol, params=params)[0]
+
+
+def _traces(traces, *, area, snap, mode, straight_tol, params):
+    check_choice(mode, MODES, "mode")
+    t0 = time.perf_counter()
+    lines = _as_geoms(traces, ("LineString",), "traces")
+    if area is not None:
+        area = read_area(area)
+    origin, lines, area_s = _shift(lines if area is None else np.concatenate([lines, [area]]), area)
+    lines = lines[:-1] if area is not None else lines
+    diag = bbox_diagonal(lines if area is None else np.concatenate([lines, [area_s]]))
+    snap, default = _check_snap(snap, TOL.snap_traces * diag)
+    from ._vector_snap import prepare_traces
+
+    branches, stats = prepare_traces(lines, area=area_s, snap=snap)
+    t1 = time.perf_counter()
+    p = {"snap": snap, "snap_default": default, "source": "traces", **stats, **(params or {})}
+    mosaic, geom = network_mosaic(branches, snap=snap, mode=mode, straight_tol=straight_tol, origin=origin,
+                                  params=p)
+    return mosaic, geom, stats, {"snap_and_node": t1 - t0, "mosaic": time.perf_counter() - t1}
+
+
+def analyze_polygons(polygons, *, frame=None, mode: str = "geometric",
+                     straight_tol: float = DEFAULT_STRAIGHT_TOL, snap=None, params=None) -> PlanarMosaic:
+    """The planar mosaic of a map of cells given as polygons.
+
+    Shared boundaries are noded (a vertex of one cell on the edge of its
+    neighbour becomes a T or Y node there), faces are matched back to the input
+    polygons (``cells["source"]``), and faces covered by no polygon are gaps,
+    treated as outside the map (their neighbours become frame cells).
+
+    Parameters
+    ----------
+    polygons : sequence of Polygon or MultiPolygon
+    frame : Polygon, optional
+        Window of the map (a section plane's window, a mapped area): cells are
+        clipped to it and cells touching its boundary are frame cells. Default:
+        the union of the polygons (its outer boundary is the frame).
+    mode : {"geometric", "topological"}
+        Topological mode suits wiggly polygon edges (every junction of 3+ cells
+        is a corner of each).
+    snap : float, optional
+        Vertex snapping grid in map units; default ``TOL.snap_polygons`` times the
+        bounding-box diagonal (rounding noise only).
+
+    Examples
+    --------
+    Four unit squares: one interior X node, four frame cells (their outer
+    corners are kinks of the frame, not junctions, so frame cells count 3).
+
+    >>> from shapely.geometry import box
+    >>> m = analyze_polygons([box(0, 0, 1, 1), box(1, 0, 2, 1), box(0, 1, 1, 2), box(1, 1, 2, 2)])
+    >>> m.nodes["kind"][m.interior_nodes].tolist(), m.cells["v"].tolist(), m.cells["frame"].all()
+    (['X'], [3, 3, 3, 3], np.True_)
+    """
+    return _polygons(polygons, frame=frame, mode=mode, straight_tol=straight_tol, snap=snap, params=params)[0]
+
+
+def _polygons(polygons, *, frame, mode, straight_tol, snap, params):
+    import shapely
+
+    check_choice(mode, MODES, "mode")
+    t0 = time.perf_counter()
+    polys = _as_geoms(polygons, ("Polygon",), "polygons")
+    if frame is not None:
+        frame = read_area(frame)
+    origin, polys, frame_s = _shift(polys, frame)
+    snap, default = _check_snap(snap, TOL.snap_polygons * bbox_diagonal(polys))
+    grid = snap if snap > 0 else None
+    if frame_s is not None:
+        with np.errstate(divide="ignore", invalid="ignore"):  # spurious FP flags from GEOS on denormals
+            polys = shapely.intersection(polys, frame_s, grid_size=grid)
+        polys = shapely.get_parts(polys)
+        polys = polys[(shapely.get_type_id(polys) == 3) & (shapely.area(polys) > 0)]
+    lines = shapely.boundary(polys)
+    if frame_s is not None:
+        lines = np.concatenate([lines, [shapely.boundary(frame_s)]])
+    with np.errstate(divide="ignore", invalid="ignore"):
+        noded = shapely.get_parts(shapely.unary_union(lines, grid_size=grid)) if lines.size else lines
+    noded = noded[shapely.get_type_id(noded) == 1] if noded.size else noded
+    tree = shapely.STRtree(polys)
+
+    def source(cells):
+        # the input polygon holding each face's interior point; -1 for gaps
+        pts = shapely.point_on_surface(cells)
+        out = np.full(cells.size, -1, np.int64)
+        pi, ci = tree.query(pts, predicate="within")
+        out[pi] = ci
+        return out
+
+    t1 = time.perf_counter()
+    p = {"snap": snap, "snap_default": default, "source": "polygons", **(params or {})}
+    mosaic, geom = network_mosaic(noded, snap=snap, mode=mode, straight_tol=straight_tol, origin=origin,
+                                  cell_source=source, params=p)
+    stats = {"n_polygons": int(polys.size), "n_gap_faces": geom["n_gap_faces"]}
+    mosaic.params.update(stats)
+    return mosaic, geom, stats, {"node": t1 - t0, "mosaic": time.perf_counter() - t1}
+
+
+def read_area(area):
+    """An area polygon from a shapely (Multi)Polygon or a vector file holding one or more polygons."""
+    import shapely
+
+    if isinstance(area, (str, Path)):
+        from ._vector_io import read_vector
+
+        data = read_vector(area)
+        if not data.polygons:
+            raise MosaicInputError(f"area file {area} holds lines, not a polygon")
+        area = shapely.union_all(data.polygons)
+    if not isinstance(area, shapely.Geometry) or area.geom_type not in ("Polygon", "MultiPolygon"):
+        raise MosaicTypeError(f"area must be a Polygon, a MultiPolygon or a file of them; got {type(area).__name__}")
+    if area.is_empty or area.area <= 0:
+        raise MosaicValueError("area polygon is empty")
+    if not area.is_valid:
+        area = shapely.make_valid(area)
+        area = shapely.union_all([g for g in shapely.get_parts(area) if g.geom_type == "Polygon"])
+    return area
+
+
+def analyze_vector_file(path, *, area=None, mode: str = "geometric", snap=None,
+                        straight_tol: float = DEFAULT_STRAIGHT_TOL, bootstrap: int = 0, seed=0,
+                        tables=None, overlay=None, label: str | None = None):
+    """Analyse a vector map file (.geojson/.json, .wkt, .csv of segments) into a planar report.
+
+    Traces are analysed with :func:`analyze_traces`, polygon maps with
+    :func:`analyze_polygons` (``area`` then is the frame). Writes ``nodes.csv``
+    and ``cells.csv`` into ``tables`` and a picture to ``overlay`` when given.
+
+    Returns
+    -------
+    Report
+        The planar report; ``extra`` holds ``node_counts``, ``topology_counts``
+        (fractopo-style I/Y/X/E counts) and ``vector`` (reader repairs, snapping
+        statistics).
+    """
+    from globalchart import __version__
+    from globalchart._io import check_writable
+
+    from ._vector_io import read_vector
+
+    check_choice(mode, MODES, "mode")
+    if overlay is not None:
+        check_writable(overlay)
+    t0 = time.perf_counter()
+    data = read_vector(path)
+    area_geom = read_area(area) if area is not None else None
+    t_read = time.perf_counter() - t0
+    common = {"mode": mode, "straight_tol": straight_tol, "snap": snap}
+    if data.lines:
+        m, geom, stats, timings = _traces(data.lines, area=area_geom, params=None, **common)
+    else:
+        m, geom, stats, timings = _polygons(data.polygons, frame=area_geom, params=None, **common)
+    extra = {"topology_counts": topology_counts(m),
+             "vector": {"file": str(path), "kind": "traces" if data.lines else "polygons",
+                        "crs": data.crs, "repairs": dict(data.repairs), **stats,
+                        "n_branches": int(geom["branches"].size)}}
+    warnings = [f"repaired: {n} {what}" for what, n in data.repairs.items()]
+    if extra["topology_counts"]["I"]:
+        warnings.append(f"{extra['topology_counts']['I']} free ends (I nodes): the network is not a closed "
+                        "mosaic; they are counted, not part of n̄")
+    params = {"file": str(path), "area": None if area is None else str(area) if isinstance(area, (str, Path))
+              else "polygon", "seed": seed, "version": __version__}
+    timings = {"read": t_read, **timings}
+    report = m.report(bootstrap=bootstrap, rng=seed, label=label or Path(path).stem, params=params,
+                      timings=timings, extra=extra, warnings=warnings)
+    if tables is not None:
+        m.write_tables(tables)
+    if overlay is not None:
+        from ._vector_plot import plot_vector_overlay
+
+        plot_vector_overlay(m, geom, overlay, title=report.label)
+    return report

@@ -1,0 +1,220 @@
+"""Traced maps and polygon maps: exact synthetic maps, the KB11 outcrop against fractopo, bad input."""
+
+import json
+
+import numpy as np
+import pytest
+import shapely
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from shapely.geometry import LineString, Polygon, box
+
+from globalchart import MosaicInputError, MosaicTypeError, v_planar
+from mosaic2d import analyze_polygons, analyze_traces, analyze_vector_file, topology_counts
+from mosaic2d import _vector_io
+
+
+def _grid_lines(k, overshoot=0.0):
+    lo, hi = -overshoot, k + overshoot
+    return ([LineString([(i, lo), (i, hi)]) for i in range(1, k)]
+            + [LineString([(lo, j), (hi, j)]) for j in range(1, k)])
+
+
+# -- traces -----------------------------------------------------------------------------------
+
+def test_trace_grid_clipped_to_area_gives_x_nodes_and_frame_e_nodes():
+    m = analyze_traces(_grid_lines(4, overshoot=0.7), area=box(0, 0, 4, 4))
+    r = m.report()
+    assert (r.n_nodes, r.n_mean, r.p) == (9, 4.0, 1.0)
+    assert r.n_cells == 4 and r.v_mean == 4.0 and r.n_cells_total == 16
+    assert topology_counts(m) == {"I": 0, "K": 0, "Y": 0, "X": 9, "E": 12}
+    assert m.cells["area"].sum() == pytest.approx(16.0)
+
+
+def test_trace_ending_short_of_another_is_snapped_into_a_t():
+    lines = _grid_lines(3) + [LineString([(1.5, 1.0 + 4e-4), (1.5, 2.0)])]  # 0.4 mm short at y = 1
+    snapped = analyze_traces(lines, area=box(0, 0, 3, 3), snap=1e-3)
+    loose = analyze_traces(lines, area=box(0, 0, 3, 3), snap=1e-5)
+    assert snapped.counts()["T_nodes"] == 2 and topology_counts(snapped)["I"] == 0
+    assert loose.counts()["T_nodes"] == 1 and topology_counts(loose)["I"] == 1
+    r = snapped.report()
+    assert r.n_mean == pytest.approx((4 * 4 + 2 * 2) / 6) and r.p == pytest.approx(4 / 6)
+    assert r.v_formula == pytest.approx(v_planar(r.n_mean, r.p))
+
+
+def test_y_versus_t_decided_by_angle():
+    # three cracks at 120° (a Y) and a crack meeting a straight one (a T), inside a frame
+    c = (0.0, 0.0)
+    ys = [LineString([c, (5 * np.cos(a), 5 * np.sin(a))]) for a in np.radians([90, 210, 330])]
+    m = analyze_traces(ys, area=box(-3, -3, 3, 3))
+    assert m.counts()["Y_nodes"] == 1 and m.counts()["T_nodes"] == 0
+    ts = [LineString([(-5, 0), (5, 0)]), LineString([(0, 0), (0, 5)])]
+    m = analyze_traces(ts, area=box(-3, -3, 3, 3))
+    assert m.counts()["T_nodes"] == 1 and m.counts()["Y_nodes"] == 0
+    assert topology_counts(m)["Y"] == 1
+
+
+def test_duplicate_traces_and_free_ends_are_counted():
+    # a grid line digitised twice (once backwards) and a short isolated trace
+    lines = _grid_lines(3) + [LineString([(3, 1), (0, 1)]), LineString([(0.5, 0.5), (0.7, 0.6)])]
+    m = analyze_traces(lines, area=box(0, 0, 3, 3))
+    assert m.params["n_duplicates_removed"] == 1
+    assert topology_counts(m)["I"] == 2 and m.report().n_nodes == 4
+
+
+def test_without_area_the_outer_boundary_is_the_frame():
+    m = analyze_traces(_grid_lines(4, overshoot=0) + [LineString([(0, 0), (4, 0), (4, 4), (0, 4), (0, 0)])])
+    assert m.report().n_nodes == 9 and m.counts()["frame_cells"] == 12
+
+
+@settings(max_examples=15, deadline=None)
+@given(st.lists(st.tuples(*[st.floats(-1, 11, allow_nan=False)] * 4), min_size=1, max_size=25))
+def test_cells_tile_the_area_for_any_segments(segs):
+    lines = [LineString([(a, b), (c, d)]) for a, b, c, d in segs if np.hypot(a - c, b - d) > 1e-3]
+    if not lines:
+        return
+    m = analyze_traces(lines, area=box(0, 0, 10, 10), snap=1e-6)
+    assert m.cells["area"].sum() == pytest.approx(100.0, rel=1e-9)
+    assert np.all(m.cells["v"] >= 0)
+
+
+# -- polygons ---------------------------------------------------------------------------------
+
+def test_polygon_grid_and_topological_mode():
+    cells = [box(i, j, i + 1, j + 1) for i in range(4) for j in range(4)]
+    r = analyze_polygons(cells, mode="topological").report()
+    assert (r.n_nodes, r.n_mean, r.n_cells, r.v_mean) == (9, 4.0, 4, 4.0)
+    assert r.mode == "topological"
+
+
+def test_running_bond_bricks_are_t_junctions():
+    bricks = [box(x + (0.5 * (j % 2)), j * 0.5, x + 1 + 0.5 * (j % 2), (j + 1) * 0.5)
+              for j in range(8) for x in range(-1, 8)]
+    m = analyze_polygons(bricks, frame=box(0, 0, 6, 4))
+    r = m.report()
+    assert r.n_irregular == r.n_nodes > 0 and r.p == 0.0 and r.n_mean == 2.0
+    assert r.v_mean == 4.0 == pytest.approx(r.v_formula)
+    # topological mode counts the straight side too: every brick has 6 corners
+    assert analyze_polygons(bricks, frame=box(0, 0, 6, 4), mode="topological").report().v_mean == 6.0
+
+
+def test_voronoi_polygons_are_y_mosaics_with_cells_matched_to_sources():
+    rng = np.random.default_rng(3)
+    pts = shapely.multipoints(rng.uniform(0, 10, (60, 2)))
+    frame = box(0, 0, 10, 10)
+    cells = shapely.get_parts(shapely.intersection(shapely.get_parts(shapely.voronoi_polygons(pts)), frame))
+    m = analyze_polygons(cells, mode="topological")
+    r = m.report()
+    assert r.n_mean == 3.0 and r.p == 1.0
+    assert m.cells["v"].size == 60 and sorted(m.cells["source"].tolist()) == list(range(60))
+    # every interior cell's v is its own number of vertices
+    inner = ~m.cells["frame"]
+    nverts = shapely.get_num_coordinates(shapely.get_exterior_ring(cells)) - 1
+    assert np.array_equal(m.cells["v"][inner], nverts[m.cells["source"][inner]])
+
+
+def test_near_coincident_polygon_edges_are_noded():
+    a = box(0, 0, 1, 1)
+    b = Polygon([(1 + 1e-12, 0), (2, 0), (2, 1), (1 - 1e-12, 1)])  # shared edge off by rounding
+    c = box(0, 1, 2, 2)
+    m = analyze_polygons([a, b, c], frame=box(0, 0, 2, 2))
+    assert m.params["n_gap_faces"] == 0 and m.cells["v"].size == 3
+    assert m.nodes["is_node"].sum() == 4
+    assert m.nodes["kind"][m.interior_nodes].tolist() == ["T"]
+
+
+def test_a_gap_between_polygons_makes_its_neighbours_frame():
+    cells = [box(i, j, i + 1, j + 1) for i in range(3) for j in range(3) if (i, j) != (1, 1)]
+    m = analyze_polygons(cells)
+    assert m.params["n_gap_faces"] == 1 and m.cells["v"].size == 8
+    assert m.cells["frame"].all() and m.report().n_nodes == 0
+
+
+# -- files and bad input ----------------------------------------------------------------------
+
+def _write(path, text):
+    path.write_text(text)
+    return path
+
+
+def test_vector_file_formats_agree(tmp_path):
+    lines = _grid_lines(3, overshoot=0.5)
+    gj = {"type": "FeatureCollection", "features": [
+        {"type": "Feature", "properties": {}, "geometry": json.loads(shapely.to_geojson(g))} for g in lines]}
+    f_json = _write(tmp_path / "t.geojson", json.dumps(gj))
+    f_wkt = _write(tmp_path / "t.wkt", "\n".join(g.wkt for g in lines))
+    f_csv = _write(tmp_path / "t.csv", "x1,y1,x2,y2\n" + "\n".join(
+        ",".join(map(str, np.ravel(g.coords))) for g in lines))
+    f_area = _write(tmp_path / "area.wkt", box(0, 0, 3, 3).wkt)
+    reports = [analyze_vector_file(f, area=f_area) for f in (f_json, f_wkt, f_csv)]
+    assert {(r.n_nodes, r.n_mean, r.n_cells, r.v_mean) for r in reports} == {(4, 4.0, 1, 4.0)}
+    r = analyze_vector_file(f_json, area=f_area, tables=tmp_path / "tab", overlay=tmp_path / "o.png",
+                            bootstrap=50, seed=1)
+    assert (tmp_path / "tab" / "nodes.csv").exists() and (tmp_path / "o.png").stat().st_size > 0
+    assert r.extra["topology_counts"]["E"] == 8 and r.params["snap"] > 0 and r.params["seed"] == 1
+
+
+def test_polygon_file_repairs_open_rings_and_names_them(tmp_path):
+    sq = lambda x, y: [[x, y], [x + 1, y], [x + 1, y + 1], [x, y + 1]]  # open: last != first
+    gj = {"type": "FeatureCollection", "features": [
+        {"type": "Feature", "properties": {}, "geometry": {"type": "Polygon", "coordinates": [sq(i, j)]}}
+        for i in range(3) for j in range(3)]}
+    r = analyze_vector_file(_write(tmp_path / "p.geojson", json.dumps(gj)), mode="topological")
+    assert r.extra["vector"]["repairs"] == {"open rings closed": 9}
+    assert any("open rings closed" in w for w in r.warnings)
+    assert r.n_nodes == 4 and r.n_cells == 1
+
+
+@pytest.mark.parametrize("text, match", [
+    ("{not json", "invalid GeoJSON"),
+    ('{"type": "FeatureCollection"}', "without a 'features' list"),
+    ('{"type": "Point", "coordinates": [0, 0]}', "is a Point; expected traces"),
+    ('{"type": "Polygon", "coordinates": [[[0, 0], [1, 0], [0, 0]]]}', "2 distinct point"),
+    ('{"type": "LineString", "coordinates": [[0, 0], [1, "a"]]}', "non-numeric coordinate"),
+    ('{"type": "LineString", "coordinates": [[0, 0], [1e999, 1]]}', "not finite"),
+    ('{"type": "GeometryCollection", "geometries": [{"type": "LineString", "coordinates": [[0, 0], [1, 1]]},'
+     '{"type": "Polygon", "coordinates": [[[0, 0], [1, 0], [1, 1], [0, 0]]]}]}', "both traces"),
+])
+def test_bad_geojson_gives_one_clear_line(tmp_path, text, match):
+    with pytest.raises(MosaicInputError, match=match) as info:
+        analyze_vector_file(_write(tmp_path / "bad.geojson", text))
+    assert "\n" not in str(info.value)
+
+
+def test_bad_csv_wkt_suffix_and_size_limit(tmp_path, monkeypatch):
+    with pytest.raises(MosaicInputError, match="line 2: expected four numbers"):
+        analyze_vector_file(_write(tmp_path / "s.csv", "x1,y1,x2,y2\n0,0,1\n"))
+    with pytest.raises(MosaicInputError, match="line 1 is not WKT"):
+        analyze_vector_file(_write(tmp_path / "s.wkt", "LINESTRING (0 0, 1\nLINESTRING (0 0, 1 1)\n"))
+    with pytest.raises(MosaicInputError, match="unknown vector format '.shp'"):
+        analyze_vector_file(_write(tmp_path / "s.shp", ""))
+    monkeypatch.setattr(_vector_io, "MAX_BYTES", 10)
+    with pytest.raises(MosaicInputError, match="over the 0 MiB limit"):
+        analyze_vector_file(_write(tmp_path / "big.wkt", "LINESTRING (0 0, 1 1)"))
+
+
+def test_wrong_types_from_the_api():
+    with pytest.raises(MosaicTypeError, match="traces must be LineString"):
+        analyze_traces([box(0, 0, 1, 1)])
+    with pytest.raises(MosaicTypeError, match="polygons must be Polygon"):
+        analyze_polygons([LineString([(0, 0), (1, 1)])])
+    with pytest.raises(MosaicTypeError, match="area must be a Polygon"):
+        analyze_traces([LineString([(0, 0), (1, 1)])], area=LineString([(0, 0), (1, 1)]))
+
+
+# -- real data ----------------------------------------------------------------------------------
+
+def test_kb11_reproduces_fractopo_node_counts(shared_data):
+    kb = shared_data / "kb11"
+    r = analyze_vector_file(kb / "KB11_traces.geojson", area=kb / "KB11_area.geojson")
+    topo = r.extra["topology_counts"]
+    published = {"X": 268, "Y": 826, "I": 476, "E": 114}  # fractopo, Y lumping Y and T
+    for key, value in published.items():
+        assert abs(topo[key] - value) <= 0.01 * value, (key, topo[key], value)
+    # the report splits fractopo's Y into Y and T by angle; 4-branch T junctions come from X's side
+    nc = r.extra["node_counts"]
+    assert nc["Y_nodes"] > 0 and nc["T_nodes"] > 0
+    assert nc["Y_nodes"] + nc["T_nodes"] + nc["X_nodes"] + nc["R_nodes"] == topo["Y"] + topo["X"]
+    assert nc["I_nodes"] == topo["I"] and nc["frame_nodes"] == topo["E"]
+    assert r.params["snap_default"] is True and r.params["snap"] > 0
+    assert sum(r.extra["cell_areas"]) < 1237.91  # interior cells lie inside the 1237.9 m² area
