@@ -7,7 +7,9 @@ DESIGN.md definitions of corners, n, v and p in one place.
 from .corners import DEFAULT_STRAIGHT_TOL, classify_nodes, corner_mask, wedges
 from .mosaic import PlanarMosaic, bootstrap_intervals, from_wedges
 from .vector import analyze_polygons, analyze_traces, analyze_vector_file, topology_counts
+from .sphere import SphericalMosaic, analyze_sphere_file, cap_correction, cap_report, spherical_mosaic
 
 __all__ = ["DEFAULT_STRAIGHT_TOL", "classify_nodes", "corner_mask", "wedges", "PlanarMosaic",
            "bootstrap_intervals", "from_wedges",
-           "analyze_polygons", "analyze_traces", "analyze_vector_file", "topology_counts"]
+           "analyze_polygons", "analyze_traces", "analyze_vector_file", "topology_counts",
+           "SphericalMosaic", "analyze_sphere_file", "cap_correction", "cap_report", "spherical_mosaic"]

@@ -1,0 +1,177 @@
+"""Readers of spherical cell maps: PB2002-style ``.dig`` blocks and GeoJSON lon/lat polygons.
+
+Both give a list of :class:`SphereCell` (a name and one or more rings of
+(lon, lat) degrees). Rings are kept as written: crossing the antimeridian or
+looping around a pole is resolved later on the unit sphere, never in lon/lat.
+Ranges, finiteness, ring sizes and the reader limits are checked here, each
+defect in one line naming the cell.
+"""
+
+from __future__ import annotations
+
+import re
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from globalchart.errors import MosaicInputError
+
+from ._vector_io import MAX_FEATURES, MAX_VERTICES, geojson_features, read_text
+
+__all__ = ["SphereCell", "read_dig", "read_sphere_geojson", "read_sphere_file"]
+
+END_MARK = "*** end of line segment ***"
+_NUM = re.compile(r"^\s*([-+0-9.eE]+)\s*,\s*([-+0-9.eE]+)\s*$")
+
+
+@dataclass
+class SphereCell:
+    """One cell: its name and rings, each an (M, 2) array of (lon, lat) in degrees.
+
+    ``holes[k]`` says whether ring k is a hole (an inner ring of a GeoJSON polygon).
+    """
+
+    name: str
+    rings: list = field(default_factory=list)
+    holes: list = field(default_factory=list)
+
+
+def _check_lonlat(arr: np.ndarray, path, name: str) -> None:
+    if not np.all(np.isfinite(arr)):
+        raise MosaicInputError(f"{path}: cell {name}: coordinates must be finite")
+    lon, lat = arr[:, 0], arr[:, 1]
+    if np.any(np.abs(lat) > 90):
+        raise MosaicInputError(f"{path}: cell {name}: latitude {lat[np.abs(lat) > 90][0]:g} is out of range "
+                               "[-90, 90]; are the coordinates (lon, lat) degrees?")
+    if np.any((lon < -180) | (lon > 360)):
+        bad = lon[(lon < -180) | (lon > 360)][0]
+        raise MosaicInputError(f"{path}: cell {name}: longitude {bad:g} is out of range [-180, 360]; "
+                               "are the coordinates (lon, lat) degrees?")
+
+
+def _check_ring(arr: np.ndarray, path, name: str) -> None:
+    _check_lonlat(arr, path, name)
+    if len({(round(x, 9), round(y, 9)) for x, y in arr.tolist()}) < 3:
+        raise MosaicInputError(f"{path}: cell {name}: a ring has fewer than 3 distinct points; "
+                               "a cell needs at least 3")
+
+
+def read_dig(path, text: str | None = None) -> list[SphereCell]:
+    """Read a PB2002-style ``.dig`` file: a title line, ``lon,lat`` lines, an end marker, repeated.
+
+    A block whose first and last points differ is not a closed outline (a
+    boundaries file such as PB2002_boundaries.dig.txt) and is refused.
+    """
+    text = read_text(path, what="dig file") if text is None else text
+    cells, title, pts, n_vertices = [], None, [], 0
+    for n, line in enumerate(text.splitlines(), 1):
+        s = line.strip()
+        if not s:
+            continue
+        if s.startswith("***"):
+            if title is None or not pts:
+                raise MosaicInputError(f"{path}: line {n}: end marker without a title and points before it")
+            arr = np.asarray(pts, dtype=float)
+            if len(cells) >= MAX_FEATURES:
+                raise MosaicInputError(f"{path}: more than {MAX_FEATURES} cells; split the file")
+            _check_ring(arr, path, title)
+            if np.max(np.abs(arr[0] - arr[-1])) > 1e-6:
+                raise MosaicInputError(f"{path}: block {title} is not a closed outline (first point != last); "
+                                       "give the plates file (closed outlines), not a boundaries file")
+            cells.append(SphereCell(title, [arr], [False]))
+            title, pts = None, []
+            continue
+        m = _NUM.match(s)
+        if title is None:
+            if m:
+                raise MosaicInputError(f"{path}: line {n}: coordinates before a title line; expected a block "
+                                       "title (such as a plate code), lon,lat lines and an end marker")
+            title = s
+            continue
+        if not m:
+            raise MosaicInputError(f"{path}: line {n}: expected 'lon,lat' in block {title}, got {s!r:.40}")
+        try:
+            pts.append((float(m.group(1)), float(m.group(2))))
+        except ValueError:
+            raise MosaicInputError(f"{path}: line {n}: not numbers: {s!r:.40}") from None
+        n_vertices += 1
+        if n_vertices > MAX_VERTICES:
+            raise MosaicInputError(f"{path}: more than {MAX_VERTICES} vertices; simplify the outlines")
+    if title is not None or pts:
+        raise MosaicInputError(f"{path}: the last block ({title}) has no end marker '{END_MARK}'")
+    if not cells:
+        raise MosaicInputError(f"{path}: no cells found; expected blocks of a title, lon,lat lines, '{END_MARK}'")
+    return cells
+
+
+def read_sphere_geojson(path, *, cell_key: str | None = None, text: str | None = None):
+    """Read GeoJSON (Multi)Polygons in lon/lat into cells.
+
+    Without ``cell_key`` every feature is one cell (the parts of a
+    MultiPolygon are parts of that cell); with it, features with the same
+    value of that property are one cell (a plate split at the antimeridian).
+
+    Returns
+    -------
+    cells : list of SphereCell
+    repairs : dict
+        Open rings closed, counted.
+    """
+    feats, _ = geojson_features(path, text)
+    repairs: dict = {}
+    cells: dict = {}
+    n_vertices = 0
+    for i, geom, props in feats:
+        kind = geom.get("type")
+        if kind not in ("Polygon", "MultiPolygon"):
+            raise MosaicInputError(f"{path}: feature {i} is a {kind}; a spherical mosaic needs cells "
+                                   "(Polygon or MultiPolygon in lon/lat)")
+        if cell_key is not None:
+            if cell_key not in props:
+                keys = ", ".join(sorted(props)) or "none"
+                raise MosaicInputError(f"{path}: feature {i} has no property {cell_key!r} (--cell-key); "
+                                       f"its properties: {keys}")
+            key = name = str(props[cell_key])
+        else:
+            key, name = f"#{i}", str(props.get("Code", props.get("name", props.get("id", i))))
+        polys = geom.get("coordinates")
+        polys = [polys] if kind == "Polygon" else polys
+        if not isinstance(polys, list):
+            raise MosaicInputError(f"{path}: feature {i}: coordinates must be a list")
+        cell = cells.setdefault(key, SphereCell(name))
+        for rings in polys:
+            if not isinstance(rings, list) or not rings:
+                raise MosaicInputError(f"{path}: feature {i}: a polygon needs at least its outer ring")
+            for k, ring in enumerate(rings):
+                try:
+                    arr = np.asarray(ring, dtype=float)
+                except (TypeError, ValueError):
+                    raise MosaicInputError(f"{path}: feature {i}: a ring holds non-numeric coordinates") from None
+                if arr.ndim != 2 or arr.shape[1] < 2 or arr.shape[0] < 1:
+                    raise MosaicInputError(f"{path}: feature {i}: a ring must be a list of [lon, lat] positions")
+                arr = arr[:, :2]
+                _check_ring(arr, path, cell.name)
+                if np.max(np.abs(arr[0] - arr[-1])) > 0:
+                    repairs["open rings closed"] = repairs.get("open rings closed", 0) + 1
+                    arr = np.vstack([arr, arr[:1]])
+                n_vertices += arr.shape[0]
+                if n_vertices > MAX_VERTICES:
+                    raise MosaicInputError(f"{path}: more than {MAX_VERTICES} vertices; simplify the outlines")
+                cell.rings.append(arr)
+                cell.holes.append(k > 0)
+    if not cells:
+        raise MosaicInputError(f"{path}: no Polygon features found")
+    return list(cells.values()), repairs
+
+
+def read_sphere_file(path, *, cell_key: str | None = None):
+    """Cells from a ``.dig``/``.txt`` block file or a GeoJSON file (chosen by content)."""
+    path = Path(path)
+    text = read_text(path, what="cell file")
+    head = text.lstrip()[:1]
+    if head in ("{", "["):
+        return read_sphere_geojson(path, cell_key=cell_key, text=text)
+    if cell_key is not None:
+        raise MosaicInputError(f"{path}: --cell-key applies to GeoJSON; this is a block (.dig) file")
+    return read_dig(path, text), {}

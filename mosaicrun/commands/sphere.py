@@ -1,0 +1,107 @@
+"""``mosaic sphere``: cells on the sphere (tectonic plates), or a planar map on part of a sphere."""
+
+from __future__ import annotations
+
+NAME = "sphere"
+HELP = "spherical mosaic (plates from .dig or lon/lat GeoJSON) or a planar map corrected for a sphere"
+EXAMPLE = "mosaic sphere samples/pb2002/PB2002_plates.dig.txt --json plates.json --overlay plates.png"
+DEMO_ORDER = 20
+
+
+def add_arguments(parser) -> None:
+    from .._common import add_json_option, positive_float
+
+    parser.add_argument("file", metavar="FILE",
+                        help="PB2002-style .dig file or GeoJSON of lon/lat polygons; with --sphere-radius, a "
+                             "planar vector map (.geojson/.wkt/.csv) in map units")
+    parser.add_argument("--cell-key", metavar="PROPERTY",
+                        help="GeoJSON property naming the cell of each feature; features sharing it are merged "
+                             "(plates split at the antimeridian)")
+    parser.add_argument("--snap-km", type=float, default=None, metavar="KM",
+                        help="merge vertices of different cells closer than this and node vertices lying on "
+                             "another cell's edge (default 1 km, reported)")
+    parser.add_argument("--radius-km", type=positive_float, default=None, metavar="KM",
+                        help="radius of the sphere for --snap-km and km² figures (default: Earth, 6371.0088)")
+    parser.add_argument("--partial", action="store_true",
+                        help="accept cells that do not cover the whole sphere (the mismatch is still reported)")
+    parser.add_argument("--sphere-radius", type=positive_float, metavar="R",
+                        help="planar map on part of a sphere of this radius: report the planar and the "
+                             "angle-excess corrected formula values")
+    parser.add_argument("--scale", type=positive_float, default=1.0, metavar="S",
+                        help="with --sphere-radius: length of one map unit (or pixel) in the unit of R (default 1)")
+    parser.add_argument("--area", metavar="FILE", help="with --sphere-radius: mapped area polygon file")
+    parser.add_argument("--mode", choices=("geometric", "topological"), default=None,
+                        help="with --sphere-radius: corner counting (default geometric); the sphere is topological")
+    parser.add_argument("--tables", metavar="DIR", help="write nodes.csv and cells.csv into DIR")
+    parser.add_argument("--overlay", metavar="PNG", help="draw the cells and nodes (global map for the sphere)")
+    parser.add_argument("--label", help="label of the report (default: the file name)")
+    add_json_option(parser)
+
+
+def run(args) -> int:
+    from globalchart.errors import MosaicValueError
+
+    from .._common import emit_report
+
+    if args.sphere_radius is None:
+        from mosaic2d.sphere import DEFAULT_SNAP_KM, EARTH_RADIUS_KM, analyze_sphere_file
+
+        if args.area or args.mode:
+            raise MosaicValueError("--area and --mode apply to a planar map with --sphere-radius; "
+                                   "a spherical mosaic is read in topological mode")
+        snap = DEFAULT_SNAP_KM if args.snap_km is None else args.snap_km
+        if not snap >= 0:
+            raise MosaicValueError(f"--snap-km must be >= 0, got {snap}")
+        report = analyze_sphere_file(args.file, cell_key=args.cell_key, snap_km=snap,
+                                     radius_km=args.radius_km or EARTH_RADIUS_KM, tables=args.tables,
+                                     overlay=args.overlay, label=args.label, allow_partial=args.partial)
+    else:
+        from mosaic2d.sphere import cap_report
+        from mosaic2d.vector import analyze_vector_file
+
+        if args.cell_key or args.snap_km is not None or args.partial:
+            raise MosaicValueError("--cell-key, --snap-km and --partial apply to cells on the sphere, "
+                                   "not to a planar map with --sphere-radius")
+        base = analyze_vector_file(args.file, area=args.area, mode=args.mode or "geometric",
+                                   tables=args.tables, overlay=args.overlay, label=args.label)
+        report = cap_report(base, sphere_radius=args.sphere_radius, scale=args.scale)
+    emit_report(report, args.json)
+    if args.json != "-":
+        _say_more(report)
+    return 0
+
+
+def _say_more(report) -> None:
+    cap = report.extra.get("sphere_cap")
+    if cap:
+        print(f"sphere cap: {cap['fraction_of_sphere']:.4%} of the sphere, μ = {cap['mu']:.4g}; v_formula "
+              f"planar {cap['v_formula_planar']:.3f}, corrected {cap['v_formula_spherical']:.3f}")
+        return
+    for line in report.warnings:
+        print(f"  {line}")
+
+
+def demo(out_dir):
+    """Demo step: Earth's plates (PB2002) on the sphere, and the KB11 trace map if it is bundled."""
+    from pathlib import Path
+
+    from mosaic2d.sphere import analyze_sphere_file
+    from mosaic2d.vector import analyze_vector_file
+    from globalchart.report import write_report
+
+    samples = Path(__file__).resolve().parents[2] / "samples"
+    out_dir = Path(out_dir)
+    reports, pictures = [], []
+    plates = samples / "pb2002" / "PB2002_plates.dig.txt"
+    r = analyze_sphere_file(plates, overlay=out_dir / "pb2002_plates.png", label="tectonic plates (PB2002)")
+    write_report(r, out_dir / "pb2002_plates.json")
+    reports.append(out_dir / "pb2002_plates.json")
+    pictures.append(out_dir / "pb2002_plates.png")
+    kb = samples / "kb11"
+    if (kb / "KB11_traces.geojson").exists():
+        r = analyze_vector_file(kb / "KB11_traces.geojson", area=kb / "KB11_area.geojson",
+                                overlay=out_dir / "kb11_traces.png", label="KB11 fracture traces")
+        write_report(r, out_dir / "kb11_traces.json")
+        reports.append(out_dir / "kb11_traces.json")
+        pictures.append(out_dir / "kb11_traces.png")
+    return reports, pictures

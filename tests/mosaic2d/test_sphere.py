@@ -1,0 +1,227 @@
+"""Spherical mosaics: exact synthetic ones (Voronoi, Platonic, Archimedean), Earth's plates, bad input."""
+
+import itertools
+import json
+
+import numpy as np
+import pytest
+from scipy.spatial import ConvexHull, SphericalVoronoi
+from scipy.spatial.transform import Rotation
+
+from globalchart import MosaicInputError, angle_excess
+from mosaic2d import analyze_polygons, analyze_sphere_file, cap_correction, cap_report, spherical_mosaic
+from mosaic2d._sphere_io import SphereCell
+from mosaic2d._spherical_geom import xyz_to_lonlat
+from mosaicrun.cli import main
+
+
+def _voronoi_cells(points):
+    sv = SphericalVoronoi(points)
+    sv.sort_vertices_of_regions()
+    return [[sv.vertices[r]] for r in sv.regions]
+
+
+def _random_points(n, seed, extra=()):
+    p = np.random.default_rng(seed).normal(size=(n - len(extra), 3))
+    p = np.vstack([p, np.asarray(extra, float).reshape(-1, 3)]) if len(extra) else p
+    return p / np.linalg.norm(p, axis=1, keepdims=True)
+
+
+def _as_lonlat(cells):
+    out = []
+    for k, rings in enumerate(cells):
+        ll = [xyz_to_lonlat(r) for r in rings]
+        out.append(SphereCell(str(k), [np.vstack([r, r[:1]]) for r in ll], [False] * len(ll)))
+    return out
+
+
+@pytest.mark.parametrize("n, seed", [(12, 0), (50, 1), (300, 2)])
+def test_spherical_voronoi_is_exact(n, seed):
+    # generators at both poles and on the antimeridian: cells that contain a pole or cross ±180°
+    pts = _random_points(n, seed, extra=[(0, 0, 1), (0, 0, -1), (-1, 0, 0), (-0.7, 0.01, 0.7)])
+    cells = _voronoi_cells(pts)
+    for m in (spherical_mosaic(cells), spherical_mosaic(_as_lonlat(cells))):
+        r = m.report()
+        assert (r.n_cells, r.n_nodes, r.n_edges, r.euler) == (n, 2 * n - 4, 3 * n - 6, 2)
+        assert r.v_mean == pytest.approx(6 - 12 / n, abs=1e-12)
+        assert r.v_formula == pytest.approx(r.v_mean, abs=1e-12)
+        assert r.mu == pytest.approx(angle_excess(n, 2 * n - 4))
+        assert r.extra["mu_from_areas"] == pytest.approx(r.mu, rel=1e-9)
+        assert m.cells["area"].sum() == pytest.approx(4 * np.pi, rel=1e-9)
+        assert not any(r.extra["defects"].values())
+
+
+def _hull_faces(verts):
+    """Faces of a convex polyhedron (coplanar hull triangles merged), vertices ordered round each."""
+    hull = ConvexHull(verts)
+    groups = {}
+    for simplex, eq in zip(hull.simplices, hull.equations):
+        groups.setdefault(tuple(np.round(eq, 6)), set()).update(simplex.tolist())
+    faces = []
+    for key, idx in groups.items():
+        idx = np.array(sorted(idx))
+        normal = np.array(key[:3])
+        c = verts[idx].mean(axis=0)
+        u = verts[idx[0]] - c
+        u /= np.linalg.norm(u)
+        w = np.cross(normal, u)
+        ang = np.arctan2((verts[idx] - c) @ w, (verts[idx] - c) @ u)
+        faces.append(idx[np.argsort(ang)])
+    return faces
+
+
+PHI = (1 + 5 ** 0.5) / 2
+_CUBE = np.array(list(itertools.product([-1, 1], repeat=3)), float)
+_OCTA = np.vstack([np.eye(3), -np.eye(3)])
+_TETRA = _CUBE[[0, 3, 5, 6]]
+_ICOSA = np.array([p for s in itertools.product([-1, 1], repeat=2)
+                   for p in ((0, s[0], s[1] * PHI), (s[0], s[1] * PHI, 0), (s[1] * PHI, 0, s[0]))], float)
+_DODECA = np.vstack([_CUBE] + [np.array(p, float) for s in itertools.product([-1, 1], repeat=2)
+                               for p in [[(0, s[0] / PHI, s[1] * PHI), (s[0] / PHI, s[1] * PHI, 0),
+                                          (s[1] * PHI, 0, s[0] / PHI)]]])
+_CUBOCTA = np.array(sorted({tuple(np.array(p) * s) for p in itertools.permutations((1, 1, 0))
+                            for s in itertools.product([-1, 1], repeat=3)}), float)
+_TRUNC_OCTA = np.array(sorted({tuple(np.array(p) * s) for p in itertools.permutations((0, 1, 2))
+                               for s in itertools.product([-1, 1], repeat=3)}), float)
+
+SOLIDS = {  # name: (vertices, cells, nodes, edges, v̄, n̄)
+    "tetrahedron": (_TETRA, 4, 4, 6, 3.0, 3.0),
+    "cube": (_CUBE, 6, 8, 12, 4.0, 3.0),
+    "octahedron": (_OCTA, 8, 6, 12, 3.0, 4.0),
+    "dodecahedron": (_DODECA, 12, 20, 30, 5.0, 3.0),
+    "icosahedron": (_ICOSA, 20, 12, 30, 3.0, 5.0),
+    "cuboctahedron": (_CUBOCTA, 14, 12, 24, 48 / 14, 4.0),
+    "truncated octahedron": (_TRUNC_OCTA, 14, 24, 36, 72 / 14, 3.0),
+}
+
+
+@pytest.mark.parametrize("name", list(SOLIDS))
+@pytest.mark.parametrize("turn", ["axes", "random"])
+def test_platonic_and_archimedean_solids(name, turn):
+    verts, nc, nv, ne, v_mean, n_mean = SOLIDS[name]
+    # "axes": vertices or face centres on the poles and edges along the antimeridian; "random": generic
+    rot = np.eye(3) if turn == "axes" else Rotation.random(random_state=7).as_matrix()
+    verts = verts @ rot.T
+    faces = _hull_faces(verts)
+    m = spherical_mosaic(_as_lonlat([[verts[f]] for f in faces]))
+    r = m.report()
+    assert (r.n_cells, r.n_nodes, r.n_edges, r.euler) == (nc, nv, ne, 2)
+    assert r.v_mean == pytest.approx(v_mean, abs=1e-12) and r.n_mean == pytest.approx(n_mean, abs=1e-12)
+    assert r.v_formula == pytest.approx(v_mean, abs=1e-12)
+    assert m.cells["area"].sum() == pytest.approx(4 * np.pi, rel=1e-9)
+
+
+def test_split_cells_are_merged_and_gaps_are_refused(tmp_path):
+    pts = _random_points(30, 4, extra=[(-1, 0, 0)])
+    cells = _as_lonlat(_voronoi_cells(pts))
+    # split every ring into two features along its first-to-middle chord: same cell key
+    feats = []
+    for c in cells:
+        ring = c.rings[0][:-1]
+        k = len(ring) // 2
+        for part in (ring[: k + 1], np.vstack([ring[k:], ring[:1]])):
+            part = np.vstack([part, part[:1]])
+            feats.append({"type": "Feature", "properties": {"plate": c.name},
+                          "geometry": {"type": "Polygon", "coordinates": [part.tolist()]}})
+    path = tmp_path / "split.geojson"
+    path.write_text(json.dumps({"type": "FeatureCollection", "features": feats}))
+    r = analyze_sphere_file(path, cell_key="plate")
+    assert (r.n_cells, r.n_nodes, r.euler) == (30, 56, 2)
+    unmerged = analyze_sphere_file(path)  # each half its own cell: more cells and nodes, still a sphere
+    assert unmerged.n_cells == 60 and unmerged.euler == 2
+    # drop one cell: a gap, refused in one line, accepted with --partial and reported
+    gap = tmp_path / "gap.geojson"
+    gap.write_text(json.dumps({"type": "FeatureCollection", "features": feats[2:]}))
+    with pytest.raises(MosaicInputError, match=r"cover 9\d\.\d+% of the sphere \(gaps of"):
+        analyze_sphere_file(gap, cell_key="plate")
+    r = analyze_sphere_file(gap, cell_key="plate", allow_partial=True)
+    assert r.extra["area_mismatch_sr"] < 0 and r.euler != 2
+    assert any("not 2" in w for w in r.warnings) and any("gaps of" in w for w in r.warnings)
+
+
+def test_overlap_is_reported(tmp_path):
+    cells = _as_lonlat(_voronoi_cells(_random_points(20, 5)))
+    feats = [{"type": "Feature", "properties": {"id": k % 20},
+              "geometry": {"type": "Polygon", "coordinates": [c.rings[0].tolist()]}}
+             for k, c in enumerate(cells + cells[:1])]  # cell 0 twice, as a separate feature
+    path = tmp_path / "overlap.geojson"
+    path.write_text(json.dumps({"type": "FeatureCollection", "features": feats}))
+    with pytest.raises(MosaicInputError, match="overlaps of"):
+        analyze_sphere_file(path)
+
+
+@pytest.mark.parametrize("text, match", [
+    ("AF\n 1,2\n 3,4\n 5,6\n 1,2\n", "no end marker"),
+    ("AF\n 1,95\n 3,4\n 5,6\n 1,95\n*** end of line segment ***\n", "latitude 95 is out of range"),
+    ("AF\n 1,2\n 3,4\n 1,2\n*** end of line segment ***\n", "fewer than 3 distinct points"),
+    ("AF\n 1,2\n 3,4\n 5,6\n*** end of line segment ***\n", "not a closed outline"),
+    ("AF\n 1,2\n x,4\n*** end of line segment ***\n", "expected 'lon,lat'"),
+    ('{"type": "Point", "coordinates": [0, 0]}', "is a Point; a spherical mosaic needs cells"),
+    ('{"type": "Polygon", "coordinates": [[[0, 0], [400, 0], [0, 1], [0, 0]]]}', "longitude 400"),
+    ('{"type": "Feature", "properties": {"a": 1}, "geometry": {"type": "Polygon", '
+     '"coordinates": [[[0, 0], [1, 0], [0, 1], [0, 0]]]}}', "no property 'Code'"),
+])
+def test_bad_sphere_input_gives_one_line_and_exit_2(tmp_path, capsys, text, match):
+    path = tmp_path / ("bad.geojson" if text.startswith("{") else "bad.dig")
+    path.write_text(text)
+    args = ["sphere", str(path)] + (["--cell-key", "Code"] if "properties" in text else [])
+    assert main(args) == 2
+    err = capsys.readouterr().err
+    assert match in err and err.count("\n") == 1
+
+
+def test_cap_correction_tends_to_planar_on_a_large_sphere():
+    from shapely import get_parts, intersection, multipoints, voronoi_polygons
+    from shapely.geometry import box
+
+    pts = multipoints(np.random.default_rng(0).uniform(0, 100, (200, 2)))
+    polys = get_parts(intersection(get_parts(voronoi_polygons(pts)), box(0, 0, 100, 100)))
+    m = analyze_polygons(polys, mode="topological")
+    far = cap_report(m, sphere_radius=1e6)
+    near = cap_report(m, sphere_radius=80.0)
+    f, n = far.extra["sphere_cap"], near.extra["sphere_cap"]
+    assert f["v_formula_planar"] == pytest.approx(far.v_formula)
+    assert f["v_formula_spherical"] == pytest.approx(f["v_formula_planar"], rel=1e-6)
+    assert 0 < n["mu"] and n["v_formula_spherical"] < n["v_formula_planar"]
+    assert n["fraction_of_sphere"] == pytest.approx(np.sum(m.cells["area"][~m.cells["frame"]])
+                                                    / (4 * np.pi * 80.0 ** 2))
+    # the whole sphere in equal cells gives the counts' μ exactly
+    c = cap_correction(np.full(6, 4 * np.pi / 6), n_mean=3, p=1, n_nodes=8, sphere_radius=1)
+    assert c["mu"] == pytest.approx(angle_excess(6, 8)) and c["v_formula_spherical"] == pytest.approx(4)
+
+
+# -- Earth's plates --------------------------------------------------------------------------------
+
+PUBLISHED = {"n_cells": 52, "n_nodes": 100, "n_edges": 150, "euler": 2}
+
+
+@pytest.mark.parametrize("name, key", [("PB2002_plates.dig.txt", None), ("PB2002_plates.geojson", "Code")])
+def test_pb2002_plates(shared_data, tmp_path, name, key, capsys):
+    out = tmp_path / "plates.json"
+    args = ["sphere", str(shared_data / "pb2002" / name), "--json", str(out), "--overlay",
+            str(tmp_path / "plates.png")] + (["--cell-key", key] if key else [])
+    assert main(args) == 0
+    r = json.loads(out.read_text())
+    assert {k: r[k] for k in PUBLISHED} == PUBLISHED
+    assert round(r["v_mean"], 3) == 5.769 and round(r["mu"], 4) == 0.0263
+    assert round(r["v_formula"], 3) == 5.769 and r["p"] == 1.0 and r["n_mean"] == 3.0
+    assert abs(r["area_mismatch_sr"]) < 1e-9
+    # the Molucca Sea spike is found and reported as removed, not silently absorbed
+    ms = [s for s in r["spikes_removed"] if s["cell"] == "MS"]
+    assert any(abs(s["lon"] - 126.43) < 0.01 and abs(s["lat"] - 1.71) < 0.01 for s in ms)
+    assert any("spike removed from cell MS" in w for w in r["warnings"])
+    assert (tmp_path / "plates.png").stat().st_size > 10_000
+    assert "spike removed from cell MS" in capsys.readouterr().out
+
+
+def test_pb2002_naive_reading_shows_the_false_junctions(shared_data):
+    # without spike removal (the ring read as written) MS adds two false junctions: the trap is real
+    from mosaic2d._sphere_io import read_dig
+    from mosaic2d._spherical_geom import clean_ring
+
+    cells = read_dig(shared_data / "pb2002" / "PB2002_plates.dig.txt")
+    ms = next(c for c in cells if c.name == "MS")
+    ring = ms.rings[0]
+    ids = np.unique(np.round(ring, 6), axis=0, return_inverse=True)[1].ravel()
+    _, _, n_spike, tips = clean_ring(ids[:-1])
+    assert n_spike == 4 and len(tips) == 2
