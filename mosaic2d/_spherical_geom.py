@@ -69,7 +69,7 @@ def clean_ring(ids: np.ndarray):
     Returns
     -------
     ids : ndarray of int
-        The cleaned ring (no closing repeat).
+        The cleaned ring (no closing repeat; it may start at another vertex).
     n_repeats, n_spike_points : int
         How many repeated points and spike points were removed.
     spike_tips : list of int
@@ -79,7 +79,7 @@ def clean_ring(ids: np.ndarray):
     --------
     >>> out, rep, spk, tips = clean_ring(np.array([0, 1, 1, 2, 3, 4, 3, 5, 0]))
     >>> out.tolist(), rep, spk, tips
-    ([0, 1, 2, 3, 5], 2, 2, [4])
+    ([1, 2, 3, 5, 0], 2, 2, [4])
     """
     ring = [int(i) for i in ids]
     n0 = len(ring)
