@@ -91,8 +91,20 @@ def _ring_sides(cells: np.ndarray):
     return {tuple(s): int(c) for s, c in zip(seg.tolist(), owner.tolist())}
 
 
+def _prune(ns: np.ndarray, ne: np.ndarray) -> np.ndarray:
+    """Branches left once dangling ones (ending in a free end) are removed, repeatedly."""
+    alive = np.ones(ns.size, bool)
+    n = int(max(ns.max(initial=-1), ne.max(initial=-1))) + 1
+    while True:
+        deg = np.bincount(ns[alive], minlength=n) + np.bincount(ne[alive], minlength=n)
+        dead = alive & ((deg[ns] == 1) | (deg[ne] == 1))
+        if not dead.any():
+            return alive
+        alive &= ~dead
+
+
 def network_mosaic(branches, *, snap: float, mode: str, straight_tol: float, origin=(0.0, 0.0),
-                   cell_source=None, params=None, extra_cell_columns=None):
+                   cell_source=None, params=None, extra_cell_columns=None, prune: bool = False):
     """Build the planar mosaic of a noded network of branches.
 
     Parameters
@@ -107,6 +119,10 @@ def network_mosaic(branches, *, snap: float, mode: str, straight_tol: float, ori
     cell_source : callable, optional
         ``cell_source(cells) -> (K,) int`` names the input polygon of each face;
         faces mapped to -1 are gaps and treated as outside the map.
+    prune : bool
+        Remove dangling branches first (repeatedly), leaving the closed mosaic:
+        a crack ending inside a cell does not split it, and the cell runs
+        straight past the point where it branches off.
 
     Returns
     -------
@@ -128,6 +144,11 @@ def network_mosaic(branches, *, snap: float, mode: str, straight_tol: float, ori
     length = shapely.length(br)
     keep = ~((ns == ne) & (length <= 2 * TOL.merge * snap))
     br, ns, ne, length = br[keep], ns[keep], ne[keep], length[keep]
+    n_pruned = 0
+    if prune and br.size:
+        alive = _prune(ns, ne)
+        n_pruned = int(np.sum(~alive))
+        br, ns, ne, length = br[alive], ns[alive], ne[alive], length[alive]
     nb = br.size
 
     cells = np.asarray(shapely.get_parts(shapely.polygonize(br)), dtype=object)
@@ -192,5 +213,6 @@ def network_mosaic(branches, *, snap: float, mode: str, straight_tol: float, ori
     mosaic = from_wedges(node_xy + [ox, oy], branch_node, branch_angle, branch_cell, n_cells=n_cells,
                          node_frame=node_frame, cell_frame=cell_frame, cell_columns=columns,
                          mode=mode, straight_tol=straight_tol, params=params)
-    geometry = {"branches": br, "cells": kept_cells, "origin": (ox, oy), "n_gap_faces": int(gap.sum())}
+    geometry = {"branches": br, "cells": kept_cells, "origin": (ox, oy), "n_gap_faces": int(gap.sum()),
+                "n_pruned": n_pruned}
     return mosaic, geometry

@@ -32,6 +32,9 @@ def plot_vector_overlay(mosaic, geometry: dict, path, *, title: str = "") -> Non
         pc.set_array(np.where(mosaic.cells["frame"], np.nan, v))
         ax.add_collection(pc)
         fig.colorbar(pc, ax=ax, shrink=0.7, label="cell degree v (interior cells)")
+    if "network_branches" in geometry and geometry.get("n_pruned"):
+        segs = [shapely.get_coordinates(b) + [ox, oy] for b in geometry["network_branches"]]
+        ax.add_collection(LineCollection(segs, colors="0.6", linewidths=0.5, linestyles="dotted"))
     segs = [shapely.get_coordinates(b) + [ox, oy] for b in geometry["branches"]]
     ax.add_collection(LineCollection(segs, colors="0.2", linewidths=0.6))
     kind, frame = mosaic.nodes["kind"], mosaic.nodes["frame"]
@@ -40,6 +43,11 @@ def plot_vector_overlay(mosaic, geometry: dict, path, *, title: str = "") -> Non
         sel = (kind == k) & ~frame
         if sel.any():
             ax.scatter(x[sel], y[sel], s=8, color=colour, label=f"{k} ({int(sel.sum())})", zorder=3)
+    net = geometry.get("network")
+    if net is not None and geometry.get("n_pruned"):  # free ends live on the pruned branches
+        sel = (net.nodes["kind"] == "I") & ~net.nodes["frame"]
+        ax.scatter(net.nodes["x"][sel], net.nodes["y"][sel], s=5, color="black",
+                   label=f"I, free end ({int(sel.sum())})", zorder=3)
     sel = frame & mosaic.nodes["is_node"]
     if sel.any():
         ax.scatter(x[sel], y[sel], s=10, marker="s", facecolor="none", edgecolor="tab:green",

@@ -87,7 +87,8 @@ def topology_counts(mosaic: PlanarMosaic) -> dict:
 
 
 def analyze_traces(traces, *, area=None, snap=None, mode: str = "geometric",
-                   straight_tol: float = DEFAULT_STRAIGHT_TOL, params=None) -> PlanarMosaic:
+                   straight_tol: float = DEFAULT_STRAIGHT_TOL, dangles: str = "prune",
+                   params=None) -> PlanarMosaic:
     """The planar mosaic of a traced fracture map.
 
     Parameters
@@ -105,6 +106,12 @@ def analyze_traces(traces, *, area=None, snap=None, mode: str = "geometric",
     mode : {"geometric", "topological"}
     straight_tol : float
         θ_straight in degrees (geometric mode).
+    dangles : {"prune", "keep"}
+        ``"prune"`` (default): the mosaic is the closed cells; dangling branches
+        (those ending in a free end) are removed first, so a crack ending inside
+        a cell neither splits it nor gives it corners. ``"keep"``: the whole
+        network, free ends as I nodes (its :func:`topology_counts` are
+        fractopo's counts). :func:`analyze_vector_file` reports both.
 
     Examples
     --------
@@ -118,12 +125,22 @@ def analyze_traces(traces, *, area=None, snap=None, mode: str = "geometric",
     ['T', 'X']
     >>> topology_counts(m)["E"]
     5
+    >>> lines.append(LineString([(1, 2), (1, 3)]))      # a crack ending inside a cell
+    >>> topology_counts(analyze_traces(lines, area=box(0, 0, 4, 4), dangles="keep"))["I"]
+    1
+    >>> analyze_traces(lines, area=box(0, 0, 4, 4)).report().n_nodes    # pruned: still X and T
+    2
     """
-    return _traces(traces, area=area, snap=snap, mode=mode, straight_tol=straight_tol, params=params)[0]
+    return _traces(traces, area=area, snap=snap, mode=mode, straight_tol=straight_tol, params=params,
+                   dangles=dangles)[0]
 
 
-def _traces(traces, *, area, snap, mode, straight_tol, params):
+DANGLES = ("prune", "keep")
+
+
+def _traces(traces, *, area, snap, mode, straight_tol, params, dangles="prune"):
     check_choice(mode, MODES, "mode")
+    check_choice(dangles, DANGLES, "dangles")
     t0 = time.perf_counter()
     lines = _as_geoms(traces, ("LineString",), "traces")
     if area is not None:
@@ -136,9 +153,18 @@ def _traces(traces, *, area, snap, mode, straight_tol, params):
 
     branches, stats = prepare_traces(lines, area=area_s, snap=snap)
     t1 = time.perf_counter()
-    p = {"snap": snap, "snap_default": default, "source": "traces", **stats, **(params or {})}
-    mosaic, geom = network_mosaic(branches, snap=snap, mode=mode, straight_tol=straight_tol, origin=origin,
-                                  params=p)
+    p = {"snap": snap, "snap_default": default, "source": "traces", "dangles": dangles, **stats,
+         **(params or {})}
+    kw = {"snap": snap, "mode": mode, "straight_tol": straight_tol, "origin": origin, "params": p}
+    network, geom = network_mosaic(branches, **kw)
+    # node counts from the whole network (free ends included); the means from the closed mosaic
+    stats["network_node_counts"] = network.counts()
+    stats["topology_counts"] = topology_counts(network)
+    mosaic, full_geom = network, geom
+    if dangles == "prune":
+        mosaic, geom = network_mosaic(branches, prune=True, **kw)
+    stats["n_dangling_branches_pruned"] = int(geom["n_pruned"])
+    geom["network"], geom["network_branches"] = network, full_geom["branches"]
     return mosaic, geom, stats, {"snap_and_node": t1 - t0, "mosaic": time.perf_counter() - t1}
 
 
@@ -242,7 +268,7 @@ def read_area(area):
 
 def analyze_vector_file(path, *, area=None, mode: str = "geometric", snap=None,
                         straight_tol: float = DEFAULT_STRAIGHT_TOL, bootstrap: int = 0, seed=0,
-                        tables=None, overlay=None, label: str | None = None):
+                        tables=None, overlay=None, label: str | None = None, dangles: str = "prune"):
     """Analyse a vector map file (.geojson/.json, .wkt, .csv of segments) into a planar report.
 
     Traces are analysed with :func:`analyze_traces`, polygon maps with
@@ -252,9 +278,10 @@ def analyze_vector_file(path, *, area=None, mode: str = "geometric", snap=None,
     Returns
     -------
     Report
-        The planar report; ``extra`` holds ``node_counts``, ``topology_counts``
-        (fractopo-style I/Y/X/E counts) and ``vector`` (reader repairs, snapping
-        statistics).
+        The planar report of the closed mosaic; ``extra`` holds ``node_counts`` (of
+        that mosaic), ``network_node_counts`` (X/Y/T/I of the whole network, Y and T
+        split by angle), ``topology_counts`` (fractopo-style I/Y/X/E counts by number
+        of branches) and ``vector`` (reader repairs, snapping statistics).
     """
     from globalchart import __version__
     from globalchart._io import check_writable
@@ -270,17 +297,22 @@ def analyze_vector_file(path, *, area=None, mode: str = "geometric", snap=None,
     t_read = time.perf_counter() - t0
     common = {"mode": mode, "straight_tol": straight_tol, "snap": snap}
     if data.lines:
-        m, geom, stats, timings = _traces(data.lines, area=area_geom, params=None, **common)
+        m, geom, stats, timings = _traces(data.lines, area=area_geom, params=None, dangles=dangles, **common)
     else:
         m, geom, stats, timings = _polygons(data.polygons, frame=area_geom, params=None, **common)
-    extra = {"topology_counts": topology_counts(m),
+    topo = stats.pop("topology_counts", None) or topology_counts(m)
+    network_counts = stats.pop("network_node_counts", None) or m.counts()
+    extra = {"topology_counts": topo, "network_node_counts": network_counts,
              "vector": {"file": str(path), "kind": "traces" if data.lines else "polygons",
                         "crs": data.crs, "repairs": dict(data.repairs), **stats,
                         "n_branches": int(geom["branches"].size)}}
     warnings = [f"repaired: {n} {what}" for what, n in data.repairs.items()]
-    if extra["topology_counts"]["I"]:
-        warnings.append(f"{extra['topology_counts']['I']} free ends (I nodes): the network is not a closed "
-                        "mosaic; they are counted, not part of n̄")
+    if topo["I"]:
+        pruned = stats.get("n_dangling_branches_pruned", 0)
+        warnings.append(f"{topo['I']} free ends (I nodes): the network is not a closed mosaic; they are "
+                        "counted in topology_counts" + (f", and the {pruned} dangling branches were pruned "
+                        "before measuring the closed cells (dangles='keep' measures the whole network)"
+                        if pruned else ", not part of n̄"))
     params = {"file": str(path), "area": None if area is None else str(area) if isinstance(area, (str, Path))
               else "polygon", "seed": seed, "version": __version__}
     timings = {"read": t_read, **timings}

@@ -34,9 +34,11 @@ def test_trace_grid_clipped_to_area_gives_x_nodes_and_frame_e_nodes():
 def test_trace_ending_short_of_another_is_snapped_into_a_t():
     lines = _grid_lines(3) + [LineString([(1.5, 1.0 + 4e-4), (1.5, 2.0)])]  # 0.4 mm short at y = 1
     snapped = analyze_traces(lines, area=box(0, 0, 3, 3), snap=1e-3)
-    loose = analyze_traces(lines, area=box(0, 0, 3, 3), snap=1e-5)
+    loose = analyze_traces(lines, area=box(0, 0, 3, 3), snap=1e-5, dangles="keep")
     assert snapped.counts()["T_nodes"] == 2 and topology_counts(snapped)["I"] == 0
     assert loose.counts()["T_nodes"] == 1 and topology_counts(loose)["I"] == 1
+    pruned = analyze_traces(lines, area=box(0, 0, 3, 3), snap=1e-5).report()
+    assert (pruned.n_nodes, pruned.n_cells, pruned.v_mean) == (4, 1, 4.0)  # the dangle does not split
     r = snapped.report()
     assert r.n_mean == pytest.approx((4 * 4 + 2 * 2) / 6) and r.p == pytest.approx(4 / 6)
     assert r.v_formula == pytest.approx(v_planar(r.n_mean, r.p))
@@ -57,9 +59,10 @@ def test_y_versus_t_decided_by_angle():
 def test_duplicate_traces_and_free_ends_are_counted():
     # a grid line digitised twice (once backwards) and a short isolated trace
     lines = _grid_lines(3) + [LineString([(3, 1), (0, 1)]), LineString([(0.5, 0.5), (0.7, 0.6)])]
-    m = analyze_traces(lines, area=box(0, 0, 3, 3))
+    m = analyze_traces(lines, area=box(0, 0, 3, 3), dangles="keep")
     assert m.params["n_duplicates_removed"] == 1
     assert topology_counts(m)["I"] == 2 and m.report().n_nodes == 4
+    assert topology_counts(analyze_traces(lines, area=box(0, 0, 3, 3)))["I"] == 0  # pruned
 
 
 def test_without_area_the_outer_boundary_is_the_frame():
@@ -212,9 +215,12 @@ def test_kb11_reproduces_fractopo_node_counts(shared_data):
     for key, value in published.items():
         assert abs(topo[key] - value) <= 0.01 * value, (key, topo[key], value)
     # the report splits fractopo's Y into Y and T by angle; 4-branch T junctions come from X's side
-    nc = r.extra["node_counts"]
+    nc = r.extra["network_node_counts"]
     assert nc["Y_nodes"] > 0 and nc["T_nodes"] > 0
     assert nc["Y_nodes"] + nc["T_nodes"] + nc["X_nodes"] + nc["R_nodes"] == topo["Y"] + topo["X"]
     assert nc["I_nodes"] == topo["I"] and nc["frame_nodes"] == topo["E"]
+    # the means are over the closed cells (dangling branches pruned): inside the admissible domain
+    assert r.extra["node_counts"]["I_nodes"] == 0 and r.extra["vector"]["n_dangling_branches_pruned"] > 0
+    assert 0 < r.p < 1 and abs(r.v_mean - r.v_formula) < 0.5
     assert r.params["snap_default"] is True and r.params["snap"] > 0
     assert sum(r.extra["cell_areas"]) < 1237.91  # interior cells lie inside the 1237.9 m² area
