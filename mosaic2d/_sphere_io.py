@@ -87,7 +87,7 @@ def read_dig(path, text: str | None = None) -> list[SphereCell]:
             if m:
                 raise MosaicInputError(f"{path}: line {n}: coordinates before a title line; expected a block "
                                        "title (such as a plate code), lon,lat lines and an end marker")
-            title = s
+            title = " ".join(s.split()[:1])  # PB2002: the code, then attribution after byte 27
             continue
         if not m:
             raise MosaicInputError(f"{path}: line {n}: expected 'lon,lat' in block {title}, got {s!r:.40}")
@@ -162,6 +162,12 @@ def read_sphere_geojson(path, *, cell_key: str | None = None, text: str | None =
                 cell.holes.append(k > 0)
     if not cells:
         raise MosaicInputError(f"{path}: no Polygon features found")
+    if cell_key is None:
+        names = [c.name for c in cells.values()]
+        dup = sorted({n for n in names if names.count(n) > 1})
+        if dup:
+            repairs["hint"] = (f"{len(dup)} cell names occur in several features ({', '.join(dup[:6])}): "
+                               "if they are parts of one cell split at the antimeridian, pass --cell-key")
     return list(cells.values()), repairs
 
 

@@ -30,7 +30,8 @@ class TOL:
     ``snap_traces``: default snapping tolerance of traced maps, a fraction of the
     bounding-box diagonal (KB11, 58 m across: 1.2 mm, near fractopo's 1 mm).
     ``snap_polygons``: default for polygon maps, whose shared edges differ only by
-    rounding. ``merge``: end points closer than ``merge × snap`` are one node (as
+    rounding; it is also the floor of every snapping tolerance (smaller ones, 0
+    included, are raised to it so that noding stays robust). ``merge``: end points closer than ``merge × snap`` are one node (as
     fractopo does with its snapping threshold). ``min_branch``: branches shorter than
     ``min_branch × snap`` are snapping debris and dropped (fractopo: 1.01).
     ``fit``: branch directions are measured to the point ``fit × snap`` along the

@@ -217,6 +217,7 @@ def analyze_sphere_file(path, *, cell_key: str | None = None, snap_km: float = D
     t1 = time.perf_counter()
     m = spherical_mosaic(cells, snap_km=snap_km, radius_km=radius_km)
     t2 = time.perf_counter()
+    hint = repairs.pop("hint", None)
     for what, n in repairs.items():
         m.cleaning[what] = m.cleaning.get(what, 0) + n
     rel = m.area_mismatch / (4 * np.pi)
@@ -228,7 +229,7 @@ def analyze_sphere_file(path, *, cell_key: str | None = None, snap_km: float = D
             "cell only): fix the outlines, raise --snap-km, or pass --partial")
     report = m.report(label=label or Path(path).name.split(".")[0],
                       params={"file": str(path), "cell_key": cell_key, "version": __version__},
-                      timings={"read": t1 - t0, "topology": t2 - t1})
+                      timings={"read": t1 - t0, "topology": t2 - t1}, warnings=[hint] if hint else ())
     if tables is not None:
         m.write_tables(tables)
     if overlay is not None:

@@ -31,16 +31,21 @@ from .mosaic import PlanarMosaic
 __all__ = ["analyze_traces", "analyze_polygons", "analyze_vector_file", "topology_counts", "read_area"]
 
 
-def _check_snap(snap, default: float) -> tuple[float, bool]:
+def _check_snap(snap, default: float, floor: float) -> tuple[float, bool]:
+    """The snapping tolerance to use and whether it is the default.
+
+    Below ``floor`` (``TOL.snap_polygons`` of the map's size, rounding noise) the
+    noding would not be robust, so smaller values, 0 included, are raised to it.
+    """
     if snap is None:
-        return default, True
+        return max(default, floor), True
     try:
         snap = float(snap)
     except (TypeError, ValueError):
         raise MosaicTypeError(f"snap must be a number of map units, got {snap!r:.40}") from None
     if not (np.isfinite(snap) and snap >= 0):
         raise MosaicValueError(f"snap must be a finite number >= 0 (map units), got {snap}")
-    return snap, False
+    return max(snap, floor), False
 
 
 def _as_geoms(items, kinds, what: str) -> np.ndarray:
@@ -148,7 +153,7 @@ def _traces(traces, *, area, snap, mode, straight_tol, params, dangles="prune"):
     origin, lines, area_s = _shift(lines if area is None else np.concatenate([lines, [area]]), area)
     lines = lines[:-1] if area is not None else lines
     diag = bbox_diagonal(lines if area is None else np.concatenate([lines, [area_s]]))
-    snap, default = _check_snap(snap, TOL.snap_traces * diag)
+    snap, default = _check_snap(snap, TOL.snap_traces * diag, TOL.snap_polygons * diag)
     from ._vector_snap import prepare_traces
 
     branches, stats = prepare_traces(lines, area=area_s, snap=snap)
@@ -213,8 +218,9 @@ def _polygons(polygons, *, frame, mode, straight_tol, snap, params):
     if frame is not None:
         frame = read_area(frame)
     origin, polys, frame_s = _shift(polys, frame)
-    snap, default = _check_snap(snap, TOL.snap_polygons * bbox_diagonal(polys))
-    grid = snap if snap > 0 else None
+    diag = bbox_diagonal(polys)
+    snap, default = _check_snap(snap, TOL.snap_polygons * diag, TOL.snap_polygons * diag)
+    grid = snap
     if frame_s is not None:
         with np.errstate(divide="ignore", invalid="ignore"):  # spurious FP flags from GEOS on denormals
             polys = shapely.intersection(polys, frame_s, grid_size=grid)
