@@ -145,6 +145,10 @@ def network_mosaic(branches, *, snap: float, mode: str, straight_tol: float, ori
     length = shapely.length(br)
     keep = ~((ns == ne) & (length <= 2 * TOL.merge * snap))
     br, ns, ne, length = br[keep], ns[keep], ne[keep], length[keep]
+    # merged end points can make two branches identical (a sliver collapsed): keep one of each
+    _, first = np.unique(shapely.to_wkb(shapely.normalize(br)), return_index=True)
+    first = np.sort(first)
+    br, ns, ne, length = br[first], ns[first], ne[first], length[first]
     n_pruned = 0
     if prune and br.size:
         alive = _prune(ns, ne)
@@ -185,8 +189,8 @@ def network_mosaic(branches, *, snap: float, mode: str, straight_tol: float, ori
         left[loose] = right[loose] = face
     left[left == -2] = -1  # one side in a ring, the other the unbounded face
     right[right == -2] = -1
-    left = np.where(left >= 0, newid[np.maximum(left, 0)], -1)
-    right = np.where(right >= 0, newid[np.maximum(right, 0)], -1)
+    lut = np.append(newid, -1)  # index -1 (outside) maps to -1
+    left, right = lut[left], lut[right]
 
     # directions where each branch leaves its nodes, over a short fitting distance
     d = np.minimum(TOL.fit * snap, length / 2)

@@ -77,7 +77,8 @@ def test_cells_tile_the_area_for_any_segments(segs):
     if not lines:
         return
     m = analyze_traces(lines, area=box(0, 0, 10, 10), snap=1e-6)
-    assert m.cells["area"].sum() == pytest.approx(100.0, rel=1e-9)
+    # snapping may bend the frame through trace ends by at most the tolerance
+    assert m.cells["area"].sum() == pytest.approx(100.0, rel=1e-6)
     assert np.all(m.cells["v"] >= 0)
 
 
