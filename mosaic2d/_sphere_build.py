@@ -152,9 +152,12 @@ def _orient(rings, ring_cell, ring_hole, xyz):
         sel = comp == c
         if other[sel].sum() < area[sel].sum():
             area[sel] = other[sel]
+            flip[sel] = 1 - flip[sel]
     if conflicts:  # not orientable consistently: fall back to the smaller side of each ring
         area = np.minimum(left, FOUR_PI - left) * np.where(hole, -1, 1)
-    return area, conflicts // 2
+        flip = ((left > 2 * np.pi) ^ hole).astype(np.int64)
+    # flip[r] == 1: ring r as stored has its cell on the right (clockwise seen from outside)
+    return area, conflicts // 2, flip
 
 
 def build_topology(xyz_rings, ring_cell, ring_hole, names, *, snap_rad: float):
@@ -235,10 +238,10 @@ def build_topology(xyz_rings, ring_cell, ring_hole, names, *, snap_rad: float):
                "segments shared by more than two cells": int(np.sum(seg_cells > 2)),
                "branch points of fewer than three cells": int(np.sum((~is_node) & (deg > 2))),
                "cells without nodes": int(np.sum(v == 0))}
-    area, conflicts = _orient(rings, ring_cell, ring_hole, xyz)
+    area, conflicts, flip = _orient(rings, ring_cell, ring_hole, xyz)
     defects["rings that cannot be oriented consistently"] = conflicts
     cell_area = np.bincount(ring_cell, weights=area, minlength=n_cells)
     spikes = tips
     return {"xyz": xyz, "rings": rings, "node_ids": nodes, "n": n_at[nodes], "v": v, "cell_area": cell_area,
             "n_edges": n_edges, "euler": int(nodes.size - n_edges + n_cells), "cleaning": counts,
-            "spikes": spikes, "defects": defects}
+            "spikes": spikes, "defects": defects, "flip": flip, "is_node": is_node, "n_at": n_at}

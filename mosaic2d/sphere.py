@@ -37,20 +37,21 @@ EARTH_RADIUS_KM = 6371.0088
 DEFAULT_SNAP_KM = 1.0
 #: Cells covering the sphere to within this fraction of 4π are a complete mosaic; beyond it is an error.
 AREA_MISMATCH_TOL = 1e-3
-MODES = ("topological",)
+MODES = ("topological", "geometric")
 
 
 @dataclass(frozen=True)
 class SphericalMosaic:
     """A mosaic on the unit sphere: per-node and per-cell tables and what cleaning did.
 
-    ``nodes``: ``lon, lat, n``; ``cells``: ``name, v, area`` (steradians), ``lon, lat``
+    ``nodes``: ``lon, lat, n, cells_meeting, regular``; ``cells``: ``name, v, area`` (steradians), ``lon, lat``
     (a point inside for labels). ``cleaning`` counts repairs, ``defects`` what
     could not be repaired, ``spikes`` where zero-width spikes were removed.
     """
 
     nodes: dict
     cells: dict
+    mode: str
     n_edges: int
     euler: int
     cleaning: dict
@@ -97,8 +98,8 @@ class SphericalMosaic:
                  "defects": dict(self.defects), "spikes_removed": list(self.spikes),
                  "cells_by_v": {str(k): sorted(self.cells["name"][self.cells["v"] == k].tolist())
                                 for k in np.unique(self.cells["v"])}}
-        return spherical_report(self.nodes["n"], np.ones(nv, bool), self.cells["v"], mu=mu,
-                                n_edges=self.n_edges, euler=self.euler, mode="topological", label=label,
+        return spherical_report(self.nodes["n"], self.nodes["regular"], self.cells["v"], mu=mu,
+                                n_edges=self.n_edges, euler=self.euler, mode=self.mode, label=label,
                                 params={**self.params, **(params or {})}, timings=dict(timings or {}),
                                 warnings=warns, extra=extra)
 
@@ -119,7 +120,7 @@ class SphericalMosaic:
 
 
 def spherical_mosaic(cells, *, snap_km: float = DEFAULT_SNAP_KM, radius_km: float = EARTH_RADIUS_KM,
-                     mode: str = "topological", names=None) -> SphericalMosaic:
+                     mode: str = "topological", straight_tol: float = 15.0, names=None) -> SphericalMosaic:
     """Build a spherical mosaic from cells.
 
     Parameters
@@ -131,8 +132,13 @@ def spherical_mosaic(cells, *, snap_km: float = DEFAULT_SNAP_KM, radius_km: floa
     snap_km : float
         Vertices of different cells closer than this (on a sphere of
         ``radius_km``) are merged; 0 merges only points equal to rounding.
-    mode : {"topological"}
-        Geometric corners on the sphere are not implemented.
+    mode : {"topological", "geometric"}
+        Topological (default): every junction of three or more cells is a corner of
+        each, p = 1. Geometric: a corner is an interior angle (in the tangent plane,
+        between the great-circle edges to the neighbouring vertices) below
+        180° − ``straight_tol``; use it for straight-edged cells, not wiggly outlines.
+    straight_tol : float
+        θ_straight in degrees (geometric mode).
     names : list of str, optional
         Cell names for 3D input (default "0", "1", ...).
 
@@ -180,24 +186,36 @@ def spherical_mosaic(cells, *, snap_km: float = DEFAULT_SNAP_KM, radius_km: floa
     topo = build_topology(xyz_rings, ring_cell, ring_hole, cell_names, snap_rad=snap_km / radius_km)
     xyz = topo["xyz"]
     node_ll = xyz_to_lonlat(xyz[topo["node_ids"]])
-    # a label point per cell: the normalized mean of its vertices, pulled onto the sphere
     ring_cell = np.asarray(ring_cell)
+    # a label point per cell: the normalized mean of its vertices, pulled onto the sphere
     sums = np.zeros((len(cell_names), 3))
     for r, ids in enumerate(topo["rings"]):
         sums[ring_cell[r]] += xyz[ids].sum(axis=0)
     cell_ll = xyz_to_lonlat(np.where(np.linalg.norm(sums, axis=1, keepdims=True) > 0, sums, [[1, 0, 0]]))
-    nodes = {"lon": node_ll[:, 0], "lat": node_ll[:, 1], "n": topo["n"].astype(np.int64)}
-    cells_t = {"name": np.asarray(cell_names), "v": topo["v"].astype(np.int64), "area": topo["cell_area"],
+    meeting = topo["n"].astype(np.int64)
+    n, regular, v = meeting, np.ones(meeting.size, bool), topo["v"].astype(np.int64)
+    if mode == "geometric":
+        from ._sphere_corners import corner_counts
+
+        if not 0 <= straight_tol < 90:
+            raise MosaicValueError(f"straight_tol must be in [0, 90) degrees; got {straight_tol}")
+        n, regular, v = corner_counts(topo["rings"], topo["flip"], ring_cell, xyz, topo["is_node"],
+                                      topo["n_at"], len(cell_names), straight_tol)
+    nodes = {"lon": node_ll[:, 0], "lat": node_ll[:, 1], "n": n, "cells_meeting": meeting, "regular": regular}
+    cells_t = {"name": np.asarray(cell_names), "v": v, "area": topo["cell_area"],
                "lon": cell_ll[:, 0], "lat": cell_ll[:, 1]}
     params = {"mode": mode, "snap_km": float(snap_km), "radius_km": float(radius_km)}
-    return SphericalMosaic(nodes=nodes, cells=cells_t, n_edges=topo["n_edges"], euler=topo["euler"],
+    if mode == "geometric":
+        params["straight_tol"] = float(straight_tol)
+    return SphericalMosaic(nodes=nodes, cells=cells_t, mode=mode, n_edges=topo["n_edges"], euler=topo["euler"],
                            cleaning=topo["cleaning"], defects=topo["defects"], spikes=topo["spikes"],
                            params=params, geometry={"xyz": xyz, "rings": topo["rings"],
                                                     "ring_cell": ring_cell, "node_ids": topo["node_ids"]})
 
 
 def analyze_sphere_file(path, *, cell_key: str | None = None, snap_km: float = DEFAULT_SNAP_KM,
-                        radius_km: float = EARTH_RADIUS_KM, tables=None, overlay=None,
+                        radius_km: float = EARTH_RADIUS_KM, mode: str = "topological",
+                        straight_tol: float = 15.0, tables=None, overlay=None,
                         label: str | None = None, allow_partial: bool = False) -> Report:
     """Read a ``.dig`` or GeoJSON lon/lat cell file and give the spherical report.
 
@@ -215,7 +233,7 @@ def analyze_sphere_file(path, *, cell_key: str | None = None, snap_km: float = D
     t0 = time.perf_counter()
     cells, repairs = read_sphere_file(path, cell_key=cell_key)
     t1 = time.perf_counter()
-    m = spherical_mosaic(cells, snap_km=snap_km, radius_km=radius_km)
+    m = spherical_mosaic(cells, snap_km=snap_km, radius_km=radius_km, mode=mode, straight_tol=straight_tol)
     t2 = time.perf_counter()
     hint = repairs.pop("hint", None)
     for what, n in repairs.items():

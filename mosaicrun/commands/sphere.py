@@ -31,7 +31,10 @@ def add_arguments(parser) -> None:
                         help="with --sphere-radius: length of one map unit (or pixel) in the unit of R (default 1)")
     parser.add_argument("--area", metavar="FILE", help="with --sphere-radius: mapped area polygon file")
     parser.add_argument("--mode", choices=("geometric", "topological"), default=None,
-                        help="with --sphere-radius: corner counting (default geometric); the sphere is topological")
+                        help="corner counting: on the sphere topological by default (every junction of 3+ "
+                             "cells is a corner of each); a planar map with --sphere-radius geometric by default")
+    parser.add_argument("--straight-tol", type=float, default=15.0, metavar="DEG",
+                        help="geometric mode: an angle within this of 180° is straight, not a corner (default 15)")
     parser.add_argument("--tables", metavar="DIR", help="write nodes.csv and cells.csv into DIR")
     parser.add_argument("--overlay", metavar="PNG", help="draw the cells and nodes (global map for the sphere)")
     parser.add_argument("--label", help="label of the report (default: the file name)")
@@ -46,14 +49,15 @@ def run(args) -> int:
     if args.sphere_radius is None:
         from mosaic2d.sphere import DEFAULT_SNAP_KM, EARTH_RADIUS_KM, analyze_sphere_file
 
-        if args.area or args.mode:
-            raise MosaicValueError("--area and --mode apply to a planar map with --sphere-radius; "
-                                   "a spherical mosaic is read in topological mode")
+        if args.area:
+            raise MosaicValueError("--area applies to a planar map with --sphere-radius")
         snap = DEFAULT_SNAP_KM if args.snap_km is None else args.snap_km
         if not snap >= 0:
             raise MosaicValueError(f"--snap-km must be >= 0, got {snap}")
         report = analyze_sphere_file(args.file, cell_key=args.cell_key, snap_km=snap,
-                                     radius_km=args.radius_km or EARTH_RADIUS_KM, tables=args.tables,
+                                     radius_km=args.radius_km or EARTH_RADIUS_KM,
+                                     mode=args.mode or "topological", straight_tol=args.straight_tol,
+                                     tables=args.tables,
                                      overlay=args.overlay, label=args.label, allow_partial=args.partial)
     else:
         from mosaic2d.sphere import cap_report
@@ -63,6 +67,7 @@ def run(args) -> int:
             raise MosaicValueError("--cell-key, --snap-km and --partial apply to cells on the sphere, "
                                    "not to a planar map with --sphere-radius")
         base = analyze_vector_file(args.file, area=args.area, mode=args.mode or "geometric",
+                                   straight_tol=args.straight_tol,
                                    tables=args.tables, overlay=args.overlay, label=args.label)
         report = cap_report(base, sphere_radius=args.sphere_radius, scale=args.scale)
     emit_report(report, args.json)

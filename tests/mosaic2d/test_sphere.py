@@ -225,3 +225,35 @@ def test_pb2002_naive_reading_shows_the_false_junctions(shared_data):
     ids = np.unique(np.round(ring, 6), axis=0, return_inverse=True)[1].ravel()
     _, _, n_spike, tips = clean_ring(ids[:-1])
     assert n_spike == 4 and len(tips) == 2
+
+
+def _split_cube():
+    """The cube with its top face halved along x = 0: two T nodes on the side faces' straight edges."""
+    c = lambda *p: np.array(p, float)
+    top_w = [c(-1, -1, 1), c(0, -1, 1), c(0, 1, 1), c(-1, 1, 1)]
+    top_e = [c(0, -1, 1), c(1, -1, 1), c(1, 1, 1), c(0, 1, 1)]
+    faces = [top_w, top_e]
+    for f in ([0, 1, 3, 2], [4, 6, 7, 5], [0, 4, 5, 1], [2, 3, 7, 6], [0, 2, 6, 4]):
+        faces.append([_CUBE[i] for i in f])  # sides lack the midpoints: noding must insert them
+    return [[np.array(f)] for f in faces]
+
+
+def test_t_nodes_on_the_sphere_topological_and_geometric():
+    cells = _split_cube()
+    topo = spherical_mosaic(cells).report()
+    assert (topo.n_cells, topo.n_nodes, topo.n_edges, topo.euler) == (7, 10, 15, 2)
+    assert topo.n_mean == 3.0 and topo.p == 1.0 and topo.v_mean == pytest.approx(30 / 7)
+    assert topo.v_formula == pytest.approx(30 / 7)
+    geo = spherical_mosaic(cells, mode="geometric").report()
+    assert geo.mode == "geometric" and geo.n_irregular == 2
+    assert geo.n_mean == pytest.approx(2.8) and geo.p == pytest.approx(0.8) and geo.v_mean == 4.0
+    assert geo.v_formula == pytest.approx(4.0)  # the spherical formula holds with T nodes too
+
+
+@pytest.mark.parametrize("name", ["cube", "icosahedron", "truncated octahedron"])
+def test_geometric_mode_agrees_on_solids(name):
+    verts = SOLIDS[name][0] @ Rotation.random(random_state=3).as_matrix().T
+    cells = [[verts[f]] for f in _hull_faces(verts)]
+    a = spherical_mosaic(cells, mode="geometric").report()
+    b = spherical_mosaic(cells).report()
+    assert (a.n_mean, a.v_mean, a.p) == (b.n_mean, b.v_mean, b.p)
