@@ -257,3 +257,35 @@ def test_geometric_mode_agrees_on_solids(name):
     a = spherical_mosaic(cells, mode="geometric").report()
     b = spherical_mosaic(cells).report()
     assert (a.n_mean, a.v_mean, a.p) == (b.n_mean, b.v_mean, b.p)
+
+
+def test_open_rings_are_closed_and_counted_and_limits_named(tmp_path, monkeypatch):
+    from mosaic2d import _sphere_io
+
+    cells = _as_lonlat(_voronoi_cells(_random_points(16, 8)))
+    feats = [{"type": "Feature", "properties": {"id": k},
+              "geometry": {"type": "Polygon", "coordinates": [c.rings[0][:-1].tolist()]}}  # open rings
+             for k, c in enumerate(cells)]
+    path = tmp_path / "open.geojson"
+    path.write_text(json.dumps({"type": "FeatureCollection", "features": feats}))
+    r = analyze_sphere_file(path)
+    assert (r.n_cells, r.n_nodes, r.euler) == (16, 28, 2)
+    assert r.extra["cleaning"]["open rings closed"] == 16
+    assert any("16 open rings closed" in w for w in r.warnings)
+    monkeypatch.setattr(_sphere_io, "MAX_VERTICES", 50)
+    with pytest.raises(MosaicInputError, match="more than 50 vertices"):
+        analyze_sphere_file(path)
+
+
+def test_demo_step_writes_reports_and_pictures(tmp_path, samples):
+    from globalchart import read_report
+    from mosaicrun.commands import sphere
+
+    if not (samples / "pb2002" / "PB2002_plates.dig.txt").exists():
+        pytest.skip("samples/pb2002 missing")
+    reports, pictures = sphere.demo(tmp_path)
+    plates = read_report(reports[0])
+    assert (plates.n_cells, plates.n_nodes, plates.n_edges) == (52, 100, 150)
+    assert all(p.stat().st_size > 10_000 for p in pictures)
+    if len(reports) > 1:
+        assert read_report(reports[1]).extra["topology_counts"]["X"] == 268
