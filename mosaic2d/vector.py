@@ -313,6 +313,9 @@ def analyze_vector_file(path, *, area=None, mode: str = "geometric", snap=None,
                         "crs": data.crs, "repairs": dict(data.repairs), **stats,
                         "n_branches": int(geom["branches"].size)}}
     warnings = [f"repaired: {n} {what}" for what, n in data.repairs.items()]
+    if any(code in data.crs.upper() for code in ("4326", "CRS84", "4258")):
+        warnings.append(f"the file's CRS is {data.crs}: lon/lat degrees distort lengths and angles; "
+                        "reproject to a projected CRS, or use 'mosaic sphere' for cells on the globe")
     if topo["I"]:
         pruned = stats.get("n_dangling_branches_pruned", 0)
         warnings.append(f"{topo['I']} free ends (I nodes): the network is not a closed mosaic; they are "

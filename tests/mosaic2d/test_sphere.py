@@ -289,3 +289,25 @@ def test_demo_step_writes_reports_and_pictures(tmp_path, samples):
     assert all(p.stat().st_size > 10_000 for p in pictures)
     if len(reports) > 1:
         assert read_report(reports[1]).extra["topology_counts"]["X"] == 268
+
+
+def test_cli_planar_map_on_a_sphere(tmp_path):
+    import shapely
+    from shapely.geometry import box
+
+    pts = shapely.multipoints(np.random.default_rng(1).uniform(0, 10, (80, 2)))
+    polys = shapely.get_parts(shapely.intersection(shapely.get_parts(shapely.voronoi_polygons(pts)),
+                                                   box(0, 0, 10, 10)))
+    f = tmp_path / "cells.geojson"
+    f.write_text(json.dumps({"type": "FeatureCollection", "crs": {"type": "name", "properties": {
+        "name": "urn:ogc:def:crs:OGC:1.3:CRS84"}}, "features": [
+        {"type": "Feature", "properties": {}, "geometry": json.loads(shapely.to_geojson(p))} for p in polys]}))
+    out = tmp_path / "r.json"
+    assert main(["sphere", str(f), "--sphere-radius", "20", "--mode", "topological", "--json", str(out)]) == 0
+    r = json.loads(out.read_text())
+    cap = r["sphere_cap"]
+    assert r["kind"] == "planar" and cap["sphere_radius"] == 20.0 and cap["mu"] > 0
+    assert cap["v_formula_planar"] == pytest.approx(r["v_formula"])
+    assert cap["v_formula_spherical"] < cap["v_formula_planar"]
+    assert any("lon/lat degrees distort" in w for w in r["warnings"])
+    assert main(["sphere", str(f), "--sphere-radius", "20", "--cell-key", "x"]) == 2
