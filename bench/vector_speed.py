@@ -97,13 +97,18 @@ def main() -> None:
         box = shapely.box(0, 0, 100, 100)
         tb = _median_time(lambda: shapely.unary_union(segs), repeat=3)
         ta = _median_time(lambda: analyze_traces(segs, area=box), repeat=3)
-        scale_rows.append([n, ta, tb, ta / tb])
-    scale = table(["traces", "analysis s", "unary_union s", "ratio"], scale_rows)
+        m = analyze_traces(segs, area=box, dangles="keep")
+        junctions = int(m.nodes["is_node"].sum())
+        scale_rows.append([n, junctions, ta, tb, ta / tb, 1e6 * ta / max(junctions, 1)])
+    scale = table(["traces", "junctions", "analysis s", "unary_union s", "ratio", "µs per junction"],
+                  scale_rows)
     print(scale)
     update_section("vector_speed", "## Traced maps and spherical mosaics (bench/vector_speed.py)\n\n"
                    + speed + "\n\nSnapping tolerance vs KB11 node counts (whole network; means over "
                    "the closed cells):\n\n" + snaps + "\n\nSnapping distance vs PB2002 counts:\n\n" + sph
-                   + "\n\nScaling with random straight traces in a 100 × 100 square:\n\n" + scale)
+                   + "\n\nScaling with random straight traces (1 to 8 long) in a 100 × 100 square: the work grows with "
+                   "the number of junctions, which grows as the square of the number of traces here:\n\n"
+                   + scale)
 
 
 if __name__ == "__main__":
