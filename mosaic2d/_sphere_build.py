@@ -143,16 +143,24 @@ def _orient(rings, ring_cell, ring_hole, xyz):
     def contribution(f):
         return np.where(f == 1, FOUR_PI - left, left) - FOUR_PI * hole
 
-    area = contribution(flip)
-    other = contribution(1 - flip)
-    # per connected piece of the mosaic, the orientation with the smaller total area is the cells'
-    # (for a complete sphere the other one sums to 4π(N − 1))
-    comps = np.unique(comp)
-    for c in comps:
+    # Per connected piece of the mosaic choose the orientation that leaves no cell with a negative
+    # area or one above 4π, then the smaller total (for a complete sphere the other sums to
+    # 4π(N − 1)). A piece inside a hole ties on the total; the cell areas decide. Two sweeps, largest
+    # pieces first, since a cell with a hole spans two pieces.
+    comps, sizes = np.unique(comp, return_counts=True)
+    ring_cell = np.asarray(ring_cell)
+    n_cells = int(ring_cell.max()) + 1
+    for c in np.tile(comps[np.argsort(-sizes, kind="stable")], 2):
         sel = comp == c
-        if other[sel].sum() < area[sel].sum():
-            area[sel] = other[sel]
-            flip[sel] = 1 - flip[sel]
+        scores = []
+        for f in (flip, np.where(sel, 1 - flip, flip)):
+            a = contribution(f)
+            cell = np.bincount(ring_cell, weights=a, minlength=n_cells)
+            bad = int(np.sum((cell < -1e-9) | (cell > FOUR_PI * (1 + 1e-9))))
+            scores.append((bad, float(a[sel].sum())))
+        if scores[1] < scores[0]:
+            flip = np.where(sel, 1 - flip, flip)
+    area = contribution(flip)
     if conflicts:  # not orientable consistently: fall back to the smaller side of each ring
         area = np.minimum(left, FOUR_PI - left) * np.where(hole, -1, 1)
         flip = ((left > 2 * np.pi) ^ hole).astype(np.int64)

@@ -311,3 +311,22 @@ def test_cli_planar_map_on_a_sphere(tmp_path):
     assert cap["v_formula_spherical"] < cap["v_formula_planar"]
     assert any("lon/lat degrees distort" in w for w in r["warnings"])
     assert main(["sphere", str(f), "--sphere-radius", "20", "--cell-key", "x"]) == 2
+
+
+def test_a_cell_with_a_hole_round_the_pole():
+    # the cube's top face (round the north pole) as an annulus with a hole, and the hole as its own cell
+    faces = _hull_faces(_CUBE)
+    top = next(f for f in faces if _CUBE[f][:, 2].min() > 0)
+    ring = lambda xyz: np.vstack([xyz_to_lonlat(xyz), xyz_to_lonlat(xyz[:1])])
+    inner = _CUBE[top] * [0.5, 0.5, 1.0]
+    cells = [SphereCell(str(k), [ring(_CUBE[f])], [False]) for k, f in enumerate(faces) if f is not top]
+    cells.append(SphereCell("annulus", [ring(_CUBE[top]), ring(inner[::-1])], [False, True]))
+    cells.append(SphereCell("hole", [ring(inner)], [False]))
+    m = spherical_mosaic(cells)
+    assert m.cells["area"].sum() == pytest.approx(4 * np.pi, rel=1e-9)
+    area = dict(zip(m.cells["name"], m.cells["area"]))
+    assert area["annulus"] + area["hole"] == pytest.approx(4 * np.pi / 6, rel=1e-9)
+    assert 0 < area["hole"] < area["annulus"]
+    r = m.report()
+    assert r.n_nodes == 8 and m.defects["cells without nodes"] == 1  # the hole touches one cell only
+    assert any("cells without nodes" in w for w in r.warnings)
