@@ -279,7 +279,9 @@ def analyze_vector_file(path, *, area=None, mode: str = "geometric", snap=None,
 
     Traces are analysed with :func:`analyze_traces`, polygon maps with
     :func:`analyze_polygons` (``area`` then is the frame). Writes ``nodes.csv``
-    and ``cells.csv`` into ``tables`` and a picture to ``overlay`` when given.
+    and ``cells.csv`` (the closed mosaic) and, for traces with pruned dangles,
+    ``network_nodes.csv`` (every node, free ends included) into ``tables``, and a
+    picture to ``overlay``, when given.
 
     Returns
     -------
@@ -329,6 +331,12 @@ def analyze_vector_file(path, *, area=None, mode: str = "geometric", snap=None,
                       timings=timings, extra=extra, warnings=warnings)
     if tables is not None:
         m.write_tables(tables)
+        if geom.get("n_pruned"):  # the whole network's nodes too, free ends included
+            from globalchart._io import atomic_write_text
+
+            from .mosaic import _csv
+
+            atomic_write_text(Path(tables) / "network_nodes.csv", _csv(geom["network"].nodes))
     if overlay is not None:
         from ._vector_plot import plot_vector_overlay
 

@@ -208,9 +208,11 @@ def test_wrong_types_from_the_api():
 
 # -- real data ----------------------------------------------------------------------------------
 
-def test_kb11_reproduces_fractopo_node_counts(shared_data):
+def test_kb11_reproduces_fractopo_node_counts(shared_data, tmp_path):
     kb = shared_data / "kb11"
-    r = analyze_vector_file(kb / "KB11_traces.geojson", area=kb / "KB11_area.geojson")
+    r = analyze_vector_file(kb / "KB11_traces.geojson", area=kb / "KB11_area.geojson", tables=tmp_path)
+    kinds = [line.split(",")[2] for line in (tmp_path / "network_nodes.csv").read_text().splitlines()[1:]]
+    assert kinds.count("I") == 476
     topo = r.extra["topology_counts"]
     published = {"X": 268, "Y": 826, "I": 476, "E": 114}  # fractopo, Y lumping Y and T
     for key, value in published.items():
