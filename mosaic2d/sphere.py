@@ -222,6 +222,20 @@ def analyze_sphere_file(path, *, cell_key: str | None = None, snap_km: float = D
     Raises :class:`MosaicInputError` when the cells cover the sphere with gaps or
     overlaps beyond :data:`AREA_MISMATCH_TOL` of 4π (the message gives the
     mismatch), unless ``allow_partial``.
+
+    Examples
+    --------
+    The octahedron as a .dig file: eight octants meeting four at each of six nodes.
+
+    >>> import tempfile, pathlib
+    >>> octants = [[(lo, 0), (lo + 90, 0), (0, pole)] for lo in (0, 90, 180, 270) for pole in (90, -90)]
+    >>> blocks = [[f"O{k}"] + [f"{x},{y}" for x, y in o + o[:1]] + ["*** end of line segment ***"]
+    ...           for k, o in enumerate(octants)]
+    >>> path = pathlib.Path(tempfile.mkdtemp()) / "octa.dig"
+    >>> _ = path.write_text(chr(10).join(line for b in blocks for line in b))
+    >>> r = analyze_sphere_file(path)
+    >>> (r.n_cells, r.n_nodes, r.n_edges, r.euler, r.n_mean, r.v_mean, round(r.v_formula, 12))
+    (8, 6, 12, 2, 4.0, 3.0, 3.0)
     """
     from globalchart import __version__
     from globalchart._io import check_writable

@@ -290,6 +290,19 @@ def analyze_vector_file(path, *, area=None, mode: str = "geometric", snap=None,
         that mosaic), ``network_node_counts`` (X/Y/T/I of the whole network, Y and T
         split by angle), ``topology_counts`` (fractopo-style I/Y/X/E counts by number
         of branches) and ``vector`` (reader repairs, snapping statistics).
+
+    Examples
+    --------
+    A CSV of segments: a cross in a square frame and one crack ending inside a cell
+    (three branches where it starts, a free end; pruned, the closed mosaic has the X only).
+
+    >>> import tempfile, pathlib
+    >>> folder = pathlib.Path(tempfile.mkdtemp())
+    >>> _ = (folder / "cracks.csv").write_text("x1,y1,x2,y2\\n0,2,4,2\\n2,0,2,4\\n1,2,1,3\\n"
+    ...                                        "0,0,4,0\\n4,0,4,4\\n4,4,0,4\\n0,4,0,0\\n")
+    >>> r = analyze_vector_file(folder / "cracks.csv")
+    >>> r.extra["topology_counts"], r.n_nodes, r.n_cells_total
+    ({'I': 1, 'K': 0, 'Y': 1, 'X': 1, 'E': 4}, 1, 4)
     """
     from globalchart import __version__
     from globalchart._io import check_writable
