@@ -57,14 +57,71 @@ def _check_ring(arr: np.ndarray, path, name: str) -> None:
                                "a cell needs at least 3")
 
 
+_BOUNDARY_TITLE = re.compile(r"^([A-Za-z0-9]{2})[-/\\]([A-Za-z0-9]{2})$")
+
+
+#: Boundary segments of one plate are joined end to start when their ends are closer than this
+#: (degrees of arc; PB2002 writes the three ends at a triple junction up to ~0.3 km apart).
+BOUNDARY_JOIN_DEG = 0.05
+
+
+def _chain(name: str, pieces: list, path) -> list:
+    """Join directed polylines end to start (nearest start within BOUNDARY_JOIN_DEG) into closed rings."""
+    from ._spherical_geom import lonlat_to_xyz
+
+    starts = lonlat_to_xyz(np.array([p[0] for p in pieces]))
+    ends = lonlat_to_xyz(np.array([p[-1] for p in pieces]))
+    reach = 2 * np.sin(np.radians(BOUNDARY_JOIN_DEG) / 2)
+    used = np.zeros(len(pieces), bool)
+    rings = []
+    for k0 in range(len(pieces)):
+        if used[k0]:
+            continue
+        ring, k = [], k0
+        while True:
+            used[k] = True
+            ring.append(pieces[k])
+            d = np.linalg.norm(starts - ends[k], axis=1)
+            d[used & (np.arange(len(pieces)) != k0)] = np.inf
+            j = int(np.argmin(d))
+            if d[j] > reach:
+                raise MosaicInputError(f"{path}: the boundaries of plate {name} do not close: no segment "
+                                       f"starts near lon {pieces[k][-1][0]:g}, lat {pieces[k][-1][1]:g}")
+            if j == k0:
+                break
+            k = j
+        rings.append(np.vstack([r[:-1] for r in ring] + [ring[0][:1]]))
+    return rings
+
+
+def cells_from_boundaries(blocks, path) -> list[SphereCell]:
+    """Plates from PB2002-style boundary segments titled ``LL-RR`` (left and right plate, seen from outside).
+
+    Each segment is the left plate's boundary walked counter-clockwise, the
+    right plate's walked backwards; each plate's segments are chained into rings.
+    """
+    pieces: dict = {}
+    for title, arr in blocks:
+        m = _BOUNDARY_TITLE.match(title)
+        if not m:
+            raise MosaicInputError(f"{path}: block {title} is neither a closed outline nor a boundary titled "
+                                   "like 'AF-AN' (left and right plate)")
+        left, right = m.groups()
+        pieces.setdefault(left, []).append(arr)
+        pieces.setdefault(right, []).append(arr[::-1])
+    return [SphereCell(name, rings, [False] * len(rings))
+            for name, rings in ((n, _chain(n, p, path)) for n, p in pieces.items())]
+
+
 def read_dig(path, text: str | None = None) -> list[SphereCell]:
     """Read a PB2002-style ``.dig`` file: a title line, ``lon,lat`` lines, an end marker, repeated.
 
-    A block whose first and last points differ is not a closed outline (a
-    boundaries file such as PB2002_boundaries.dig.txt) and is refused.
+    Blocks that are closed outlines are cells (PB2002_plates.dig.txt). A file of
+    open blocks titled ``LL-RR`` (PB2002_boundaries.dig.txt: the plates on the left
+    and right of each segment) is assembled into cells by :func:`cells_from_boundaries`.
     """
     text = read_text(path, what="dig file") if text is None else text
-    cells, title, pts, n_vertices = [], None, [], 0
+    cells, open_blocks, title, pts, n_vertices = [], [], None, [], 0
     for n, line in enumerate(text.splitlines(), 1):
         s = line.strip()
         if not s:
@@ -73,13 +130,14 @@ def read_dig(path, text: str | None = None) -> list[SphereCell]:
             if title is None or not pts:
                 raise MosaicInputError(f"{path}: line {n}: end marker without a title and points before it")
             arr = np.asarray(pts, dtype=float)
-            if len(cells) >= MAX_FEATURES:
-                raise MosaicInputError(f"{path}: more than {MAX_FEATURES} cells; split the file")
-            _check_ring(arr, path, title)
-            if np.max(np.abs(arr[0] - arr[-1])) > 1e-6:
-                raise MosaicInputError(f"{path}: block {title} is not a closed outline (first point != last); "
-                                       "give the plates file (closed outlines), not a boundaries file")
-            cells.append(SphereCell(title, [arr], [False]))
+            if len(cells) + len(open_blocks) >= MAX_FEATURES:
+                raise MosaicInputError(f"{path}: more than {MAX_FEATURES} blocks; split the file")
+            _check_lonlat(arr, path, title)
+            if arr.shape[0] >= 2 and np.max(np.abs(arr[0] - arr[-1])) > 1e-6:
+                open_blocks.append((title, arr))
+            else:
+                _check_ring(arr, path, title)
+                cells.append(SphereCell(title, [arr], [False]))
             title, pts = None, []
             continue
         m = _NUM.match(s)
@@ -100,6 +158,11 @@ def read_dig(path, text: str | None = None) -> list[SphereCell]:
             raise MosaicInputError(f"{path}: more than {MAX_VERTICES} vertices; simplify the outlines")
     if title is not None or pts:
         raise MosaicInputError(f"{path}: the last block ({title}) has no end marker '{END_MARK}'")
+    if open_blocks and cells:
+        raise MosaicInputError(f"{path}: mixes closed outlines ({cells[0].name}) and open segments "
+                               f"({open_blocks[0][0]}); give one kind")
+    if open_blocks:
+        cells = cells_from_boundaries(open_blocks, path)
     if not cells:
         raise MosaicInputError(f"{path}: no cells found; expected blocks of a title, lon,lat lines, '{END_MARK}'")
     return cells

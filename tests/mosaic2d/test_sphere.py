@@ -154,7 +154,8 @@ def test_overlap_is_reported(tmp_path):
     ("AF\n 1,2\n 3,4\n 5,6\n 1,2\n", "no end marker"),
     ("AF\n 1,95\n 3,4\n 5,6\n 1,95\n*** end of line segment ***\n", "latitude 95 is out of range"),
     ("AF\n 1,2\n 3,4\n 1,2\n*** end of line segment ***\n", "fewer than 3 distinct points"),
-    ("AF\n 1,2\n 3,4\n 5,6\n*** end of line segment ***\n", "not a closed outline"),
+    ("AF\n 1,2\n 3,4\n 5,6\n*** end of line segment ***\n", "neither a closed outline nor a boundary"),
+    ("AF-AN\n 1,2\n 3,4\n 5,6\n*** end of line segment ***\n", "boundaries of plate AF do not close"),
     ("AF\n 1,2\n x,4\n*** end of line segment ***\n", "expected 'lon,lat'"),
     ('{"type": "Point", "coordinates": [0, 0]}', "is a Point; a spherical mosaic needs cells"),
     ('{"type": "Polygon", "coordinates": [[[0, 0], [400, 0], [0, 1], [0, 0]]]}', "longitude 400"),
@@ -212,6 +213,12 @@ def test_pb2002_plates(shared_data, tmp_path, name, key, capsys):
     assert any("spike removed from cell MS" in w for w in r["warnings"])
     assert (tmp_path / "plates.png").stat().st_size > 10_000
     assert "spike removed from cell MS" in capsys.readouterr().out
+
+
+def test_pb2002_boundaries_file_builds_the_same_plates(shared_data):
+    r = analyze_sphere_file(shared_data / "pb2002" / "PB2002_boundaries.dig.txt")
+    assert (r.n_cells, r.n_nodes, r.n_edges, r.euler) == (52, 100, 150, 2)
+    assert round(r.v_mean, 3) == 5.769 and round(r.mu, 4) == 0.0263
 
 
 def test_pb2002_naive_reading_shows_the_false_junctions(shared_data):
