@@ -53,10 +53,13 @@ def main() -> None:
     t_read = _median_time(lambda: read_sphere_file(dig))
     t_dig = _median_time(lambda: analyze_sphere_file(dig))
     t_gj = _median_time(lambda: analyze_sphere_file(gj, cell_key="Code"))
+    bnd = pb / "PB2002_boundaries.dig.txt"
+    t_bnd = _median_time(lambda: analyze_sphere_file(bnd)) if bnd.exists() else float("nan")
     rows = [["KB11 traces (707 traces, area clip)", t_kb, "shapely unary_union of raw traces", t_base,
              t_kb / t_base],
             ["PB2002 plates .dig (52 cells)", t_dig, "reading the .dig file", t_read, t_dig / t_read],
-            ["PB2002 plates GeoJSON --cell-key Code", t_gj, "reading the .dig file", t_read, t_gj / t_read]]
+            ["PB2002 plates GeoJSON --cell-key Code", t_gj, "reading the .dig file", t_read, t_gj / t_read],
+            ["PB2002 boundaries .dig (229 segments)", t_bnd, "reading the .dig file", t_read, t_bnd / t_read]]
     speed = table(["analysis", "median s", "baseline", "baseline s", "ratio"], rows)
     print(speed)
 
