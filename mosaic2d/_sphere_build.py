@@ -84,18 +84,17 @@ def _node_rings(rings, xyz: np.ndarray, tol: float):
                        np.einsum("ij,ij->i", pa[seg], xyz[cand]))
     order = np.lexsort((along, seg))
     seg, cand = seg[order], cand[order]
-    # rebuild each ring: after segment i's start vertex come the vertices inserted on it
+    # rebuild each ring: after segment i's start vertex come the vertices inserted on it, in order
+    n_ins = np.bincount(seg, minlength=a.size)
+    slot = np.concatenate([[0], np.cumsum(1 + n_ins)[:-1]])  # where each original vertex lands
+    flat = np.empty(a.size + seg.size, np.int64)
+    flat[slot] = a
+    rank = np.arange(seg.size) - np.searchsorted(seg, seg)  # order among the insertions of a segment
+    flat[slot[seg] + 1 + rank] = cand
     sizes = np.array([r.size for r in rings])
-    inserted_after = np.searchsorted(seg, np.arange(a.size + 1))
-    out = []
-    for r, start in enumerate(np.concatenate([[0], np.cumsum(sizes)[:-1]])):
-        pieces = []
-        for i in range(start, start + sizes[r]):
-            pieces.append([a[i]])
-            lo, hi = inserted_after[i], inserted_after[i + 1]
-            if hi > lo:
-                pieces.append(cand[lo:hi])
-        out.append(np.concatenate(pieces).astype(np.int64))
+    ring_end = np.cumsum(sizes)
+    bounds = np.concatenate([[0], slot[ring_end[:-1]], [flat.size]])
+    out = [flat[bounds[r]:bounds[r + 1]] for r in range(len(rings))]
     return out, int(seg.size)
 
 
