@@ -1,0 +1,134 @@
+"""The split kernel: every active cell cut by its own plane, in one vectorized pass (private).
+
+Algorithm (per cell, all cells at once): classify vertices as +, - or on the
+plane with the tolerance of :mod:`mosaic3d._tol`; a cell splits only if it has
+vertices strictly on both sides. Edges with ends strictly on opposite sides get
+one new vertex, computed from the edge's lower-indexed end so the two faces
+sharing the edge get bit-identical points. Each face loop is clipped
+(Sutherland–Hodgman), faces left with no strict vertex on a side are dropped
+from that side, and the cap face (on-plane vertices and crossings) is sorted by
+angle about its mean, reversed between the two children so both stay outward.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from . import _tol
+from ._geometry import volumes_centroids
+from ._index import next_in_group, offsets_from_counts, ranges
+from .cells import Cells, concat_cells
+
+
+def classify(cells: Cells, normals, offsets) -> tuple[np.ndarray, np.ndarray]:
+    """Signed distances (M,) with on-plane vertices snapped to 0, and sides (M,) in {-1, 0, 1}."""
+    verts = cells.vertices
+    vcell = cells.vertex_cell
+    if normals.ndim == 1:
+        s = verts @ normals - offsets
+    else:
+        s = np.einsum("ij,ij->i", verts, normals[vcell]) - offsets[vcell]
+    starts = cells.offsets[:-1]
+    extent = np.maximum.reduceat(verts, starts, axis=0) - np.minimum.reduceat(verts, starts, axis=0)
+    tol = (_tol.PLANE * extent.max(axis=1))[vcell]
+    side = (s > tol).astype(np.int8) - (s < -tol).astype(np.int8)
+    s = np.where(side == 0, 0.0, s)
+    return s, side
+
+
+def split_kernel(cells: Cells, normals, offsets, plane_ids, active=None):
+    """Split every active cell its plane crosses; returns ``(new_cells, parent, split_index)``.
+
+    ``normals`` (3,) or (K, 3), ``offsets`` scalar or (K,), ``plane_ids`` int or (K,)
+    (rows of ``cells.planes`` for the cap faces), ``active`` (K,) bool or None.
+    New cells: the unsplit ones in order, then the + parts, then the - parts.
+    """
+    k = cells.n_cells
+    normals = np.asarray(normals, dtype=np.float64)
+    offsets = np.asarray(offsets, dtype=np.float64)
+    s, side = classify(cells, normals, offsets)
+    vcell = cells.vertex_cell
+    split = (np.bincount(vcell[side > 0], minlength=k) > 0) & (np.bincount(vcell[side < 0], minlength=k) > 0)
+    if active is not None:
+        split &= active
+    sidx = np.flatnonzero(split)
+    if sidx.size == 0:
+        return cells, np.arange(k, dtype=np.int64), sidx
+    n_s = sidx.size
+    # -- gather the split cells: vertices, faces, corners ------------------------
+    nv = cells.v[sidx]
+    vidx = ranges(cells.offsets[sidx], nv)
+    vstart = offsets_from_counts(nv)[:-1]
+    vcell_s = np.repeat(np.arange(n_s, dtype=np.int64), nv)
+    nf = cells.f[sidx]
+    fidx = ranges(cells.cell_face_offsets[sidx], nf)
+    fcell_s = np.repeat(np.arange(n_s, dtype=np.int64), nf)
+    flen = np.diff(cells.face_offsets)[fidx]
+    cidx = ranges(cells.face_offsets[fidx], flen)
+    cface = np.repeat(np.arange(fidx.size, dtype=np.int64), flen)
+    ca = vstart[fcell_s[cface]] + cells.faces[cidx]       # corner -> candidate (old vertex) id
+    cb = ca[next_in_group(offsets_from_counts(flen))]
+    sd, sv, v_old = side[vidx], s[vidx], cells.vertices[vidx]
+    sa, sb = sd[ca], sd[cb]
+    cross = (sa.astype(np.int16) * sb) < 0
+    # -- one new vertex per crossing edge, bit-identical from both faces --------
+    n_old = vidx.size
+    lo, hi = np.minimum(ca, cb)[cross], np.maximum(ca, cb)[cross]
+    ukey, inv = np.unique(lo * n_old + hi, return_inverse=True)
+    ulo, uhi = ukey // n_old, ukey % n_old
+    t = sv[ulo] / (sv[ulo] - sv[uhi])
+    p_new = v_old[ulo] + t[:, None] * (v_old[uhi] - v_old[ulo])
+    cand_xyz = np.concatenate([v_old, p_new])
+    cand_cell = np.concatenate([vcell_s, vcell_s[ulo]])
+    cand_side = np.concatenate([sd, np.zeros(ukey.size, dtype=np.int8)])
+    xid = np.full(ca.size, -1, dtype=np.int64)
+    xid[cross] = n_old + inv.ravel()
+    # -- cap polygon: on-plane candidates by angle about their mean -------------
+    cap = np.flatnonzero(cand_side == 0)
+    cap_cell = cand_cell[cap]
+    n_cap = np.bincount(cap_cell, minlength=n_s)
+    nrm = np.broadcast_to(normals if normals.ndim == 1 else normals[sidx], (n_s, 3))
+    axis = np.eye(3)[np.argmin(np.abs(nrm), axis=1)]
+    u = np.cross(nrm, axis)
+    u /= np.linalg.norm(u, axis=1)[:, None]
+    w = np.cross(nrm, u)                                  # (u, w, n) right-handed
+    mean = np.stack([np.bincount(cap_cell, weights=cand_xyz[cap, j], minlength=n_s) for j in range(3)], 1)
+    mean /= np.maximum(n_cap, 1)[:, None]
+    d = cand_xyz[cap] - mean[cap_cell]
+    angle = np.arctan2(np.einsum("ij,ij->i", d, w[cap_cell]), np.einsum("ij,ij->i", d, u[cap_cell]))
+    cap_planes = np.broadcast_to(np.asarray(plane_ids, dtype=np.int64), (k,))[sidx]
+    children = []
+    for sigma in (1, -1):
+        # vertices of this side's children, grouped by cell, original order kept
+        kept = np.flatnonzero(cand_side * sigma >= 0)
+        order = kept[np.argsort(cand_cell[kept], kind="stable")]
+        cnt_v = np.bincount(cand_cell[order], minlength=n_s)
+        local = np.full(cand_xyz.shape[0], -1, dtype=np.int64)
+        local[order] = np.arange(order.size) - offsets_from_counts(cnt_v)[:-1][cand_cell[order]]
+        # clipped faces: each corner gives its start vertex (if kept) then its crossing
+        ent = np.stack([ca, xid], axis=1).ravel()
+        ok = np.stack([sa * sigma >= 0, cross], axis=1).ravel()
+        ent, ent_face = ent[ok], np.repeat(cface, 2)[ok]
+        cnt = np.bincount(ent_face, minlength=fidx.size)
+        strict = np.bincount(cface[sa == sigma], minlength=fidx.size) > 0
+        keep_face = (cnt >= 3) & strict
+        ent = ent[keep_face[ent_face]]
+        kf = np.flatnonzero(keep_face)
+        cap_order = cap[np.lexsort((-sigma * angle, cap_cell))]
+        face_cell = np.concatenate([fcell_s[kf], np.arange(n_s)])
+        face_len = np.concatenate([cnt[kf], n_cap])
+        face_plane = np.concatenate([cells.face_plane[fidx[kf]], cap_planes])
+        entries = np.concatenate([ent, cap_order])
+        forder = np.argsort(face_cell, kind="stable")     # caps last within each cell
+        entries = entries[ranges(offsets_from_counts(face_len)[:-1][forder], face_len[forder])]
+        fo = offsets_from_counts(face_len[forder])
+        cfo = offsets_from_counts(np.bincount(face_cell, minlength=n_s))
+        off = offsets_from_counts(cnt_v)
+        faces = local[entries]
+        verts = cand_xyz[order]
+        vol, _ = volumes_centroids(verts, off, faces, fo, cfo)
+        children.append(Cells(verts, off, faces, fo, cfo, face_plane[forder], cells.planes,
+                              cells.plane_boundary, vol, cells.realization[sidx]))
+    keep = np.flatnonzero(~split)
+    out = concat_cells([cells.take(keep)] + children, shared_planes=True)
+    return out, np.concatenate([keep, sidx, sidx]), sidx
