@@ -45,7 +45,7 @@ def box(lo=(0.0, 0.0, 0.0), hi=(1.0, 1.0, 1.0)) -> Cells:
     corners = np.where(np.stack([idx & 1, idx >> 1 & 1, idx >> 2 & 1], 1).astype(bool), hi, lo)
     planes = np.zeros((6, 4))
     for axis in range(3):
-        planes[2 * axis, axis], planes[2 * axis, 3] = -1.0, -lo[axis]
+        planes[2 * axis, axis], planes[2 * axis, 3] = -1.0, 0.0 - lo[axis]
         planes[2 * axis + 1, axis], planes[2 * axis + 1, 3] = 1.0, hi[axis]
     return Cells(corners, np.array([0, 8]), _BOX_FACES.ravel(), np.arange(0, 25, 4),
                  np.array([0, 6]), np.arange(6), planes, np.ones(6, dtype=bool),
@@ -101,7 +101,7 @@ def split(cells: Cells, normal, offset, *, boundary: bool = False, plane_id=None
 
     Examples
     --------
-    >>> c, parent = split(box(), [1, 1, 1], 1.5)       # through three cube corners? no: a hexagon
+    >>> c, parent = split(box(), [1, 1, 1], 1.5)       # a hexagonal section
     >>> c.f.tolist(), c.v.tolist(), round(float(c.volume.sum()), 15)
     ([7, 7], [10, 10], 1.0)
     >>> c, _ = split(box(), [1, 1, 0], 1.0)             # along two edges of the cube

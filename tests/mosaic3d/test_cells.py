@@ -1,0 +1,63 @@
+"""The cells container and the cells file."""
+
+import numpy as np
+import pytest
+import trimesh
+
+from globalchart.errors import MosaicInputError, MosaicValueError
+from mosaic3d.cells import concat_cells, export_cells, load_cells, save_cells
+from mosaic3d.cut import cut_model
+
+
+@pytest.fixture(scope="module")
+def cells():
+    return cut_model(12, rng=4, keep="all")
+
+
+def test_round_trip(cells, tmp_path):
+    path = save_cells(cells, tmp_path / "c.npz")
+    with np.load(path, allow_pickle=False) as data:
+        # the DESIGN.md layout: faces index `vertices` directly
+        g = data["faces"]
+        assert g.max() < len(data["vertices"]) and data["f"].tolist() == cells.f.tolist()
+        assert data["offsets"][-1] == len(data["vertices"])
+    back = load_cells(path)
+    for name in ("vertices", "offsets", "faces", "face_offsets", "cell_face_offsets", "volume", "face_plane"):
+        np.testing.assert_array_equal(getattr(back, name), getattr(cells, name))
+    np.testing.assert_array_equal(back.interior, cells.interior)
+
+
+def test_bad_files(tmp_path):
+    bad = tmp_path / "bad.npz"
+    np.savez(bad, vertices=np.zeros((3, 3)))
+    with pytest.raises(MosaicInputError, match="missing"):
+        load_cells(bad)
+    (tmp_path / "junk.npz").write_text("not a zip")
+    with pytest.raises(MosaicInputError, match="cannot read"):
+        load_cells(tmp_path / "junk.npz")
+    with pytest.raises(MosaicValueError, match=".npz"):
+        save_cells(cut_model(3, rng=0, keep="all"), tmp_path / "c.txt")
+    with pytest.raises(MosaicInputError, match="does not exist"):
+        save_cells(cut_model(3, rng=0, keep="all"), tmp_path / "no" / "c.npz")
+
+
+@pytest.mark.parametrize("fmt", ["stl", "ply", "obj"])
+def test_export_meshes_are_watertight_with_the_same_volume(cells, tmp_path, fmt):
+    paths = export_cells(cells, tmp_path, indices=[0, 5], fmt=fmt)
+    assert [p.name for p in paths] == [f"cell_000000.{fmt}", f"cell_000005.{fmt}"]
+    for i, p in zip([0, 5], paths):
+        mesh = trimesh.load(p, force="mesh", process=True)
+        assert mesh.is_watertight
+        assert abs(mesh.volume - cells.volume[i]) < 1e-9
+
+
+def test_take_and_concat(cells):
+    part = cells.take(cells.interior)
+    assert part.interior.all() and part.n_cells == int(cells.interior.sum())
+    both = concat_cells([part, part])
+    assert both.n_cells == 2 * part.n_cells
+    np.testing.assert_array_equal(both.interior, np.ones(both.n_cells, bool))
+    with pytest.raises(MosaicValueError, match="shape"):
+        cells.take(np.ones(3, bool))
+    with pytest.raises(MosaicValueError, match="format"):
+        export_cells(cells, ".", fmt="step")
