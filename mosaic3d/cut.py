@@ -101,7 +101,10 @@ def expected_cells(n_planes: int) -> float:
     A plane arrangement in general position inside a convex body has
     1 + N + (pairs meeting inside) + (triples meeting inside) cells; the
     fractions meeting inside the cube were fitted to simulations
-    (≈ 0.64 of pairs, ≈ 0.27 of triples, both within ~10% for N ≥ 10).
+    (≈ 0.95 of pairs, ≈ 0.32 of triples; within ~15% for N ≥ 10).
+
+    >>> round(expected_cells(50))
+    7487
     """
     n = float(n_planes)
-    return 1 + n + 0.64 * n * (n - 1) / 2 + 0.27 * n * (n - 1) * (n - 2) / 6
+    return 1 + n + 0.95 * n * (n - 1) / 2 + 0.32 * n * (n - 1) * (n - 2) / 6

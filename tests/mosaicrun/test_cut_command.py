@@ -1,0 +1,67 @@
+"""``mosaic cut`` as a user runs it."""
+
+import json
+
+import numpy as np
+import pytest
+
+from mosaic3d.cells import load_cells
+from mosaicrun.cli import main
+
+
+def _run(args, capsys):
+    rc = main(args)
+    out = capsys.readouterr()
+    return rc, out.out, out.err
+
+
+def test_cut_writes_report_cells_and_meshes(tmp_path, capsys):
+    rep, npz, exp = tmp_path / "r.json", tmp_path / "c.npz", tmp_path / "meshes"
+    rc, out, err = _run(["cut", "--planes", "15", "--realizations", "3", "--seed", "2", "--json", str(rep),
+                         "--cells", str(npz), "--export", str(exp), "--limit", "2", "--format", "ply"], capsys)
+    assert rc == 0, err
+    data = json.loads(rep.read_text())
+    assert data["kind"] == "polyhedral" and data["params"]["n_planes"] == 15 and data["params"]["seed"] == 2
+    cells = load_cells(npz)
+    assert cells.n_cells == data["n_fragments"] == sum(data["fragments_per_realization"])
+    assert abs(np.mean(cells.f) - data["f_mean"]) < 1e-12
+    assert sorted(np.unique(cells.realization).tolist()) == [0, 1, 2]
+    lo, hi = data["intervals"]["f_mean"]
+    assert lo <= data["f_mean"] <= hi
+    assert data["mass_distribution"]["n"] == cells.n_cells
+    assert abs(data["mass_distribution"]["total"] - cells.volume.sum()) < 1e-12
+    assert len(list(exp.glob("*.ply"))) == 2
+    assert sum(data["histograms"]["f"].values()) == data["n_fragments"]
+
+
+def test_workers_do_not_change_the_result(tmp_path, capsys):
+    a, b = tmp_path / "a.json", tmp_path / "b.json"
+    assert _run(["cut", "--planes", "12", "--realizations", "3", "--json", str(a)], capsys)[0] == 0
+    assert _run(["cut", "--planes", "12", "--realizations", "3", "--json", str(b), "--workers", "2"], capsys)[0] == 0
+    ra, rb = json.loads(a.read_text()), json.loads(b.read_text())
+    assert ra["histograms"] == rb["histograms"] and ra["mass_distribution"] == rb["mass_distribution"]
+
+
+@pytest.mark.parametrize("args, match", [
+    (["--planes", "0"], "positive integer"),
+    (["--planes", "3.5"], "positive integer"),
+    (["--planes", "5", "--realizations", "0"], "positive integer"),
+    (["--planes", "1000000"], "max-cells"),
+    (["--planes", "40", "--realizations", "100", "--max-cells", "1e5"], "about"),
+    (["--planes", "5", "--json", "/nonexistent/dir/r.json"], "does not exist"),
+    (["--planes", "5", "--cells", "out.txt"], ".npz"),
+    (["--planes", "5", "--keep", "inside"], "invalid choice"),
+])
+def test_bad_input_is_one_line_and_exit_2(args, match, capsys):
+    rc, out, err = _run(["cut"] + args, capsys)
+    assert rc == 2
+    assert match in err and len(err.strip().splitlines()) == 1
+
+
+def test_demo_step(tmp_path):
+    from mosaicrun.commands import cut
+
+    reports, pictures = cut.demo(tmp_path)
+    data = json.loads(reports[0].read_text())
+    assert 5 < data["f_mean"] < 6 and data["n_fragments"] > 1000
+    assert pictures[0].stat().st_size > 10_000
