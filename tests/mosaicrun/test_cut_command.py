@@ -65,3 +65,15 @@ def test_demo_step(tmp_path):
     data = json.loads(reports[0].read_text())
     assert 5 < data["f_mean"] < 6 and data["n_fragments"] > 1000
     assert pictures[0].stat().st_size > 10_000
+
+
+def test_break_command(tmp_path, capsys):
+    rep = tmp_path / "b.json"
+    rc, out, err = _run(["break", "--planes", "10", "--generations", "4", "--realizations", "2",
+                         "--min-volume", "1e-5", "--json", str(rep)], capsys)
+    assert rc == 0, err
+    data = json.loads(rep.read_text())
+    assert data["params"]["model"] == "break" and data["params"]["min_volume"] == 1e-5
+    assert data["n_fragments"] == sum(data["fragments_per_realization"]) > 0
+    rc, out, err = _run(["break", "--planes", "50", "--generations", "60"], capsys)
+    assert rc == 2 and "max-cells" in err

@@ -1,0 +1,136 @@
+"""``mosaic break``: the break model (sequential binary breakup of the cut model's cells)."""
+
+from __future__ import annotations
+
+NAME = "break"
+HELP = "break model: binary breakup (probability ∝ 1 − y1·y2) of the cut model's cells or of a cube"
+EXAMPLE = "mosaic break --planes 20 --generations 8 --p-scale 1 --min-volume 1e-6 --seed 1 --json break.json"
+DEMO_ORDER = 31
+
+
+def add_arguments(parser) -> None:
+    from .._common import add_json_option, add_seed_option
+    from ._solid import add_output_options
+
+    def nonneg_int(text):
+        import argparse
+        try:
+            value = int(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"expected an integer ≥ 0, got {text!r}") from None
+        if value < 0:
+            raise argparse.ArgumentTypeError(f"expected an integer ≥ 0, got {value}")
+        return value
+
+    def nonneg_float(text):
+        import argparse
+        import math
+        try:
+            value = float(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"expected a number ≥ 0, got {text!r}") from None
+        if not (value >= 0 and math.isfinite(value)):
+            raise argparse.ArgumentTypeError(f"expected a finite number ≥ 0, got {text}")
+        return value
+
+    parser.add_argument("--planes", type=nonneg_int, default=20, metavar="N",
+                        help="start from the cut model with N planes (default 20; 0: the unit cube)")
+    parser.add_argument("--generations", type=nonneg_int, default=8, metavar="G", help="breakup steps (default 8)")
+    parser.add_argument("--p-scale", type=nonneg_float, default=1.0, metavar="P",
+                        help="break probability = min(1, P·(1 − y1·y2)) (default 1)")
+    parser.add_argument("--min-volume", type=nonneg_float, default=0.0, metavar="V",
+                        help="fragments below this volume never break (default 0)")
+    parser.add_argument("--spread", type=nonneg_float, default=0.25, metavar="S",
+                        help="randomness of the cutting plane's direction and position (default 0.25)")
+    parser.add_argument("--keep", choices=("interior", "all"), default="interior",
+                        help="average over interior fragments (no face on the cube) or all")
+    add_output_options(parser)
+    add_seed_option(parser)
+    add_json_option(parser)
+
+
+def realization(params: dict, seed) -> dict:
+    """One break-model realization as plain arrays (picklable; what the sweep runner calls)."""
+    import time
+
+    import numpy as np
+
+    from mosaic3d.breakup import break_model
+
+    t0 = time.perf_counter()
+    cells = break_model(params["n_planes"], generations=params["generations"], p_scale=params["p_scale"],
+                        min_volume=params["min_volume"], spread=params["spread"],
+                        rng=np.random.default_rng(seed), keep="all")
+    kept = cells.take(cells.interior) if params["keep"] == "interior" else cells
+    out = {"f": kept.f, "v": kept.v, "volume": kept.volume, "n_all": cells.n_cells,
+           "n_interior": int(cells.interior.sum()), "seconds": time.perf_counter() - t0}
+    if params.get("with_cells"):
+        from ._solid import pack
+
+        out["cells"] = pack(kept)
+    return out
+
+
+def _params(args) -> dict:
+    from globalchart import __version__
+
+    return {"model": "break", "n_planes": args.planes, "generations": args.generations,
+            "p_scale": args.p_scale, "min_volume": args.min_volume, "spread": args.spread,
+            "realizations": args.realizations, "seed": args.seed, "keep": args.keep,
+            "version": __version__, "with_cells": bool(args.cells or args.export)}
+
+
+def estimate_cells(args) -> float:
+    """Upper estimate: every fragment breaking each generation, capped by the volume budget."""
+    from mosaic3d.cut import expected_cells
+
+    start = expected_cells(args.planes) if args.planes else 1.0
+    grown = start * 2.0 ** min(args.generations, 200)
+    if args.min_volume > 0:
+        grown = min(grown, start + 2.0 / args.min_volume)
+    return grown
+
+
+def run(args) -> int:
+    import time
+
+    from .._common import emit_report
+    from .._ensemble import _run_ensemble, realization_seeds
+    from ._solid import check_budget, check_outputs, write_cells_and_meshes
+    from .cut import build_report
+
+    check_budget(estimate_cells(args), args,
+                 f"--planes {args.planes} --generations {args.generations} --min-volume {args.min_volume:g}")
+    check_outputs(args)
+    params = _params(args)
+    t0 = time.perf_counter()
+    results = _run_ensemble(realization, params, realization_seeds(args.seed, args.realizations),
+                            workers=args.workers, desc="break model")
+    written = write_cells_and_meshes(results, args)
+    report = build_report(results, params, elapsed=time.perf_counter() - t0,
+                          label=f"break model N={args.planes}, {args.generations} generations")
+    if written:
+        report = report.replace(extra={**report.extra, **written})
+    emit_report(report, args.json)
+    return 0
+
+
+def demo(out_dir):
+    """Demo step: the break model from the cut model at N = 15, 6 generations, 5 realizations."""
+    import time
+
+    from globalchart import __version__
+    from globalchart.report import write_report
+
+    from .._ensemble import realization_seeds
+    from .cut import build_report
+
+    params = {"model": "break", "n_planes": 15, "generations": 6, "p_scale": 1.0, "min_volume": 0.0,
+              "spread": 0.25, "realizations": 5, "seed": 0, "keep": "interior", "version": __version__}
+    t0 = time.perf_counter()
+    results = [realization(params, s) for s in realization_seeds(0, 5)]
+    report = build_report(results, params, elapsed=time.perf_counter() - t0,
+                          label="break model N=15, 6 generations")
+    path = out_dir / "break_model.json"
+    write_report(report, path)
+    return [path], []
