@@ -56,3 +56,21 @@ def volumes_centroids(vertices, offsets, faces, face_offsets, cell_face_offsets)
     with np.errstate(invalid="ignore", divide="ignore"):
         cen = np.where(vol[:, None] != 0, cen / vol[:, None], 0.0) + ref
     return vol, cen
+
+
+def face_planes(vertices, offsets, faces, face_offsets, cell_face_offsets) -> np.ndarray:
+    """(F, 4) plane ``(n, d)`` of every face (unit outward normal by Newell's method)."""
+    face_cell = owner(cell_face_offsets)
+    corner_face = owner(face_offsets)
+    from ._index import next_in_group
+
+    g = faces + np.asarray(offsets)[:-1][face_cell[corner_face]]
+    p, q = vertices[g], vertices[g[next_in_group(face_offsets)]]
+    cr = np.stack([(p[:, 1] - q[:, 1]) * (p[:, 2] + q[:, 2]), (p[:, 2] - q[:, 2]) * (p[:, 0] + q[:, 0]),
+                   (p[:, 0] - q[:, 0]) * (p[:, 1] + q[:, 1])], axis=1)
+    n_faces = len(face_offsets) - 1
+    normal = np.stack([np.bincount(corner_face, weights=cr[:, j], minlength=n_faces) for j in range(3)], 1)
+    normal /= np.linalg.norm(normal, axis=1)[:, None]
+    centre = np.stack([np.bincount(corner_face, weights=p[:, j], minlength=n_faces) for j in range(3)], 1)
+    centre /= np.diff(face_offsets)[:, None]
+    return np.column_stack([normal, np.einsum("ij,ij->i", normal, centre)])
