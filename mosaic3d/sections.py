@@ -177,11 +177,8 @@ def section_report(sec: Section, *, label: str = "", params=None, mode: str = "g
     window = sec.window
     if window is None:      # a bounded mosaic: the union of the section is its window
         window = shapely.union_all(sec.polygons())
-    params = dict(params or {})
-    m = analyze_polygons(list(sec.polygons()), frame=window, mode=mode, params=params)
-    rep = m.report(label=label) if hasattr(m, "report") else m.to_report(label=label)
     inner = ~sec.frame
-    extra = dict(rep.extra)
-    extra["v_mean_corners"] = float(sec.v[inner].mean()) if inner.any() else 0.0
-    extra["n_polygons"] = sec.n_polygons
-    return rep.replace(extra=extra)
+    m = analyze_polygons(list(sec.polygons()), frame=window, mode=mode, params=dict(params or {}))
+    extra = {"v_mean_corners": float(sec.v[inner].mean()) if inner.any() else 0.0,
+             "n_polygons": sec.n_polygons, "section": "planar section of a 3D mosaic"}
+    return m.report(label=label, extra=extra)
