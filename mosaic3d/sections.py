@@ -163,8 +163,12 @@ def periodic_section(cells: Cells, z: float, *, size: float = 1.0) -> Section:
                    np.array([0.0, 0.0, z]), plane_basis([0, 0, 1]), window)
 
 
-def section_report(sec: Section, *, label: str = "", params=None, mode: str = "geometric"):
+def section_report(sec: Section, *, label: str = "", params=None, mode: str = "geometric",
+                   straight_tol: float = 0.01):
     """A planar report of the section through :func:`mosaic2d.analyze_polygons`.
+
+    ``straight_tol`` (degrees) defaults to 0.01, not the 15 used for photos:
+    section polygons are exact, so any turn of the boundary is a corner.
 
     Interior polygons (not frame) give v̄; nodes, n̄ and p come from the noded map.
     The polygons' own corner count (all convex corners) is kept in
@@ -178,7 +182,8 @@ def section_report(sec: Section, *, label: str = "", params=None, mode: str = "g
     if window is None:      # a bounded mosaic: the union of the section is its window
         window = shapely.union_all(sec.polygons())
     inner = ~sec.frame
-    m = analyze_polygons(list(sec.polygons()), frame=window, mode=mode, params=dict(params or {}))
+    m = analyze_polygons(list(sec.polygons()), frame=window, mode=mode, straight_tol=straight_tol,
+                         params=dict(params or {}))
     extra = {"v_mean_corners": float(sec.v[inner].mean()) if inner.any() else 0.0,
              "n_polygons": sec.n_polygons, "section": "planar section of a 3D mosaic"}
     return m.report(label=label, extra=extra)

@@ -1,0 +1,36 @@
+"""``mosaic tessellate``: 3D Voronoi / columnar reports and planar sections, onto the chart."""
+
+import json
+
+import pytest
+
+from mosaicrun.cli import main
+
+
+def test_reports_land_on_the_chart(tmp_path, capsys):
+    vor, col, sec = tmp_path / "v.json", tmp_path / "c.json", tmp_path / "s.json"
+    assert main(["tessellate", "--kind", "voronoi", "--n", "300", "--json", str(vor)]) == 0
+    assert main(["tessellate", "--kind", "columnar", "--n", "100", "--layers", "2", "--json", str(col),
+                 "--cells", str(tmp_path / "c.npz")]) == 0
+    assert main(["tessellate", "--kind", "columnar", "--n", "200", "--section", "0.5", "--json", str(sec)]) == 0
+    v, c, s = (json.loads(p.read_text()) for p in (vor, col, sec))
+    assert v["attractor"]["name"] == "voronoi" and abs(v["f_mean"] - 15.54) < 0.6
+    assert (c["f_mean"], c["v_mean"]) == (8.0, 12.0) and c["attractor"]["name"] == "columnar"
+    assert s["kind"] == "planar" and s["n_mean"] == 3.0 and s["p"] == 1.0 and s["params"]["straight_tol"] == 0.01
+    assert abs(s["v_mean"] - 6) < 0.3
+    out = tmp_path / "chart.png"
+    assert main(["chart", str(vor), str(col), str(sec), "--out", str(out)]) == 0
+    assert out.stat().st_size > 10_000
+
+
+@pytest.mark.parametrize("args, match", [
+    (["--kind", "voronoi", "--n", "10", "--section", "1.5"], "strictly between"),
+    (["--kind", "cut", "--n", "10"], "mosaic cut"),
+    (["--kind", "voronoi", "--n", "100000000"], "max-cells"),
+    (["--kind", "voronoi", "--n", "10", "--section", "0.5", "--cells", "x.npz"], "--cells"),
+    (["--kind", "cube"], "invalid choice"),
+])
+def test_bad_input(args, match, capsys):
+    assert main(["tessellate"] + args) == 2
+    err = capsys.readouterr().err
+    assert match in err and len(err.strip().splitlines()) == 1
