@@ -134,8 +134,15 @@ def fragments_picture(cells, path, *, count: int = 9, title: str = "") -> None:
     for k, i in enumerate(idx):
         ax = fig.add_subplot(rows, cols, k + 1, projection="3d")
         verts, loops = cells.polytope(int(i))
-        ax.add_collection3d(Poly3DCollection([verts[l] for l in loops], facecolor="#c8b68e",
-                                             edgecolor="#333333", linewidth=0.6, alpha=0.95))
+        polys = [verts[l] for l in loops]
+        light = np.array([0.4, -0.5, 0.77])
+        shade = []
+        for p in polys:         # Lambert shading by the outward (Newell) normal
+            nrm = np.cross(p - p.mean(0), np.roll(p, -1, axis=0) - p.mean(0)).sum(0)
+            shade.append(0.35 + 0.65 * max(0.0, float(nrm @ light / (np.linalg.norm(nrm) or 1))))
+        base = np.array([0.84, 0.74, 0.55])
+        ax.add_collection3d(Poly3DCollection(polys, facecolors=[np.clip(base * t, 0, 1) for t in shade],
+                                             edgecolor="#333333", linewidth=0.6))
         lo, hi = verts.min(0), verts.max(0)
         mid, half = (lo + hi) / 2, (hi - lo).max() / 2
         for setter, m in zip((ax.set_xlim, ax.set_ylim, ax.set_zlim), mid):

@@ -158,8 +158,8 @@ def demo(out_dir):
                      ("columnar3d", dict(kind="columnar", n=300, section=None, layers=2)),
                      ("cut_section", dict(kind="cut", n=40, section=0.5))):
         path = out_dir / f"{name}.json"
-        args = SimpleNamespace(layers=1, realizations=1, straight_tol=0.01, workers=1, cells=None, max_cells=10**8, seed=0,
-                               json=str(path), **kw)
+        args = SimpleNamespace(**{"layers": 1, "realizations": 1, "straight_tol": 0.01, "workers": 1,
+                                  "cells": None, "max_cells": 10**8, "seed": 0, "json": str(path), **kw})
         import contextlib
         import io
 
