@@ -28,9 +28,16 @@ def classify(cells: Cells, normals, offsets) -> tuple[np.ndarray, np.ndarray]:
         s = verts @ normals - offsets
     else:
         s = np.einsum("ij,ij->i", verts, normals[vcell]) - offsets[vcell]
-    starts = cells.offsets[:-1]
-    extent = np.maximum.reduceat(verts, starts, axis=0) - np.minimum.reduceat(verts, starts, axis=0)
-    tol = (_tol.PLANE * extent.max(axis=1))[vcell]
+    # per-cell tolerance, needed only where |s| is below the largest possible one
+    span = verts.max(axis=0) - verts.min(axis=0)
+    tol = np.full(s.shape, _tol.PLANE * float(span.max()))
+    near = np.abs(s) <= tol
+    if near.any():
+        ids = np.unique(vcell[near])
+        sub = ranges(cells.offsets[ids], cells.v[ids])
+        starts = offsets_from_counts(cells.v[ids])[:-1]
+        ext = np.maximum.reduceat(verts[sub], starts, axis=0) - np.minimum.reduceat(verts[sub], starts, axis=0)
+        tol[sub] = _tol.PLANE * ext.max(axis=1)[np.repeat(np.arange(ids.size), cells.v[ids])]
     side = (s > tol).astype(np.int8) - (s < -tol).astype(np.int8)
     s = np.where(side == 0, 0.0, s)
     return s, side

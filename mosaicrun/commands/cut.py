@@ -12,7 +12,13 @@ def add_arguments(parser) -> None:
     from .._common import add_json_option, add_seed_option, positive_int
     from ._solid import add_output_options
 
-    parser.add_argument("--planes", type=positive_int, required=True, metavar="N", help="random planes")
+    group = parser.add_mutually_exclusive_group(required=True)
+    group.add_argument("--planes", type=positive_int, metavar="N", help="random planes")
+    group.add_argument("--sweep-planes", metavar="A:B[:S]",
+                       help="convergence sweep over N = A, A+S, ..., B (default S = 5): f̄(N), v̄(N) "
+                            "with intervals; --json gets the largest N's report with the table in 'sweep'")
+    parser.add_argument("--table", metavar="PATH.csv", help="with --sweep-planes: write the table as CSV")
+    parser.add_argument("--plot", metavar="PATH.png", help="with --sweep-planes: draw f̄(N), v̄(N)")
     parser.add_argument("--keep", choices=("interior", "all"), default="interior",
                         help="average over interior cells (no face on the cube, the paper's rule) or all")
     add_output_options(parser)
@@ -64,10 +70,98 @@ def build_report(results: list, params: dict, *, elapsed: float, label: str = ""
                                   "n_interior": int(sum(r["n_interior"] for r in results))})
 
 
+def _sweep_values(text: str) -> list:
+    from globalchart.errors import MosaicValueError
+
+    parts = text.split(":")
+    try:
+        nums = [int(p) for p in parts]
+    except ValueError:
+        nums = []
+    if len(nums) not in (2, 3) or nums[0] < 1 or nums[1] < nums[0] or (len(nums) == 3 and nums[2] < 1):
+        raise MosaicValueError(f"--sweep-planes must be A:B or A:B:S with 1 ≤ A ≤ B and S ≥ 1; got {text!r}")
+    return list(range(nums[0], nums[1] + 1, nums[2] if len(nums) == 3 else 5))
+
+
+def _sweep(args) -> int:
+    import time
+
+    from globalchart._io import atomic_path, atomic_write_text, check_writable
+    from globalchart.errors import MosaicValueError
+    from mosaic3d.cut import expected_cells
+
+    from .._common import emit_report
+    from .._ensemble import _run_ensemble, realization_seeds
+    from ._solid import check_budget, check_outputs
+
+    values = _sweep_values(args.sweep_planes)
+    if args.cells or args.export:
+        raise MosaicValueError("--cells and --export take one N: use --planes, not --sweep-planes")
+    check_budget(sum(expected_cells(n) for n in values), args, f"--sweep-planes {args.sweep_planes}")
+    check_outputs(args)
+    for path, suffix in ((args.table, ".csv"), (args.plot, ".png")):
+        if path:
+            if not path.endswith(suffix):
+                raise MosaicValueError(f"expected a {suffix} file; got {path!r}")
+            check_writable(path)
+    rows, report = [], None
+    t0 = time.perf_counter()
+    for n in values:
+        args.planes = n
+        params = _params(args)
+        params["sweep_planes"] = args.sweep_planes
+        res = _run_ensemble(realization, params, realization_seeds(args.seed, args.realizations),
+                            workers=args.workers, desc=f"cut N={n}")
+        report = build_report(res, params, elapsed=time.perf_counter() - t0)
+        (flo, fhi), (vlo, vhi) = report.intervals["f_mean"], report.intervals["v_mean"]
+        rows.append({"n_planes": n, "f_mean": report.f_mean, "f_lo": flo, "f_hi": fhi,
+                     "v_mean": report.v_mean, "v_lo": vlo, "v_hi": vhi, "n_fragments": report.n_fragments})
+    report = report.replace(extra={**report.extra, "sweep": rows})
+    if args.table:
+        keys = list(rows[0])
+        atomic_write_text(args.table, ",".join(keys) + "\n"
+                          + "".join(",".join(f"{r[k]:.6g}" if isinstance(r[k], float) else str(r[k])
+                                             for k in keys) + "\n" for r in rows))
+    if args.plot:
+        import matplotlib
+
+        matplotlib.use("Agg")
+        import matplotlib.pyplot as plt
+
+        fig, ax = plt.subplots(figsize=(5.5, 3.8))
+        ns = [r["n_planes"] for r in rows]
+        for key, col, ref in (("f", "C0", 6), ("v", "C3", 8)):
+            m = [r[f"{key}_mean"] for r in rows]
+            err = [[r[f"{key}_mean"] - r[f"{key}_lo"] for r in rows], [r[f"{key}_hi"] - r[f"{key}_mean"] for r in rows]]
+            ax.errorbar(ns, m, yerr=err, fmt="o-", ms=3, capsize=2, color=col, label=f"{key}̄")
+            ax.axhline(ref, ls="--", lw=0.8, color=col)
+        ax.set_xlabel("number of planes N")
+        ax.set_ylabel("interior-cell mean" if args.keep == "interior" else "mean over all cells")
+        ax.set_title(f"Cut model, {args.realizations} realization(s) per N")
+        ax.legend()
+        fig.tight_layout()
+        with atomic_path(args.plot) as tmp:
+            fig.savefig(tmp, dpi=120)
+        plt.close(fig)
+    for r in rows:
+        print(f"N = {r['n_planes']:3d}: f̄ = {r['f_mean']:.3f} [{r['f_lo']:.3f}, {r['f_hi']:.3f}], "
+              f"v̄ = {r['v_mean']:.3f} [{r['v_lo']:.3f}, {r['v_hi']:.3f}], fragments = {r['n_fragments']}")
+    if args.json:
+        emit_report(report, args.json)
+    return 0
+
+
 def run(args) -> int:
     import time
 
     from mosaic3d.cut import expected_cells
+
+    if args.sweep_planes:
+        return _sweep(args)
+    if args.table or args.plot:
+        from globalchart.errors import MosaicValueError
+
+        raise MosaicValueError("--table and --plot go with --sweep-planes")
 
     from .._common import emit_report
     from .._ensemble import _run_ensemble, realization_seeds

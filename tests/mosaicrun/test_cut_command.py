@@ -77,3 +77,19 @@ def test_break_command(tmp_path, capsys):
     assert data["n_fragments"] == sum(data["fragments_per_realization"]) > 0
     rc, out, err = _run(["break", "--planes", "50", "--generations", "60"], capsys)
     assert rc == 2 and "max-cells" in err
+
+
+def test_sweep_planes_table_plot_and_report(tmp_path, capsys):
+    table, plot, rep = tmp_path / "s.csv", tmp_path / "s.png", tmp_path / "s.json"
+    rc, out, err = _run(["cut", "--sweep-planes", "6:18:6", "--realizations", "4", "--table", str(table),
+                         "--plot", str(plot), "--json", str(rep)], capsys)
+    assert rc == 0, err
+    lines = table.read_text().splitlines()
+    assert lines[0].startswith("n_planes,f_mean") and [l.split(",")[0] for l in lines[1:]] == ["6", "12", "18"]
+    data = json.loads(rep.read_text())
+    assert [r["n_planes"] for r in data["sweep"]] == [6, 12, 18] and data["params"]["n_planes"] == 18
+    f = [r["f_mean"] for r in data["sweep"]]
+    assert f[0] < f[1] < f[2] < 6                         # approaching the cuboid from below
+    assert plot.stat().st_size > 5_000
+    assert _run(["cut", "--sweep-planes", "9:3"], capsys)[0] == 2
+    assert _run(["cut", "--planes", "5", "--plot", str(plot)], capsys)[0] == 2
