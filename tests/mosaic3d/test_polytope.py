@@ -146,3 +146,22 @@ def test_orientation_is_outward():
     from scipy.spatial import ConvexHull
     for i in range(cells.n_cells):
         assert abs(ConvexHull(cells.polytope(i)[0]).volume - cells.volume[i]) < 1e-12
+
+
+@settings(max_examples=30, deadline=None)
+@given(seed=st.integers(0, 2**31), pick=st.integers(0, 10**6), log_gap=st.floats(-12, -3),
+       normal=st.tuples(unit, unit, unit).filter(lambda t: np.linalg.norm(t) > 1e-3))
+def test_slivers_off_any_vertex(seed, pick, log_gap, normal):
+    # a plane a hair's breadth inside a vertex: the chopped sliver is its own cell or nothing
+    parent = _poly(seed, 3)
+    i = pick % parent.n_cells
+    cell = parent.take([i])
+    n = np.asarray(normal) / np.linalg.norm(normal)
+    s = cell.vertices @ n
+    top = s.max()
+    extent = np.ptp(cell.vertices, axis=0).max()
+    cells, parents = split(cell, n, top - 10**log_gap * extent)
+    assert np.all(cells.volume > 0)
+    assert abs(cells.volume.sum() - cell.volume[0]) <= 1e-12 * cell.volume[0]
+    assert np.all(euler_characteristic(cells) == 2) and np.all(cells.f >= 4)
+    assert cells.n_cells in (1, 2)
