@@ -10,6 +10,7 @@ every cell kept as its halfspaces and re-solved with scipy's
 from __future__ import annotations
 
 import argparse
+import os
 import resource
 import sys
 import time
@@ -66,6 +67,7 @@ def main() -> None:
     ap.add_argument("--planes", type=int, default=50)
     args = ap.parse_args()
     n = args.planes
+    load0 = os.getloadavg()[0]
     normals, offsets = random_planes(n, rng=2020)
     times = []
     for _ in range(3):
@@ -112,6 +114,7 @@ def main() -> None:
         f"5 min on 2 cores ({t_ens:.0f} s); memory under 2 GB (peak RSS parent {mem_self:.0f} MiB, "
         f"largest worker {mem_children:.0f} MiB).",
         f"- Ensemble means: f̄ = {f.mean():.4f}, v̄ = {v.mean():.4f} (interior cells, N = {n}).",
+        f"- Load average during the run (shared machine): {load0:.1f} at start, {os.getloadavg()[0]:.1f} at end.",
     ])
     update_section("cut_speed", body)
 
