@@ -20,8 +20,11 @@ from ._index import next_in_group, offsets_from_counts, ranges
 from .cells import Cells, concat_cells
 
 
-def classify(cells: Cells, normals, offsets) -> tuple[np.ndarray, np.ndarray]:
-    """Signed distances (M,) with on-plane vertices snapped to 0, and sides (M,) in {-1, 0, 1}."""
+def classify(cells: Cells, normals, offsets, span=None) -> tuple[np.ndarray, np.ndarray]:
+    """Signed distances (M,) with on-plane vertices snapped to 0, and sides (M,) in {-1, 0, 1}.
+
+    ``span``: an upper bound of every cell's extent (default: the extent of all vertices).
+    """
     verts = cells.vertices
     vcell = cells.vertex_cell
     if normals.ndim == 1:
@@ -29,8 +32,9 @@ def classify(cells: Cells, normals, offsets) -> tuple[np.ndarray, np.ndarray]:
     else:
         s = np.einsum("ij,ij->i", verts, normals[vcell]) - offsets[vcell]
     # per-cell tolerance, needed only where |s| is below the largest possible one
-    span = verts.max(axis=0) - verts.min(axis=0)
-    tol = np.full(s.shape, _tol.PLANE * float(span.max()))
+    if span is None:
+        span = float((verts.max(axis=0) - verts.min(axis=0)).max())
+    tol = np.full(s.shape, _tol.PLANE * float(span))
     near = np.abs(s) <= tol
     if near.any():
         ids = np.unique(vcell[near])
@@ -43,17 +47,18 @@ def classify(cells: Cells, normals, offsets) -> tuple[np.ndarray, np.ndarray]:
     return s, side
 
 
-def split_kernel(cells: Cells, normals, offsets, plane_ids, active=None):
+def split_kernel(cells: Cells, normals, offsets, plane_ids, active=None, span=None):
     """Split every active cell its plane crosses; returns ``(new_cells, parent, split_index)``.
 
     ``normals`` (3,) or (K, 3), ``offsets`` scalar or (K,), ``plane_ids`` int or (K,)
-    (rows of ``cells.planes`` for the cap faces), ``active`` (K,) bool or None.
+    (rows of ``cells.planes`` for the cap faces), ``active`` (K,) bool or None, ``span``
+    an upper bound of the cells' extents (splitting never enlarges it; see :func:`classify`).
     New cells: the unsplit ones in order, then the + parts, then the - parts.
     """
     k = cells.n_cells
     normals = np.asarray(normals, dtype=np.float64)
     offsets = np.asarray(offsets, dtype=np.float64)
-    s, side = classify(cells, normals, offsets)
+    s, side = classify(cells, normals, offsets, span)
     vcell = cells.vertex_cell
     split = (np.bincount(vcell[side > 0], minlength=k) > 0) & (np.bincount(vcell[side < 0], minlength=k) > 0)
     if active is not None:
@@ -137,5 +142,17 @@ def split_kernel(cells: Cells, normals, offsets, plane_ids, active=None):
         children.append(Cells(verts, off, faces, fo, cfo, face_plane[forder], cells.planes,
                               cells.plane_boundary, vol, cells.realization[sidx]))
     keep = np.flatnonzero(~split)
-    out = concat_cells([cells.take(keep)] + children, shared_planes=True)
+    out = concat_cells([_drop(cells, split)] + children, shared_planes=True)
     return out, np.concatenate([keep, sidx, sidx]), sidx
+
+
+def _drop(cells: Cells, split) -> Cells:
+    """The cells not in ``split``, by boolean masks (cheaper than a gather when few are dropped)."""
+    keep = ~split
+    fkeep = keep[cells.face_cell]
+    flen = np.diff(cells.face_offsets)
+    ckeep = np.repeat(fkeep, flen)
+    return Cells(cells.vertices[keep[cells.vertex_cell]], offsets_from_counts(cells.v[keep]),
+                 cells.faces[ckeep], offsets_from_counts(flen[fkeep]), offsets_from_counts(cells.f[keep]),
+                 cells.face_plane[fkeep], cells.planes, cells.plane_boundary, cells.volume[keep],
+                 cells.realization[keep])

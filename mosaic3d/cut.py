@@ -59,7 +59,7 @@ def cut_cube(normals, offsets) -> Cells:
     offsets = np.asarray(offsets, dtype=np.float64)
     cells, ids = add_planes(box(), normals, offsets)
     for n, d, pid in zip(normals, offsets, ids):
-        cells, _, _ = split_kernel(cells, n, d, int(pid))
+        cells, _, _ = split_kernel(cells, n, d, int(pid), span=1.0)   # no cell outgrows the cube
     return cells
 
 
