@@ -1,0 +1,203 @@
+"""``mosaic cut``: the cut model (the unit cube cut by N random planes), one or many realizations."""
+
+from __future__ import annotations
+
+NAME = "cut"
+HELP = "cut model: the unit cube cut by N random planes; f̄, v̄, mass distribution, exact cells"
+EXAMPLE = "mosaic cut --planes 50 --realizations 20 --seed 1 --json cut.json --cells cut.npz"
+DEMO_ORDER = 30
+
+
+def add_arguments(parser) -> None:
+    from .._common import add_json_option, add_seed_option, positive_int
+    from ._solid import add_output_options
+
+    group = parser.add_mutually_exclusive_group(required=True)
+    group.add_argument("--planes", type=positive_int, metavar="N", help="random planes")
+    group.add_argument("--sweep-planes", metavar="A:B[:S]",
+                       help="convergence sweep over N = A, A+S, ..., B (default S = 5): f̄(N), v̄(N) "
+                            "with intervals; --json gets the largest N's report with the table in 'sweep'")
+    parser.add_argument("--table", metavar="PATH.csv", help="with --sweep-planes: write the table as CSV")
+    parser.add_argument("--plot", metavar="PATH.png", help="with --sweep-planes: draw f̄(N), v̄(N)")
+    parser.add_argument("--keep", choices=("interior", "all"), default="interior",
+                        help="average over interior cells (no face on the cube, the paper's rule) or all")
+    add_output_options(parser)
+    add_seed_option(parser)
+    add_json_option(parser)
+
+
+def realization(params: dict, seed) -> dict:
+    """One cut-model realization as plain arrays (picklable; what the sweep runner calls)."""
+    import time
+
+    import numpy as np
+
+    from mosaic3d.cut import cut_model
+
+    t0 = time.perf_counter()
+    cells = cut_model(params["n_planes"], rng=np.random.default_rng(seed), keep="all")
+    kept = cells.take(cells.interior) if params["keep"] == "interior" else cells
+    out = {"f": kept.f, "v": kept.v, "volume": kept.volume, "n_all": cells.n_cells,
+           "n_interior": int(cells.interior.sum()), "seconds": time.perf_counter() - t0}
+    if params.get("with_cells"):
+        from ._solid import pack
+
+        out["cells"] = pack(kept)
+    return out
+
+
+def _params(args) -> dict:
+    from globalchart import __version__
+
+    return {"model": "cut", "n_planes": args.planes, "realizations": args.realizations,
+            "seed": args.seed, "keep": args.keep, "version": __version__,
+            "with_cells": bool(args.cells or args.export)}
+
+
+def build_report(results: list, params: dict, *, elapsed: float, label: str = ""):
+    import numpy as np
+
+    from mosaic3d.stats import ensemble_report
+
+    n_all = int(sum(r["n_all"] for r in results))
+    p = {k: v for k, v in params.items() if k != "with_cells"}
+    return ensemble_report([r["f"] for r in results], [r["v"] for r in results],
+                           [r["volume"] for r in results], n_cells_total=n_all,
+                           label=label or f"cut model N={params['n_planes']}",
+                           params=p, timings={"total": elapsed,
+                                              "per_realization": float(np.mean([r["seconds"] for r in results]))},
+                           extra={"n_cells_all": n_all,
+                                  "n_interior": int(sum(r["n_interior"] for r in results))})
+
+
+def _sweep_values(text: str) -> list:
+    from globalchart.errors import MosaicValueError
+
+    parts = text.split(":")
+    try:
+        nums = [int(p) for p in parts]
+    except ValueError:
+        nums = []
+    if len(nums) not in (2, 3) or nums[0] < 1 or nums[1] < nums[0] or (len(nums) == 3 and nums[2] < 1):
+        raise MosaicValueError(f"--sweep-planes must be A:B or A:B:S with 1 ≤ A ≤ B and S ≥ 1; got {text!r}")
+    return list(range(nums[0], nums[1] + 1, nums[2] if len(nums) == 3 else 5))
+
+
+def _sweep(args) -> int:
+    import time
+
+    from globalchart._io import atomic_path, atomic_write_text, check_writable
+    from globalchart.errors import MosaicValueError
+    from mosaic3d.cut import expected_cells
+
+    from .._common import emit_report
+    from .._ensemble import _run_ensemble, realization_seeds
+    from ._solid import check_budget, check_outputs
+
+    values = _sweep_values(args.sweep_planes)
+    if args.cells or args.export:
+        raise MosaicValueError("--cells and --export take one N: use --planes, not --sweep-planes")
+    check_budget(sum(expected_cells(n) for n in values), args, f"--sweep-planes {args.sweep_planes}")
+    check_outputs(args)
+    for path, suffix in ((args.table, ".csv"), (args.plot, ".png")):
+        if path:
+            if not path.endswith(suffix):
+                raise MosaicValueError(f"expected a {suffix} file; got {path!r}")
+            check_writable(path)
+    rows, report = [], None
+    t0 = time.perf_counter()
+    for n in values:
+        args.planes = n
+        params = _params(args)
+        params["sweep_planes"] = args.sweep_planes
+        res = _run_ensemble(realization, params, realization_seeds(args.seed, args.realizations),
+                            workers=args.workers, desc=f"cut N={n}")
+        report = build_report(res, params, elapsed=time.perf_counter() - t0)
+        (flo, fhi), (vlo, vhi) = report.intervals["f_mean"], report.intervals["v_mean"]
+        rows.append({"n_planes": n, "f_mean": report.f_mean, "f_lo": flo, "f_hi": fhi,
+                     "v_mean": report.v_mean, "v_lo": vlo, "v_hi": vhi, "n_fragments": report.n_fragments})
+    report = report.replace(extra={**report.extra, "sweep": rows})
+    if args.table:
+        keys = list(rows[0])
+        atomic_write_text(args.table, ",".join(keys) + "\n"
+                          + "".join(",".join(f"{r[k]:.6g}" if isinstance(r[k], float) else str(r[k])
+                                             for k in keys) + "\n" for r in rows))
+    if args.plot:
+        import matplotlib
+
+        matplotlib.use("Agg")
+        import matplotlib.pyplot as plt
+
+        fig, ax = plt.subplots(figsize=(5.5, 3.8))
+        ns = [r["n_planes"] for r in rows]
+        for key, col, ref in (("f", "C0", 6), ("v", "C3", 8)):
+            m = [r[f"{key}_mean"] for r in rows]
+            err = [[r[f"{key}_mean"] - r[f"{key}_lo"] for r in rows], [r[f"{key}_hi"] - r[f"{key}_mean"] for r in rows]]
+            ax.errorbar(ns, m, yerr=err, fmt="o-", ms=3, capsize=2, color=col, label=f"{key}̄")
+            ax.axhline(ref, ls="--", lw=0.8, color=col)
+        ax.set_xlabel("number of planes N")
+        ax.set_ylabel("interior-cell mean" if args.keep == "interior" else "mean over all cells")
+        ax.set_title(f"Cut model, {args.realizations} realization(s) per N")
+        ax.legend()
+        fig.tight_layout()
+        with atomic_path(args.plot) as tmp:
+            fig.savefig(tmp, dpi=120)
+        plt.close(fig)
+    for r in rows:
+        print(f"N = {r['n_planes']:3d}: f̄ = {r['f_mean']:.3f} [{r['f_lo']:.3f}, {r['f_hi']:.3f}], "
+              f"v̄ = {r['v_mean']:.3f} [{r['v_lo']:.3f}, {r['v_hi']:.3f}], fragments = {r['n_fragments']}")
+    if args.json:
+        emit_report(report, args.json)
+    return 0
+
+
+def run(args) -> int:
+    import time
+
+    from mosaic3d.cut import expected_cells
+
+    if args.sweep_planes:
+        return _sweep(args)
+    if args.table or args.plot:
+        from globalchart.errors import MosaicValueError
+
+        raise MosaicValueError("--table and --plot go with --sweep-planes")
+
+    from .._common import emit_report
+    from .._ensemble import _run_ensemble, realization_seeds
+    from ._solid import check_budget, check_outputs, write_cells_and_meshes
+
+    check_budget(expected_cells(args.planes), args, f"--planes {args.planes}")
+    check_outputs(args)
+    params = _params(args)
+    t0 = time.perf_counter()
+    results = _run_ensemble(realization, params, realization_seeds(args.seed, args.realizations),
+                            workers=args.workers, desc="cut model")
+    written = write_cells_and_meshes(results, args)
+    report = build_report(results, params, elapsed=time.perf_counter() - t0)
+    if written:
+        report = report.replace(extra={**report.extra, **written})
+    emit_report(report, args.json)
+    return 0
+
+
+def demo(out_dir):
+    """Demo step: 10 realizations of the cut model at N = 20, and a picture of its largest fragments."""
+    import time
+
+    from globalchart.report import write_report
+    from mosaic3d.cut import cut_model
+
+    from .._ensemble import realization_seeds
+    from ._solid import fragments_picture
+
+    params = {"model": "cut", "n_planes": 20, "realizations": 10, "seed": 0, "keep": "interior",
+              "version": __import__("globalchart").__version__}
+    t0 = time.perf_counter()
+    results = [realization(params, s) for s in realization_seeds(0, 10)]
+    report = build_report(results, params, elapsed=time.perf_counter() - t0)
+    path = out_dir / "cut_model.json"
+    write_report(report, path)
+    pic = out_dir / "cut_fragments.png"
+    fragments_picture(cut_model(50, rng=0), pic, title="Interior fragments of the cut model, N = 50")
+    return [path], [pic]
