@@ -96,6 +96,9 @@ def main(argv: list[str] | None = None) -> int:
 def _fail(exc: Exception) -> int:
     from globalchart.errors import MosaicError
 
+    if isinstance(exc, BrokenPipeError):  # `mosaic ... | head`: the reader left, nothing to say
+        _quiet_stdout()
+        return 0
     if isinstance(exc, MosaicError):
         _say(f"{PROG}: error: {exc}")
         return 2
@@ -109,6 +112,15 @@ def _fail(exc: Exception) -> int:
         raise exc
     _say(f"{PROG}: internal error: {type(exc).__name__}: {exc} (set MOSAIC_DEBUG=1 for a traceback)")
     return 1
+
+
+def _quiet_stdout() -> None:
+    # Python flushes stdout again at exit; point it at /dev/null so that flush cannot fail.
+    try:
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())
+    except (OSError, ValueError, AttributeError):
+        pass
 
 
 def _say(line: str) -> None:

@@ -72,3 +72,12 @@ def test_demo_writes_reports_and_charts(tmp_path):
     assert (tmp_path / "d" / "global_chart.png").stat().st_size > 10_000
     for p in (tmp_path / "d").glob("*.json"):
         assert "kind" in json.loads(p.read_text())
+
+
+def test_closed_pipe_is_not_an_error():
+    # stdout is a pipe whose reader has gone (as with `mosaic ... | head`)
+    code = ("import os, sys; r, w = os.pipe(); os.close(r); os.dup2(w, 1); "
+            "from mosaicrun.cli import main; sys.exit(main(['--version']))")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60)
+    assert out.returncode == 0
+    assert "internal error" not in out.stderr and "Traceback" not in out.stderr, out.stderr
