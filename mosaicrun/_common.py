@@ -65,3 +65,22 @@ def progress(iterable=None, *, total=None, desc: str = "", unit: str = "it"):
 
     return tqdm(iterable, total=total, desc=desc, unit=unit, disable=not sys.stderr.isatty(),
                 dynamic_ncols=True, leave=False)
+
+
+def add_sweep_options(parser: argparse.ArgumentParser) -> None:
+    """--workers, --store, --dask: the options of every command that runs an ensemble."""
+    group = parser.add_argument_group("sweep (ensembles; see docs/sweeps.md)")
+    group.add_argument("--workers", type=positive_int, default=1, metavar="N",
+                       help="local worker processes (default 1: run in this process); with --dask local, "
+                            "the size of the local Dask cluster")
+    group.add_argument("--store", metavar="DIR",
+                       help="resumable store: each finished task is saved there at once; rerunning the same "
+                            "command reads finished tasks back and computes only the rest")
+    group.add_argument("--dask", metavar="ADDRESS",
+                       help="run on Dask: 'local' for a LocalCluster or a scheduler address such as "
+                            "tcp://host:8786 (needs pip install 'convex-mosaics[dask]')")
+
+
+def sweep_kwargs(args) -> dict:
+    """The keyword arguments of ``mosaicrun.sweep.run_tasks`` from the options above."""
+    return {"workers": args.workers, "store": args.store, "dask": args.dask}

@@ -61,11 +61,13 @@ def demo_params(n_tasks: int, *, trials: int = 400, fail_every: int = 0) -> list
 def main(argv=None) -> int:
     """Run a demo sweep; print the counts line; write its summary (with result means) as canonical JSON."""
     import argparse
+    import sys
 
     from globalchart._io import atomic_write_text
 
-    from ._codec import canonical_json
-    from .sweep import run_tasks
+    from mosaicrun._codec import canonical_json
+    from mosaicrun._demo_tasks import line_mosaic as task  # by its importable name, not __main__'s
+    from mosaicrun.sweep import run_tasks
 
     ap = argparse.ArgumentParser(prog="python -m mosaicrun._demo_tasks", description=main.__doc__)
     ap.add_argument("--tasks", type=int, default=24)
@@ -77,8 +79,15 @@ def main(argv=None) -> int:
     ap.add_argument("--dask")
     ap.add_argument("--summary", help="write the summary JSON here")
     args = ap.parse_args(argv)
-    res = run_tasks(line_mosaic, demo_params(args.tasks, trials=args.trials, fail_every=args.fail_every),
-                    seed=args.seed, store=args.store, workers=args.workers, dask=args.dask, desc="line mosaics")
+    from globalchart.errors import MosaicError
+
+    try:
+        res = run_tasks(task, demo_params(args.tasks, trials=args.trials, fail_every=args.fail_every),
+                        seed=args.seed, store=args.store, workers=args.workers, dask=args.dask,
+                        desc="line mosaics")
+    except MosaicError as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 2
     summary = res.summary()
     summary["mean_crossings"] = [r["mean_crossings"] if r else None for r in res.results]
     if args.summary:

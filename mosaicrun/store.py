@@ -53,6 +53,7 @@ FORMAT = "convex-mosaics sweep store"
 FORMAT_VERSION = 1
 _PREFIX = '{"sha256":"'
 _MIDDLE = '","record":'
+_PARTS = ("store.json", "tasks", "claims", "sweeps")
 _HOST = socket.gethostname().replace("~", "-")
 
 
@@ -142,7 +143,9 @@ class SweepStore:
         if not marker.exists():
             if not create:
                 raise MosaicInputError(f"{self.path} is not a sweep store (no store.json in it)")
-            if self.path.is_dir() and any(self.path.iterdir()):
+            # a folder holding only a store's own parts is one being created by a concurrent runner
+            if self.path.is_dir() and any(p.name not in _PARTS and not p.name.startswith(".tmp~")
+                                          for p in self.path.iterdir()):
                 raise MosaicInputError(f"{self.path} is not a sweep store and not empty; "
                                        "give --store a new or empty folder")
         try:

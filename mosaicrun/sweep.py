@@ -36,6 +36,7 @@ from __future__ import annotations
 
 import collections
 import hashlib
+import os
 import sys
 import time
 from dataclasses import dataclass
@@ -166,6 +167,13 @@ def plan_tasks(func, params_list, *, seed: int = 0) -> tuple[str, list[Task]]:
     return name, tasks
 
 
+def _inode(path):
+    try:
+        return os.stat(path).st_ino
+    except FileNotFoundError:
+        return None
+
+
 class _NoBar:
     def update(self, n=1):
         pass
@@ -238,6 +246,9 @@ def run_tasks(func, params_list, *, seed: int = 0, store=None, workers: int = 1,
     params_json = [canonical_json(t.params) for t in tasks]
 
     todo = collections.deque()
+    # Failures of earlier runs are retried; one a concurrent runner records during this run
+    # (a new file, so a new inode) is taken as this run's answer, not computed again.
+    failed_before = {}
     if store is not None:
         store.clean_stale()
         store.write_sweep({"function": name, "version": __version__, "seed": int(seed), "desc": desc,
@@ -249,6 +260,7 @@ def run_tasks(func, params_list, *, seed: int = 0, store=None, workers: int = 1,
                 counts["reused"] += 1
             else:
                 todo.append(t.index)
+                failed_before[t.key] = _inode(store.failed_path(t.key))
     else:
         todo.extend(range(n))
 
@@ -301,6 +313,14 @@ def run_tasks(func, params_list, *, seed: int = 0, store=None, workers: int = 1,
                         store.release(claim)
                         results[i] = rec["result"]
                         counts["reused"] += 1
+                        bar.update(1)
+                        continue
+                    ino = _inode(store.failed_path(t.key))
+                    rec = store.load_failed(t.key) if ino is not None and ino != failed_before.get(t.key) else None
+                    if rec is not None:  # failed in a concurrent runner during this run: do not redo it
+                        store.release(claim)
+                        errors[i] = rec.get("error", "failed in another runner")
+                        counts["failed"] += 1
                         bar.update(1)
                         continue
                 backend.submit(i, func, params_json[i], t.seed)
