@@ -211,7 +211,7 @@ class SweepStore:
             return None
         try:
             return decode_json(body)
-        except ValueError:
+        except Exception:  # noqa: BLE001 - a hostile or damaged file must not crash the reader
             return None
 
     def _read(self, path: Path, *, repair: bool) -> dict | None:
@@ -225,8 +225,9 @@ class SweepStore:
             record = None
         if record is None:
             if repair:
-                warnings.warn(f"sweep store: {path} is truncated or corrupt (checksum mismatch); "
-                              "deleting it, the task will be recomputed", StoreWarning, stacklevel=3)
+                warnings.warn(f"sweep store: {path} is truncated or corrupt (its checksum or content "
+                              "does not hold); deleting it, the task will be recomputed",
+                              StoreWarning, stacklevel=3)
                 try:
                     os.unlink(path)
                 except FileNotFoundError:
