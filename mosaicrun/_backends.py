@@ -4,7 +4,8 @@ A backend takes ``submit(index, func, params_json, seed)`` and hands back finish
 tasks from ``wait(timeout)`` as ``(index, (ok, payload, traceback))`` in whatever
 order they finish; the runner files them by index, so the order never shows in
 the results. ``capacity`` is how many tasks may be in flight at once (twice the
-workers, so a worker never idles while the runner writes a result).
+local workers, so a worker never idles while the runner writes a result; more on
+Dask, whose scheduler round trip is slower).
 """
 
 from __future__ import annotations
@@ -155,7 +156,8 @@ class DaskBackend:
             except (OSError, TimeoutError, ValueError) as exc:
                 raise MosaicInputError(f"cannot reach the Dask scheduler at {address}: {one_line(exc)}") from None
         nthreads = sum(self.client.nthreads().values()) or workers
-        self.capacity = max(2 * nthreads, 4)
+        # a round trip through the scheduler costs milliseconds: keep enough tasks queued to hide it
+        self.capacity = max(8 * nthreads, 32)
         self._futures = {}
 
     def submit(self, index, func, params_json, seed):
