@@ -12,14 +12,16 @@ and perimeter ``L`` with probability ``2πA / L²`` (Santaló), ½ for the disk,
 
 from __future__ import annotations
 
+import os
+
 import numpy as np
 
 
 def line_mosaic(params: dict, seed) -> dict:
     """Crossings and cells of ``trials`` random mosaics of ``lines`` chords of the unit disk.
 
-    ``params``: ``lines`` (K), ``trials``; ``fail`` (optional, true) raises, to exercise
-    failure handling. Returns per-trial crossings and cells and their means.
+    ``params``: ``lines`` (K), ``trials``; ``fail`` (optional, true) raises and ``crash``
+    ends the worker process, to exercise failure handling. Returns per-trial crossings and cells and their means.
 
     Examples
     --------
@@ -27,6 +29,8 @@ def line_mosaic(params: dict, seed) -> dict:
     >>> bool(np.all(r["cells"] == 1 + 6 + r["crossings"]))
     True
     """
+    if params.get("crash"):  # the worker process dies, as on running out of memory
+        os._exit(70)
     if params.get("fail"):
         raise ValueError(f"task asked to fail (lines={params.get('lines')})")
     k, trials = int(params["lines"]), int(params["trials"])

@@ -205,3 +205,24 @@ def test_missing_dask_says_how_to_install(monkeypatch):
 def test_an_empty_sweep_is_fine(tmp_path):
     res = run_tasks(line_mosaic, [], store=tmp_path / "s")
     assert res.counts_line() == "0 tasks: 0 reused, 0 computed, 0 failed" and res.ok
+
+
+def test_a_worker_that_dies_fails_its_tasks_not_the_sweep(tmp_path):
+    params = [{"lines": 4, "trials": 5, "crash": True}] + [{"lines": k, "trials": 5} for k in range(5, 12)]
+    res = run_tasks(line_mosaic, params, workers=2, store=tmp_path / "s", progress=False)
+    assert res.errors[0].startswith("a worker process died")
+    assert res.results[-1]["lines"] == 11 and res.n_computed >= 4
+    again = run_tasks(line_mosaic, params[1:], workers=2, store=tmp_path / "s", progress=False)
+    assert again.ok and again.n_reused == res.n_computed and again.n_computed == 7 - res.n_computed
+
+
+def test_shared_sweep_options():
+    import argparse
+
+    from mosaicrun._common import add_sweep_options, sweep_kwargs
+
+    parser = argparse.ArgumentParser()
+    add_sweep_options(parser)
+    args = parser.parse_args(["--workers", "3", "--store", "runs/x", "--dask", "local"])
+    assert sweep_kwargs(args) == {"workers": 3, "store": "runs/x", "dask": "local"}
+    assert sweep_kwargs(parser.parse_args([])) == {"workers": 1, "store": None, "dask": None}
