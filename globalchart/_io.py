@@ -1,6 +1,13 @@
-"""Atomic file output: write to a temporary name beside the target, then rename.
+"""Atomic file output, and bounded, pickle-free reading of files that may be hostile.
 
-A crash or a bad input never leaves a half-written file where the user looks.
+Output: write to a temporary name beside the target, then rename, so a crash or
+a bad input never leaves a half-written file where the user looks.
+
+Input: :func:`read_text_bounded` (GeoJSON, CSV, JSON), :func:`load_npz_safe`
+(``.npz`` cells files) and :func:`check_image_header` (photos) refuse, with one
+line naming the limit, files larger than a limit, archives that unpack to more
+than they may, pickled objects, and images whose header announces more pixels
+than a limit, before any of it is decoded.
 """
 
 from __future__ import annotations
@@ -12,7 +19,8 @@ from pathlib import Path
 
 from .errors import MosaicInputError
 
-__all__ = ["atomic_path", "atomic_write_text", "atomic_write_bytes", "check_writable"]
+__all__ = ["atomic_path", "atomic_write_text", "atomic_write_bytes", "check_writable",
+           "read_text_bounded", "load_npz_safe", "check_image_header"]
 
 
 def check_writable(path) -> Path:
@@ -57,3 +65,150 @@ def atomic_write_bytes(path, data: bytes) -> None:
 
 def atomic_write_text(path, text: str) -> None:
     atomic_write_bytes(path, text.encode("utf-8"))
+
+
+def _existing_file(path, what: str) -> Path:
+    path = Path(path)
+    if not path.exists():
+        raise MosaicInputError(f"{what} {path} does not exist")
+    if not path.is_file():
+        raise MosaicInputError(f"{what} {path} is not a regular file")
+    return path
+
+
+def _mib(n: int) -> str:
+    return f"{n / 2**20:.1f} MiB" if n >= 2**20 else f"{n} bytes"
+
+
+def read_text_bounded(path, *, max_bytes: int, what: str = "input file") -> str:
+    """The UTF-8 text of ``path``, refusing files over ``max_bytes`` before reading them.
+
+    At most ``max_bytes + 1`` bytes are ever read, so a file that grows while it is
+    read (or lies about its size) is refused too. A leading byte-order mark is dropped.
+
+    Examples
+    --------
+    >>> import tempfile, os
+    >>> fd, name = tempfile.mkstemp(suffix=".csv"); os.close(fd)
+    >>> _ = Path(name).write_text("a,b\\n1,2\\n")
+    >>> read_text_bounded(name, max_bytes=100, what="CSV table").splitlines()
+    ['a,b', '1,2']
+    >>> read_text_bounded(name, max_bytes=4, what="CSV table")  # doctest: +ELLIPSIS
+    Traceback (most recent call last):
+    ...
+    globalchart.errors.MosaicInputError: CSV table ... is 8 bytes, over the limit of 4 bytes; ...
+    """
+    path = _existing_file(path, what)
+    limit = (f"over the limit of {_mib(max_bytes)}; raise the limit if the file is genuine, "
+             "or pass a smaller file")
+    size = path.stat().st_size
+    if size > max_bytes:
+        raise MosaicInputError(f"{what} {path} is {_mib(size)}, {limit}")
+    with open(path, "rb") as fh:
+        raw = fh.read(max_bytes + 1)
+    if len(raw) > max_bytes:
+        raise MosaicInputError(f"{what} {path} grew past {_mib(max_bytes)} while being read, {limit}")
+    try:
+        return raw.decode("utf-8-sig")
+    except UnicodeDecodeError as exc:
+        raise MosaicInputError(f"{what} {path} is not UTF-8 text (bad byte at offset {exc.start})") from None
+
+
+def load_npz_safe(path, *, max_bytes: int, what: str = ".npz file") -> dict:
+    """The arrays of an ``.npz`` archive, checked before anything is unpacked.
+
+    Refuses an archive over ``max_bytes`` on disk or unpacking to more than
+    ``max_bytes`` (zip bombs), members that are not ``.npy`` arrays, object arrays
+    (``allow_pickle=False``: loading never runs code), and array headers that
+    announce more data than the member holds. Returns ``{name: ndarray}``.
+
+    Examples
+    --------
+    >>> import tempfile, os, numpy as np
+    >>> fd, name = tempfile.mkstemp(suffix=".npz"); os.close(fd)
+    >>> np.savez(name, f=np.arange(3))
+    >>> load_npz_safe(name, max_bytes=10_000)
+    {'f': array([0, 1, 2])}
+    """
+    import zipfile
+
+    import numpy as np
+
+    path = _existing_file(path, what)
+    size = path.stat().st_size
+    if size > max_bytes:
+        raise MosaicInputError(f"{what} {path} is {_mib(size)}, over the limit of {_mib(max_bytes)}")
+    fmt = np.lib.format
+    out = {}
+    try:
+        with zipfile.ZipFile(path) as zf:
+            infos = zf.infolist()
+            total = sum(i.file_size for i in infos)
+            if total > max_bytes:
+                raise MosaicInputError(f"{what} {path} unpacks to {_mib(total)}, over the limit of "
+                                       f"{_mib(max_bytes)}")
+            for info in infos:
+                if not info.filename.endswith(".npy"):
+                    raise MosaicInputError(f"{what} {path} holds {info.filename!r}, which is not a .npy array")
+                with zf.open(info) as fh:
+                    version = fmt.read_magic(fh)
+                    reader = fmt.read_array_header_1_0 if version == (1, 0) else fmt.read_array_header_2_0
+                    shape, _, dtype = reader(fh)
+                    if dtype.hasobject:
+                        raise MosaicInputError(f"{what} {path}: array {info.filename[:-4]!r} holds Python "
+                                               "objects, which are refused (they would need pickle)")
+                    nbytes = int(np.prod(shape, dtype=np.int64)) * dtype.itemsize if shape else dtype.itemsize
+                    if nbytes > info.file_size:
+                        raise MosaicInputError(f"{what} {path}: array {info.filename[:-4]!r} announces "
+                                               f"{_mib(nbytes)} but holds {_mib(info.file_size)}")
+                with zf.open(info) as fh:
+                    out[info.filename[:-4]] = fmt.read_array(fh, allow_pickle=False)
+    except MosaicInputError:
+        raise
+    except (zipfile.BadZipFile, zipfile.LargeZipFile, ValueError, EOFError, OSError, NotImplementedError) as exc:
+        raise MosaicInputError(f"{what} {path} is not a readable .npz archive: "
+                               f"{' '.join(str(exc).split()) or type(exc).__name__}") from None
+    return out
+
+
+def check_image_header(path, *, max_pixels: int, what: str = "image") -> tuple[int, int]:
+    """``(width, height)`` from an image's header, refusing more than ``max_pixels`` before decoding.
+
+    Only the header is read (Pillow opens lazily), so a decompression bomb, a small
+    file announcing a huge image, costs nothing. Raises :class:`MosaicInputError`
+    for files Pillow cannot identify.
+
+    Examples
+    --------
+    >>> import tempfile, os, numpy as np
+    >>> from PIL import Image
+    >>> fd, name = tempfile.mkstemp(suffix=".png"); os.close(fd)
+    >>> Image.fromarray(np.zeros((30, 40), np.uint8)).save(name)
+    >>> check_image_header(name, max_pixels=10_000)
+    (40, 30)
+    >>> check_image_header(name, max_pixels=1000)  # doctest: +ELLIPSIS
+    Traceback (most recent call last):
+    ...
+    globalchart.errors.MosaicInputError: image ... announces 40 × 30 = 1,200 pixels, over the limit of 1,000; ...
+    """
+    import warnings
+
+    from PIL import Image, UnidentifiedImageError
+
+    path = _existing_file(path, what)
+    try:
+        with warnings.catch_warnings():
+            # Pillow's own bomb guard warns or raises at a fixed size; ours is the limit here.
+            warnings.simplefilter("ignore", Image.DecompressionBombWarning)
+            with Image.open(path) as im:
+                width, height = im.size
+    except Image.DecompressionBombError as exc:
+        raise MosaicInputError(f"{what} {path} announces too many pixels ({exc}); refused before decoding") from None
+    except (UnidentifiedImageError, OSError, SyntaxError, ValueError) as exc:
+        raise MosaicInputError(f"{what} {path} is not an image that can be read "
+                               f"({' '.join(str(exc).split()) or type(exc).__name__})") from None
+    pixels = int(width) * int(height)
+    if pixels > max_pixels:
+        raise MosaicInputError(f"{what} {path} announces {width} × {height} = {pixels:,} pixels, over the limit "
+                               f"of {max_pixels:,}; refused before decoding (raise the limit if it is genuine)")
+    return int(width), int(height)
