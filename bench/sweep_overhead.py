@@ -37,6 +37,19 @@ def plain(n):
     return time.perf_counter() - t0
 
 
+def dask_alone(n, address):
+    """Dask by hand (submit every task, collect as completed): what the runner builds on."""
+    import distributed
+
+    _, tasks = plan_tasks(line_mosaic, params(n), seed=0)
+    with distributed.Client(address) as client:
+        t0 = time.perf_counter()
+        futures = [client.submit(line_mosaic, t.params, t.seed, pure=False) for t in tasks]
+        for fut in distributed.as_completed(futures):
+            fut.result()
+        return time.perf_counter() - t0
+
+
 def runner(n, *, workers=1, store=False, dask=None):
     tmp = Path(tempfile.mkdtemp(prefix="sweep-bench-"))
     try:
@@ -65,16 +78,29 @@ def main(argv=None):
              ("runner, in process, store", {"store": True}),
              ("runner, 2 worker processes", {"workers": 2}),
              ("runner, 2 worker processes, store", {"workers": 2, "store": True})]
+    cluster, start = None, None
     try:
-        import distributed  # noqa: F401
-        modes += [("runner, Dask LocalCluster of 2", {"workers": 2, "dask": "local"}),
-                  ("runner, Dask LocalCluster of 2, store", {"workers": 2, "dask": "local", "store": True})]
+        import logging
+
+        import distributed
     except ImportError:
         print("dask is not installed: Dask rows skipped (pip install -e '.[dask]')")
+    else:
+        # started once here, so the rows show the cost per task; dask="local" pays `start` once per sweep
+        t0 = time.perf_counter()
+        cluster = distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
+                                           dashboard_address=None, silence_logs=logging.ERROR)
+        start = time.perf_counter() - t0
+        addr = cluster.scheduler_address
+        modes += [("Dask alone (submit + as_completed), same cluster", {"alone": addr}),
+                  ("runner, Dask LocalCluster of 2", {"dask": addr}),
+                  ("runner, Dask LocalCluster of 2, store", {"dask": addr, "store": True})]
     rows, base = [], None
     for label, kw in modes:
         if kw is None:
             t1, t2, r2 = plain(n1), plain(n2), None
+        elif "alone" in kw:
+            t1, t2, r2 = dask_alone(n1, kw["alone"]), dask_alone(n2, kw["alone"]), None
         else:
             (t1, _), (t2, r2) = runner(n1, **kw), runner(n2, **kw)
         per_task = (t2 - t1) / (n2 - n1)
@@ -86,11 +112,16 @@ def main(argv=None):
         print(f"{label:42s} {per_task * 1e6:9.1f} µs/task  (+{(per_task - base) * 1e6:8.1f} over the loop), "
               f"fixed {fixed:6.2f} s, {n2} tasks in {t2:6.2f} s"
               + (f", resume {r2 * 1e6 / n2:7.1f} µs/task" if r2 is not None else ""))
+    if cluster is not None:
+        cluster.close()
+        print(f"starting the LocalCluster of 2 workers took {start:.2f} s")
     body = ("### Sweep runner overhead (`bench/sweep_overhead.py`)\n\n"
             f"A task of a few microseconds (one 4-line mosaic), sweeps of {n1} and {n2} tasks; per-task cost is "
             "the slope between the two sizes, fixed cost the intercept (starting workers or a cluster). "
-            "\"Resume\" reads every task back from a finished store. The store writes one fsync'ed file per "
-            "task, so its cost is mostly the file system's.\n\n"
+            "\"Resume\" reads every task back from a finished store. The store writes and renames one file per "
+            "task (no fsync), so its cost is mostly the file system's. The Dask rows use a cluster started "
+            "beforehand; `dask=\"local\"` also pays its start-up"
+            + (f", {start:.1f} s here" if start is not None else "") + ", once per sweep.\n\n"
             + table(["mode", "µs per task", "added µs per task vs loop", "fixed s", f"{n2} tasks, s",
                      "resume µs per task"], rows))
     update_section("sweep_overhead", body)

@@ -13,6 +13,7 @@ from __future__ import annotations
 import logging
 import multiprocessing
 import signal
+import time
 import traceback
 
 from globalchart.errors import MosaicInputError, MosaicValueError
@@ -144,8 +145,11 @@ class DaskBackend:
         self._distributed = distributed
         self._cluster = None
         if address == "local":
-            self._cluster = distributed.LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
-                                                     dashboard_address=None, silence_logs=logging.ERROR)
+            try:
+                self._cluster = distributed.LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
+                                                         dashboard_address=None, silence_logs=logging.ERROR)
+            except Exception as exc:  # noqa: BLE001 - e.g. workers that cannot import the caller's __main__
+                raise MosaicInputError(f"could not start a local Dask cluster: {one_line(exc)}") from None
             self.client = distributed.Client(self._cluster)
         else:
             if "://" not in address and ":" not in address:
@@ -159,20 +163,25 @@ class DaskBackend:
         # a round trip through the scheduler costs milliseconds: keep enough tasks queued to hide it
         self.capacity = max(8 * nthreads, 32)
         self._futures = {}
+        self._done = distributed.as_completed()
 
     def submit(self, index, func, params_json, seed):
         fut = self.client.submit(execute, func, params_json, seed, pure=False)
         self._futures[fut] = index
+        self._done.add(fut)
 
     def wait(self, timeout=None):
-        try:
-            done, _ = self._distributed.wait(list(self._futures), timeout=timeout, return_when="FIRST_COMPLETED")
-        except self._distributed.TimeoutError:
-            return []
-        except TimeoutError:
-            return []
+        # as_completed hands over results as they arrive, without a blocking round trip
+        # through the event loop per call (which distributed.wait costs)
+        if timeout is None:
+            batch = self._done.next_batch(block=True)
+        else:
+            end = time.monotonic() + timeout
+            while not self._done.has_ready() and time.monotonic() < end:
+                time.sleep(0.01)
+            batch = self._done.next_batch(block=False)
         out = []
-        for fut in done:
+        for fut in batch:
             index = self._futures.pop(fut)
             if fut.status == "finished":
                 out.append((index, fut.result()))

@@ -177,13 +177,16 @@ class SweepStore:
         return self.claims_dir / f"{key}.lock"
 
     def _write(self, path: Path, text: str) -> None:
-        """Write ``text`` under a temporary name beside ``path``, flush it to disk, rename it."""
+        """Write ``text`` under a temporary name beside ``path``, then rename it onto ``path``.
+
+        No fsync: a killed process loses nothing the kernel already has, and after a
+        power cut a file the disk did not get whole fails its checksum and is recomputed,
+        so syncing each file (milliseconds each on a busy disk) would buy nothing.
+        """
         tmp = path.with_name(f".tmp~{os.getpid()}~{secrets.token_hex(4)}~{_HOST}~{path.name}")
         try:
             with open(tmp, "w", encoding="utf-8") as fh:
                 fh.write(text)
-                fh.flush()
-                os.fsync(fh.fileno())
             os.replace(tmp, path)
         except BaseException:
             try:
@@ -325,9 +328,7 @@ class SweepStore:
                 same = os.fstat(fd).st_ino == os.stat(path).st_ino
             except FileNotFoundError:
                 same = False
-            if same:
-                os.ftruncate(fd, 0)
-                os.write(fd, f"{_HOST} {os.getpid()}\n".encode())
+            if same:  # left empty: freeing a data block on unlink is slow on some disks (discard)
                 return _Claim(key, path, fd)
             os.close(fd)
         return None
