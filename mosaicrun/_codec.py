@@ -47,7 +47,9 @@ def _plain(obj, where: str):
             raise EncodeError(f"{where}: object arrays cannot be stored (they need pickle)")
         buf = io.BytesIO()
         # C order and explicit byte order, so equal arrays give equal bytes.
-        np.lib.format.write_array(buf, np.ascontiguousarray(obj), allow_pickle=False)
+        # (not np.ascontiguousarray, which turns a 0-d array into a 1-d one)
+        np.lib.format.write_array(buf, obj if obj.flags.c_contiguous else obj.copy(order="C"),
+                                  allow_pickle=False)
         return {ARRAY_TAG: base64.b64encode(buf.getvalue()).decode("ascii")}
     if isinstance(obj, dict):
         out = {}
@@ -62,7 +64,7 @@ def _plain(obj, where: str):
         return out
     if isinstance(obj, (list, tuple)):
         return [_plain(v, f"{where}[{i}]") for i, v in enumerate(obj)]
-    raise EncodeError(f"{where}: a {type(obj).__name__} cannot be stored "
+    raise EncodeError(f"{where}: values of type {type(obj).__name__} cannot be stored "
                       "(use numbers, strings, lists, dicts or numpy arrays)")
 
 

@@ -176,7 +176,7 @@ def test_results_come_back_as_the_store_holds_them(tmp_path):
 
 def test_unstorable_results_are_task_failures():
     res = run_tasks(returns_a_set, [{}], progress=False)
-    assert res.errors[0].startswith("EncodeError: result['x']: a set cannot be stored")
+    assert res.errors[0].startswith("EncodeError: result['x']: values of type set cannot be stored")
     res = run_tasks(returns_a_list, [{}], progress=False)
     assert "must return a dict" in res.errors[0]
 
@@ -186,7 +186,7 @@ def test_bad_arguments_give_one_clear_error():
         run_tasks(lambda p, s: {}, [{}])
     with pytest.raises(MosaicTypeError, match=r"params_list\[1\] must be a dict"):
         run_tasks(line_mosaic, [{}, 3])
-    with pytest.raises(MosaicTypeError, match=r"params_list\[0\]\['x'\]: a set"):
+    with pytest.raises(MosaicTypeError, match=r"params_list\[0\]\['x'\]: values of type set"):
         run_tasks(line_mosaic, [{"x": {1}}])
     with pytest.raises(MosaicTypeError, match="Out of range float"):
         run_tasks(line_mosaic, [{"x": float("nan")}])
