@@ -92,8 +92,8 @@ def main(argv=None) -> int:
     except MosaicError as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2
-    except KeyboardInterrupt:
-        print("interrupted: rerun the same command to resume", file=sys.stderr)
+    except KeyboardInterrupt as exc:
+        print(f"interrupted: {exc or 'rerun the same command to resume'}", file=sys.stderr)
         return 130
     summary = res.summary()
     summary["mean_crossings"] = [r["mean_crossings"] if r else None for r in res.results]

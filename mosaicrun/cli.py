@@ -81,8 +81,8 @@ def main(argv: list[str] | None = None) -> int:
     except (FileNotFoundError, IsADirectoryError, PermissionError, NotADirectoryError) as exc:
         _say(f"{PROG}: error: {exc.strerror or exc}: {exc.filename}")
         return 2
-    except KeyboardInterrupt:
-        _say(f"{PROG}: interrupted")
+    except KeyboardInterrupt as exc:  # a sweep's says what is saved and how to resume
+        _say(f"{PROG}: interrupted" + (f": {exc}" if str(exc) else ""))
         return 130
     except SystemExit as exc:  # argparse --help / --version
         return int(exc.code or 0) if not isinstance(exc.code, str) else 2

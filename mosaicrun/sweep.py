@@ -50,9 +50,13 @@ from ._backends import make_backend
 from ._codec import EncodeError, canonical_json, decode_json
 from .store import SweepStore, task_key
 
-__all__ = ["Task", "SweepResult", "run_tasks", "plan_tasks", "task_seed", "function_name"]
+__all__ = ["Task", "SweepResult", "SweepInterrupted", "run_tasks", "plan_tasks", "task_seed", "function_name"]
 
 _POLL = 0.2  # seconds between looks at tasks another runner is computing
+
+
+class SweepInterrupted(KeyboardInterrupt):
+    """Ctrl-C during a sweep with a store; the message says how much is saved and how to resume."""
 
 
 @dataclass(frozen=True)
@@ -332,13 +336,17 @@ def run_tasks(func, params_list, *, seed: int = 0, store=None, workers: int = 1,
                 time.sleep(_POLL)
             todo.extend(deferred)
             deferred.clear()
-    except BaseException:
+    except BaseException as exc:
         if backend is not None:
             backend.close(abort=True)
             backend = None
         for claim in inflight.values():
             if claim is not None:
                 store.release(claim)
+        if isinstance(exc, KeyboardInterrupt) and not isinstance(exc, SweepInterrupted) and store is not None:
+            finished = counts["reused"] + counts["computed"]
+            raise SweepInterrupted(f"{finished} of {n} tasks are finished in {store.path}; "
+                                   "rerun the same command to resume") from None
         raise
     finally:
         bar.close()

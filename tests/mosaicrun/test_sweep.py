@@ -226,3 +226,20 @@ def test_shared_sweep_options():
     args = parser.parse_args(["--workers", "3", "--store", "runs/x", "--dask", "local"])
     assert sweep_kwargs(args) == {"workers": 3, "store": "runs/x", "dask": "local"}
     assert sweep_kwargs(parser.parse_args([])) == {"workers": 1, "store": None, "dask": None}
+
+
+def interrupted_at_three(params, seed):
+    if params["i"] == 3:
+        raise KeyboardInterrupt  # as Ctrl-C would, in the runner's own process
+    return {"i": params["i"]}
+
+
+def test_ctrl_c_says_what_is_saved_and_the_rerun_resumes(tmp_path):
+    from mosaicrun.sweep import SweepInterrupted
+
+    params = [{"i": i} for i in range(6)]
+    with pytest.raises(SweepInterrupted, match=r"3 of 6 tasks are finished in .*; rerun the same command"):
+        run_tasks(interrupted_at_three, params, store=tmp_path / "s", progress=False)
+    assert not list((tmp_path / "s" / "claims").iterdir())
+    res = run_tasks(interrupted_at_three, params[:3] + params[4:], store=tmp_path / "s", progress=False)
+    assert (res.n_reused, res.n_computed) == (3, 2)
