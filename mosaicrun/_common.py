@@ -59,12 +59,15 @@ def summary_line(report) -> str:
     return label + core + att
 
 
-def progress(iterable=None, *, total=None, desc: str = "", unit: str = "it"):
-    """A tqdm progress bar on a terminal, silent otherwise (CI logs, pipes)."""
+def progress(iterable=None, *, total=None, desc: str = "", unit: str = "it", initial: int = 0):
+    """A tqdm progress bar on a terminal, silent otherwise (CI logs, pipes).
+
+    ``initial`` counts work done before (a resumed sweep), kept out of the rate and ETA.
+    """
     from tqdm import tqdm
 
     return tqdm(iterable, total=total, desc=desc, unit=unit, disable=not sys.stderr.isatty(),
-                dynamic_ncols=True, leave=False)
+                dynamic_ncols=True, leave=False, initial=initial)
 
 
 def add_sweep_options(parser: argparse.ArgumentParser) -> None:

@@ -272,8 +272,7 @@ def run_tasks(func, params_list, *, seed: int = 0, store=None, workers: int = 1,
     if progress and todo:
         from ._common import progress as _progress
 
-        bar = _progress(total=n, desc=desc or name.rsplit(":", 1)[-1], unit="task")
-        bar.update(counts["reused"])
+        bar = _progress(total=n, desc=desc or name.rsplit(":", 1)[-1], unit="task", initial=counts["reused"])
 
     def record(t, **fields):
         return {"key": t.key, "function": name, "params": t.params, "seed": t.seed,
