@@ -87,3 +87,14 @@ def add_sweep_options(parser: argparse.ArgumentParser) -> None:
 def sweep_kwargs(args) -> dict:
     """The keyword arguments of ``mosaicrun.sweep.run_tasks`` from the options above."""
     return {"workers": args.workers, "store": args.store, "dask": args.dask}
+
+
+def print_sweep_outcome(result, *, what: str = "task", max_failures: int = 10) -> None:
+    """The counts line of a sweep on stdout, and its failures (one line each) on stderr."""
+    print(result.counts_line())
+    failed = [(t, e) for t, e in zip(result.tasks, result.errors) if e is not None]
+    for t, err in failed[:max_failures]:
+        sys.stderr.write(f"{what} {t.index} (seed {t.seed}) failed: {err}\n")
+    if len(failed) > max_failures:
+        sys.stderr.write(f"… and {len(failed) - max_failures} more failures"
+                         + (f"; see 'mosaic sweep status {result.store}'" if result.store else "") + "\n")

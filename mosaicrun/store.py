@@ -38,6 +38,7 @@ import warnings
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from globalchart._io import read_text_bounded
 from globalchart.errors import MosaicInputError
 
 from ._codec import canonical_json, decode_json, digest
@@ -53,6 +54,7 @@ FORMAT = "convex-mosaics sweep store"
 FORMAT_VERSION = 1
 _PREFIX = '{"sha256":"'
 _MIDDLE = '","record":'
+_MARKER_BYTES = 4096
 _PARTS = ("store.json", "tasks", "claims", "sweeps")
 _HOST = socket.gethostname().replace("~", "-")
 
@@ -77,6 +79,8 @@ def task_key(function: str, params_json: str, seed: int, version: str) -> str:
 
 
 def _pid_alive(pid: int) -> bool:
+    if os.name == "nt":  # os.kill(pid, 0) would terminate the process there: assume it lives
+        return True
     try:
         os.kill(pid, 0)
     except ProcessLookupError:
@@ -140,31 +144,32 @@ class SweepStore:
         marker = self.path / "store.json"
         if self.path.exists() and not self.path.is_dir():
             raise MosaicInputError(f"sweep store {self.path} is a file, not a folder; pick another --store")
-        if not marker.exists():
-            if not create:
-                raise MosaicInputError(f"{self.path} is not a sweep store (no store.json in it)")
-            # a folder holding only a store's own parts is one being created by a concurrent runner
-            if self.path.is_dir() and any(p.name not in _PARTS and not p.name.startswith(".tmp~")
-                                          for p in self.path.iterdir()):
-                raise MosaicInputError(f"{self.path} is not a sweep store and not empty; "
-                                       "give --store a new or empty folder")
-        try:
-            for d in (self.tasks_dir, self.claims_dir, self.sweeps_dir):
-                d.mkdir(parents=True, exist_ok=True)
-        except OSError as exc:
-            raise MosaicInputError(f"cannot create sweep store {self.path}: {exc.strerror or exc}") from None
-        if not marker.exists():
-            self._write(marker, canonical_json({"format": FORMAT, "format_version": FORMAT_VERSION}) + "\n")
-        else:
+        if marker.exists():  # checked before anything is created, so a bad folder is left as it was
             try:
-                info = json.loads(marker.read_text(encoding="utf-8"))
-            except (OSError, ValueError, UnicodeDecodeError):
+                info = json.loads(read_text_bounded(marker, max_bytes=_MARKER_BYTES, what="store marker"))
+            except (OSError, ValueError):  # MosaicInputError (too big, not text) is a ValueError too
                 info = {}
             if not isinstance(info, dict) or info.get("format") != FORMAT:
                 raise MosaicInputError(f"{marker} does not describe a sweep store")
             if info.get("format_version") != FORMAT_VERSION:
                 raise MosaicInputError(f"sweep store {self.path} has format version "
                                        f"{info.get('format_version')}; this toolkit reads {FORMAT_VERSION}")
+        elif not create:
+            raise MosaicInputError(f"{self.path} is not a sweep store (no store.json in it)")
+        # a folder holding only a store's own parts is one being created by a concurrent runner
+        elif self.path.is_dir() and any(p.name not in _PARTS and not p.name.startswith(".tmp~")
+                                        for p in self.path.iterdir()):
+            raise MosaicInputError(f"{self.path} is not a sweep store and not empty; "
+                                   "give --store a new or empty folder")
+        if not create:
+            return
+        try:
+            for d in (self.tasks_dir, self.claims_dir, self.sweeps_dir):
+                d.mkdir(parents=True, exist_ok=True)
+            if not marker.exists():
+                self._write(marker, canonical_json({"format": FORMAT, "format_version": FORMAT_VERSION}) + "\n")
+        except OSError as exc:
+            raise MosaicInputError(f"cannot create sweep store {self.path}: {exc.strerror or exc}") from None
 
     # -- files -------------------------------------------------------------------------------
     def done_path(self, key: str) -> Path:

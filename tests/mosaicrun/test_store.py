@@ -204,3 +204,27 @@ def test_sweep_status_and_clean_commands(tmp_path, capsys):
     assert "done 1, failed 0, pending 2" in capsys.readouterr().out
     assert main(["sweep", "status", str(tmp_path / "nothing")]) == 2
     assert "no sweep store at" in capsys.readouterr().err
+
+
+def test_sweep_commands_on_a_hostile_store_give_one_line_and_exit_2(tmp_path, capsys):
+    bad = tmp_path / "bad"
+    bad.mkdir()
+    (bad / "store.json").write_bytes(b"\x00\xff" * 1000)
+    for action in ("status", "clean"):
+        assert main(["sweep", action, str(bad)]) == 2
+        err = capsys.readouterr().err
+        assert err.count("\n") == 1 and "does not describe a sweep store" in err
+    assert sorted(p.name for p in bad.iterdir()) == ["store.json"]  # nothing written
+
+
+def test_print_sweep_outcome(tmp_path, capsys):
+    from mosaicrun._common import print_sweep_outcome
+
+    params = [{"lines": 3, "trials": 1, "fail": True}] * 3 + [{"lines": 3, "trials": 1}]
+    res = run_tasks(line_mosaic, params, store=tmp_path / "s", progress=False)
+    print_sweep_outcome(res, what="realization", max_failures=2)
+    out, err = capsys.readouterr()
+    assert out == "4 tasks: 0 reused, 1 computed, 3 failed\n"
+    assert err.splitlines()[0] == (f"realization 0 (seed {res.tasks[0].seed}) failed: "
+                                   "ValueError: task asked to fail (lines=3)")
+    assert err.splitlines()[2].startswith("… and 1 more failures; see 'mosaic sweep status")

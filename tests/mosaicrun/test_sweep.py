@@ -243,3 +243,9 @@ def test_ctrl_c_says_what_is_saved_and_the_rerun_resumes(tmp_path):
     assert not list((tmp_path / "s" / "claims").iterdir())
     res = run_tasks(interrupted_at_three, params[:3] + params[4:], store=tmp_path / "s", progress=False)
     assert (res.n_reused, res.n_computed) == (3, 2)
+
+
+def test_a_dask_address_that_is_not_one():
+    pytest.importorskip("distributed")
+    with pytest.raises(MosaicValueError, match="--dask takes 'local' or a scheduler address"):
+        run_tasks(line_mosaic, [{"lines": 3, "trials": 1}], dask="nonsense")
