@@ -12,7 +12,9 @@ from __future__ import annotations
 
 import logging
 import multiprocessing
+import os
 import signal
+import threading
 import time
 import traceback
 
@@ -70,17 +72,24 @@ class SerialBackend:
         self._queue.clear()
 
 
-def _ignore_sigint():
+def _worker_init(runner_pid: int):
     # Ctrl-C reaches the whole process group; only the runner should handle it,
     # so workers are not killed halfway through writing a traceback.
     signal.signal(signal.SIGINT, signal.SIG_IGN)
+    # A worker outlives a runner killed alone (kill -9 of its pid) and would idle forever:
+    # it leaves as soon as it is re-parented (or at once, if the runner died while it started).
+    def watch():
+        while os.getppid() == runner_pid:
+            time.sleep(0.5)
+        os._exit(1)
+
+    threading.Thread(target=watch, daemon=True, name="mosaic-parent-watch").start()
 
 
 def _context():
-    # forkserver/spawn start clean interpreters: no inherited threads (tqdm, Dask)
-    # and no inherited file descriptors (claim locks).
-    methods = multiprocessing.get_all_start_methods()
-    return multiprocessing.get_context("forkserver" if "forkserver" in methods else "spawn")
+    # spawn starts clean interpreters, children of the runner itself: no inherited
+    # threads (tqdm, Dask) or file descriptors (claim locks), and a parent to watch.
+    return multiprocessing.get_context("spawn")
 
 
 class PoolBackend:
@@ -96,7 +105,8 @@ class PoolBackend:
         if self._pool is None:
             from concurrent.futures import ProcessPoolExecutor
 
-            self._pool = ProcessPoolExecutor(self.workers, mp_context=_context(), initializer=_ignore_sigint)
+            self._pool = ProcessPoolExecutor(self.workers, mp_context=_context(), initializer=_worker_init,
+                                             initargs=(os.getpid(),))
 
     def submit(self, index, func, params_json, seed):
         self._ensure()

@@ -249,3 +249,39 @@ def test_a_dask_address_that_is_not_one():
     pytest.importorskip("distributed")
     with pytest.raises(MosaicValueError, match="--dask takes 'local' or a scheduler address"):
         run_tasks(line_mosaic, [{"lines": 3, "trials": 1}], dask="nonsense")
+
+
+def live_members(pgid: int) -> list[int]:
+    """Processes of a process group that are not zombies (Linux /proc)."""
+    out = []
+    for stat in Path("/proc").glob("[0-9]*/stat"):
+        try:
+            fields = stat.read_text().rsplit(")", 1)[1].split()
+        except OSError:
+            continue
+        if int(fields[2]) == pgid and fields[0] != "Z":
+            out.append(int(stat.parent.name))
+    return out
+
+
+@pytest.mark.skipif(not Path("/proc/self/stat").exists(), reason="needs Linux /proc")
+def test_workers_do_not_outlive_a_runner_killed_alone(tmp_path):
+    store = tmp_path / "store"
+    proc = subprocess.Popen(demo_cmd(store, tmp_path / "summary.json", "--workers", "2"), cwd=ROOT,
+                            start_new_session=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    try:
+        deadline = time.monotonic() + 60
+        while n_finished(store) < 2 and proc.poll() is None and time.monotonic() < deadline:
+            time.sleep(0.005)
+        assert proc.poll() is None, "the sweep finished before it could be killed"
+        assert len(live_members(proc.pid)) >= 3  # the runner and its two workers
+        os.kill(proc.pid, signal.SIGKILL)  # the runner alone, not its group
+        proc.wait()
+        deadline = time.monotonic() + 10
+        while live_members(proc.pid) and time.monotonic() < deadline:
+            time.sleep(0.1)
+        left = {pid: Path(f"/proc/{pid}/cmdline").read_bytes()[:120] for pid in live_members(proc.pid)}
+        assert left == {}
+    finally:
+        for pid in live_members(proc.pid):
+            os.kill(pid, signal.SIGKILL)
