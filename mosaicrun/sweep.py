@@ -238,119 +238,136 @@ def run_tasks(func, params_list, *, seed: int = 0, store=None, workers: int = 1,
     >>> [r["lines"] for r in res.results]
     [5, 8]
     """
-    from globalchart import __version__
-
     _check_options(workers, dask)
     name, tasks = plan_tasks(func, params_list, seed=seed)
     if store is not None and not isinstance(store, SweepStore):
         store = SweepStore(Path(store))
-    n = len(tasks)
-    results, errors = [None] * n, [None] * n
-    counts = {"reused": 0, "computed": 0, "failed": 0}
-    params_json = [canonical_json(t.params) for t in tasks]
+    return _Run(func, name, int(seed), tasks, store, desc).run(int(workers), dask.strip() if dask else None,
+                                                               progress)
 
-    todo = collections.deque()
-    # Failures of earlier runs are retried; one a concurrent runner records during this run
-    # (a new file, so a new inode) is taken as this run's answer, not computed again.
-    failed_before = {}
-    if store is not None:
+
+class _Run:
+    """The state of one call of :func:`run_tasks`."""
+
+    def __init__(self, func, name, seed, tasks, store, desc):
+        from globalchart import __version__
+
+        self.func, self.name, self.seed, self.tasks, self.store = func, name, seed, tasks, store
+        self.label = desc or name.rsplit(":", 1)[-1]
+        self.version = __version__
+        n = len(tasks)
+        self.results, self.errors = [None] * n, [None] * n
+        self.counts = {"reused": 0, "computed": 0, "failed": 0}
+        self.params_json = [canonical_json(t.params) for t in tasks]
+        self.bar = _NoBar()
+        self.todo = collections.deque()
+        # Failures of earlier runs are retried; one a concurrent runner records during this run
+        # (a new file, so a new inode) is taken as this run's answer, not computed again.
+        self.failed_before = {}
+        if store is None:
+            self.todo.extend(range(n))
+            return
         store.clean_stale()
-        store.write_sweep({"function": name, "version": __version__, "seed": int(seed), "desc": desc,
+        store.write_sweep({"function": name, "version": self.version, "seed": seed, "desc": desc,
                            "tasks": [{"key": t.key, "seed": t.seed, "params": t.params} for t in tasks]})
         for t in tasks:
-            rec = store.load_done(t.key)
-            if rec is not None:
-                results[t.index] = rec["result"]
-                counts["reused"] += 1
-            else:
-                todo.append(t.index)
-                failed_before[t.key] = _inode(store.failed_path(t.key))
-    else:
-        todo.extend(range(n))
+            if not self._reuse(t.index):
+                self.todo.append(t.index)
+                self.failed_before[t.key] = _inode(store.failed_path(t.key))
 
-    bar = _NoBar()
-    if progress and todo:
-        from ._common import progress as _progress
+    def _reuse(self, i) -> bool:
+        """Take task ``i``'s result from the store if it is there."""
+        rec = self.store.load_done(self.tasks[i].key)
+        if rec is None:
+            return False
+        self.results[i] = rec["result"]
+        self.counts["reused"] += 1
+        self.bar.update(1)
+        return True
 
-        bar = _progress(total=n, desc=desc or name.rsplit(":", 1)[-1], unit="task", initial=counts["reused"])
+    def _failed_meanwhile(self, i) -> bool:
+        """Take task ``i``'s failure if a concurrent runner recorded it during this run."""
+        key = self.tasks[i].key
+        ino = _inode(self.store.failed_path(key))
+        rec = self.store.load_failed(key) if ino is not None and ino != self.failed_before.get(key) else None
+        if rec is None:
+            return False
+        self.errors[i] = rec.get("error", "failed in another runner")
+        self.counts["failed"] += 1
+        self.bar.update(1)
+        return True
 
-    def record(t, **fields):
-        return {"key": t.key, "function": name, "params": t.params, "seed": t.seed,
-                "version": __version__, **fields}
+    def _record(self, t, **fields):
+        return {"key": t.key, "function": self.name, "params": t.params, "seed": t.seed,
+                "version": self.version, **fields}
 
-    def finish(i, outcome, claim):
-        t = tasks[i]
-        ok, payload, tb = outcome
+    def _finish(self, i, outcome, claim):
+        t, (ok, payload, tb) = self.tasks[i], outcome
         try:
             if ok:
-                results[i] = decode_json(payload)
-                if store is not None:
-                    store.write_done(t.key, record(t, status="done"), result_json=payload)
-                counts["computed"] += 1
+                self.results[i] = decode_json(payload)
+                if self.store is not None:
+                    self.store.write_done(t.key, self._record(t, status="done"), result_json=payload)
+                self.counts["computed"] += 1
             else:
-                errors[i] = payload
-                if store is not None:
-                    store.write_failed(t.key, record(t, status="failed", error=payload, traceback=tb))
-                counts["failed"] += 1
+                self.errors[i] = payload
+                if self.store is not None:
+                    self.store.write_failed(t.key, self._record(t, status="failed", error=payload, traceback=tb))
+                self.counts["failed"] += 1
         finally:
             if claim is not None:
-                store.release(claim)
-        bar.update(1)
-        if counts["failed"]:
-            bar.set_postfix_str(f"{counts['failed']} failed")
+                self.store.release(claim)
+        self.bar.update(1)
+        if self.counts["failed"]:
+            self.bar.set_postfix_str(f"{self.counts['failed']} failed")
 
-    backend = make_backend(min(int(workers), max(len(todo), 1)), dask.strip() if dask else None) if todo else None
-    inflight, deferred = {}, []
-    try:
-        while todo or deferred or inflight:
-            while todo and len(inflight) < backend.capacity:
-                i = todo.popleft()
-                t, claim = tasks[i], None
-                if store is not None:
-                    claim = store.claim(t.key)
-                    if claim is None:  # another live runner computes it: collect its result later
-                        deferred.append(i)
-                        continue
-                    rec = store.load_done(t.key)  # finished by another runner before we claimed it
-                    if rec is not None:
-                        store.release(claim)
-                        results[i] = rec["result"]
-                        counts["reused"] += 1
-                        bar.update(1)
-                        continue
-                    ino = _inode(store.failed_path(t.key))
-                    rec = store.load_failed(t.key) if ino is not None and ino != failed_before.get(t.key) else None
-                    if rec is not None:  # failed in a concurrent runner during this run: do not redo it
-                        store.release(claim)
-                        errors[i] = rec.get("error", "failed in another runner")
-                        counts["failed"] += 1
-                        bar.update(1)
-                        continue
-                backend.submit(i, func, params_json[i], t.seed)
-                inflight[i] = claim
-            if inflight:
-                for i, outcome in backend.wait(timeout=_POLL if deferred else None):
-                    finish(i, outcome, inflight.pop(i))
-            elif deferred:
-                time.sleep(_POLL)
-            todo.extend(deferred)
-            deferred.clear()
-    except BaseException as exc:
-        if backend is not None:
-            backend.close(abort=True)
-            backend = None
-        for claim in inflight.values():
-            if claim is not None:
-                store.release(claim)
-        if isinstance(exc, KeyboardInterrupt) and not isinstance(exc, SweepInterrupted) and store is not None:
-            finished = counts["reused"] + counts["computed"]
-            raise SweepInterrupted(f"{finished} of {n} tasks are finished in {store.path}; "
-                                   "rerun the same command to resume") from None
-        raise
-    finally:
-        bar.close()
-        if backend is not None:
-            backend.close()
-    return SweepResult(name, int(seed), __version__, tuple(tasks), tuple(results), tuple(errors),
-                       counts["reused"], counts["computed"], counts["failed"],
-                       str(store.path) if store is not None else None)
+    def run(self, workers, dask, progress) -> SweepResult:
+        store, todo, n = self.store, self.todo, len(self.tasks)
+        if progress and todo:
+            from ._common import progress as _progress
+
+            self.bar = _progress(total=n, desc=self.label, unit="task", initial=self.counts["reused"])
+        backend = make_backend(min(workers, len(todo)), dask) if todo else None
+        inflight, deferred = {}, []
+        try:
+            while todo or deferred or inflight:
+                while todo and len(inflight) < backend.capacity:
+                    i, claim = todo.popleft(), None
+                    if store is not None:
+                        claim = store.claim(self.tasks[i].key)
+                        if claim is None:  # another live runner computes it: collect its result later
+                            deferred.append(i)
+                            continue
+                        # finished, or failed, by another runner before we claimed it
+                        if self._reuse(i) or self._failed_meanwhile(i):
+                            store.release(claim)
+                            continue
+                    backend.submit(i, self.func, self.params_json[i], self.tasks[i].seed)
+                    inflight[i] = claim
+                if inflight:
+                    for i, outcome in backend.wait(timeout=_POLL if deferred else None):
+                        self._finish(i, outcome, inflight.pop(i))
+                elif deferred:
+                    time.sleep(_POLL)
+                todo.extend(deferred)
+                deferred.clear()
+        except BaseException as exc:
+            if backend is not None:
+                backend.close(abort=True)
+                backend = None
+            for claim in inflight.values():
+                if claim is not None:
+                    store.release(claim)
+            if isinstance(exc, KeyboardInterrupt) and not isinstance(exc, SweepInterrupted) and store is not None:
+                finished = self.counts["reused"] + self.counts["computed"]
+                raise SweepInterrupted(f"{finished} of {n} tasks are finished in {store.path}; "
+                                       "rerun the same command to resume") from None
+            raise
+        finally:
+            self.bar.close()
+            if backend is not None:
+                backend.close()
+        c = self.counts
+        return SweepResult(self.name, self.seed, self.version, tuple(self.tasks), tuple(self.results),
+                           tuple(self.errors), c["reused"], c["computed"], c["failed"],
+                           str(store.path) if store is not None else None)
