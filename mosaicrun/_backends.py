@@ -23,6 +23,7 @@ from globalchart.errors import MosaicInputError, MosaicValueError
 from ._codec import canonical_json, decode_json
 
 _ERROR_CHARS = 500
+CONNECT_TIMEOUT = "10s"  # to reach a Dask scheduler given by address
 _TRACEBACK_CHARS = 20_000
 
 
@@ -166,7 +167,7 @@ class DaskBackend:
                 raise MosaicValueError(f"--dask takes 'local' or a scheduler address such as "
                                        f"tcp://host:8786; got {address!r}")
             try:
-                self.client = distributed.Client(address, timeout="10s")
+                self.client = distributed.Client(address, timeout=CONNECT_TIMEOUT)
             except (OSError, TimeoutError, ValueError) as exc:
                 raise MosaicInputError(f"cannot reach the Dask scheduler at {address}: {one_line(exc)}") from None
         nthreads = sum(self.client.nthreads().values()) or workers

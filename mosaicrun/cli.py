@@ -81,7 +81,7 @@ def main(argv: list[str] | None = None) -> int:
     except (FileNotFoundError, IsADirectoryError, PermissionError, NotADirectoryError) as exc:
         _say(f"{PROG}: error: {exc.strerror or exc}: {exc.filename}")
         return 2
-    except KeyboardInterrupt as exc:  # a sweep's says what is saved and how to resume
+    except KeyboardInterrupt as exc:  # a sweep's message says what is saved, how to resume
         _say(f"{PROG}: interrupted" + (f": {exc}" if str(exc) else ""))
         return 130
     except SystemExit as exc:  # argparse --help / --version

@@ -93,6 +93,41 @@ def test_dask_local_cluster_gives_the_same_bytes(tmp_path, reference):
     assert tree(tmp_path / "store") == ref_tree
 
 
+SCHEDULER = """
+import logging, sys
+import distributed
+if __name__ == "__main__":
+    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, dashboard_address=None,
+                                  silence_logs=logging.ERROR) as cluster:
+        print(cluster.scheduler_address, flush=True)
+        sys.stdin.read()  # until the test closes our stdin
+"""
+
+
+def test_a_running_dask_scheduler_by_address_gives_the_same_bytes(tmp_path, reference):
+    pytest.importorskip("distributed")
+    ref_tree, ref_summary = reference
+    script = tmp_path / "scheduler.py"
+    script.write_text(SCHEDULER)
+    cluster = subprocess.Popen([sys.executable, str(script)], cwd=ROOT, stdin=subprocess.PIPE,
+                               stdout=subprocess.PIPE, stderr=subprocess.DEVNULL, text=True)
+    try:
+        address = cluster.stdout.readline().strip()
+        assert address.startswith("tcp://"), address
+        line = run_demo(tmp_path / "store", tmp_path / "summary.json", "--dask", address)
+    finally:
+        cluster.stdin.close()
+        try:
+            cluster.wait(timeout=30)
+        except subprocess.TimeoutExpired:
+            cluster.kill()
+            cluster.wait()
+        cluster.stdout.close()
+    assert line == f"{N_TASKS} tasks: 0 reused, {N_TASKS - 2} computed, 2 failed"
+    assert (tmp_path / "summary.json").read_bytes() == ref_summary
+    assert tree(tmp_path / "store") == ref_tree
+
+
 def test_two_concurrent_runners_share_the_work(tmp_path, reference):
     ref_tree, ref_summary = reference
     store = tmp_path / "store"
@@ -285,3 +320,18 @@ def test_workers_do_not_outlive_a_runner_killed_alone(tmp_path):
     finally:
         for pid in live_members(proc.pid):
             os.kill(pid, signal.SIGKILL)
+
+
+def test_an_unreachable_dask_scheduler_is_one_line(monkeypatch):
+    pytest.importorskip("distributed")
+    import socket
+
+    from globalchart.errors import MosaicInputError
+    from mosaicrun import _backends
+
+    with socket.socket() as sock:  # a port nobody listens on
+        sock.bind(("127.0.0.1", 0))
+        port = sock.getsockname()[1]
+    monkeypatch.setattr(_backends, "CONNECT_TIMEOUT", "1s")
+    with pytest.raises(MosaicInputError, match=f"cannot reach the Dask scheduler at tcp://127.0.0.1:{port}"):
+        run_tasks(line_mosaic, [{"lines": 3, "trials": 1}], dask=f"tcp://127.0.0.1:{port}")
