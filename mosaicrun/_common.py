@@ -59,9 +59,42 @@ def summary_line(report) -> str:
     return label + core + att
 
 
-def progress(iterable=None, *, total=None, desc: str = "", unit: str = "it"):
-    """A tqdm progress bar on a terminal, silent otherwise (CI logs, pipes)."""
+def progress(iterable=None, *, total=None, desc: str = "", unit: str = "it", initial: int = 0):
+    """A tqdm progress bar on a terminal, silent otherwise (CI logs, pipes).
+
+    ``initial`` counts work done before (a resumed sweep), kept out of the rate and ETA.
+    """
     from tqdm import tqdm
 
     return tqdm(iterable, total=total, desc=desc, unit=unit, disable=not sys.stderr.isatty(),
-                dynamic_ncols=True, leave=False)
+                dynamic_ncols=True, leave=False, initial=initial)
+
+
+def add_sweep_options(parser: argparse.ArgumentParser) -> None:
+    """--workers, --store, --dask: the options of every command that runs an ensemble."""
+    group = parser.add_argument_group("sweep (ensembles; see docs/sweeps.md)")
+    group.add_argument("--workers", type=positive_int, default=1, metavar="N",
+                       help="local worker processes (default 1: run in this process); with --dask local, "
+                            "the size of the local Dask cluster")
+    group.add_argument("--store", metavar="DIR",
+                       help="resumable store: each finished task is saved there at once; rerunning the same "
+                            "command reads finished tasks back and computes only the rest")
+    group.add_argument("--dask", metavar="ADDRESS",
+                       help="run on Dask: 'local' for a LocalCluster or a scheduler address such as "
+                            "tcp://host:8786 (needs pip install 'convex-mosaics[dask]')")
+
+
+def sweep_kwargs(args) -> dict:
+    """The keyword arguments of ``mosaicrun.sweep.run_tasks`` from the options above."""
+    return {"workers": args.workers, "store": args.store, "dask": args.dask}
+
+
+def print_sweep_outcome(result, *, what: str = "task", max_failures: int = 10) -> None:
+    """The counts line of a sweep on stdout, and its failures (one line each) on stderr."""
+    print(result.counts_line())
+    failed = [(t, e) for t, e in zip(result.tasks, result.errors) if e is not None]
+    for t, err in failed[:max_failures]:
+        sys.stderr.write(f"{what} {t.index} (seed {t.seed}) failed: {err}\n")
+    if len(failed) > max_failures:
+        sys.stderr.write(f"… and {len(failed) - max_failures} more failures"
+                         + (f"; see 'mosaic sweep status {result.store}'" if result.store else "") + "\n")

@@ -86,8 +86,8 @@ def main(argv: list[str] | None = None) -> int:
         return 2
     except Exception as exc:  # noqa: BLE001 - classified below, imported late to keep --help light
         return _fail(exc)
-    except KeyboardInterrupt:
-        _say(f"{PROG}: interrupted")
+    except KeyboardInterrupt as exc:  # a sweep's message says what is saved, how to resume
+        _say(f"{PROG}: interrupted" + (f": {exc}" if str(exc) else ""))
         return 130
     except SystemExit as exc:  # argparse --help / --version
         return int(exc.code or 0) if not isinstance(exc.code, str) else 2
