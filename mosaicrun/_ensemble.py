@@ -1,12 +1,17 @@
-"""Run independent realizations: a plain local process pool (the seam for ``mosaicrun.sweep``).
+"""Run the realizations of an ensemble through the sweep runner (:mod:`mosaicrun.sweep`).
 
-Every ensemble command calls :func:`_run_ensemble` with a picklable module-level
-``func(params: dict, seed) -> dict`` and the realizations' seeds, and gets the
-results back in seed order. Swapping in the resumable sweep runner means
-changing this one function.
+Every ensemble command calls :func:`run_ensemble` with a picklable module-level
+``func(params: dict, seed) -> dict`` and gets the results back in task order,
+computed here, in local workers, on Dask, or read back from ``--store``.
 """
 
 from __future__ import annotations
+
+import sys
+
+# Keys that describe the ensemble, not one realization: left out of each task's
+# parameters so that its store key (and seed) stays put when R grows.
+_ENSEMBLE_KEYS = ("realizations", "seed")
 
 
 def realization_seeds(seed: int, count: int):
@@ -16,19 +21,25 @@ def realization_seeds(seed: int, count: int):
     return np.random.SeedSequence(seed).spawn(count)
 
 
-def _run_ensemble(func, params: dict, seeds, *, workers: int = 1, desc: str = "realizations") -> list:
-    """``[func(params, s) for s in seeds]``, in order, on ``workers`` local processes, with a bar."""
-    from ._common import progress
+def run_ensemble(func, params: dict, count: int, *, seed: int, workers: int = 1, store=None,
+                 dask=None, desc: str = "realizations") -> tuple[list, dict]:
+    """``count`` realizations of ``func`` with ``params``; returns (results, task counts).
 
-    seeds = list(seeds)
-    if workers <= 1 or len(seeds) <= 1:
-        return [func(params, s) for s in progress(seeds, total=len(seeds), desc=desc, unit="real")]
-    import multiprocessing
-    from concurrent.futures import ProcessPoolExecutor, as_completed
+    The counts (``reused``, ``computed``, ``failed``) go into the report so a
+    resumed run says how much it reused. Any failed realization is an error
+    naming the first failure; rerunning with the same ``--store`` retries only those.
+    """
+    from globalchart.errors import MosaicError
 
-    ctx = multiprocessing.get_context("spawn")    # no fork of a threaded parent
-    with ProcessPoolExecutor(max_workers=min(workers, len(seeds)), mp_context=ctx) as pool:
-        futures = [pool.submit(func, params, s) for s in seeds]
-        for _ in progress(as_completed(futures), total=len(futures), desc=desc, unit="real"):
-            pass
-        return [f.result() for f in futures]
+    from .sweep import run_tasks
+
+    task = {k: v for k, v in params.items() if k not in _ENSEMBLE_KEYS}
+    res = run_tasks(func, [task] * count, seed=seed, store=store, workers=workers, dask=dask, desc=desc)
+    counts = {"tasks": count, "reused": res.n_reused, "computed": res.n_computed, "failed": res.n_failed}
+    if store:
+        sys.stderr.write(res.counts_line() + f" (store {store})\n")
+    if not res.ok:
+        first = next(e for e in res.errors if e is not None)
+        hint = f"; rerun with --store {store} to retry only those" if store else ""
+        raise MosaicError(f"{res.n_failed} of {count} realizations failed, the first with: {first}{hint}")
+    return res.results, counts

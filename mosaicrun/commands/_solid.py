@@ -25,10 +25,11 @@ def big_int(text: str) -> int:
 
 
 def add_output_options(parser) -> None:
-    from .._common import positive_int
+    from .._common import add_sweep_options, positive_int
 
     parser.add_argument("--realizations", type=positive_int, default=1, metavar="R",
-                        help="independent realizations (default 1); seeds from SeedSequence(seed).spawn(R)")
+                        help="independent realizations (default 1), each with its own seed derived from --seed "
+                             "(docs/sweeps.md)")
     parser.add_argument("--cells", metavar="PATH.npz", help="write the kept cells as exact polytopes (.npz)")
     parser.add_argument("--export", metavar="DIR", help="write some fragments as meshes into DIR")
     parser.add_argument("--limit", type=positive_int, default=10, metavar="K",
@@ -36,8 +37,7 @@ def add_output_options(parser) -> None:
     parser.add_argument("--format", choices=FORMATS, default="stl", help="mesh format for --export")
     parser.add_argument("--pick", choices=PICKS, default="largest",
                         help="which fragments --export writes (default the largest)")
-    parser.add_argument("--workers", type=positive_int, default=1, metavar="W",
-                        help="local worker processes (default 1)")
+    add_sweep_options(parser)
     parser.add_argument("--max-cells", type=big_int, default=DEFAULT_MAX_CELLS, metavar="B",
                         help=f"refuse runs estimated above B cells in all (default {DEFAULT_MAX_CELLS:.0e})")
 

@@ -94,8 +94,8 @@ def estimate_cells(args) -> float:
 def run(args) -> int:
     import time
 
-    from .._common import emit_report
-    from .._ensemble import _run_ensemble, realization_seeds
+    from .._common import emit_report, sweep_kwargs
+    from .._ensemble import run_ensemble
     from ._solid import check_budget, check_outputs, write_cells_and_meshes
     from .cut import build_report
 
@@ -104,13 +104,12 @@ def run(args) -> int:
     check_outputs(args)
     params = _params(args)
     t0 = time.perf_counter()
-    results = _run_ensemble(realization, params, realization_seeds(args.seed, args.realizations),
-                            workers=args.workers, desc="break model")
+    results, tasks = run_ensemble(realization, params, args.realizations, seed=args.seed,
+                                  desc="break model", **sweep_kwargs(args))
     written = write_cells_and_meshes(results, args)
     report = build_report(results, params, elapsed=time.perf_counter() - t0,
                           label=f"break model N={args.planes}, {args.generations} generations")
-    if written:
-        report = report.replace(extra={**report.extra, **written})
+    report = report.replace(extra={**report.extra, **(written or {}), "tasks": tasks})
     emit_report(report, args.json)
     return 0
 

@@ -90,8 +90,8 @@ def _sweep(args) -> int:
     from globalchart.errors import MosaicValueError
     from mosaic3d.cut import expected_cells
 
-    from .._common import emit_report
-    from .._ensemble import _run_ensemble, realization_seeds
+    from .._common import emit_report, sweep_kwargs
+    from .._ensemble import run_ensemble
     from ._solid import check_budget, check_outputs
 
     values = _sweep_values(args.sweep_planes)
@@ -104,19 +104,20 @@ def _sweep(args) -> int:
             if not path.endswith(suffix):
                 raise MosaicValueError(f"expected a {suffix} file; got {path!r}")
             check_writable(path)
-    rows, report = [], None
+    rows, report, done = [], None, {}
     t0 = time.perf_counter()
     for n in values:
         args.planes = n
         params = _params(args)
         params["sweep_planes"] = args.sweep_planes
-        res = _run_ensemble(realization, params, realization_seeds(args.seed, args.realizations),
-                            workers=args.workers, desc=f"cut N={n}")
+        res, tasks = run_ensemble(realization, params, args.realizations, seed=args.seed,
+                                  desc=f"cut N={n}", **sweep_kwargs(args))
         report = build_report(res, params, elapsed=time.perf_counter() - t0)
+        done = {k: done.get(k, 0) + v for k, v in tasks.items()}
         (flo, fhi), (vlo, vhi) = report.intervals["f_mean"], report.intervals["v_mean"]
         rows.append({"n_planes": n, "f_mean": report.f_mean, "f_lo": flo, "f_hi": fhi,
                      "v_mean": report.v_mean, "v_lo": vlo, "v_hi": vhi, "n_fragments": report.n_fragments})
-    report = report.replace(extra={**report.extra, "sweep": rows})
+    report = report.replace(extra={**report.extra, "sweep": rows, "tasks": done})
     if args.table:
         keys = list(rows[0])
         atomic_write_text(args.table, ",".join(keys) + "\n"
@@ -163,20 +164,19 @@ def run(args) -> int:
 
         raise MosaicValueError("--table and --plot go with --sweep-planes")
 
-    from .._common import emit_report
-    from .._ensemble import _run_ensemble, realization_seeds
+    from .._common import emit_report, sweep_kwargs
+    from .._ensemble import run_ensemble
     from ._solid import check_budget, check_outputs, write_cells_and_meshes
 
     check_budget(expected_cells(args.planes), args, f"--planes {args.planes}")
     check_outputs(args)
     params = _params(args)
     t0 = time.perf_counter()
-    results = _run_ensemble(realization, params, realization_seeds(args.seed, args.realizations),
-                            workers=args.workers, desc="cut model")
+    results, tasks = run_ensemble(realization, params, args.realizations, seed=args.seed,
+                                  desc="cut model", **sweep_kwargs(args))
     written = write_cells_and_meshes(results, args)
     report = build_report(results, params, elapsed=time.perf_counter() - t0)
-    if written:
-        report = report.replace(extra={**report.extra, **written})
+    report = report.replace(extra={**report.extra, **(written or {}), "tasks": tasks})
     emit_report(report, args.json)
     return 0
 

@@ -12,7 +12,7 @@ RATE = {"voronoi": 800.0, "columnar": 50_000.0, "cut": 40_000.0}
 
 
 def add_arguments(parser) -> None:
-    from .._common import add_json_option, add_seed_option, positive_int
+    from .._common import add_json_option, add_seed_option, add_sweep_options, positive_int
     from ._solid import DEFAULT_MAX_CELLS, big_int
 
     parser.add_argument("--kind", choices=KINDS, required=True,
@@ -28,7 +28,7 @@ def add_arguments(parser) -> None:
                         help="with --section: a polygon corner turns by more than DEG degrees (default 0.01: "
                              "the cells are exact; photos use 15)")
     parser.add_argument("--realizations", type=positive_int, default=1, metavar="R")
-    parser.add_argument("--workers", type=positive_int, default=1, metavar="W")
+    add_sweep_options(parser)
     parser.add_argument("--cells", metavar="PATH.npz", help="write the cells (3D mode) as exact polytopes")
     parser.add_argument("--max-cells", type=big_int, default=DEFAULT_MAX_CELLS, metavar="B",
                         help=f"refuse runs estimated above B cells in all (default {DEFAULT_MAX_CELLS:.0e})")
@@ -92,8 +92,8 @@ def run(args) -> int:
     from globalchart import __version__
     from globalchart.errors import MosaicValueError
 
-    from .._common import emit_report
-    from .._ensemble import _run_ensemble, realization_seeds
+    from .._common import emit_report, sweep_kwargs
+    from .._ensemble import run_ensemble
     from ._solid import check_outputs, write_cells_and_meshes
 
     if args.section is not None and not 0 < args.section < 1:
@@ -120,8 +120,8 @@ def run(args) -> int:
               "straight_tol": args.straight_tol if args.section is not None else None, "realizations": args.realizations, "seed": args.seed,
               "version": __version__, "with_cells": bool(args.cells)}
     t0 = time.perf_counter()
-    res = _run_ensemble(realization, params, realization_seeds(args.seed, args.realizations),
-                        workers=args.workers, desc=args.kind)
+    res, tasks = run_ensemble(realization, params, args.realizations, seed=args.seed,
+                                  desc=args.kind, **sweep_kwargs(args))
     elapsed = time.perf_counter() - t0
     shown = {k: v for k, v in params.items() if k != "with_cells" and v is not None}
     timings = {"total": elapsed, "per_realization": float(np.mean([r["seconds"] for r in res]))}
@@ -145,6 +145,7 @@ def run(args) -> int:
                                label=f"section z={args.section:g} of {args.kind} (n={args.n})",
                                params=shown, timings=timings,
                                extra={"v_mean_corners": float(corners.mean()) if corners.size else 0.0})
+    report = report.replace(extra={**report.extra, "tasks": tasks})
     emit_report(report, args.json)
     return 0
 
@@ -159,6 +160,7 @@ def demo(out_dir):
                      ("cut_section", dict(kind="cut", n=40, section=0.5))):
         path = out_dir / f"{name}.json"
         args = SimpleNamespace(**{"layers": 1, "realizations": 1, "straight_tol": 0.01, "workers": 1,
+                                  "store": None, "dask": None,
                                   "cells": None, "max_cells": 10**8, "seed": 0, "json": str(path), **kw})
         import contextlib
         import io
