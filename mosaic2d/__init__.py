@@ -6,6 +6,8 @@ DESIGN.md definitions of corners, n, v and p in one place.
 
 from .corners import DEFAULT_STRAIGHT_TOL, classify_nodes, corner_mask, wedges
 from .mosaic import PlanarMosaic, bootstrap_intervals, from_wedges
+from .image import ImageAnalysis, analyze_image, analyze_labels, analyze_mask
 
 __all__ = ["DEFAULT_STRAIGHT_TOL", "classify_nodes", "corner_mask", "wedges", "PlanarMosaic",
-           "bootstrap_intervals", "from_wedges"]
+           "bootstrap_intervals", "from_wedges", "ImageAnalysis", "analyze_image", "analyze_labels",
+           "analyze_mask"]

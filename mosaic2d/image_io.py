@@ -1,0 +1,183 @@
+"""Reading crack photographs and crack masks, with the size limit checked before decoding.
+
+Images are arrays indexed (row, col), row 0 at the top. Geometry is (x, y) with
+y up; :func:`pixel_to_xy` and :func:`xy_to_pixel` are the one place where the
+two are converted (x = col, y = H − 1 − row: pixel centres at integer points).
+"""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+import numpy as np
+
+from globalchart.errors import MosaicInputError, MosaicTypeError
+
+__all__ = ["read_image", "read_mask", "to_gray", "pixel_to_xy", "xy_to_pixel", "MAX_PIXELS",
+           "IMAGE_SUFFIXES"]
+
+#: Largest image (in pixels) read by default: 100 megapixels. A 12 MP photo needs well under
+#: 2 GB through the pipeline; 100 MP stays below ~10 GB. Raise it with ``max_pixels``.
+MAX_PIXELS = 100_000_000
+IMAGE_SUFFIXES = (".png", ".jpg", ".jpeg", ".tif", ".tiff", ".bmp", ".pgm", ".ppm", ".pbm",
+                  ".webp", ".jp2")
+
+
+def pixel_to_xy(rows, cols, height: int):
+    """Pixel (row, col) to geometry (x, y) with y up: ``x = col``, ``y = height − 1 − row``.
+
+    >>> x, y = pixel_to_xy([0], [3], 10)
+    >>> x.tolist(), y.tolist()
+    ([3.0], [9.0])
+    """
+    return np.asarray(cols, dtype=float), height - 1 - np.asarray(rows, dtype=float)
+
+
+def xy_to_pixel(x, y, height: int):
+    """Inverse of :func:`pixel_to_xy`: geometry (x, y) to fractional pixel (row, col).
+
+    >>> r, c = xy_to_pixel([3.0], [9.0], 10)
+    >>> r.tolist(), c.tolist()
+    ([0.0], [3.0])
+    """
+    return height - 1 - np.asarray(y, dtype=float), np.asarray(x, dtype=float)
+
+
+def _header(path: Path, max_pixels: int):
+    """Open the header with Pillow (lazy: no pixel is decoded) and refuse oversize images."""
+    from PIL import Image, UnidentifiedImageError
+
+    Image.MAX_IMAGE_PIXELS = None  # we apply our own limit, with a clearer message
+    try:
+        img = Image.open(path)
+    except UnidentifiedImageError:
+        return None
+    except OSError as exc:
+        raise MosaicInputError(f"cannot read image {path}: {exc}") from None
+    w, h = img.size
+    if w * h > max_pixels:
+        img.close()
+        raise MosaicInputError(f"image {path.name} is {w}x{h} = {w * h / 1e6:.1f} megapixels, above the "
+                               f"limit of {max_pixels / 1e6:.0f} megapixels; crop or downscale it, or "
+                               "raise max_pixels")
+    if w == 0 or h == 0:
+        img.close()
+        raise MosaicInputError(f"image {path} has zero size ({w}x{h})")
+    return img
+
+
+def read_image(path, *, max_pixels: int = MAX_PIXELS) -> np.ndarray:
+    """Read an image file as it is stored: (H, W) or (H, W, C) array of uint8/uint16/float.
+
+    PNG, JPEG, 8/16-bit TIFF, gray, RGB and RGBA and whatever else Pillow or
+    OpenCV read. The header is checked against ``max_pixels`` before any pixel
+    is decoded. Truncated, empty and unreadable files raise
+    :class:`~globalchart.errors.MosaicInputError`.
+    """
+    path = Path(path)
+    if not path.exists():
+        raise MosaicInputError(f"image {path} does not exist")
+    if path.is_dir():
+        raise MosaicInputError(f"{path} is a folder, not an image")
+    if os.path.getsize(path) == 0:
+        raise MosaicInputError(f"image {path} is an empty file (0 bytes)")
+    img = _header(path, max_pixels)
+    arr = None
+    if img is not None:
+        try:
+            with img:
+                arr = _pil_to_array(img)
+        except (OSError, ValueError, SyntaxError) as exc:
+            raise MosaicInputError(f"cannot decode image {path.name}: {exc} (truncated or damaged file?)") from None
+    if arr is None:  # a format Pillow cannot open or map: let OpenCV try
+        import cv2
+
+        data = np.fromfile(str(path), dtype=np.uint8)
+        arr = cv2.imdecode(data, cv2.IMREAD_UNCHANGED)
+        if arr is None:
+            raise MosaicInputError(f"cannot read {path.name}: not an image format Pillow or OpenCV "
+                                   "know (PNG, JPEG, TIFF ...), or the file is damaged")
+        if arr.size > max_pixels * (arr.shape[2] if arr.ndim == 3 else 1):
+            raise MosaicInputError(f"image {path.name} is above the limit of {max_pixels / 1e6:.0f} megapixels")
+        if arr.ndim == 3 and arr.shape[2] >= 3:  # OpenCV gives BGR(A)
+            arr = arr[..., [2, 1, 0] + list(range(3, arr.shape[2]))]
+    if arr.size == 0:
+        raise MosaicInputError(f"image {path} has zero size {arr.shape}")
+    return arr
+
+
+def _pil_to_array(img) -> np.ndarray | None:
+    mode = img.mode
+    if mode in ("1", "L", "P", "RGB", "RGBA", "LA", "CMYK", "YCbCr", "I;16", "I;16B", "I;16L", "I", "F"):
+        if mode == "P":
+            img = img.convert("RGBA" if "transparency" in img.info else "RGB")
+        elif mode in ("CMYK", "YCbCr"):
+            img = img.convert("RGB")
+        elif mode == "LA":
+            img = img.convert("RGBA")
+        arr = np.asarray(img)
+        if mode.startswith("I;16"):
+            arr = arr.astype(np.uint16)
+        return arr
+    return None  # e.g. 16-bit RGB TIFF: OpenCV reads those
+
+
+def to_gray(image) -> np.ndarray:
+    """(H, W) float32 gray levels in [0, 1] from any (H, W[, C]) image array.
+
+    Alpha is composited onto white (transparent areas are ground, not crack).
+
+    >>> to_gray(np.array([[0, 255]], dtype=np.uint8)).tolist()
+    [[0.0, 1.0]]
+    """
+    arr = np.asarray(image)
+    if arr.ndim not in (2, 3) or arr.size == 0:
+        raise MosaicTypeError(f"an image must be a non-empty (H, W) or (H, W, C) array; got shape {arr.shape}")
+    if arr.dtype == bool:
+        return arr.astype(np.float32)
+    if np.issubdtype(arr.dtype, np.integer):
+        scale = float(np.iinfo(arr.dtype).max) if arr.dtype.itemsize > 1 or arr.max() > 1 else 1.0
+        if arr.dtype.itemsize > 2:  # 32-bit integer images: scale by the data
+            scale = float(max(arr.max(), 1))
+        f = arr.astype(np.float32) / np.float32(scale)
+    else:
+        f = arr.astype(np.float32)
+        lo, hi = float(np.nanmin(f)), float(np.nanmax(f))
+        if not (np.isfinite(lo) and np.isfinite(hi)):
+            raise MosaicInputError("the image holds NaN or infinite values")
+        if lo < 0 or hi > 1:
+            f = (f - lo) / np.float32(max(hi - lo, 1e-12))
+    if f.ndim == 3:
+        c = f.shape[2]
+        alpha = f[..., 3] if c == 4 else (f[..., 1] if c == 2 else None)
+        if c >= 3:
+            g = 0.299 * f[..., 0] + 0.587 * f[..., 1] + 0.114 * f[..., 2]
+        else:
+            g = f[..., 0]
+        if alpha is not None:
+            g = g * alpha + (1 - alpha)
+        f = g.astype(np.float32)
+    return np.ascontiguousarray(f, dtype=np.float32)
+
+
+def read_mask(path_or_array, *, max_pixels: int = MAX_PIXELS) -> np.ndarray:
+    """A binary crack mask (True = crack) from a file or array; the minority value is crack
+    unless the mask has values 0/1 with 1 marking cracks (then 1 is crack).
+
+    >>> read_mask(np.array([[0, 1, 0], [0, 1, 0]])).sum()
+    2
+    """
+    arr = read_image(path_or_array, max_pixels=max_pixels) if isinstance(path_or_array, (str, Path)) \
+        else np.asarray(path_or_array)
+    g = to_gray(arr) if arr.ndim == 3 else np.asarray(arr, dtype=np.float32)
+    vals = np.unique(g)
+    if vals.size > 2:
+        thr = 0.5 * (float(g.min()) + float(g.max()))
+    else:
+        thr = float(vals.mean()) if vals.size == 2 else float(vals[0]) + 1.0
+    m = g > thr
+    # the crack class is the minority one (cracks are thin)
+    if m.mean() > 0.5:
+        m = ~m
+    return m

@@ -1,0 +1,221 @@
+"""Crack segmentation: polarity, illumination correction, threshold, morphology scaled to crack width.
+
+The crack contrast image is a morphological top-hat (black top-hat for dark
+cracks): a closing (or opening) with a window wider than the cracks estimates the
+ground, so uneven light cancels out. The top-hat is thresholded either globally
+(Otsu) or locally (Otsu per tile, interpolated) — local when the global threshold
+would leave parts of the image with much lower crack contrast than others. Every
+decision is returned in ``info`` and ends up in the report's ``params``.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from globalchart._checks import check_choice
+from globalchart.errors import MosaicInputError
+
+__all__ = ["segment", "crack_width", "POLARITIES", "THRESHOLDS", "SEG_TOL"]
+
+POLARITIES = ("auto", "dark", "light")
+THRESHOLDS = ("auto", "global", "local")
+
+#: Segmentation tolerances, in one place (fractions of the gray range or of crack width).
+SEG_TOL = {
+    "min_contrast": 0.04,     # top-hat 99.5th percentile below this (of the gray range): no cracks
+    "max_crack_fraction": 0.6,  # more crack than this: not a crack image
+    "local_spread": 0.35,     # tile thresholds varying more than this (relative): local threshold
+    "speck_area": 2.0,        # crack specks smaller than this × w² are noise
+    "hole_area": 0.5,         # holes in the crack mask smaller than this × w² are merged into the crack
+}
+
+
+def _otsu(values: np.ndarray) -> float:
+    """Otsu threshold of float values (256 bins over their range)."""
+    lo, hi = float(values.min()), float(values.max())
+    if hi <= lo:
+        return lo
+    hist, edges = np.histogram(values, bins=256, range=(lo, hi))
+    centres = 0.5 * (edges[:-1] + edges[1:])
+    w0 = np.cumsum(hist).astype(float)
+    w1 = w0[-1] - w0
+    m = np.cumsum(hist * centres)
+    mu0 = m / np.maximum(w0, 1)
+    mu1 = (m[-1] - m) / np.maximum(w1, 1)
+    between = w0 * w1 * (mu0 - mu1) ** 2
+    return float(centres[int(np.argmax(between[:-1]))])
+
+
+def crack_width(mask: np.ndarray) -> float:
+    """Typical crack width in pixels: twice the distance-transform value along crack ridges, minus 1.
+
+    >>> m = np.zeros((20, 20), bool); m[:, 8:11] = True
+    >>> crack_width(m)
+    3.0
+    """
+    import cv2
+
+    m = np.ascontiguousarray(mask, dtype=np.uint8)
+    if not m.any():
+        return 0.0
+    dt = cv2.distanceTransform(np.pad(m, 1, constant_values=0), cv2.DIST_L2, 5)[1:-1, 1:-1]
+    ridge = (dt >= cv2.dilate(dt, np.ones((3, 3), np.uint8))) & (m > 0)
+    vals = dt[ridge]
+    if vals.size == 0:
+        vals = dt[m > 0]
+    return float(max(1.0, 2.0 * np.median(vals) - 1.0))
+
+
+def _tophat(gray: np.ndarray, polarity: str, size: int) -> np.ndarray:
+    import cv2
+
+    k = cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (size, size))
+    op = cv2.MORPH_BLACKHAT if polarity == "dark" else cv2.MORPH_TOPHAT
+    return cv2.morphologyEx(gray, op, k, borderType=cv2.BORDER_REPLICATE)
+
+
+def _polarity(gray: np.ndarray) -> str:
+    """Dark cracks leave a long dark tail below the typical ground level; light ones a bright tail."""
+    import cv2
+
+    small = gray if gray.size <= 2_000_000 else cv2.resize(gray, None, fx=0.5, fy=0.5,
+                                                           interpolation=cv2.INTER_AREA)
+    dark = _tophat(small, "dark", 15)
+    light = _tophat(small, "light", 15)
+    # the crack phase has strong, spatially coherent contrast: compare upper tails
+    d, l_ = np.percentile(dark, 99), np.percentile(light, 99)
+    return "dark" if d >= l_ else "light"
+
+
+def _local_threshold(t: np.ndarray, tiles: int) -> tuple[np.ndarray, float]:
+    """Otsu per tile, interpolated bilinearly to every pixel; returns (threshold map, spread)."""
+    import cv2
+
+    h, w = t.shape
+    ty, tx = min(tiles, max(1, h // 32)), min(tiles, max(1, w // 32))
+    thr = np.zeros((ty, tx), np.float32)
+    ys = np.linspace(0, h, ty + 1).astype(int)
+    xs = np.linspace(0, w, tx + 1).astype(int)
+    for i in range(ty):
+        for j in range(tx):
+            thr[i, j] = _otsu(t[ys[i]:ys[i + 1], xs[j]:xs[j + 1]].ravel())
+    spread = float(thr.std() / max(thr.mean(), 1e-9))
+    return cv2.resize(thr, (w, h), interpolation=cv2.INTER_LINEAR), spread
+
+
+def segment(gray, *, cracks: str = "auto", threshold: str = "auto", width_hint: float | None = None):
+    """Crack mask of a gray image.
+
+    Parameters
+    ----------
+    gray : (H, W) ndarray of float in [0, 1]
+    cracks : {"auto", "dark", "light"}
+        Polarity of the cracks; "auto" decides from the image.
+    threshold : {"auto", "global", "local"}
+    width_hint : float, optional
+        Expected crack width in pixels (else measured).
+
+    Returns
+    -------
+    mask : (H, W) ndarray of bool, True on cracks
+    info : dict
+        ``polarity``, ``threshold`` (method used), ``threshold_spread``, ``crack_width``,
+        ``tophat_size``, ``specks_removed``, ``holes_filled`` (small cells merged into the cracks)
+        and ``hole_area_px``.
+
+    Examples
+    --------
+    >>> g = np.ones((60, 60), np.float32); g[:, 29:32] = 0.2; g[29:32, :] = 0.2
+    >>> m, info = segment(g)
+    >>> info["polarity"], int(m[:, 30].sum()), info["crack_width"]
+    ('dark', 60, 3.0)
+    """
+    import cv2
+
+    check_choice(cracks, POLARITIES, "cracks")
+    check_choice(threshold, THRESHOLDS, "threshold")
+    g = np.ascontiguousarray(gray, dtype=np.float32)
+    rng_ = float(np.percentile(g, 99.5) - np.percentile(g, 0.5))
+    if rng_ <= 1e-6:
+        raise MosaicInputError("the image is uniform: no cracks to find")
+    g = (g - float(np.percentile(g, 0.5))) / np.float32(rng_)
+    polarity = _polarity(g) if cracks == "auto" else cracks
+    # window wider than the widest cracks: first a rough mask, then the top-hat sized by its width
+    size = 15 if width_hint is None else int(2 * round(2 * width_hint + 2) + 1)
+    for _ in range(2):
+        t = _tophat(g, polarity, size)
+        if float(np.percentile(t, 99.5)) < SEG_TOL["min_contrast"]:
+            raise MosaicInputError("no cracks found: the image has no thin dark or light lines "
+                                   "(a uniform or smooth image?)")
+        rough = t > _otsu(t.ravel())
+        w95 = _width_quantile(rough, 0.95)
+        new = int(2 * round(1.5 * w95 + 2) + 1)
+        if width_hint is not None or new <= size:
+            break
+        size = min(new, 2 * (min(g.shape) // 4) + 1)
+    thr_g = _otsu(t.ravel())
+    thr_map, spread = _local_threshold(t, 8)
+    method = threshold
+    if threshold == "auto":
+        method = "local" if spread > SEG_TOL["local_spread"] else "global"
+    mask = t > (thr_map if method == "local" else thr_g)
+    frac = float(mask.mean())
+    if frac > SEG_TOL["max_crack_fraction"]:
+        raise MosaicInputError(f"{100 * frac:.0f}% of the image segments as crack: not a crack image "
+                               "(or the wrong --cracks polarity)")
+    if not mask.any():
+        raise MosaicInputError("no cracks found after thresholding")
+    w = crack_width(mask) if width_hint is None else float(width_hint)
+    mask, specks, holes, hole_px = clean_mask(mask, w)
+    if not mask.any():
+        raise MosaicInputError("no cracks left after removing specks smaller than the crack width")
+    info = {"polarity": polarity, "threshold": method, "threshold_spread": round(spread, 4),
+            "threshold_value": round(float(thr_g), 5), "crack_width": round(w, 3), "tophat_size": size,
+            "specks_removed": specks, "holes_filled": holes, "hole_area_px": hole_px,
+            "crack_fraction": round(float(mask.mean()), 5)}
+    return mask, info
+
+
+def _width_quantile(mask: np.ndarray, q: float) -> float:
+    import cv2
+
+    m = np.ascontiguousarray(mask, dtype=np.uint8)
+    if not m.any():
+        return 1.0
+    dt = cv2.distanceTransform(m, cv2.DIST_L2, 5)
+    ridge = (dt >= cv2.dilate(dt, np.ones((3, 3), np.uint8))) & (m > 0)
+    vals = dt[ridge]
+    return float(max(1.0, 2 * np.quantile(vals, q) - 1)) if vals.size else 1.0
+
+
+def clean_mask(mask: np.ndarray, width: float):
+    """Remove crack specks (< SEG_TOL['speck_area'] w²) and fill holes (< SEG_TOL['hole_area'] w²).
+
+    Filled holes are cells too small to be real at this crack width: they are merged
+    into the crack network, and counted.
+
+    Returns
+    -------
+    mask, n_specks, n_holes, hole_area_px
+    """
+    import cv2
+
+    m = np.ascontiguousarray(mask, dtype=np.uint8)
+    speck_px = max(3, int(SEG_TOL["speck_area"] * width * width))
+    hole_px = max(2, int(SEG_TOL["hole_area"] * width * width))
+    n, lab, stats, _ = cv2.connectedComponentsWithStats(m, connectivity=8)
+    small = np.flatnonzero(stats[1:, cv2.CC_STAT_AREA] < speck_px) + 1
+    keep = np.ones(n, bool)
+    keep[small] = False
+    keep[0] = False
+    m = keep[lab].astype(np.uint8)
+    n2, lab2, stats2, _ = cv2.connectedComponentsWithStats(1 - m, connectivity=4)
+    holes = stats2[1:, cv2.CC_STAT_AREA] < hole_px
+    # a hole touching the image edge is not enclosed: leave it
+    x, y = stats2[1:, cv2.CC_STAT_LEFT], stats2[1:, cv2.CC_STAT_TOP]
+    ww, hh = stats2[1:, cv2.CC_STAT_WIDTH], stats2[1:, cv2.CC_STAT_HEIGHT]
+    inner = (x > 0) & (y > 0) & (x + ww < m.shape[1]) & (y + hh < m.shape[0])
+    fill = np.zeros(n2, bool)
+    fill[1:] = holes & inner
+    out = (m > 0) | fill[lab2]
+    return out, int(small.size), int(fill.sum()), hole_px
