@@ -223,7 +223,7 @@ def analyze_mask(mask, *, straight_tol: float = DEFAULT_STRAIGHT_TOL, mode: str 
     t = time.perf_counter()
     dt = cv2.distanceTransform(np.pad(m.astype(np.uint8), 1, mode="edge"), cv2.DIST_L2, 5)[1:-1, 1:-1]
     tol = {"fit_len": float(fit_len)}
-    g = crack_graph(skel, wid, dt=dt, tol=tol)
+    g = crack_graph(skel, wid, dt=dt, tol=tol, straight_tol=straight_tol)
     timings["graph"] = time.perf_counter() - t
     t = time.perf_counter()
     labels, n_cells = cell_labels(g.skel)

@@ -105,8 +105,8 @@ def _topology(sk: np.ndarray):
     return nb, jlab, nj, elab, ne, er, ec, el, contact_e, contact_j, tip
 
 
-def crack_graph(skel: np.ndarray, width: float, *, dt: np.ndarray | None = None, tol: dict | None = None
-                ) -> CrackGraph:
+def crack_graph(skel: np.ndarray, width: float, *, dt: np.ndarray | None = None, tol: dict | None = None,
+                straight_tol: float = 15.0) -> CrackGraph:
     """Build the crack graph of a (cropped) skeleton.
 
     Parameters
@@ -119,10 +119,11 @@ def crack_graph(skel: np.ndarray, width: float, *, dt: np.ndarray | None = None,
         Distance transform of the crack mask; gives the local crack width at each node.
     tol : dict, optional
         Overrides of :data:`GRAPH_TOL`.
+    straight_tol : float
+        θ_straight (degrees): junction clusters closer than the merge length stay one
+        node only if their four branches form two straight crossing cracks.
     """
     import cv2
-    from scipy.sparse import coo_matrix
-    from scipy.sparse.csgraph import connected_components
 
     t = {**GRAPH_TOL, **(tol or {})}
     w = max(float(width), 1.0)
@@ -153,11 +154,79 @@ def crack_graph(skel: np.ndarray, width: float, *, dt: np.ndarray | None = None,
             break
         n_spurs += int(spur.sum())
         sk[elab > 0] &= ~drop[elab[elab > 0]]
-    # merge junction clusters joined by short branches
-    two = np.flatnonzero((ncont == 2) & (elen <= max(2.0, t["merge"] * w)))
+    topo = (jlab, nj, elab, ne, cje, cjj, tip, elen, ncont, ntip, jr, jc, jl)
+    # candidate merges: junctions joined by a branch no longer than the overlap of two cracks
+    # crossing at the smallest angle that still makes an X (θ_straight)
+    x_min = np.radians(max(straight_tol, 10.0))
+    cand_len = t["merge"] * w / np.sin(x_min / 2) + 1
+    short = (ncont == 2) & (elen <= cand_len)
+    short[0] = False
+    first = _assemble(topo, short, w, dt, t, H, W, cand_len)
+    # keep a merge only where the merged node looks like two straight cracks crossing (an X) and the
+    # joining branches are no longer than the overlap of cracks crossing at the measured angle;
+    # otherwise the clusters are separate junctions joined by a short branch (close Y's or T's)
+    nn_all = first["ng"] + first["nt"]
+    keep_group, alpha = _x_like(first["bnode"], first["bangle"], nn_all, np.radians(straight_tol))
+    keep_group, alpha = keep_group[:first["ng"]], alpha[:first["ng"]]
+    node_of_j = first["node_of_j"]
+    multi = np.bincount(node_of_j[1:], minlength=first["ng"]) > 1
+    se = first["short_edges"]
+    longest = np.zeros(first["ng"])
+    if se.size:
+        np.maximum.at(longest, node_of_j[first["short_a"]], elen[se])  # a handful of merges
+    allowed = t["merge"] * w / np.sin(np.clip(alpha, x_min, np.pi / 2) / 2) + 1
+    merged_ok = keep_group & multi & (longest <= allowed)
+    short2 = np.zeros_like(short)
+    short2[se] = merged_ok[node_of_j[first["short_a"]]]
+    res = _assemble(topo, short2, w, dt, t, H, W, cand_len)
+    ng, nt = res["ng"], res["nt"]
+    stats = {"junction_clusters": int(nj - 1), "junctions_merged": int(nj - 1 - ng), "spurs_pruned": n_spurs,
+             "x_merges": int(merged_ok.sum()), "close_junctions_kept": int((multi & ~keep_group).sum()),
+             "free_tips": int(nt), "branches": int(np.unique(res["be"]).size),
+             "merge_len_px": round(float(cand_len), 3), "spur_len_factor": t["spur"],
+             "fit_radius_px": [t["fit_inner"] * w, (t["fit_inner"] + t["fit_len"]) * w]}
+    del cv2
+    return CrackGraph(skel=sk, node_rc=res["node_rc"], node_frame=res["node_frame"], node_tip=res["node_tip"],
+                      branch_node=res["bnode"], branch_angle=res["bangle"], branch_edge=res["be"],
+                      edge_labels=elab, stats=stats)
+
+
+def _x_like(bnode, bangle, n_nodes, tol):
+    """Nodes with exactly four branches whose opposite branches are both straight within ``tol``."""
+    from .corners import wedges
+
+    out = np.zeros(n_nodes, bool)
+    alpha = np.zeros(n_nodes)
+    if bnode.size == 0:
+        return out, alpha
+    cnt = np.bincount(bnode, minlength=n_nodes)
+    first, _, opening, wnode = wedges(bnode, bangle, n_nodes)
+    sel = cnt[wnode] == 4
+    if not sel.any():
+        return out, alpha
+    # wedges of a node come sorted: opposite branches straight <=> consecutive wedge pairs sum to pi
+    o = np.flatnonzero(sel)
+    op = opening[o].reshape(-1, 4)
+    nodes = wnode[o].reshape(-1, 4)[:, 0]
+    ok = (np.abs(op[:, 0] + op[:, 1] - np.pi) <= tol) & (np.abs(op[:, 1] + op[:, 2] - np.pi) <= tol)
+    out[nodes[ok]] = True
+    alpha[nodes] = op.min(axis=1)
+    return out, alpha
+
+
+def _assemble(topo, merge_edges, w, dt, t, H, W, cand_len):
+    """Nodes (merged junction groups, then tips), branch ends and their directions."""
+    from scipy.sparse import coo_matrix
+    from scipy.sparse.csgraph import connected_components
+
+    jlab, nj, elab, ne, cje, cjj, tip, elen, ncont, ntip, jr, jc, jl = topo
     order = np.argsort(cje, kind="stable")
     cje_s, cjj_s = cje[order], cjj[order]
     start = np.searchsorted(cje_s, np.arange(ne))
+    short_edges = np.flatnonzero(merge_edges)
+    sa = cjj_s[start[short_edges]]
+    sb = cjj_s[np.minimum(start[short_edges] + 1, cje_s.size - 1)]
+    two = np.flatnonzero(merge_edges)
     a = cjj_s[start[two]]
     b = cjj_s[start[two] + 1]
     short_ok = a != b
@@ -166,7 +235,7 @@ def crack_graph(skel: np.ndarray, width: float, *, dt: np.ndarray | None = None,
     group[0] = -1
     internal = np.zeros(ne, bool)
     internal[two[short_ok]] = True
-    # edges touching the same junction only through short loops are internal too
+    # branches leaving a junction and coming straight back to it (tiny loops) are internal too
     loops = (ncont == 1) & (ntip == 0) & (elen <= max(2.0, t["merge"] * w))
     internal |= loops
     internal[0] = False
@@ -185,10 +254,13 @@ def crack_graph(skel: np.ndarray, width: float, *, dt: np.ndarray | None = None,
     cnt = np.maximum(np.bincount(nn, minlength=ng), 1)
     gr = np.bincount(nn, rr, minlength=ng) / cnt
     gc = np.bincount(nn, cc, minlength=ng) / cnt
-    ring = np.zeros((H, W), bool)
-    ring[0, :] = ring[-1, :] = ring[:, 0] = ring[:, -1] = True
+    # node radius: how far its junction (and merged-away) pixels reach from the centre
+    grad = np.zeros(ng + 1)
+    if nn.size:
+        np.maximum.at(grad, nn, np.hypot(rr - gr[nn], cc - gc[nn]))  # junction pixels only: few
     gframe = np.zeros(ng, bool)
-    gframe[np.unique(node_of_j[jlab[ring & (jlab > 0)]])] = True
+    ring_lab = np.concatenate([jlab[0, :], jlab[-1, :], jlab[:, 0], jlab[:, -1]])
+    gframe[np.unique(node_of_j[ring_lab[ring_lab > 0]])] = True
     # free tips: one node each
     tr, tc = np.nonzero(tip & (elab > 0))
     te = elab[tr, tc]
@@ -207,17 +279,64 @@ def crack_graph(skel: np.ndarray, width: float, *, dt: np.ndarray | None = None,
     bnode = np.concatenate([key % (ng + nt + 1), ng + np.arange(nt)])
     o = np.argsort(be, kind="stable")
     be, bnode = be[o], bnode[o]
-    bangle = _fit_directions(elab, internal, be, bnode, node_rc, H, w, dt, t)
-    lwn = np.full(ng + nt, w)
-    stats = {"junction_clusters": int(nj - 1), "junctions_merged": int(nj - 1 - ng), "spurs_pruned": n_spurs,
-             "free_tips": int(nt), "branches": int(np.unique(be).size), "merge_len_px": max(2.0, t["merge"] * w),
-             "spur_len_factor": t["spur"], "fit_radius_px": [t["fit_inner"] * w, (t["fit_inner"] + t["fit_len"]) * w]}
-    del lwn, cv2
-    return CrackGraph(skel=sk, node_rc=node_rc, node_frame=node_frame, node_tip=node_tip, branch_node=bnode,
-                      branch_angle=bangle, branch_edge=be, edge_labels=elab, stats=stats)
+    node_rad = np.concatenate([grad[:ng], np.zeros(nt)])
+    bangle, mx, my, npx = _fit_directions(elab, internal, be, bnode, node_rc, H, w, dt, t, node_rad)
+    # a branch too short to fit (a few pixels): its direction is the chord between its two nodes,
+    # placed where the fitted lines of their other branches meet
+    cntb = np.bincount(be, minlength=ne)
+    stb = np.searchsorted(be, np.arange(ne))
+    chord_e = np.flatnonzero((cntb == 2) & (elen < 1.5 * t["fit_inner"] * w + 2) & (np.arange(ne) > 0))
+    fitted = ~np.isin(be, chord_e)
+    node_rc = _refine_nodes(node_rc, bnode, bangle, mx, my, npx, fitted, ng, node_rad + w)
+    if chord_e.size:
+        i0, i1 = stb[chord_e], stb[chord_e] + 1
+        n0, n1 = bnode[i0], bnode[i1]
+        d_r = node_rc[n1, 0] - node_rc[n0, 0]
+        d_c = node_rc[n1, 1] - node_rc[n0, 1]
+        okc = (n0 != n1) & (np.hypot(d_r, d_c) > 0)
+        ang = np.arctan2(-d_r, d_c)
+        bangle[i0[okc]] = np.mod(ang[okc], 2 * np.pi)
+        bangle[i1[okc]] = np.mod(ang[okc] + np.pi, 2 * np.pi)
+    bangle = _continue_short(bangle, be, bnode, elen, t["fit_len"] * w, ne)
+    return {"ng": ng, "nt": nt, "node_rc": node_rc, "node_frame": node_frame, "node_tip": node_tip,
+            "be": be, "bnode": bnode, "bangle": bangle, "node_of_j": node_of_j, "short_edges": short_edges,
+            "short_a": sa, "short_b": sb}
 
 
-def _fit_directions(elab, internal, be, bnode, node_rc, H, w, dt, t):
+def _continue_short(bangle, be, bnode, elen, max_len, ne, tol=np.radians(20)):
+    """A short branch A–B lying on a straight crack through B takes the direction of that crack.
+
+    Two junctions a pixel or two apart on opposite sides of one crack (two T's)
+    cannot be told apart by their own short branch, whose ends are bent by both
+    junctions; the crack continuing beyond B gives the direction far better.
+    """
+    out = bangle.copy()
+    cnt = np.bincount(be, minlength=ne)
+    st = np.searchsorted(be, np.arange(ne))
+    short = np.flatnonzero((cnt == 2) & (elen < max_len) & (np.arange(ne) > 0))
+    if short.size == 0:
+        return out
+    order = np.argsort(bnode, kind="stable")
+    nstart = np.searchsorted(bnode[order], np.arange(bnode.max() + 2))
+    for e in short:  # few short branches: a small loop
+        for here, there in ((st[e], st[e] + 1), (st[e] + 1, st[e])):
+            a, b = bnode[here], bnode[there]
+            if a == b:
+                continue
+            ends = order[nstart[b]:nstart[b + 1]]
+            ends = ends[ends != there]
+            if ends.size == 0:
+                continue
+            # the branch at B continuing the direction A→B (i.e. opposite to B→A)
+            want = bangle[there] + np.pi
+            dev = np.abs(np.angle(np.exp(1j * (bangle[ends] - want))))
+            k = int(np.argmin(dev))
+            if dev[k] <= tol:
+                out[here] = np.mod(bangle[ends[k]], 2 * np.pi)
+    return out
+
+
+def _fit_directions(elab, internal, be, bnode, node_rc, H, w, dt, t, node_rad):
     """Direction of each branch end: principal axis of its pixels in an annulus around the node.
 
     Each branch pixel belongs to the nearer of its branch's two end nodes, so a
@@ -249,31 +368,45 @@ def _fit_directions(elab, internal, be, bnode, node_rc, H, w, dt, t):
     h1 = b1 >= 0
     c1 = node_rc[bnode[b1[h1]]]
     d1[h1] = np.hypot(pr[h1] - c1[:, 0], pc[h1] - c1[:, 1])
-    side = np.where(d1 < d0, b1, b0)
-    dist = np.minimum(d0, d1)
-    nodeloc = node_rc[bnode[side]]
-    dx = pc - nodeloc[:, 1]
-    dy = -(pr - nodeloc[:, 0])  # y up
     lw = np.full(B, w)
     if dt is not None:
         nr = np.clip(np.round(node_rc[bnode, 0]).astype(int), 0, dt.shape[0] - 1)
         nc = np.clip(np.round(node_rc[bnode, 1]).astype(int), 0, dt.shape[1] - 1)
         lw = np.clip(2 * dt[nr, nc] - 1, 0.5 * w, 3 * w)
-    r_in = t["fit_inner"] * lw[side]
-    r_out = (t["fit_inner"] + t["fit_len"]) * lw[side]
+    # start fitting outside the junction: beyond the node's own pixels (a merged X is long)
+    r_in_b = np.maximum(t["fit_inner"] * lw, node_rad[bnode] + 0.5 * lw)
+    r_out_b = r_in_b + t["fit_len"] * lw
+    b1s = np.where(h1, b1, b0)
+    rin0, rout0, rin1 = r_in_b[b0], r_out_b[b0], np.where(h1, r_in_b[b1s], 0.0)
+    rout1 = np.where(h1, r_out_b[b1s], 0.0)
+    # a pixel serves every end it is within reach of, outside the junction zone of the other end:
+    # a straight branch is then fitted over its whole usable length from both ends
+    use0 = (d0 >= rin0) & (d0 <= rout0) & (d1 >= rin1)
+    use1 = h1 & (d1 >= rin1) & (d1 <= rout1) & (d0 >= rin0)
+    near1 = d1 < d0
+    side_all = np.where(near1, b1s, b0)
 
-    def sums(sel):
-        s = side[sel]
-        x, y = dx[sel], dy[sel]
-        f = lambda v: np.bincount(s, v, minlength=B)
-        return f(np.ones(s.size)), f(x), f(y), f(x * x), f(x * y), f(y * y)
+    def rel(b):
+        loc = node_rc[bnode[b]]
+        return pc - loc[:, 1], -(pr - loc[:, 0])  # y up
 
-    ann = sums((dist >= r_in) & (dist <= r_out))
-    disc = sums(dist <= r_out)
-    alls = sums(np.ones(dist.size, bool))
+    x0, y0 = rel(b0)
+    x1, y1 = rel(b1s)
+
+    def sums(side, x, y):
+        f = lambda v: np.bincount(side, v, minlength=B)
+        return f(np.ones(side.size)), f(x), f(y), f(x * x), f(x * y), f(y * y)
+
+    ann = sums(np.concatenate([b0[use0], b1s[use1]]), np.concatenate([x0[use0], x1[use1]]),
+               np.concatenate([y0[use0], y1[use1]]))
+    xs, ys = np.where(near1, x1, x0), np.where(near1, y1, y0)
+    dist = np.minimum(d0, d1)
+    disc_sel = dist <= r_out_b[side_all]
+    disc = sums(side_all[disc_sel], xs[disc_sel], ys[disc_sel])
+    alls = sums(side_all, xs, ys)
     n, sx, sy, sxx, sxy, syy = ann
     for alt in (disc, alls):
-        weak = n < 2
+        weak = n < 3
         n, sx, sy, sxx, sxy, syy = (np.where(weak, a2, a1) for a1, a2 in zip((n, sx, sy, sxx, sxy, syy), alt))
     nn = np.maximum(n, 1)
     mx, my = sx / nn, sy / nn
@@ -284,4 +417,32 @@ def _fit_directions(elab, internal, be, bnode, node_rc, H, w, dt, t):
     # with fewer than 2 pixels the axis is undefined: point at the pixels' mean
     few = n < 2
     theta = np.where(few, np.arctan2(my, mx), theta)
-    return np.mod(theta, 2 * np.pi)
+    return np.mod(theta, 2 * np.pi), mx, my, n
+
+
+def _refine_nodes(node_rc, bnode, theta, mx, my, n, fitted, n_junctions, limit):
+    """Move each junction to the least-squares intersection of its fitted branch lines.
+
+    Lee's skeleton pulls a junction's pixels towards the stem of a T; the lines
+    of the branches meet where the cracks really meet. Nodes whose lines are
+    nearly parallel, and shifts beyond ``limit`` pixels, keep the pixel centroid.
+    """
+    out = node_rc.copy()
+    sel = fitted & (bnode < n_junctions) & (n >= 3)
+    if not sel.any():
+        return out
+    b, dx, dy, qx, qy = bnode[sel], np.cos(theta[sel]), np.sin(theta[sel]), mx[sel], my[sel]
+    a11, a12, a22 = 1 - dx * dx, -dx * dy, 1 - dy * dy
+    f = lambda v: np.bincount(b, v, minlength=n_junctions)
+    s11, s12, s22 = f(a11), f(a12), f(a22)
+    r1, r2 = f(a11 * qx + a12 * qy), f(a12 * qx + a22 * qy)
+    cnt = np.bincount(b, minlength=n_junctions)
+    det = s11 * s22 - s12 * s12
+    ok = (cnt >= 3) & (det > 0.1 * np.maximum(cnt, 1) ** 2 * 0.25)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        sx = np.where(ok, (s22 * r1 - s12 * r2) / np.where(ok, det, 1), 0.0)
+        sy = np.where(ok, (s11 * r2 - s12 * r1) / np.where(ok, det, 1), 0.0)
+    ok &= np.hypot(sx, sy) <= limit[:n_junctions]
+    out[:n_junctions, 0] -= np.where(ok, sy, 0.0)  # y up, rows down
+    out[:n_junctions, 1] += np.where(ok, sx, 0.0)
+    return out
