@@ -28,6 +28,8 @@ GRAPH_TOL = {
     "spur": 1.5,      # tip branches shorter than spur·w (local width) are pruned
     "fit_inner": 0.5,  # branch direction fitted over pixels at distance fit_inner·w ...
     "fit_len": 3.0,   # ... to (fit_inner + fit_len)·w from the node
+    "x_tol": 0.5,     # two close junctions merge into an X when their outer branches are straight
+                      # within x_tol·θ_straight (stricter than θ_straight: two close Y's rarely pass)
 }
 
 _OFFS = np.array([(-1, -1), (-1, 0), (-1, 1), (0, -1), (0, 1), (1, -1), (1, 0), (1, 1)])
@@ -159,29 +161,18 @@ def crack_graph(skel: np.ndarray, width: float, *, dt: np.ndarray | None = None,
     # crossing at the smallest angle that still makes an X (θ_straight)
     x_min = np.radians(max(straight_tol, 10.0))
     cand_len = t["merge"] * w / np.sin(x_min / 2) + 1
-    short = (ncont == 2) & (elen <= cand_len)
-    short[0] = False
-    first = _assemble(topo, short, w, dt, t, H, W, cand_len)
-    # keep a merge only where the merged node looks like two straight cracks crossing (an X) and the
-    # joining branches are no longer than the overlap of cracks crossing at the measured angle;
-    # otherwise the clusters are separate junctions joined by a short branch (close Y's or T's)
-    nn_all = first["ng"] + first["nt"]
-    keep_group, alpha = _x_like(first["bnode"], first["bangle"], nn_all, np.radians(straight_tol))
-    keep_group, alpha = keep_group[:first["ng"]], alpha[:first["ng"]]
-    node_of_j = first["node_of_j"]
-    multi = np.bincount(node_of_j[1:], minlength=first["ng"]) > 1
-    se = first["short_edges"]
-    longest = np.zeros(first["ng"])
-    if se.size:
-        np.maximum.at(longest, node_of_j[first["short_a"]], elen[se])  # a handful of merges
-    allowed = t["merge"] * w / np.sin(np.clip(alpha, x_min, np.pi / 2) / 2) + 1
-    merged_ok = keep_group & multi & (longest <= allowed)
-    short2 = np.zeros_like(short)
-    short2[se] = merged_ok[node_of_j[first["short_a"]]]
+    cand = (ncont == 2) & (elen <= cand_len)
+    cand[0] = False
+    first = _assemble(topo, np.zeros(ne, bool), w, dt, t, H, W, cand_len)
+    # merge a pair of junctions only where its four outer branches look like two straight cracks
+    # crossing (an X) and the branch joining them is no longer than the overlap of cracks crossing
+    # at the measured angle; otherwise they are separate close junctions (two Y's, two T's)
+    short2 = _x_pairs(first, cand, elen, w * t["merge"], np.radians(t["x_tol"] * straight_tol), ne)
+    n_pairs = int(short2.sum())
     res = _assemble(topo, short2, w, dt, t, H, W, cand_len)
     ng, nt = res["ng"], res["nt"]
     stats = {"junction_clusters": int(nj - 1), "junctions_merged": int(nj - 1 - ng), "spurs_pruned": n_spurs,
-             "x_merges": int(merged_ok.sum()), "close_junctions_kept": int((multi & ~keep_group).sum()),
+             "x_merges": n_pairs, "close_junctions_kept": int(cand.sum()) - n_pairs,
              "free_tips": int(nt), "branches": int(np.unique(res["be"]).size),
              "merge_len_px": round(float(cand_len), 3), "spur_len_factor": t["spur"],
              "fit_radius_px": [t["fit_inner"] * w, (t["fit_inner"] + t["fit_len"]) * w]}
@@ -189,6 +180,41 @@ def crack_graph(skel: np.ndarray, width: float, *, dt: np.ndarray | None = None,
     return CrackGraph(skel=sk, node_rc=res["node_rc"], node_frame=res["node_frame"], node_tip=res["node_tip"],
                       branch_node=res["bnode"], branch_angle=res["bangle"], branch_edge=res["be"],
                       edge_labels=elab, stats=stats)
+
+
+def _x_pairs(asm, cand, elen, wm, tol, ne):
+    """Short branches whose two junctions together form an X (see :func:`crack_graph`)."""
+    be, bnode, bangle = asm["be"], asm["bnode"], asm["bangle"]
+    out = np.zeros(ne, bool)
+    edges = np.flatnonzero(cand)
+    if edges.size == 0 or be.size == 0:
+        return out
+    st = np.searchsorted(be, np.arange(ne))
+    cnt = np.bincount(be, minlength=ne)
+    order = np.argsort(bnode, kind="stable")
+    nstart = np.searchsorted(bnode[order], np.arange(int(bnode.max()) + 2))
+    ok_e, ok_len, ends_used = [], [], set()
+    for e in edges[np.argsort(elen[edges], kind="stable")]:  # shortest first; a junction merges once
+        if cnt[e] != 2:
+            continue
+        a, b = bnode[st[e]], bnode[st[e] + 1]
+        if a == b or a in ends_used or b in ends_used:
+            continue
+        ea = order[nstart[a]:nstart[a + 1]]
+        eb = order[nstart[b]:nstart[b + 1]]
+        outer = np.concatenate([ea[be[ea] != e], eb[be[eb] != e]])
+        if outer.size != 4:
+            continue
+        ang = np.sort(np.mod(bangle[outer], 2 * np.pi))
+        op = np.diff(np.r_[ang, ang[0] + 2 * np.pi])
+        if abs(op[0] + op[1] - np.pi) > tol or abs(op[1] + op[2] - np.pi) > tol:
+            continue
+        alpha = float(np.clip(op.min(), 1e-3, np.pi / 2))
+        if elen[e] > wm / np.sin(alpha / 2) + 1:
+            continue
+        out[e] = True
+        ends_used.update((a, b))
+    return out
 
 
 def _x_like(bnode, bangle, n_nodes, tol):
