@@ -243,7 +243,7 @@ def analyze_mask(mask, *, straight_tol: float = DEFAULT_STRAIGHT_TOL, mode: str 
     timings["cells"] = time.perf_counter() - t
     t = time.perf_counter()
     probe = (GRAPH_TOL["fit_inner"] + fit_len) * wid + 2 * wid + 3
-    bcell = wedge_cells(labels, g.node_rc, g.branch_node, g.branch_angle, max_dist=probe)
+    bcell = wedge_cells(labels, g.node_px, g.branch_node, g.branch_angle, max_dist=probe)
     H = m.shape[0]
     xy = np.column_stack([g.node_rc[:, 1], (H - 1) - g.node_rc[:, 0]])
     params = {"crack_width_measured": round(wid, 3), "graph_tol": {**GRAPH_TOL, **tol},

@@ -1,0 +1,261 @@
+"""``mosaic analyze``: a crack photo, a crack mask, a folder of them, or a vector map → planar report.
+
+Images (PNG, JPEG, TIFF ... and folders of them) go through :mod:`mosaic2d.image`.
+Vector maps (``.geojson``, ``.json``, ``.wkt``, ``.csv``) go to
+``mosaic2d.vector.analyze_vector_file(path, area=..., mode=..., snap=..., straight_tol=...)``,
+imported only then; its result may be a :class:`globalchart.report.Report` or an
+object with ``.report(bootstrap=, rng=)`` (and optionally ``.write_tables(dir)``,
+``.save_overlay(path)``).
+"""
+
+from __future__ import annotations
+
+import argparse
+
+from .._common import add_json_option, add_seed_option, positive_float
+
+NAME = "analyze"
+HELP = "measure n̄, v̄, p of a crack photo, crack mask, folder of images or vector map (planar report)"
+EXAMPLE = "mosaic analyze mudcracks.png --json mud.json --overlay mud_overlay.png --tables mud_tables"
+DEMO_ORDER = 10
+VECTOR_SUFFIXES = (".geojson", ".json", ".wkt", ".csv")
+PRESETS = ("fast", "balanced", "accurate")
+
+
+def _nonneg_int(text: str) -> int:
+    try:
+        v = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a whole number, got {text!r}") from None
+    if v < 0:
+        raise argparse.ArgumentTypeError(f"expected a whole number >= 0, got {v}")
+    return v
+
+
+def _tol(text: str) -> float:
+    try:
+        v = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected degrees, got {text!r}") from None
+    if not 0 <= v < 90:
+        raise argparse.ArgumentTypeError(f"expected degrees in [0, 90), got {v}")
+    return v
+
+
+def add_arguments(parser) -> None:
+    parser.add_argument("input", metavar="PATH", help="image file, folder of images, or vector map "
+                        "(.geojson/.json/.wkt/.csv)")
+    add_json_option(parser)
+    parser.add_argument("--tables", metavar="DIR", help="write nodes.csv and cells.csv into DIR")
+    parser.add_argument("--overlay", metavar="PNG", help="write the photo with the extracted network, "
+                        "n (red) at nodes and v (blue) in cells; a folder when PATH is a folder")
+    add_seed_option(parser)
+    parser.add_argument("--bootstrap", type=_nonneg_int, metavar="N",
+                        help="bootstrap resamples for the 95%% intervals (default from --preset; 0 = none)")
+    parser.add_argument("--preset", choices=PRESETS, default="balanced",
+                        help="resolution and fitting effort (default balanced)")
+    parser.add_argument("--straight-tol", type=_tol, default=15.0, metavar="DEG",
+                        help="θ_straight: a cell runs straight through a node when its angle is within "
+                             "DEG of 180° (default 15)")
+    parser.add_argument("--mode", choices=("geometric", "topological"), default="geometric",
+                        help="corners by angle (geometric, default) or every junction a corner")
+    parser.add_argument("--label", help="label of the report (default: the file name)")
+    img = parser.add_argument_group("images")
+    img.add_argument("--mask", action="store_true", help="the image is already a binary crack mask")
+    img.add_argument("--cracks", choices=("auto", "dark", "light"), default="auto",
+                     help="crack polarity (default auto)")
+    img.add_argument("--threshold", choices=("auto", "global", "local"), default="auto",
+                     help="threshold method (default auto: chosen and reported)")
+    img.add_argument("--crack-width", type=positive_float, metavar="PX", help="crack width in pixels "
+                     "(default: measured)")
+    img.add_argument("--max-megapixels", type=positive_float, default=100.0, metavar="MP",
+                     help="refuse larger images, checked before decoding (default 100)")
+    vec = parser.add_argument_group("vector maps")
+    vec.add_argument("--area", metavar="PATH", help="polygon of the mapped area (frame)")
+    vec.add_argument("--snap", type=positive_float, metavar="TOL", help="snap trace ends closer than TOL")
+
+
+def run(args) -> int:
+    from pathlib import Path
+
+    from globalchart.errors import MosaicInputError
+
+    path = Path(args.input)
+    if not path.exists():
+        raise MosaicInputError(f"{path} does not exist")
+    if path.is_dir():
+        return _run_folder(path, args)
+    if path.suffix.lower() in VECTOR_SUFFIXES:
+        return _run_vector(path, args)
+    return _run_image(path, args)
+
+
+def _check_outputs(args, folder: bool = False):
+    from pathlib import Path
+
+    from globalchart._io import check_writable
+    from globalchart.errors import MosaicInputError
+
+    if args.json and args.json != "-" and not folder:
+        check_writable(args.json)
+    if args.overlay and not folder:
+        if Path(args.overlay).suffix.lower() not in (".png", ".jpg", ".jpeg"):
+            raise MosaicInputError(f"--overlay must end in .png or .jpg; got {args.overlay!r}")
+        check_writable(args.overlay)
+    for d in ([args.tables] if args.tables else []) + ([args.json, args.overlay] if folder else []):
+        if d and d != "-":
+            p = Path(d)
+            if p.exists() and not p.is_dir():
+                raise MosaicInputError(f"{p} exists and is not a folder")
+            check_writable(p / "x") if p.is_dir() else check_writable(p)
+
+
+def _analyze(path, args):
+    from mosaic2d.image import analyze_image
+
+    return analyze_image(path, mask=args.mask, cracks=args.cracks, threshold=args.threshold,
+                         straight_tol=args.straight_tol, mode=args.mode, preset=args.preset,
+                         max_pixels=int(args.max_megapixels * 1e6), crack_width_px=args.crack_width)
+
+
+def _report(res, path, args):
+    return res.report(bootstrap=args.bootstrap, rng=args.seed, label=args.label or path.stem,
+                      params={"input": str(path)})
+
+
+def _run_image(path, args) -> int:
+    from pathlib import Path
+
+    from mosaic2d.overlay import save_overlay
+
+    from .._common import emit_report
+
+    _check_outputs(args)
+    res = _analyze(path, args)
+    report = _report(res, path, args)
+    # everything is computed before the first file is written
+    if args.overlay:
+        save_overlay(res, args.overlay)
+    if args.tables:
+        res.mosaic.write_tables(Path(args.tables))
+    emit_report(report, args.json)
+    for w in report.warnings:
+        _note(f"note: {w}")
+    return 0
+
+
+def _note(line: str) -> None:
+    import sys
+
+    sys.stderr.write(line + "\n")
+
+
+def _run_folder(folder, args) -> int:
+    import json
+    from pathlib import Path
+
+    from globalchart._io import atomic_write_text
+    from globalchart.errors import MosaicError, MosaicInputError
+    from globalchart.report import write_report
+    from mosaic2d.image_io import IMAGE_SUFFIXES
+    from mosaic2d.overlay import save_overlay
+
+    from .._common import progress, summary_line
+
+    files = sorted(p for p in folder.iterdir() if p.is_file() and p.suffix.lower() in IMAGE_SUFFIXES)
+    if not files:
+        raise MosaicInputError(f"folder {folder} holds no images ({', '.join(IMAGE_SUFFIXES)})")
+    if args.label:
+        raise MosaicInputError("--label names one report; a folder gives one report per image (named by file)")
+    if args.json == "-":
+        raise MosaicInputError("with a folder, --json names a folder for the reports (not '-')")
+    _check_outputs(args, folder=True)
+    outs = {k: Path(v) for k, v in (("json", args.json), ("tables", args.tables), ("overlay", args.overlay))
+            if v}
+    for d in outs.values():
+        d.mkdir(parents=True, exist_ok=True)
+    rows, failed = [], []
+    for f in progress(files, desc="images", unit="image"):
+        try:
+            res = _analyze(f, args)
+            rep = _report(res, f, args)
+        except MosaicError as exc:
+            failed.append({"file": f.name, "error": str(exc)})
+            _note(f"{f.name}: skipped: {exc}")
+            continue
+        if "json" in outs:
+            write_report(rep, outs["json"] / f"{f.stem}.json")
+        if "tables" in outs:
+            res.mosaic.write_tables(outs["tables"] / f.stem)
+        if "overlay" in outs:
+            save_overlay(res, outs["overlay"] / f"{f.stem}_overlay.png")
+        print(summary_line(rep))
+        rows.append({"file": f.name, "n_mean": rep.n_mean, "v_mean": rep.v_mean, "v_formula": rep.v_formula,
+                     "p": rep.p, "n_nodes": rep.n_nodes, "n_cells": rep.n_cells, "intervals": rep.intervals})
+    summary = {"folder": str(folder), "analyzed": len(rows), "failed": failed, "reports": rows}
+    if "json" in outs:
+        atomic_write_text(outs["json"] / "summary.json", json.dumps(summary, indent=2) + "\n")
+        head = "file,n_mean,v_mean,v_formula,p,n_nodes,n_cells\n"
+        body = "".join(f"{r['file']},{r['n_mean']:.6g},{r['v_mean']:.6g},{r['v_formula']:.6g},{r['p']:.6g},"
+                       f"{r['n_nodes']},{r['n_cells']}\n" for r in rows)
+        atomic_write_text(outs["json"] / "summary.csv", head + body)
+    print(f"{len(rows)} of {len(files)} image(s) analyzed" + (f"; {len(failed)} skipped" if failed else ""))
+    if not rows:
+        raise MosaicInputError(f"no image in {folder} could be analyzed (first: {failed[0]['error']})")
+    return 0
+
+
+def _run_vector(path, args) -> int:
+    from pathlib import Path
+
+    from globalchart.errors import MosaicInputError
+    from globalchart.report import Report
+
+    from .._common import emit_report
+
+    try:
+        from mosaic2d.vector import analyze_vector_file
+    except ImportError:
+        raise MosaicInputError("vector input needs mosaic2d.vector") from None
+    _check_outputs(args)
+    res = analyze_vector_file(path, area=args.area, mode=args.mode, snap=args.snap,
+                              straight_tol=args.straight_tol)
+    if isinstance(res, Report):
+        report = res
+    else:
+        nb = 1000 if args.bootstrap is None else args.bootstrap
+        report = res.report(bootstrap=nb, rng=args.seed, label=args.label or path.stem)
+    if args.overlay:
+        if not hasattr(res, "save_overlay"):
+            raise MosaicInputError("--overlay is not available for this vector input")
+        res.save_overlay(args.overlay)
+    if args.tables:
+        target = res if hasattr(res, "write_tables") else getattr(res, "mosaic", None)
+        if target is None:
+            raise MosaicInputError("--tables is not available for this vector input")
+        target.write_tables(Path(args.tables))
+    emit_report(report, args.json)
+    return 0
+
+
+def demo(out_dir):
+    """Demo step: the bundled mud-crack photo → report, tables, overlay."""
+    from pathlib import Path
+
+    from globalchart.errors import MosaicInputError
+    from globalchart.report import write_report
+    from mosaic2d.image import analyze_image
+    from mosaic2d.overlay import save_overlay
+
+    photo = Path(__file__).resolve().parents[2] / "samples" / "mudcrack_yellow_river.png"
+    if not photo.exists():
+        raise MosaicInputError(f"the bundled sample {photo} is missing (run from a clone of the project)")
+    res = analyze_image(photo)
+    rep = res.report(bootstrap=1000, rng=0, label="mud cracks (Yellow River Delta)",
+                     params={"input": photo.name})
+    out = Path(out_dir)
+    js, ov = out / "mudcrack.json", out / "mudcrack_overlay.png"
+    save_overlay(res, ov)
+    res.mosaic.write_tables(out / "mudcrack_tables")
+    write_report(rep, js)
+    return [js], [ov]
