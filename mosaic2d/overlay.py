@@ -62,7 +62,7 @@ def draw_overlay(analysis, image=None, *, target_side: int = 1400, max_side: int
     mos = analysis.mosaic
     frame_cells = np.flatnonzero(mos.cells["frame"]) + 1
     grey = np.isin(lab, frame_cells)
-    rgb[grey] = (0.45 * rgb[grey] + 0.55 * 160).astype(np.uint8)
+    rgb[grey] = (0.4 * rgb[grey] + 0.6 * 190).astype(np.uint8)
     rgb = cv2.resize(rgb, size, interpolation=cv2.INTER_NEAREST if f >= 1 else cv2.INTER_AREA)
     sk = cv2.resize(analysis.graph.skel.astype(np.uint8), size, interpolation=cv2.INTER_NEAREST)
     lw = max(1, int(round(f * 0.6)))
@@ -72,7 +72,8 @@ def draw_overlay(analysis, image=None, *, target_side: int = 1400, max_side: int
     area = mos.cells.get("area", np.array([100.0]))
     inner = ~mos.cells["frame"]
     typical = float(np.sqrt(np.median(area[inner]) if inner.any() else np.median(area))) * f
-    scale = float(np.clip(typical / 90.0, 0.3, 1.2))
+    # numbers sized for the picture, smaller where cells are small (they must not hide the network)
+    scale = float(np.clip(min(max(size) / 1400.0, typical / 60.0), 0.35, 1.4))
     thick = max(1, int(round(scale * 2)))
     rad = max(3, int(round(scale * 9)))
     nodes = mos.nodes

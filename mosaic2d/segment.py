@@ -25,8 +25,11 @@ SEG_TOL = {
     "min_contrast": 0.04,     # top-hat 99.5th percentile below this (of the gray range): no cracks
     "max_crack_fraction": 0.6,  # more crack than this: not a crack image
     "local_spread": 0.35,     # tile thresholds varying more than this (relative): local threshold
-    "speck_area": 2.0,        # crack specks smaller than this × w² are noise
-    "hole_area": 0.5,         # holes in the crack mask smaller than this × w² are merged into the crack
+    "speck_area": 2.0,        # crack specks smaller than this × w² are noise ...
+    "speck_len": 10.0,        # ... and so are isolated blobs no longer than this × w (stains, dust)
+    "hysteresis": 0.75,       # faint crack pixels above this × threshold are kept where they join
+                              # strong ones (hysteresis: bridges the faint stretches of thin cracks)
+    "hole_area": 3.0,         # holes in the crack mask smaller than this × w² are merged into the crack
 }
 
 
@@ -49,6 +52,9 @@ def _otsu(values: np.ndarray) -> float:
 def crack_width(mask: np.ndarray) -> float:
     """Typical crack width in pixels: twice the distance-transform value along crack ridges, minus 1.
 
+    Only the largest crack pieces (together half of the crack area) are measured, so
+    that specks and stains do not pull the width down.
+
     >>> m = np.zeros((20, 20), bool); m[:, 8:11] = True
     >>> crack_width(m)
     3.0
@@ -58,8 +64,14 @@ def crack_width(mask: np.ndarray) -> float:
     m = np.ascontiguousarray(mask, dtype=np.uint8)
     if not m.any():
         return 0.0
+    n, lab, stats, _ = cv2.connectedComponentsWithStats(m, connectivity=8)
+    area = stats[1:, cv2.CC_STAT_AREA]
+    order = np.argsort(area)[::-1]
+    upto = int(np.searchsorted(np.cumsum(area[order]), 0.5 * area.sum())) + 1
+    big = np.zeros(n, bool)
+    big[order[:upto] + 1] = True
     dt = cv2.distanceTransform(np.pad(m, 1, constant_values=0), cv2.DIST_L2, 5)[1:-1, 1:-1]
-    ridge = (dt >= cv2.dilate(dt, np.ones((3, 3), np.uint8))) & (m > 0)
+    ridge = (dt >= cv2.dilate(dt, np.ones((3, 3), np.uint8))) & big[lab]
     vals = dt[ridge]
     if vals.size == 0:
         vals = dt[m > 0]
@@ -158,7 +170,9 @@ def segment(gray, *, cracks: str = "auto", threshold: str = "auto", width_hint: 
     method = threshold
     if threshold == "auto":
         method = "local" if spread > SEG_TOL["local_spread"] else "global"
-    mask = t > (thr_map if method == "local" else thr_g)
+    thr = thr_map if method == "local" else thr_g
+    strong = t > thr
+    mask = _hysteresis(strong, t > SEG_TOL["hysteresis"] * thr)
     frac = float(mask.mean())
     if frac > SEG_TOL["max_crack_fraction"]:
         raise MosaicInputError(f"{100 * frac:.0f}% of the image segments as crack: not a crack image "
@@ -176,6 +190,17 @@ def segment(gray, *, cracks: str = "auto", threshold: str = "auto", width_hint: 
     return mask, info
 
 
+def _hysteresis(strong: np.ndarray, weak: np.ndarray) -> np.ndarray:
+    """Weak pixels connected (8-neighbours) to a strong one."""
+    import cv2
+
+    n, lab = cv2.connectedComponents((weak | strong).astype(np.uint8), connectivity=8)
+    keep = np.zeros(n, bool)
+    keep[np.unique(lab[strong])] = True
+    keep[0] = False
+    return keep[lab]
+
+
 def _width_quantile(mask: np.ndarray, q: float) -> float:
     import cv2
 
@@ -189,7 +214,8 @@ def _width_quantile(mask: np.ndarray, q: float) -> float:
 
 
 def clean_mask(mask: np.ndarray, width: float):
-    """Remove crack specks (< SEG_TOL['speck_area'] w²) and fill holes (< SEG_TOL['hole_area'] w²).
+    """Remove crack specks (< SEG_TOL['speck_area'] w², or shorter than SEG_TOL['speck_len'] w)
+    and fill holes (< SEG_TOL['hole_area'] w²).
 
     Filled holes are cells too small to be real at this crack width: they are merged
     into the crack network, and counted.
@@ -204,7 +230,9 @@ def clean_mask(mask: np.ndarray, width: float):
     speck_px = max(3, int(SEG_TOL["speck_area"] * width * width))
     hole_px = max(2, int(SEG_TOL["hole_area"] * width * width))
     n, lab, stats, _ = cv2.connectedComponentsWithStats(m, connectivity=8)
-    small = np.flatnonzero(stats[1:, cv2.CC_STAT_AREA] < speck_px) + 1
+    extent = np.maximum(stats[1:, cv2.CC_STAT_WIDTH], stats[1:, cv2.CC_STAT_HEIGHT])
+    small = np.flatnonzero((stats[1:, cv2.CC_STAT_AREA] < speck_px)
+                           | (extent < SEG_TOL["speck_len"] * width)) + 1
     keep = np.ones(n, bool)
     keep[small] = False
     keep[0] = False
