@@ -29,7 +29,7 @@ SEG_TOL = {
     "speck_len": 10.0,        # ... and so are isolated blobs no longer than this × w (stains, dust)
     "hysteresis": 0.75,       # faint crack pixels above this × threshold are kept where they join
                               # strong ones (hysteresis: bridges the faint stretches of thin cracks)
-    "hole_area": 3.0,         # holes in the crack mask smaller than this × w² are merged into the crack
+    "hole_area": 1.5,         # holes in the crack mask smaller than this × w² are merged into the crack
 }
 
 
