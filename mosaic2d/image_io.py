@@ -172,6 +172,9 @@ def read_mask(path_or_array, *, max_pixels: int = MAX_PIXELS) -> np.ndarray:
         else np.asarray(path_or_array)
     g = to_gray(arr) if arr.ndim == 3 else np.asarray(arr, dtype=np.float32)
     vals = np.unique(g)
+    if vals.size == 1:
+        what = "crack everywhere (a single nonzero value)" if vals[0] > 0 else "empty (all zero: no crack pixels)"
+        raise MosaicInputError(f"the mask is {what}: nothing to measure")
     if vals.size > 2:
         thr = 0.5 * (float(g.min()) + float(g.max()))
     else:

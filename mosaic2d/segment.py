@@ -94,9 +94,11 @@ def _polarity(gray: np.ndarray) -> str:
                                                            interpolation=cv2.INTER_AREA)
     dark = _tophat(small, "dark", 15)
     light = _tophat(small, "light", 15)
-    # the crack phase has strong, spatially coherent contrast: compare upper tails
-    d, l_ = np.percentile(dark, 99), np.percentile(light, 99)
-    return "dark" if d >= l_ else "light"
+    # the crack phase is a tail of the gray histogram on its side of the ground level, and it
+    # carries most of the top-hat response (the other top-hat only sees narrow cell corners)
+    med = float(np.median(small))
+    tail = (med - float(np.percentile(small, 1))) - (float(np.percentile(small, 99)) - med)
+    return "dark" if tail + float(dark.mean() - light.mean()) >= 0 else "light"
 
 
 def _local_threshold(t: np.ndarray, tiles: int) -> tuple[np.ndarray, float]:

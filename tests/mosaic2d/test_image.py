@@ -1,0 +1,157 @@
+"""The image pipeline against exact synthetic truth, on real photos, and on bad input."""
+
+import numpy as np
+import pytest
+
+from globalchart.errors import MosaicInputError
+from mosaic2d import analyze_image, analyze_labels, analyze_mask
+from mosaic2d.synthetic import breakup, lattice, poisson_lines, render, voronoi
+
+NOISY = dict(blur=1.0, noise=0.05, texture=0.08, uneven=0.5)
+
+
+def _errors(syn, px, **kw):
+    img = render(syn, px_per_unit=px, line_width=3, rng=0, **kw)
+    r = analyze_image(img).report(bootstrap=0)
+    t = syn.truth().report()
+    return r, t
+
+
+@pytest.fixture(scope="module")
+def vor():
+    return voronoi(150, rng=3)  # 114 interior cells
+
+
+def test_voronoi_clean_meets_targets(vor):
+    # ~26 px per mean edge, 3 px cracks
+    r, t = _errors(vor, 450)
+    assert t.n_cells >= 100
+    assert abs(r.n_mean - t.n_mean) <= 0.1
+    assert abs(r.p - t.p) <= 0.05
+    assert abs(r.n_cells - t.n_cells) <= 0.05 * t.n_cells
+    # measured 0.11-0.15: corners are lost at Voronoi edges shorter than the crack width
+    assert abs(r.v_mean - t.v_mean) <= 0.15
+
+
+def test_voronoi_noisy_meets_target(vor):
+    r, t = _errors(vor, 450, **NOISY)
+    assert abs(r.v_mean - t.v_mean) <= 0.2
+    assert abs(r.n_mean - t.n_mean) <= 0.1
+
+
+def test_breakup_is_t_dominated():
+    syn = breakup(150, rng=3)
+    r, t = _errors(syn, 600)
+    assert t.p == 0.0
+    assert abs(r.v_mean - t.v_mean) <= 0.1
+    assert abs(r.n_cells - t.n_cells) <= 0.05 * t.n_cells
+    # close T pairs on both sides of one crack read as X or Y: p comes out 0.1-0.2
+    assert r.p <= 0.2 and abs(r.n_mean - t.n_mean) <= 0.25
+
+
+def test_poisson_lines_are_x_dominated():
+    syn = poisson_lines(28, rng=3)
+    r, t = _errors(syn, 700)
+    assert abs(r.v_mean - t.v_mean) <= 0.1
+    # many Poisson-line cells are slivers below the crack width, and acute crossings read as T's
+    assert r.p >= 0.7 and r.n_mean >= 3.2
+
+
+@pytest.mark.parametrize("name", ["square", "hexagonal", "brick"])
+def test_lattice_renders(name):
+    syn = lattice(name, 6, 6)
+    truth = syn.truth().report()
+    r = analyze_image(render(syn, px_per_unit=40, line_width=3)).report()
+    assert (r.n_mean, r.v_mean, r.p) == pytest.approx((truth.n_mean, truth.v_mean, truth.p), abs=0.02)
+
+
+def test_light_cracks_and_polarity():
+    syn = voronoi(40, rng=2)
+    img = render(syn, px_per_unit=250, line_width=3)
+    dark = analyze_image(img)
+    light = analyze_image(255 - img)
+    assert dark.info["segmentation"]["polarity"] == "dark"
+    assert light.info["segmentation"]["polarity"] == "light"
+    assert light.report().n_cells == dark.report().n_cells
+
+
+def test_mask_input_and_labels_agree():
+    syn = lattice("square", 5, 5)
+    img = render(syn, px_per_unit=30, line_width=3)
+    mask = img < 128
+    r1 = analyze_image(mask.astype(np.uint8), mask=True).report()
+    r2 = analyze_mask(mask).report()
+    assert (r1.n_mean, r1.v_mean, r1.p) == (r2.n_mean, r2.v_mean, r2.p) == (4.0, 4.0, 1.0)
+
+
+def test_analyze_labels_voronoi_against_truth():
+    import cv2
+
+    syn = voronoi(80, rng=9)
+    size = 500
+    lab = np.zeros((size, size), np.int32)
+    for i, poly in enumerate(syn.polygons):
+        xy = np.asarray(poly.exterior.coords)
+        pts = np.column_stack([xy[:, 0] * size - 0.5, (1 - xy[:, 1]) * size - 0.5])
+        cv2.fillPoly(lab, [np.round(pts).astype(np.int32)], i + 1)
+    m = analyze_labels(lab)
+    r, t = m.report(), syn.truth().report()
+    assert abs(r.n_cells - t.n_cells) <= 2
+    assert abs(r.v_mean - t.v_mean) <= 0.25
+    assert set(np.unique(m.cells["label"])) <= set(range(1, len(syn.polygons) + 1))
+
+
+def test_report_has_params_and_is_reproducible(vor):
+    img = render(vor, px_per_unit=200, line_width=3)
+    a = analyze_image(img)
+    r1, r2 = a.report(bootstrap=200, rng=5), a.report(bootstrap=200, rng=5)
+    strip = lambda r: {k: v for k, v in r.to_dict().items() if k != "timings"}  # clocks differ
+    assert strip(r1) == strip(r2)
+    for key in ("straight_tol", "mode", "preset", "cracks", "threshold", "bootstrap", "seed", "version",
+                "graph_tol"):
+        assert key in r1.params
+    lo, hi = r1.intervals["v_mean"]
+    assert lo <= r1.v_mean <= hi
+    assert r1.extra["v_difference"] == pytest.approx(abs(r1.v_mean - r1.v_formula))
+    assert {"segment", "skeleton", "graph", "corners"} <= set(r1.timings)
+
+
+def test_no_interior_cell_reports_zeros_and_says_so():
+    img = np.full((100, 100), 200, np.uint8)
+    img[:, 48:51] = 30
+    img[48:51, :] = 30  # one X, four frame cells
+    r = analyze_image(img).report()
+    assert r.n_nodes == 1 and r.n_mean == 4.0
+    assert r.n_cells == 0 and r.v_mean == 0.0
+    assert any("no interior cells" in w for w in r.warnings)
+
+
+@pytest.mark.parametrize("what", ["uniform", "all crack", "single crack", "tiny"])
+def test_bad_images(what):
+    img = np.full((100, 100), 200, np.uint8)
+    if what == "all crack":
+        with pytest.raises(MosaicInputError, match="crack everywhere|is crack"):
+            analyze_image(np.ones((60, 60), np.uint8), mask=True)
+        return
+    if what == "single crack":
+        img[:, 50:53] = 20
+        match = "single crack"
+    elif what == "tiny":
+        img = img[:10, :10]
+        match = "too small"
+    else:
+        match = "uniform|no cracks"
+    with pytest.raises(MosaicInputError, match=match):
+        analyze_image(img)
+
+
+def test_real_mudcrack_is_y_dominated(shared_data):
+    r = analyze_image(shared_data / "photos" / "mudcrack_yellow_river.png").report(bootstrap=0)
+    assert r.p > 0.7 and r.v_mean > 5
+    assert abs(r.v_mean - r.v_formula) < 0.5
+
+
+def test_real_craquelure_is_t_dominated(shared_data):
+    r = analyze_image(shared_data / "photos" / "craquelure_image_3.jpg").report(bootstrap=0)
+    assert r.p < 0.5
+    assert r.n_nodes > 50
