@@ -6,6 +6,8 @@ import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
 SHARED_DATA = ROOT.parent / "shared" / "data"
+if not SHARED_DATA.is_dir() and (ROOT.parent.parent / "shared" / "data").is_dir():
+    SHARED_DATA = ROOT.parent.parent / "shared" / "data"  # a git worktree one level deeper
 
 
 @pytest.fixture(scope="session")

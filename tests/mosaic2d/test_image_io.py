@@ -1,0 +1,47 @@
+"""Reading images: formats, bit depths, channels, and refusing what cannot be read."""
+
+import numpy as np
+import pytest
+from PIL import Image
+
+from globalchart.errors import MosaicInputError
+from mosaic2d.image_io import read_image, to_gray
+
+
+def test_formats_and_depths(tmp_path):
+    g = (np.arange(64 * 48) % 251).reshape(48, 64).astype(np.uint8)
+    Image.fromarray(g).save(tmp_path / "a.png")
+    Image.fromarray(g).save(tmp_path / "a.jpg", quality=95)
+    Image.fromarray((g.astype(np.uint16) * 257)).save(tmp_path / "a16.tif")
+    rgba = np.dstack([g, g, g, np.full_like(g, 255)])
+    Image.fromarray(rgba, "RGBA").save(tmp_path / "a_rgba.png")
+    for name in ("a.png", "a.jpg", "a16.tif", "a_rgba.png"):
+        arr = read_image(tmp_path / name)
+        gray = to_gray(arr)
+        assert gray.shape == (48, 64) and gray.dtype == np.float32
+        assert np.abs(gray - g / 255.0).max() < 0.05, name
+    assert read_image(tmp_path / "a16.tif").dtype == np.uint16
+
+
+def test_size_limit_is_checked_from_the_header(tmp_path):
+    Image.new("L", (3000, 2000), 0).save(tmp_path / "big.png")
+    with pytest.raises(MosaicInputError, match="6.0 megapixels, above the limit of 5"):
+        read_image(tmp_path / "big.png", max_pixels=5_000_000)
+
+
+@pytest.mark.parametrize("raw,match", [(b"", "empty file"), (b"hello", "not an image format"),
+                                       (b"\x89PNG\r\n\x1a\n" + b"\0" * 30, "cannot")])
+def test_unreadable(tmp_path, raw, match):
+    p = tmp_path / "x.png"
+    p.write_bytes(raw)
+    with pytest.raises(MosaicInputError, match=match):
+        read_image(p)
+
+
+def test_truncated_jpeg(tmp_path):
+    g = (np.random.default_rng(0).uniform(0, 255, (200, 200))).astype(np.uint8)
+    Image.fromarray(g).save(tmp_path / "a.jpg")
+    data = (tmp_path / "a.jpg").read_bytes()
+    (tmp_path / "t.jpg").write_bytes(data[: len(data) // 3])
+    with pytest.raises(MosaicInputError, match="truncated|damaged|cannot"):
+        read_image(tmp_path / "t.jpg")

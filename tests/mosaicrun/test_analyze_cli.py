@@ -1,0 +1,125 @@
+"""``mosaic analyze`` from the command line: outputs, folders, vector dispatch, bad input."""
+
+import json
+
+import numpy as np
+import pytest
+from PIL import Image
+
+from mosaic2d.synthetic import render, voronoi
+from mosaicrun.cli import main
+
+
+@pytest.fixture(scope="module")
+def photo(tmp_path_factory):
+    d = tmp_path_factory.mktemp("img")
+    img = render(voronoi(60, rng=11), px_per_unit=260, line_width=3, noise=0.02, rng=1)
+    path = d / "cracks.png"
+    Image.fromarray(img).save(path)
+    return path
+
+
+def test_image_outputs(photo, tmp_path, capsys):
+    js, ov, tb = tmp_path / "r.json", tmp_path / "o.png", tmp_path / "tables"
+    rc = main(["analyze", str(photo), "--json", str(js), "--overlay", str(ov), "--tables", str(tb),
+               "--bootstrap", "100", "--seed", "3"])
+    assert rc == 0
+    rep = json.loads(js.read_text())
+    for key in ("kind", "mode", "n_mean", "v_mean", "v_formula", "p", "h", "n_nodes", "n_cells", "n_regular",
+                "n_irregular", "n_cells_total", "n_nodes_total", "histograms", "attractor", "params", "timings",
+                "intervals", "image", "v_difference", "node_counts", "cell_areas"):
+        assert key in rep, key
+    assert rep["params"]["seed"] == 3 and rep["params"]["bootstrap"] == 100
+    with Image.open(ov) as im:
+        assert im.size[0] >= 260
+    assert (tb / "nodes.csv").exists() and (tb / "cells.csv").exists()
+    assert "n̄ =" in capsys.readouterr().out
+
+
+def test_json_to_stdout(photo, capsys):
+    assert main(["analyze", str(photo), "--json", "-", "--preset", "fast"]) == 0
+    assert json.loads(capsys.readouterr().out)["params"]["preset"] == "fast"
+
+
+def test_folder(photo, tmp_path, capsys):
+    folder = tmp_path / "many"
+    folder.mkdir()
+    (folder / "a.png").write_bytes(photo.read_bytes())
+    with Image.open(photo) as im:
+        Image.fromarray(255 - np.asarray(im)).save(folder / "b.png")
+    (folder / "broken.png").write_bytes(b"not an image")
+    out = tmp_path / "reports"
+    assert main(["analyze", str(folder), "--json", str(out), "--overlay", str(tmp_path / "ov")]) == 0
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["analyzed"] == 2 and summary["failed"][0]["file"] == "broken.png"
+    assert (out / "a.json").exists() and (out / "b.json").exists() and (out / "summary.csv").exists()
+    assert (tmp_path / "ov" / "a_overlay.png").exists()
+
+
+def test_vector_input_dispatches(tmp_path, capsys):
+    f = tmp_path / "traces.geojson"
+    f.write_text('{"type": "FeatureCollection", "features": []}')
+    try:
+        import mosaic2d.vector  # noqa: F401
+    except ImportError:
+        assert main(["analyze", str(f)]) == 2
+        assert "vector input needs mosaic2d.vector" in capsys.readouterr().err
+    else:
+        pytest.skip("mosaic2d.vector is present; its own tests cover vector input")
+
+
+def _bad_files(tmp_path):
+    ok = render(voronoi(30, rng=1), px_per_unit=120, line_width=3)
+    Image.fromarray(ok).save(tmp_path / "full.png")
+    data = (tmp_path / "full.png").read_bytes()
+    files = {
+        "unreadable": (b"this is not an image at all", "png"),
+        "truncated": (data[: len(data) // 2], "png"),
+        "empty": (b"", "png"),
+    }
+    out = {}
+    for name, (raw, ext) in files.items():
+        p = tmp_path / f"{name}.{ext}"
+        p.write_bytes(raw)
+        out[name] = p
+    arrays = {"uniform": np.full((80, 80), 128, np.uint8), "tiny": ok[:8, :8],
+              "single crack": np.pad(np.full((80, 3), 20, np.uint8), ((0, 0), (40, 37)), constant_values=220)}
+    for name, arr in arrays.items():
+        p = tmp_path / f"{name.replace(' ', '_')}.png"
+        Image.fromarray(arr).save(p)
+        out[name] = p
+    big = tmp_path / "big.png"
+    Image.new("L", (4000, 3000), 200).save(big)
+    out["too large"] = big
+    allcrack = tmp_path / "allcrack.png"
+    Image.fromarray(np.ones((60, 60), np.uint8)).save(allcrack)
+    out["all crack"] = allcrack
+    return out
+
+
+@pytest.mark.parametrize("case", ["unreadable", "truncated", "empty", "uniform", "tiny", "single crack",
+                                  "too large", "all crack"])
+def test_bad_input_one_line_exit_2_no_files(case, tmp_path, capsys):
+    path = _bad_files(tmp_path)[case]
+    outs = [tmp_path / "out.json", tmp_path / "out.png", tmp_path / "tab"]
+    args = ["analyze", str(path), "--json", str(outs[0]), "--overlay", str(outs[1]), "--tables", str(outs[2])]
+    if case == "too large":
+        args += ["--max-megapixels", "10"]
+    if case == "all crack":
+        args += ["--mask"]
+    assert main(args) == 2
+    err = capsys.readouterr().err.strip()
+    assert err.startswith("mosaic: error:") and "\n" not in err
+    if case == "too large":
+        assert "limit of 10 megapixels" in err
+    assert not any(p.exists() for p in outs)
+    assert not [p for p in tmp_path.iterdir() if p.name.startswith(".out")]  # no temp leftovers
+
+
+def test_demo_step(tmp_path):
+    from mosaicrun.commands import analyze
+
+    reports, pics = analyze.demo(tmp_path)
+    rep = json.loads(reports[0].read_text())
+    assert rep["p"] > 0.7 and rep["v_mean"] > 5
+    assert pics[0].exists() and (tmp_path / "mudcrack_tables" / "cells.csv").exists()
