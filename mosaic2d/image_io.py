@@ -162,10 +162,11 @@ def to_gray(image) -> np.ndarray:
 
 
 def read_mask(path_or_array, *, max_pixels: int = MAX_PIXELS) -> np.ndarray:
-    """A binary crack mask (True = crack) from a file or array; the minority value is crack
-    unless the mask has values 0/1 with 1 marking cracks (then 1 is crack).
+    """A binary crack mask (True = crack) from a file or array: the minority value is crack.
 
-    >>> read_mask(np.array([[0, 1, 0], [0, 1, 0]])).sum()
+    A mask of one value only is refused (all crack, or no crack).
+
+    >>> int(read_mask(np.array([[0, 1, 0], [0, 1, 0]])).sum())
     2
     """
     arr = read_image(path_or_array, max_pixels=max_pixels) if isinstance(path_or_array, (str, Path)) \

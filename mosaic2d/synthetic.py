@@ -62,8 +62,9 @@ def truth_from_polygons(polygons, *, straight_tol: float = DEFAULT_STRAIGHT_TOL,
     >>> sq = lambda x, y, w: [(x, y), (x + w, y), (x + w, y + 1), (x, y + 1)]
     >>> top = [(0, 1), (1, 1), (2, 1), (2, 2), (0, 2)]
     >>> m = truth_from_polygons([sq(0, 0, 1), sq(1, 0, 1), top])
-    >>> k = m.nodes["kind"]; m.cells["v"].tolist(), sorted(k[m.nodes["is_node"]].tolist())
-    ([4, 4, 4], ['T'])
+    >>> inner = m.nodes["is_node"] & ~m.nodes["frame"]
+    >>> m.nodes["kind"][inner].tolist(), m.nodes["n"][inner].tolist(), m.cells["frame"].tolist()
+    (['T'], [2], [True, True, True])
     """
     import shapely
 
@@ -116,8 +117,11 @@ def _from_lines(lines, width, height, *, period=None, meta=None) -> Synthetic:
 def voronoi(n_points: int, *, width: float = 1.0, height: float = 1.0, rng=None) -> Synthetic:
     """Poisson–Voronoi mosaic of ``n_points`` uniform seeds in the frame.
 
-    >>> s = voronoi(50, rng=0); r = s.truth().report()
-    >>> r.p, 5 < r.v_mean < 7
+    In topological mode every Voronoi vertex is a Y; geometrically, vertices with
+    an angle within θ_straight of 180° are T's.
+
+    >>> s = voronoi(50, rng=0)
+    >>> s.truth(mode="topological").report().p, s.truth().report().p < 1
     (1.0, True)
     """
     import shapely
