@@ -13,7 +13,7 @@ import numpy as np
 
 from .corners import wedges
 
-__all__ = ["cell_labels", "cell_table", "wedge_cells", "cell_polygons"]
+__all__ = ["cell_labels", "cell_labels_stats", "cell_table", "wedge_cells", "cell_polygons"]
 
 
 def cell_labels(skel: np.ndarray):
@@ -26,32 +26,46 @@ def cell_labels(skel: np.ndarray):
     """
     import cv2
 
-    n, lab = cv2.connectedComponents((~np.asarray(skel, dtype=bool)).astype(np.uint8), connectivity=4)
-    lab = lab.astype(np.int32)
-    lab[np.asarray(skel, dtype=bool)] = 0
+    n, lab = cv2.connectedComponents((~np.asarray(skel, dtype=bool)).view(np.uint8), connectivity=4,
+                                     ltype=cv2.CV_32S)
     return lab, int(n - 1)
 
 
-def cell_table(labels: np.ndarray, n_cells: int) -> dict:
+def cell_labels_stats(skel: np.ndarray):
+    """:func:`cell_labels` plus each cell's pixel area and centroid (row, col), computed in one pass."""
+    import cv2
+
+    n, lab, stats, cent = cv2.connectedComponentsWithStats((~np.asarray(skel, dtype=bool)).view(np.uint8),
+                                                           connectivity=4, ltype=cv2.CV_32S)
+    return lab, int(n - 1), stats[1:, cv2.CC_STAT_AREA].astype(float), cent[1:, ::-1]
+
+
+def cell_table(labels: np.ndarray, n_cells: int, skel: np.ndarray | None = None, *, area=None,
+               centroid=None) -> dict:
     """Per-cell ``area`` (px), ``perimeter`` (px), ``cx``, ``cy`` (y up) and ``frame``.
 
     A frame cell touches the frame line (the image border): it lies next to the
-    outermost ring of pixels.
+    outermost ring of pixels. Only skeleton pixels and their neighbours are visited
+    for the perimeter (two cells are never 4-neighbours: the skeleton separates them).
     """
     H, W = labels.shape
-    r, c = np.nonzero(labels)
-    lab = labels[r, c] - 1
-    area = np.bincount(lab, minlength=n_cells).astype(float)
-    a = np.maximum(area, 1)
-    cx = np.bincount(lab, c, minlength=n_cells) / a
-    cy = (H - 1) - np.bincount(lab, r, minlength=n_cells) / a
-    # boundary pixel edges: label changes between 4-neighbours (either side that is a cell counts)
+    if area is None or centroid is None:
+        r, c = np.nonzero(labels)
+        lab = labels[r, c]
+        area = np.bincount(lab, minlength=n_cells + 1)[1:].astype(float)
+        a = np.maximum(area, 1)
+        centroid = np.column_stack([np.bincount(lab, r, minlength=n_cells + 1)[1:] / a,
+                                    np.bincount(lab, c, minlength=n_cells + 1)[1:] / a])
+    cx = centroid[:, 1].astype(float)
+    cy = (H - 1) - centroid[:, 0]
+    sk = (labels == 0) if skel is None else np.asarray(skel, dtype=bool)
+    r, c = np.nonzero(sk)
     per = np.zeros(n_cells)
-    for x, y in ((labels[:, 1:], labels[:, :-1]), (labels[1:, :], labels[:-1, :])):
-        d = x != y
-        for side in (x[d], y[d]):
-            side = side[side > 0] - 1
-            per += np.bincount(side, minlength=n_cells)
+    for dr, dc in ((0, 1), (0, -1), (1, 0), (-1, 0)):
+        rr, cc = r + dr, c + dc
+        ok = (rr >= 0) & (rr < H) & (cc >= 0) & (cc < W)
+        lab = labels[rr[ok], cc[ok]]
+        per += np.bincount(lab, minlength=n_cells + 1)[1:]
     frame = np.zeros(n_cells, bool)
     inner = np.concatenate([labels[1, :], labels[-2, :], labels[:, 1], labels[:, -2]]) if min(H, W) > 2 \
         else labels.ravel()

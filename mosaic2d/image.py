@@ -21,14 +21,15 @@ import numpy as np
 from globalchart._checks import check_choice
 from globalchart.errors import MosaicInputError, MosaicTypeError
 
-from .cells_raster import cell_labels, cell_polygons, cell_table, wedge_cells
+from .cells_raster import cell_labels_stats, cell_polygons, cell_table, wedge_cells
 from .corners import DEFAULT_STRAIGHT_TOL, MODES
 from .image_io import MAX_PIXELS, read_image, read_mask, to_gray
 from .mosaic import PlanarMosaic, from_wedges
 from .segment import clean_mask, crack_width, segment
 from .skeleton import GRAPH_TOL, crack_graph, skeletonize_mask
 
-__all__ = ["analyze_image", "analyze_mask", "analyze_labels", "ImageAnalysis", "PRESETS", "MIN_SIDE"]
+__all__ = ["analyze_image", "analyze_mask", "analyze_labels", "ImageAnalysis", "PRESETS", "MIN_SIDE",
+           "bootstrap_counts"]
 
 #: Presets: working resolution (megapixels, None = as given), direction-fit length (crack widths),
 #: upsampling of thin cracks, and bootstrap resamples.
@@ -64,8 +65,12 @@ class ImageAnalysis:
         nb = self.params.get("bootstrap", 0) if bootstrap is None else int(bootstrap)
         p = {**self.params, "bootstrap": nb, "seed": rng if isinstance(rng, (int, type(None))) else "generator",
              "version": __version__, **(params or {})}
-        r = self.mosaic.report(bootstrap=nb, rng=rng, label=label, params=p, timings=dict(self.timings),
-                               extra={"image": self.info}, warnings=list(self.warnings))
+        m = self.mosaic
+        inn, inc = m.interior_nodes, m.interior_cells
+        iv = bootstrap_counts(m.nodes["n"][inn], m.nodes["regular"][inn], m.cells["v"][inc], n_boot=nb,
+                              rng=rng) if nb else {}
+        r = m.report(bootstrap=0, label=label, params=p, timings=dict(self.timings), intervals=iv,
+                     extra={"image": self.info}, warnings=list(self.warnings))
         extra = dict(r.extra)
         extra["v_difference"] = abs(r.v_mean - r.v_formula)
         timings = dict(r.timings)
@@ -75,6 +80,37 @@ class ImageAnalysis:
     def polygons(self, ids=None):
         """Shapely polygons of the cells (geometry coordinates of the working resolution)."""
         return cell_polygons(self.labels, ids)
+
+
+def bootstrap_counts(node_degrees, node_regular, cell_degrees, *, n_boot: int = 1000, rng=None,
+                     level: float = 0.95) -> dict:
+    """Percentile bootstrap intervals of n̄, v̄ and p, drawn as multinomial counts of the distinct values.
+
+    Resampling N values with replacement is the same, in distribution, as drawing
+    how many times each distinct value comes up from a multinomial; degrees take a
+    handful of values, so this costs O(n_boot · K) instead of O(n_boot · N)
+    (a 12-megapixel photo has ten thousand cells).
+
+    >>> iv = bootstrap_counts([3, 3, 3, 2], [1, 1, 1, 0], [6, 5, 7], n_boot=200, rng=0)
+    >>> iv["n_mean"][0] <= 2.75 <= iv["n_mean"][1] and iv["p"][0] <= 0.75 <= iv["p"][1]
+    True
+    """
+    gen = np.random.default_rng(rng)
+    lo, hi = 100 * (1 - level) / 2, 100 * (1 + level) / 2
+    out = {}
+    nd = np.asarray(node_degrees, dtype=np.int64)
+    reg = np.asarray(node_regular, dtype=np.int64)
+    cd = np.asarray(cell_degrees, dtype=np.int64)
+    if nd.size:
+        keys, cnt = np.unique(np.column_stack([nd, reg]), axis=0, return_counts=True)
+        draws = gen.multinomial(nd.size, cnt / nd.size, size=n_boot)
+        out["n_mean"] = np.percentile(draws @ keys[:, 0] / nd.size, [lo, hi]).tolist()
+        out["p"] = np.percentile(draws @ keys[:, 1] / nd.size, [lo, hi]).tolist()
+    if cd.size:
+        vals, cnt = np.unique(cd, return_counts=True)
+        draws = gen.multinomial(cd.size, cnt / cd.size, size=n_boot)
+        out["v_mean"] = np.percentile(draws @ vals / cd.size, [lo, hi]).tolist()
+    return out
 
 
 def _preset(preset: str) -> dict:
@@ -226,8 +262,8 @@ def analyze_mask(mask, *, straight_tol: float = DEFAULT_STRAIGHT_TOL, mode: str 
     g = crack_graph(skel, wid, dt=dt, tol=tol, straight_tol=straight_tol)
     timings["graph"] = time.perf_counter() - t
     t = time.perf_counter()
-    labels, n_cells = cell_labels(g.skel)
-    cells = cell_table(labels, n_cells)
+    labels, n_cells, c_area, c_cent = cell_labels_stats(g.skel)
+    cells = cell_table(labels, n_cells, g.skel, area=c_area, centroid=c_cent)
     node_frame = g.node_frame.copy()
     if outside is not None:
         out = np.asarray(outside, dtype=bool)

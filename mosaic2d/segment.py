@@ -79,11 +79,19 @@ def crack_width(mask: np.ndarray) -> float:
 
 
 def _tophat(gray: np.ndarray, polarity: str, size: int) -> np.ndarray:
+    """Black (dark cracks) or white top-hat, on 8 bits (OpenCV's fast path), as float32 in [0, 1]."""
     import cv2
 
+    g8 = gray if gray.dtype == np.uint8 else np.clip(gray * 255 + 0.5, 0, 255).astype(np.uint8)
     k = cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (size, size))
     op = cv2.MORPH_BLACKHAT if polarity == "dark" else cv2.MORPH_TOPHAT
-    return cv2.morphologyEx(gray, op, k, borderType=cv2.BORDER_REPLICATE)
+    return cv2.morphologyEx(g8, op, k, borderType=cv2.BORDER_REPLICATE).astype(np.float32) / np.float32(255)
+
+
+def _sample(a: np.ndarray, n: int = 1_000_000) -> np.ndarray:
+    """A regular subsample of about n values (quantiles and Otsu need no more)."""
+    flat = a.ravel()
+    return flat[:: max(1, flat.size // n)]
 
 
 def _polarity(gray: np.ndarray) -> str:
@@ -96,8 +104,8 @@ def _polarity(gray: np.ndarray) -> str:
     light = _tophat(small, "light", 15)
     # the crack phase is a tail of the gray histogram on its side of the ground level, and it
     # carries most of the top-hat response (the other top-hat only sees narrow cell corners)
-    med = float(np.median(small))
-    tail = (med - float(np.percentile(small, 1))) - (float(np.percentile(small, 99)) - med)
+    q1, med, q99 = np.percentile(_sample(small), [1, 50, 99]) / 255.0
+    tail = (med - q1) - (q99 - med)
     return "dark" if tail + float(dark.mean() - light.mean()) >= 0 else "light"
 
 
@@ -112,7 +120,7 @@ def _local_threshold(t: np.ndarray, tiles: int) -> tuple[np.ndarray, float]:
     xs = np.linspace(0, w, tx + 1).astype(int)
     for i in range(ty):
         for j in range(tx):
-            thr[i, j] = _otsu(t[ys[i]:ys[i + 1], xs[j]:xs[j + 1]].ravel())
+            thr[i, j] = _otsu(_sample(t[ys[i]:ys[i + 1], xs[j]:xs[j + 1]], 100_000))
     spread = float(thr.std() / max(thr.mean(), 1e-9))
     return cv2.resize(thr, (w, h), interpolation=cv2.INTER_LINEAR), spread
 
@@ -149,25 +157,28 @@ def segment(gray, *, cracks: str = "auto", threshold: str = "auto", width_hint: 
     check_choice(cracks, POLARITIES, "cracks")
     check_choice(threshold, THRESHOLDS, "threshold")
     g = np.ascontiguousarray(gray, dtype=np.float32)
-    rng_ = float(np.percentile(g, 99.5) - np.percentile(g, 0.5))
+    lo, hi = np.percentile(_sample(g), [0.5, 99.5])
+    rng_ = float(hi - lo)
     if rng_ <= 1e-6:
         raise MosaicInputError("the image is uniform: no cracks to find")
-    g = (g - float(np.percentile(g, 0.5))) / np.float32(rng_)
-    polarity = _polarity(g) if cracks == "auto" else cracks
-    # window wider than the widest cracks: first a rough mask, then the top-hat sized by its width
+    # stretch to 8 bits with saturation (addWeighted saturates; convertScaleAbs would fold negatives)
+    g8 = cv2.addWeighted(g, 255.0 / rng_, g, 0.0, -255.0 * float(lo) / rng_, dtype=cv2.CV_8U)
+    polarity = _polarity(g8) if cracks == "auto" else cracks
+    # window wider than the widest cracks: a first top-hat gives a rough mask, whose widest
+    # cracks size the final window
     size = 15 if width_hint is None else int(2 * round(2 * width_hint + 2) + 1)
-    for _ in range(2):
-        t = _tophat(g, polarity, size)
-        if float(np.percentile(t, 99.5)) < SEG_TOL["min_contrast"]:
-            raise MosaicInputError("no cracks found: the image has no thin dark or light lines "
-                                   "(a uniform or smooth image?)")
-        rough = t > _otsu(t.ravel())
-        w95 = _width_quantile(rough, 0.95)
-        new = int(2 * round(1.5 * w95 + 2) + 1)
-        if width_hint is not None or new <= size:
-            break
-        size = min(new, 2 * (min(g.shape) // 4) + 1)
-    thr_g = _otsu(t.ravel())
+    t = _tophat(g8, polarity, size)
+    ts = _sample(t)
+    if float(np.percentile(ts, 99.5)) < SEG_TOL["min_contrast"]:
+        raise MosaicInputError("no cracks found: the image has no thin dark or light lines "
+                               "(a uniform or smooth image?)")
+    if width_hint is None:
+        w95 = _width_quantile(t > _otsu(ts), 0.95)
+        new = min(int(2 * round(1.5 * w95 + 2) + 1), 2 * (min(g.shape) // 4) + 1)
+        if new > size:
+            size = new
+            t = _tophat(g8, polarity, size)
+    thr_g = _otsu(_sample(t))
     thr_map, spread = _local_threshold(t, 8)
     method = threshold
     if threshold == "auto":

@@ -156,15 +156,16 @@ def crack_graph(skel: np.ndarray, width: float, *, dt: np.ndarray | None = None,
         if not drop.any():
             break
         n_spurs += int(spur.sum())
-        sk[elab > 0] &= ~drop[elab[elab > 0]]
-    topo = (jlab, nj, elab, ne, cje, cjj, tip, elen, ncont, ntip, jr, jc, jl)
+        gone = drop[el]
+        sk[er[gone], ec[gone]] = False
+    topo = (jlab, nj, elab, ne, cje, cjj, tip, elen, ncont, ntip, jr, jc, jl, er, ec, el)
     # candidate merges: junctions joined by a branch no longer than the overlap of two cracks
     # crossing at the smallest angle that still makes an X (θ_straight)
     x_min = np.radians(max(straight_tol, 10.0))
     cand_len = t["merge"] * w / np.sin(x_min / 2) + 1
     cand = (ncont == 2) & (elen <= cand_len)
     cand[0] = False
-    first = _assemble(topo, np.zeros(ne, bool), w, dt, t, H, W, cand_len)
+    first = _assemble(topo, np.zeros(ne, bool), w, dt, t, H, W, cand_len, final=False)
     # merge a pair of junctions only where its four outer branches look like two straight cracks
     # crossing (an X) and the branch joining them is no longer than the overlap of cracks crossing
     # at the measured angle; otherwise they are separate close junctions (two Y's, two T's)
@@ -183,6 +184,18 @@ def crack_graph(skel: np.ndarray, width: float, *, dt: np.ndarray | None = None,
                       edge_labels=elab, stats=stats)
 
 
+def _node_table(bnode, n_nodes, width=8):
+    """(n_nodes, width) branch-end indices of every node, -1 padded (nodes of more branches truncated)."""
+    order = np.argsort(bnode, kind="stable")
+    sb = bnode[order]
+    start = np.searchsorted(sb, np.arange(n_nodes))
+    pos = np.arange(sb.size) - start[sb]
+    tab = np.full((n_nodes, width), -1, dtype=np.int64)
+    keep = pos < width
+    tab[sb[keep], pos[keep]] = order[keep]
+    return tab
+
+
 def _x_pairs(asm, cand, elen, wm, tol, ne):
     """Short branches whose two junctions together form an X (see :func:`crack_graph`)."""
     be, bnode, bangle = asm["be"], asm["bnode"], asm["bangle"]
@@ -192,61 +205,39 @@ def _x_pairs(asm, cand, elen, wm, tol, ne):
         return out
     st = np.searchsorted(be, np.arange(ne))
     cnt = np.bincount(be, minlength=ne)
-    order = np.argsort(bnode, kind="stable")
-    nstart = np.searchsorted(bnode[order], np.arange(int(bnode.max()) + 2))
-    ok_e, ok_len, ends_used = [], [], set()
-    for e in edges[np.argsort(elen[edges], kind="stable")]:  # shortest first; a junction merges once
-        if cnt[e] != 2:
+    edges = edges[cnt[edges] == 2]
+    i0, i1 = st[edges], st[edges] + 1
+    a, b = bnode[i0], bnode[i1]
+    nn = int(bnode.max()) + 1
+    deg = np.bincount(bnode, minlength=nn)
+    ok = (a != b) & (deg[a] == 3) & (deg[b] == 3)
+    edges, i0, i1, a, b = edges[ok], i0[ok], i1[ok], a[ok], b[ok]
+    if edges.size == 0:
+        return out
+    tab = _node_table(bnode, nn, 3)
+    ta, tb = tab[a], tab[b]
+    oa = ta[ta != i0[:, None]].reshape(-1, 2)
+    ob = tb[tb != i1[:, None]].reshape(-1, 2)
+    ang = np.sort(np.mod(bangle[np.hstack([oa, ob])], 2 * np.pi), axis=1)
+    op = np.diff(np.hstack([ang, ang[:, :1] + 2 * np.pi]), axis=1)
+    x = (np.abs(op[:, 0] + op[:, 1] - np.pi) <= tol) & (np.abs(op[:, 1] + op[:, 2] - np.pi) <= tol)
+    alpha = np.clip(op.min(axis=1), 1e-3, np.pi / 2)
+    x &= elen[edges] <= wm / np.sin(alpha / 2) + 1
+    used = set()
+    for k in np.flatnonzero(x)[np.argsort(elen[edges[x]], kind="stable")]:  # shortest first, once each
+        if a[k] in used or b[k] in used:
             continue
-        a, b = bnode[st[e]], bnode[st[e] + 1]
-        if a == b or a in ends_used or b in ends_used:
-            continue
-        ea = order[nstart[a]:nstart[a + 1]]
-        eb = order[nstart[b]:nstart[b + 1]]
-        outer = np.concatenate([ea[be[ea] != e], eb[be[eb] != e]])
-        if outer.size != 4:
-            continue
-        ang = np.sort(np.mod(bangle[outer], 2 * np.pi))
-        op = np.diff(np.r_[ang, ang[0] + 2 * np.pi])
-        if abs(op[0] + op[1] - np.pi) > tol or abs(op[1] + op[2] - np.pi) > tol:
-            continue
-        alpha = float(np.clip(op.min(), 1e-3, np.pi / 2))
-        if elen[e] > wm / np.sin(alpha / 2) + 1:
-            continue
-        out[e] = True
-        ends_used.update((a, b))
+        out[edges[k]] = True
+        used.update((a[k], b[k]))
     return out
 
 
-def _x_like(bnode, bangle, n_nodes, tol):
-    """Nodes with exactly four branches whose opposite branches are both straight within ``tol``."""
-    from .corners import wedges
-
-    out = np.zeros(n_nodes, bool)
-    alpha = np.zeros(n_nodes)
-    if bnode.size == 0:
-        return out, alpha
-    cnt = np.bincount(bnode, minlength=n_nodes)
-    first, _, opening, wnode = wedges(bnode, bangle, n_nodes)
-    sel = cnt[wnode] == 4
-    if not sel.any():
-        return out, alpha
-    # wedges of a node come sorted: opposite branches straight <=> consecutive wedge pairs sum to pi
-    o = np.flatnonzero(sel)
-    op = opening[o].reshape(-1, 4)
-    nodes = wnode[o].reshape(-1, 4)[:, 0]
-    ok = (np.abs(op[:, 0] + op[:, 1] - np.pi) <= tol) & (np.abs(op[:, 1] + op[:, 2] - np.pi) <= tol)
-    out[nodes[ok]] = True
-    alpha[nodes] = op.min(axis=1)
-    return out, alpha
-
-
-def _assemble(topo, merge_edges, w, dt, t, H, W, cand_len):
+def _assemble(topo, merge_edges, w, dt, t, H, W, cand_len, final=True):
     """Nodes (merged junction groups, then tips), branch ends and their directions."""
     from scipy.sparse import coo_matrix
     from scipy.sparse.csgraph import connected_components
 
-    jlab, nj, elab, ne, cje, cjj, tip, elen, ncont, ntip, jr, jc, jl = topo
+    jlab, nj, elab, ne, cje, cjj, tip, elen, ncont, ntip, jr, jc, jl, er, ec, el = topo
     order = np.argsort(cje, kind="stable")
     cje_s, cjj_s = cje[order], cjj[order]
     start = np.searchsorted(cje_s, np.arange(ne))
@@ -273,7 +264,8 @@ def _assemble(topo, merge_edges, w, dt, t, H, W, cand_len):
     node_of_j = np.full(nj, -1)
     node_of_j[1:] = gmap[group[1:]]
     # node centres: junction pixels and the pixels of internal (merged-away) branches
-    ir, ic = np.nonzero((elab > 0) & internal[elab])
+    inl = internal[el]
+    ir, ic = er[inl], ec[inl]
     inode = node_of_j[cjj_s[start[elab[ir, ic]]]]
     rr = np.concatenate([jr, ir])
     cc = np.concatenate([jc, ic])
@@ -307,7 +299,8 @@ def _assemble(topo, merge_edges, w, dt, t, H, W, cand_len):
     o = np.argsort(be, kind="stable")
     be, bnode = be[o], bnode[o]
     node_rad = np.concatenate([grad[:ng], np.zeros(nt)])
-    bangle, mx, my, npx = _fit_directions(elab, internal, be, bnode, node_rc, H, w, dt, t, node_rad)
+    bangle, mx, my, npx = _fit_directions((er[~inl], ec[~inl], el[~inl]), be, bnode, node_rc, w, dt, t,
+                                          node_rad, ne)
     # a branch too short to fit (a few pixels): its direction is the chord between its two nodes,
     # placed where the fitted lines of their other branches meet
     cntb = np.bincount(be, minlength=ne)
@@ -325,7 +318,8 @@ def _assemble(topo, merge_edges, w, dt, t, H, W, cand_len):
         ang = np.arctan2(-d_r, d_c)
         bangle[i0[okc]] = np.mod(ang[okc], 2 * np.pi)
         bangle[i1[okc]] = np.mod(ang[okc] + np.pi, 2 * np.pi)
-    bangle = _continue_short(bangle, be, bnode, elen, t["fit_len"] * w, ne)
+    if final:
+        bangle = _continue_short(bangle, be, bnode, elen, t["fit_len"] * w, ne)
     return {"ng": ng, "nt": nt, "node_rc": node_rc, "node_px": node_px, "node_frame": node_frame, "node_tip": node_tip,
             "be": be, "bnode": bnode, "bangle": bangle, "node_of_j": node_of_j, "short_edges": short_edges,
             "short_a": sa, "short_b": sb}
@@ -344,27 +338,24 @@ def _continue_short(bangle, be, bnode, elen, max_len, ne, tol=np.radians(20)):
     short = np.flatnonzero((cnt == 2) & (elen < max_len) & (np.arange(ne) > 0))
     if short.size == 0:
         return out
-    order = np.argsort(bnode, kind="stable")
-    nstart = np.searchsorted(bnode[order], np.arange(bnode.max() + 2))
-    for e in short:  # few short branches: a small loop
-        for here, there in ((st[e], st[e] + 1), (st[e] + 1, st[e])):
-            a, b = bnode[here], bnode[there]
-            if a == b:
-                continue
-            ends = order[nstart[b]:nstart[b + 1]]
-            ends = ends[ends != there]
-            if ends.size == 0:
-                continue
-            # the branch at B continuing the direction A→B (i.e. opposite to B→A)
-            want = bangle[there] + np.pi
-            dev = np.abs(np.angle(np.exp(1j * (bangle[ends] - want))))
-            k = int(np.argmin(dev))
-            if dev[k] <= tol:
-                out[here] = np.mod(bangle[ends[k]], 2 * np.pi)
+    here = np.concatenate([st[short], st[short] + 1])
+    there = np.concatenate([st[short] + 1, st[short]])
+    a, b = bnode[here], bnode[there]
+    sel = a != b
+    here, there, b = here[sel], there[sel], b[sel]
+    tab = _node_table(bnode, int(bnode.max()) + 1)[b]          # branch ends at B
+    valid = (tab >= 0) & (tab != there[:, None])
+    want = bangle[there] + np.pi                                 # continuing A→B beyond B
+    dev = np.abs(np.angle(np.exp(1j * (bangle[np.maximum(tab, 0)] - want[:, None]))))
+    dev = np.where(valid, dev, np.inf)
+    k = np.argmin(dev, axis=1)
+    best = dev[np.arange(k.size), k]
+    take = best <= tol
+    out[here[take]] = np.mod(bangle[tab[np.arange(k.size), k][take]], 2 * np.pi)
     return out
 
 
-def _fit_directions(elab, internal, be, bnode, node_rc, H, w, dt, t, node_rad):
+def _fit_directions(pixels, be, bnode, node_rc, w, dt, t, node_rad, ne):
     """Direction of each branch end: principal axis of its pixels in an annulus around the node.
 
     Each branch pixel belongs to the nearer of its branch's two end nodes, so a
@@ -375,7 +366,6 @@ def _fit_directions(elab, internal, be, bnode, node_rc, H, w, dt, t, node_rad):
     B = be.size
     if B == 0:
         return np.zeros(0)
-    ne = int(elab.max()) + 1
     # per edge: first and second branch-end index
     first = np.full(ne, -1)
     second = np.full(ne, -1)
@@ -385,8 +375,7 @@ def _fit_directions(elab, internal, be, bnode, node_rc, H, w, dt, t, node_rad):
     first[has1] = st[has1]
     has2 = cnt >= 2
     second[has2] = st[has2] + 1
-    pr, pc = np.nonzero((elab > 0) & ~internal[elab])
-    pe = elab[pr, pc]
+    pr, pc, pe = pixels
     b0, b1 = first[pe], second[pe]
     ok = b0 >= 0
     pr, pc, pe, b0, b1 = pr[ok], pc[ok], pe[ok], b0[ok], b1[ok]
