@@ -32,12 +32,15 @@ print(json.dumps({"seconds": t, "peak_mb": resource.getrusage(resource.RUSAGE_SE
 
 REPEAT = r"""
 import json, sys, time
+t0 = time.perf_counter()
+import cv2, PIL.Image, scipy.sparse.csgraph, skimage.morphology  # the libraries the pipeline imports lazily
 from mosaic2d.image import analyze_image
+imports = time.perf_counter() - t0
 times = []
 for _ in range(10):
     t0 = time.perf_counter(); analyze_image(sys.argv[1]).report(bootstrap=200, rng=0)
     times.append(time.perf_counter() - t0)
-print(json.dumps(times))
+print(json.dumps({"imports": imports, "times": times}))
 """
 
 
@@ -73,13 +76,15 @@ def main() -> None:
                                       check=True).stdout)
     small = tmp / "photo_1mp.png"
     make_photo(small, 1200, 900, 1100, seed=1)
-    times = json.loads(subprocess.run([sys.executable, "-c", REPEAT, str(small)], capture_output=True,
+    rep10 = json.loads(subprocess.run([sys.executable, "-c", REPEAT, str(small)], capture_output=True,
                                       text=True, check=True).stdout)
+    times = rep10["times"]
     rows = [["12 MP end to end (this process)", round(t_pipe, 2)],
             ["Lee skeletonization alone, same mask", round(t_lee, 2)],
             ["ratio end to end / Lee (target ≤ 3)", round(t_pipe / t_lee, 2)],
             ["12 MP in a fresh process, imports included", round(child["seconds"], 2)],
             ["peak memory of that process, MB (target < 2048)", round(child["peak_mb"])],
+            ["1 MP: library imports (once per process), s", round(rep10["imports"], 3)],
             ["1 MP: first call, s", round(times[0], 3)],
             ["1 MP: tenth call, s", round(times[-1], 3)],
             ["1 MP: first / median of calls 2-10", round(times[0] / sorted(times[1:])[4], 2)]]

@@ -167,17 +167,24 @@ def segment(gray, *, cracks: str = "auto", threshold: str = "auto", width_hint: 
     # window wider than the widest cracks: a first top-hat gives a rough mask, whose widest
     # cracks size the final window
     size = 15 if width_hint is None else int(2 * round(2 * width_hint + 2) + 1)
-    t = _tophat(g8, polarity, size)
-    ts = _sample(t)
-    if float(np.percentile(ts, 99.5)) < SEG_TOL["min_contrast"]:
+    if width_hint is None:
+        # the rough mask needs no full resolution on large images: half size, widths doubled
+        half = g8.size > 2_000_000
+        small = cv2.resize(g8, None, fx=0.5, fy=0.5, interpolation=cv2.INTER_AREA) if half else g8
+        t = _tophat(small, polarity, 9 if half else size)
+        ts = _sample(t)
+        if float(np.percentile(ts, 99.5)) < SEG_TOL["min_contrast"]:
+            raise MosaicInputError("no cracks found: the image has no thin dark or light lines "
+                                   "(a uniform or smooth image?)")
+        w95 = _width_quantile(t > _otsu(ts), 0.95) * (2.0 if half else 1.0)
+        size = max(size, min(int(2 * round(1.5 * w95 + 2) + 1), 2 * (min(g.shape) // 4) + 1))
+        if half or size > 15:
+            t = _tophat(g8, polarity, size)
+    else:
+        t = _tophat(g8, polarity, size)
+    if float(np.percentile(_sample(t), 99.5)) < SEG_TOL["min_contrast"]:
         raise MosaicInputError("no cracks found: the image has no thin dark or light lines "
                                "(a uniform or smooth image?)")
-    if width_hint is None:
-        w95 = _width_quantile(t > _otsu(ts), 0.95)
-        new = min(int(2 * round(1.5 * w95 + 2) + 1), 2 * (min(g.shape) // 4) + 1)
-        if new > size:
-            size = new
-            t = _tophat(g8, polarity, size)
     thr_g = _otsu(_sample(t))
     thr_map, spread = _local_threshold(t, 8)
     method = threshold
