@@ -86,26 +86,31 @@ def _topology(sk: np.ndarray):
 
     nb = _neighbours(sk)
     junc = sk & (nb >= 3)
-    nj, jlab = cv2.connectedComponents(junc.astype(np.uint8), connectivity=8)
+    nj, jlab = cv2.connectedComponents(junc.view(np.uint8), connectivity=8)
     epx = sk & ~junc
-    ne, elab = cv2.connectedComponents(epx.astype(np.uint8), connectivity=8)
+    ne, elab = cv2.connectedComponents(epx.view(np.uint8), connectivity=8)
     er, ec = np.nonzero(epx)
     el = elab[er, ec]
     H, W = sk.shape
+    # only branch pixels next to a junction can touch one: find them with one dilation
+    near = cv2.dilate(junc.view(np.uint8), np.ones((3, 3), np.uint8)).view(bool) & epx
+    nr, nc = np.nonzero(near)
+    nl = elab[nr, nc]
     ce, cj = [], []
     for dr, dc in _OFFS:
-        rr, cc = er + dr, ec + dc
+        rr, cc = nr + dr, nc + dc
         ok = (rr >= 0) & (rr < H) & (cc >= 0) & (cc < W)
-        j = np.zeros(er.size, np.int32)
+        j = np.zeros(nr.size, np.int32)
         j[ok] = jlab[rr[ok], cc[ok]]
         hit = j > 0
-        ce.append(el[hit])
+        ce.append(nl[hit])
         cj.append(j[hit])
     ce, cj = np.concatenate(ce), np.concatenate(cj)
     key = np.unique(ce.astype(np.int64) * (nj + 1) + cj)
     contact_e, contact_j = key // (nj + 1), key % (nj + 1)
-    tip = epx & (nb == 1)
-    return nb, jlab, nj, elab, ne, er, ec, el, contact_e, contact_j, tip
+    tip = nb[er, ec] == 1  # over the branch pixels (er, ec): free ends
+    jr, jc = np.nonzero(junc)
+    return nb, jlab, nj, elab, ne, er, ec, el, contact_e, contact_j, tip, jr, jc
 
 
 def crack_graph(skel: np.ndarray, width: float, *, dt: np.ndarray | None = None, tol: dict | None = None,
@@ -134,12 +139,11 @@ def crack_graph(skel: np.ndarray, width: float, *, dt: np.ndarray | None = None,
     H, W = sk.shape
     n_spurs = 0
     for _ in range(3):  # prune spurs, then rebuild (a pruned spur can expose another)
-        nb, jlab, nj, elab, ne, er, ec, el, cje, cjj, tip = _topology(sk)
+        nb, jlab, nj, elab, ne, er, ec, el, cje, cjj, tip, jr, jc = _topology(sk)
         elen = np.bincount(el, minlength=ne)
         ncont = np.bincount(cje, minlength=ne)
-        ntip = np.bincount(elab[tip], minlength=ne)
+        ntip = np.bincount(el[tip], minlength=ne)
         # local width at the junction a spur hangs on
-        jr, jc = np.nonzero(jlab)
         jl = jlab[jr, jc]
         jcnt = np.maximum(np.bincount(jl, minlength=nj), 1)
         jcr = np.bincount(jl, jr, minlength=nj) / jcnt
@@ -281,7 +285,7 @@ def _assemble(topo, merge_edges, w, dt, t, H, W, cand_len, final=True):
     ring_lab = np.concatenate([jlab[0, :], jlab[-1, :], jlab[:, 0], jlab[:, -1]])
     gframe[np.unique(node_of_j[ring_lab[ring_lab > 0]])] = True
     # free tips: one node each
-    tr, tc = np.nonzero(tip & (elab > 0))
+    tr, tc = er[tip], ec[tip]
     te = elab[tr, tc]
     keep_t = ~internal[te]
     tr, tc, te = tr[keep_t], tc[keep_t], te[keep_t]
