@@ -32,6 +32,7 @@ GRAPH_TOL = {
     "fit_len": 3.0,   # ... to (fit_inner + fit_len)·w from the node
     "x_tol": 0.5,     # two close junctions merge into an X when their outer branches are straight
                       # within x_tol·θ_straight (stricter than θ_straight: two close Y's rarely pass)
+    "offset": 0.5,    # a straight crack runs through two close junctions when within offset·w + 1 px
 }
 
 _OFFS = np.array([(-1, -1), (-1, 0), (-1, 1), (0, -1), (0, 1), (1, -1), (1, 0), (1, 1)])
@@ -175,12 +176,17 @@ def crack_graph(skel: np.ndarray, width: float, *, dt: np.ndarray | None = None,
     # merge a pair of junctions only where its four outer branches look like two straight cracks
     # crossing (an X) and the branch joining them is no longer than the overlap of cracks crossing
     # at the measured angle; otherwise they are separate close junctions (two Y's, two T's)
-    short2 = _x_pairs(first, cand, elen, w * t["merge"], np.radians(t["x_tol"] * straight_tol), ne)
+    short2 = _x_pairs(first, cand, elen, w * t["merge"], np.radians(t["x_tol"] * straight_tol), ne,
+                      t["offset"] * w + 1)
     n_pairs = int(short2.sum())
     res = _assemble(topo, short2, w, dt, t, H, W, cand_len)
+    # close junctions left apart: where one outer branch of each lies on one straight crack, that
+    # crack runs through both (two T's on its sides); their joining branch takes its direction
+    cand_left = cand & ~short2
+    res["bangle"], n_tpairs = _bar_pairs(res, cand_left, ne, np.radians(straight_tol), t["offset"] * w + 1)
     ng, nt = res["ng"], res["nt"]
     stats = {"junction_clusters": int(nj - 1), "junctions_merged": int(nj - 1 - ng), "spurs_pruned": n_spurs,
-             "x_merges": n_pairs, "close_junctions_kept": int(cand.sum()) - n_pairs,
+             "x_merges": n_pairs, "close_junctions_kept": int(cand.sum()) - n_pairs, "bar_pairs": n_tpairs,
              "free_tips": int(nt), "branches": int(np.unique(res["be"]).size),
              "merge_len_px": round(float(cand_len), 3), "spur_len_factor": t["spur"],
              "fit_radius_px": [t["fit_inner"] * w, (t["fit_inner"] + t["fit_len"]) * w]}
@@ -190,30 +196,31 @@ def crack_graph(skel: np.ndarray, width: float, *, dt: np.ndarray | None = None,
                       edge_labels=elab, stats=stats)
 
 
-def _x_pairs(asm, cand, elen, wm, tol, ne):
-    """Short branches whose two junctions together form an X (see :func:`crack_graph`)."""
-    be, bnode, bangle = asm["be"], asm["bnode"], asm["bangle"]
+def _collinear(asm, a, b, ea, eb, tol, max_offset):
+    """Branch ends ea (at node a) and eb (at b) anti-parallel within tol and on one line."""
+    bangle, rc = asm["bangle"], asm["node_rc"]
+    dev = np.abs(np.angle(np.exp(1j * (bangle[ea] - bangle[eb] - np.pi))))
+    d_r, d_c = rc[b, 0] - rc[a, 0], rc[b, 1] - rc[a, 1]
+    th = bangle[ea]
+    offset = np.abs(d_c * np.sin(th) + d_r * np.cos(th))  # |AB × u|, y up
+    return (dev <= tol) & (offset <= max_offset)
+
+
+def _x_pairs(asm, cand, elen, wm, tol, ne, max_offset):
+    """Short branches whose two junctions together form an X (see :func:`crack_graph`).
+
+    The four outer branches must form two straight cracks crossing (opposite
+    branches straight within ``tol``), which the skeleton split into two junctions.
+    """
+    bangle = asm["bangle"]
     out = np.zeros(ne, bool)
-    edges = np.flatnonzero(cand)
-    if edges.size == 0 or be.size == 0:
-        return out
-    st = np.searchsorted(be, np.arange(ne))
-    cnt = np.bincount(be, minlength=ne)
-    edges = edges[cnt[edges] == 2]
-    i0, i1 = st[edges], st[edges] + 1
-    a, b = bnode[i0], bnode[i1]
-    nn = int(bnode.max()) + 1
-    deg = np.bincount(bnode, minlength=nn)
-    ok = (a != b) & (deg[a] == 3) & (deg[b] == 3)
-    edges, i0, i1, a, b = edges[ok], i0[ok], i1[ok], a[ok], b[ok]
+    edges, i0, i1, a, b, oa, ob = _pair_outer(asm, cand, ne)
     if edges.size == 0:
         return out
-    tab = _node_table(bnode, nn, 3)
-    ta, tb = tab[a], tab[b]
-    oa = ta[ta != i0[:, None]].reshape(-1, 2)
-    ob = tb[tb != i1[:, None]].reshape(-1, 2)
     ang = np.sort(np.mod(bangle[np.hstack([oa, ob])], 2 * np.pi), axis=1)
     op = np.diff(np.hstack([ang, ang[:, :1] + 2 * np.pi]), axis=1)
+    # opposite outer branches straight (the junction points of an acute X lie on its bisector,
+    # off both cracks, so no collinearity test here)
     x = (np.abs(op[:, 0] + op[:, 1] - np.pi) <= tol) & (np.abs(op[:, 1] + op[:, 2] - np.pi) <= tol)
     alpha = np.clip(op.min(axis=1), 1e-3, np.pi / 2)
     x &= elen[edges] <= wm / np.sin(alpha / 2) + 1
@@ -224,6 +231,55 @@ def _x_pairs(asm, cand, elen, wm, tol, ne):
         out[edges[k]] = True
         used.update((a[k], b[k]))
     return out
+
+
+def _pair_outer(asm, cand, ne):
+    """For short branches joining two 3-branch junctions A, B: the branch ends and the outer ones.
+
+    Returns (edges, i0, i1, a, b, oa, ob): i0/i1 the joining branch's ends at A/B,
+    oa/ob the (k, 2) other branch ends of A and of B.
+    """
+    be, bnode = asm["be"], asm["bnode"]
+    edges = np.flatnonzero(cand)
+    empty = np.zeros(0, np.int64)
+    if edges.size == 0 or be.size == 0:
+        return empty, empty, empty, empty, empty, empty.reshape(0, 2), empty.reshape(0, 2)
+    st = np.searchsorted(be, np.arange(ne))
+    cnt = np.bincount(be, minlength=ne)
+    edges = edges[cnt[edges] == 2]
+    i0, i1 = st[edges], st[edges] + 1
+    a, b = bnode[i0], bnode[i1]
+    nn = int(bnode.max()) + 1
+    deg = np.bincount(bnode, minlength=nn)
+    ok = (a != b) & (deg[a] == 3) & (deg[b] == 3)
+    edges, i0, i1, a, b = edges[ok], i0[ok], i1[ok], a[ok], b[ok]
+    tab = _node_table(bnode, nn, 3)
+    ta, tb = tab[a], tab[b]
+    oa = ta[ta != i0[:, None]].reshape(-1, 2)
+    ob = tb[tb != i1[:, None]].reshape(-1, 2)
+    return edges, i0, i1, a, b, oa, ob
+
+
+def _bar_pairs(asm, cand, ne, tol, max_offset):
+    """Give the joining branch of two close junctions the direction of a straight crack through both.
+
+    The two outer branches must be anti-parallel within ``tol`` and on one line: the
+    junctions lie within ``max_offset`` pixels of it (parallel branches of two Y's do not).
+    """
+    bangle = asm["bangle"].copy()
+    edges, i0, i1, a, b, oa, ob = _pair_outer(asm, cand, ne)
+    if edges.size == 0:
+        return bangle, 0
+    # the straightest pairing of an outer branch of A with one of B
+    dev = np.stack([np.abs(np.angle(np.exp(1j * (bangle[oa[:, i]] - bangle[ob[:, j]] - np.pi))))
+                    for i in (0, 1) for j in (0, 1)], axis=1)
+    k = np.argmin(dev, axis=1)
+    ia = oa[np.arange(k.size), k // 2]
+    ib = ob[np.arange(k.size), k % 2]
+    ok = _collinear(asm, a, b, ia, ib, tol, max_offset)
+    bangle[i0[ok]] = bangle[ib[ok]]   # at A, towards B: along the crack as it leaves B
+    bangle[i1[ok]] = bangle[ia[ok]]
+    return bangle, int(ok.sum())
 
 
 def _assemble(topo, merge_edges, w, dt, t, H, W, cand_len, final=True):
