@@ -63,15 +63,18 @@ def main() -> None:
     tmp = Path(tempfile.mkdtemp())
     big = tmp / "photo_12mp.png"
     make_photo(big, 4000, 3000, 12000)
-    # end to end in this process (warm imports, same conditions as the baseline)
-    t0 = time.perf_counter()
-    res = analyze_image(big)
-    rep = res.report(bootstrap=1000, rng=0)
-    t_pipe = time.perf_counter() - t0
-    mask = res.mask
-    t0 = time.perf_counter()
-    skeletonize(mask, method="lee")
-    t_lee = time.perf_counter() - t0
+    # end to end in this process (warm imports, same conditions as the baseline), alternating
+    # with the baseline; the best of three of each (the machine is shared)
+    t_pipe, t_lee = [], []
+    for _ in range(3):
+        t0 = time.perf_counter()
+        res = analyze_image(big)
+        rep = res.report(bootstrap=1000, rng=0)
+        t_pipe.append(time.perf_counter() - t0)
+        t0 = time.perf_counter()
+        skeletonize(res.mask, method="lee")
+        t_lee.append(time.perf_counter() - t0)
+    t_pipe, t_lee = min(t_pipe), min(t_lee)
     child = json.loads(subprocess.run([sys.executable, "-c", CHILD, str(big)], capture_output=True, text=True,
                                       check=True).stdout)
     small = tmp / "photo_1mp.png"
@@ -79,8 +82,8 @@ def main() -> None:
     rep10 = json.loads(subprocess.run([sys.executable, "-c", REPEAT, str(small)], capture_output=True,
                                       text=True, check=True).stdout)
     times = rep10["times"]
-    rows = [["12 MP end to end (this process)", round(t_pipe, 2)],
-            ["Lee skeletonization alone, same mask", round(t_lee, 2)],
+    rows = [["12 MP end to end (this process, best of 3), s", round(t_pipe, 2)],
+            ["Lee skeletonization alone, same mask (best of 3), s", round(t_lee, 2)],
             ["ratio end to end / Lee (target ≤ 3)", round(t_pipe / t_lee, 2)],
             ["12 MP in a fresh process, imports included", round(child["seconds"], 2)],
             ["peak memory of that process, MB (target < 2048)", round(child["peak_mb"])],

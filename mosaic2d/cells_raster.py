@@ -74,12 +74,16 @@ def cell_table(labels: np.ndarray, n_cells: int, skel: np.ndarray | None = None,
     return {"area": area, "perimeter": per * np.pi / 4, "cx": cx, "cy": cy, "frame": frame}
 
 
-def wedge_cells(labels: np.ndarray, node_rc, branch_node, branch_angle, *, max_dist: float) -> np.ndarray:
-    """The cell counter-clockwise of every branch end, found along the bisector of its wedge.
+def wedge_cells(labels: np.ndarray, node_rc, branch_node, branch_angle, *, max_dist: float,
+                radius=None) -> np.ndarray:
+    """The cell counter-clockwise of every branch end: the cell in the wedge it opens.
 
-    From the node centre, step along the bisector of the wedge between the branch
-    and the next one counter-clockwise; the first cell pixel met names the cell.
-    Off the image (or nothing within ``max_dist``) gives -1.
+    Pixels on circles of ``radius`` and 1.5·``radius`` around the node (per node,
+    a few crack widths) vote: each wedge takes the cell most of its samples fall
+    in (away from its two bounding branches), off-image samples voting "outside".
+    Where no sample decides, step along the wedge's bisector from the node: the
+    first cell pixel met names the cell. Off the image (or nothing within
+    ``max_dist``) gives -1.
 
     Returns
     -------
@@ -105,8 +109,45 @@ def wedge_cells(labels: np.ndarray, node_rc, branch_node, branch_angle, *, max_d
     got = hit[np.arange(k.size), k]
     val = lab[np.arange(k.size), k]
     res = np.where(got & (val > 0), val - 1, -1)
+    if radius is not None:
+        voted, has = _vote(labels, node_rc, wnode, np.mod(np.asarray(branch_angle, float)[first], 2 * np.pi),
+                           opening, np.broadcast_to(np.asarray(radius, float), (len(node_rc),)))
+        res = np.where(has, voted, res)
     out[first] = res
     return out
+
+
+def _vote(labels, node_rc, wnode, start, opening, radius, n_samples: int = 72):
+    """Majority cell of circle samples inside each wedge; (cell or -1, decided) per wedge."""
+    H, W = labels.shape
+    phi = np.arange(n_samples) * (2 * np.pi / n_samples)
+    rel = np.mod(phi[None, :] - start[:, None], 2 * np.pi)             # angle inside the wedge
+    margin = np.minimum(0.2 * opening, np.radians(10))[:, None]
+    inwedge = (rel > margin) & (rel < opening[:, None] - margin)
+    wid, lab_all = [], []
+    for f in (1.0, 1.5):
+        r = radius[wnode][:, None] * f
+        rr = np.round(node_rc[wnode, 0][:, None] - r * np.sin(phi)[None, :]).astype(np.int64)
+        cc = np.round(node_rc[wnode, 1][:, None] + r * np.cos(phi)[None, :]).astype(np.int64)
+        inside = (rr >= 0) & (rr < H) & (cc >= 0) & (cc < W)
+        lab = np.where(inside, labels[np.clip(rr, 0, H - 1), np.clip(cc, 0, W - 1)], -1)
+        ok = inwedge & (lab != 0)
+        w_i, s_i = np.nonzero(ok)
+        wid.append(w_i)
+        lab_all.append(lab[w_i, s_i])
+    w_i, lab = np.concatenate(wid), np.concatenate(lab_all).astype(np.int64)
+    n = wnode.size
+    voted = np.full(n, -1, dtype=np.int64)
+    has = np.zeros(n, bool)
+    if w_i.size:
+        key, cnt = np.unique(np.column_stack([w_i, lab]), axis=0, return_counts=True)
+        o = np.lexsort((cnt, key[:, 0]))
+        key = key[o]
+        last = np.r_[key[1:, 0] != key[:-1, 0], True]
+        best = key[last]
+        voted[best[:, 0]] = np.where(best[:, 1] > 0, best[:, 1] - 1, -1)
+        has[best[:, 0]] = True
+    return voted, has
 
 
 def cell_polygons(labels: np.ndarray, ids=None):

@@ -40,6 +40,9 @@ PRESETS = {
 }
 #: Images with a side shorter than this (pixels) hold no measurable mosaic.
 MIN_SIDE = 16
+#: Regions with fewer than 3 corners and an area below (SMALL_CELL · crack width)² are dropped
+#: (stain or texture loops, not mosaic cells); they are flagged ``dropped`` (and ``frame``: excluded).
+SMALL_CELL = 5.0
 
 
 @dataclass
@@ -279,14 +282,29 @@ def analyze_mask(mask, *, straight_tol: float = DEFAULT_STRAIGHT_TOL, mode: str 
     timings["cells"] = time.perf_counter() - t
     t = time.perf_counter()
     probe = (GRAPH_TOL["fit_inner"] + fit_len) * wid + 2 * wid + 3
-    bcell = wedge_cells(labels, g.node_px, g.branch_node, g.branch_angle, max_dist=probe)
+    # vote on circles a little beyond the junction's own pixels
+    vote_r = np.clip(g.node_rad + 0.75 * wid + 1, 2.0, 4 * wid + 2)
+    bcell = wedge_cells(labels, g.node_px, g.branch_node, g.branch_angle, max_dist=probe, radius=vote_r)
+    bnode, bangle, bcell, n_dangling = _drop_dangling(g.branch_node, g.branch_angle, bcell, len(g.node_rc))
+    g.stats["dangling_branches"] = n_dangling
     H = m.shape[0]
     xy = np.column_stack([g.node_rc[:, 1], (H - 1) - g.node_rc[:, 0]])
     params = {"crack_width_measured": round(wid, 3), "graph_tol": {**GRAPH_TOL, **tol},
               "merge_len_px": g.stats["merge_len_px"], "fit_radius_px": g.stats["fit_radius_px"]}
-    mos = from_wedges(xy, g.branch_node, g.branch_angle, bcell, n_cells=n_cells, node_frame=node_frame,
+    mos = from_wedges(xy, bnode, bangle, bcell, n_cells=n_cells, node_frame=node_frame,
                       cell_frame=cells.pop("frame"), cell_columns=cells, mode=mode,
                       straight_tol=straight_tol, params=params)
+    # regions with fewer than three corners and smaller than a few crack widths across are loops
+    # of stains or texture, not cells of a convex mosaic: excluded from the means (and counted)
+    small = (mos.cells["v"] < 3) & (mos.cells["area"] < (SMALL_CELL * wid) ** 2) & ~mos.cells["frame"]
+    if mode == "geometric" and small.any():
+        cells2 = dict(mos.cells)
+        cells2["dropped"] = small
+        cells2["frame"] = mos.cells["frame"] | small
+        mos = PlanarMosaic(nodes=mos.nodes, cells=cells2, mode=mos.mode, straight_tol=mos.straight_tol,
+                           params=mos.params)
+    g.stats["small_cells_dropped"] = int(small.sum()) if mode == "geometric" else 0
+    g.stats["small_cell_px"] = round(float((SMALL_CELL * wid) ** 2), 1)
     timings["corners"] = time.perf_counter() - t
     inner_nodes = mos.interior_nodes
     if not inner_nodes.any() and not mos.interior_cells.any():
@@ -304,6 +322,25 @@ def analyze_mask(mask, *, straight_tol: float = DEFAULT_STRAIGHT_TOL, mode: str 
     return ImageAnalysis(mosaic=mos, mask=m, graph=g, labels=labels, scale=1.0, info=info,
                          params={"straight_tol": float(straight_tol), "mode": mode, "fit_len": float(fit_len)},
                          timings={k: round(v, 4) for k, v in timings.items()}, warnings=warnings)
+
+
+def _drop_dangling(bnode, bangle, bcell, n_nodes):
+    """Leave out, at junctions, branches with the same cell on both sides.
+
+    Such a branch is a crack that ends inside a cell (or a stain's scribble): it
+    separates nothing, so cells do not meet there and its wedges are no corners.
+    A junction left with two branches becomes a kink, with none it disappears.
+    Free tips keep their one branch (they are reported).
+    """
+    from .corners import wedges
+
+    first, second, _, wnode = wedges(bnode, bangle, n_nodes)
+    cw_cell = np.empty_like(bcell)
+    cw_cell[second] = bcell[first]  # the wedge before a branch (clockwise side) is its predecessor's
+    deg = np.bincount(bnode, minlength=n_nodes)
+    drop = (bcell >= 0) & (cw_cell == bcell) & (deg[bnode] >= 3)
+    keep = ~drop
+    return bnode[keep], bangle[keep], bcell[keep], int(drop.sum())
 
 
 def analyze_labels(labels, *, straight_tol: float = DEFAULT_STRAIGHT_TOL, mode: str = "geometric",

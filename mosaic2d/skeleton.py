@@ -59,6 +59,7 @@ class CrackGraph:
     skel: np.ndarray           # (H, W) bool, includes the frame line
     node_rc: np.ndarray        # (N, 2) float, node positions (row, col): where the branch lines meet
     node_px: np.ndarray        # (N, 2) float, centroid of the node's skeleton pixels (on the skeleton)
+    node_rad: np.ndarray       # (N,) float, how far the node's own pixels reach from node_px
     node_frame: np.ndarray     # (N,) bool, junctions on the frame line
     node_tip: np.ndarray       # (N,) bool, free crack tips
     branch_node: np.ndarray    # (B,) int
@@ -191,7 +192,7 @@ def crack_graph(skel: np.ndarray, width: float, *, dt: np.ndarray | None = None,
              "merge_len_px": round(float(cand_len), 3), "spur_len_factor": t["spur"],
              "fit_radius_px": [t["fit_inner"] * w, (t["fit_inner"] + t["fit_len"]) * w]}
     del cv2
-    return CrackGraph(skel=sk, node_rc=res["node_rc"], node_px=res["node_px"], node_frame=res["node_frame"], node_tip=res["node_tip"],
+    return CrackGraph(skel=sk, node_rc=res["node_rc"], node_px=res["node_px"], node_rad=res["node_rad"], node_frame=res["node_frame"], node_tip=res["node_tip"],
                       branch_node=res["bnode"], branch_angle=res["bangle"], branch_edge=res["be"],
                       edge_labels=elab, stats=stats)
 
@@ -370,6 +371,6 @@ def _assemble(topo, merge_edges, w, dt, t, H, W, cand_len, final=True):
         bangle[i1[okc]] = np.mod(ang[okc] + np.pi, 2 * np.pi)
     if final:
         bangle = _continue_short(bangle, be, bnode, elen, t["fit_len"] * w, ne)
-    return {"ng": ng, "nt": nt, "node_rc": node_rc, "node_px": node_px, "node_frame": node_frame, "node_tip": node_tip,
+    return {"ng": ng, "nt": nt, "node_rc": node_rc, "node_px": node_px, "node_rad": node_rad, "node_frame": node_frame, "node_tip": node_tip,
             "be": be, "bnode": bnode, "bangle": bangle, "node_of_j": node_of_j, "short_edges": short_edges,
             "short_a": sa, "short_b": sb}
