@@ -117,7 +117,7 @@ def wedge_cells(labels: np.ndarray, node_rc, branch_node, branch_angle, *, max_d
     return out
 
 
-def _vote(labels, node_rc, wnode, start, opening, radius, n_samples: int = 72):
+def _vote(labels, node_rc, wnode, start, opening, radius, n_samples: int = 36):
     """Majority cell of circle samples inside each wedge; (cell or -1, decided) per wedge."""
     H, W = labels.shape
     phi = np.arange(n_samples) * (2 * np.pi / n_samples)
@@ -140,13 +140,14 @@ def _vote(labels, node_rc, wnode, start, opening, radius, n_samples: int = 72):
     voted = np.full(n, -1, dtype=np.int64)
     has = np.zeros(n, bool)
     if w_i.size:
-        key, cnt = np.unique(np.column_stack([w_i, lab]), axis=0, return_counts=True)
-        o = np.lexsort((cnt, key[:, 0]))
-        key = key[o]
-        last = np.r_[key[1:, 0] != key[:-1, 0], True]
-        best = key[last]
-        voted[best[:, 0]] = np.where(best[:, 1] > 0, best[:, 1] - 1, -1)
-        has[best[:, 0]] = True
+        base = np.int64(labels.max()) + 2
+        code, cnt = np.unique(w_i.astype(np.int64) * base + (lab + 1), return_counts=True)
+        kw, kl = code // base, code % base - 1
+        o = np.lexsort((cnt, kw))  # per wedge, the most voted label last
+        kw, kl = kw[o], kl[o]
+        last = np.r_[kw[1:] != kw[:-1], True]
+        voted[kw[last]] = np.where(kl[last] > 0, kl[last] - 1, -1)
+        has[kw[last]] = True
     return voted, has
 
 

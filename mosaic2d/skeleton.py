@@ -183,8 +183,9 @@ def crack_graph(skel: np.ndarray, width: float, *, dt: np.ndarray | None = None,
     res = _assemble(topo, short2, w, dt, t, H, W, cand_len)
     # close junctions left apart: where one outer branch of each lies on one straight crack, that
     # crack runs through both (two T's on its sides); their joining branch takes its direction
-    cand_left = cand & ~short2
-    res["bangle"], n_tpairs = _bar_pairs(res, cand_left, ne, np.radians(straight_tol), t["offset"] * w + 1)
+    cand_left = cand & ~short2 & (elen <= 2 * w + 2)  # longer joins are fitted well on their own
+    res["bangle"], n_tpairs = _bar_pairs(res, cand_left, ne, np.radians(t["x_tol"] * straight_tol),
+                                         t["offset"] * w + 1)
     ng, nt = res["ng"], res["nt"]
     stats = {"junction_clusters": int(nj - 1), "junctions_merged": int(nj - 1 - ng), "spurs_pruned": n_spurs,
              "x_merges": n_pairs, "close_junctions_kept": int(cand.sum()) - n_pairs, "bar_pairs": n_tpairs,
