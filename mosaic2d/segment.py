@@ -120,7 +120,7 @@ def _local_threshold(t: np.ndarray, tiles: int) -> tuple[np.ndarray, float]:
     xs = np.linspace(0, w, tx + 1).astype(int)
     for i in range(ty):
         for j in range(tx):
-            thr[i, j] = _otsu(_sample(t[ys[i]:ys[i + 1], xs[j]:xs[j + 1]], 100_000))
+            thr[i, j] = _otsu(_sample(t[ys[i]:ys[i + 1], xs[j]:xs[j + 1]], 20_000))
     spread = float(thr.std() / max(thr.mean(), 1e-9))
     return cv2.resize(thr, (w, h), interpolation=cv2.INTER_LINEAR), spread
 
