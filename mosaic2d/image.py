@@ -272,10 +272,11 @@ def analyze_mask(mask, *, straight_tol: float = DEFAULT_STRAIGHT_TOL, mode: str 
         out = np.asarray(outside, dtype=bool)
         if out.shape != m.shape:
             raise MosaicTypeError(f"outside has shape {out.shape}, the mask {m.shape}")
-        r, c = np.nonzero(labels)
-        hit = np.unique(labels[r, c][out[r, c]]) - 1
-        cells["frame"][hit] = True
         near = cv2.dilate(out.astype(np.uint8), np.ones((3, 3), np.uint8), iterations=int(np.ceil(wid)) + 1) > 0
+        # cells reaching into the outside, or lying against it across a crack, are frame cells
+        r, c = np.nonzero(labels)
+        hit = np.unique(labels[r, c][near[r, c]]) - 1
+        cells["frame"][hit] = True
         nr = np.clip(np.round(g.node_rc[:, 0]).astype(int), 0, m.shape[0] - 1)
         nc = np.clip(np.round(g.node_rc[:, 1]).astype(int), 0, m.shape[1] - 1)
         node_frame |= near[nr, nc]
@@ -343,6 +344,29 @@ def _drop_dangling(bnode, bangle, bcell, n_nodes):
     return bnode[keep], bangle[keep], bcell[keep], int(drop.sum())
 
 
+def _outside_of_labels(zero: np.ndarray) -> np.ndarray:
+    """Background of a label image: zero regions touching the border that are wide, not cracks.
+
+    A crack is a few pixels wide; a zero region reaching the border whose inscribed
+    radius exceeds 5 px and 2% of the image's shorter side is empty space around the sample.
+    """
+    import cv2
+
+    if not zero.any():
+        return np.zeros_like(zero)
+    n, lab = cv2.connectedComponents(zero.view(np.uint8), connectivity=8)
+    dt = cv2.distanceTransform(zero.view(np.uint8), cv2.DIST_L2, 3)
+    border = np.unique(np.concatenate([lab[0], lab[-1], lab[:, 0], lab[:, -1]]))
+    border = border[border > 0]
+    out = np.zeros(n, bool)
+    if border.size:
+        from scipy import ndimage
+
+        wide = np.asarray(ndimage.maximum(dt, lab, border)) > max(5.0, 0.02 * min(zero.shape))
+        out[border[wide]] = True
+    return out[lab]
+
+
 def analyze_labels(labels, *, straight_tol: float = DEFAULT_STRAIGHT_TOL, mode: str = "geometric",
                    outside=None, fit_len: float = GRAPH_TOL["fit_len"]) -> PlanarMosaic:
     """Planar mosaic of a fragment-label image (integer labels, 0 = crack or background).
@@ -351,7 +375,8 @@ def analyze_labels(labels, *, straight_tol: float = DEFAULT_STRAIGHT_TOL, mode: 
     labels that touch; from there the image pipeline runs as for a crack mask.
     Each cell gets the fragment ``label`` it overlaps most. ``outside`` (bool)
     marks pixels beyond the mapped area (e.g. empty space around a DEM sample):
-    cells touching it are frame cells.
+    cells touching it are frame cells. By default, zero regions that reach the
+    image border and are much wider than the cracks are taken as outside.
 
     Parameters
     ----------
@@ -379,8 +404,18 @@ def analyze_labels(labels, *, straight_tol: float = DEFAULT_STRAIGHT_TOL, mode: 
         raise MosaicTypeError(f"labels must be a 2D integer array; got {lab.dtype} of shape {lab.shape}")
     _check_size(lab.shape)
     crack = lab == 0
-    crack[:, 1:] |= lab[:, 1:] != lab[:, :-1]
-    crack[1:, :] |= lab[1:, :] != lab[:-1, :]
+    if outside is None:
+        outside = _outside_of_labels(crack)
+    else:
+        outside = np.asarray(outside, dtype=bool)
+    dx = lab[:, 1:] != lab[:, :-1]
+    dy = lab[1:, :] != lab[:-1, :]
+    crack[:, 1:] |= dx
+    crack[1:, :] |= dy
+    # against the outside the boundary pixel must lie on the fragment's side
+    crack[:, :-1] |= dx & outside[:, 1:]
+    crack[:-1, :] |= dy & outside[1:, :]
+    crack &= ~outside
     if not crack.any():
         raise MosaicInputError("the label image has a single fragment and no cracks")
     res = analyze_mask(crack, straight_tol=straight_tol, mode=mode, outside=outside, fit_len=fit_len)

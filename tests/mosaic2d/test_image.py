@@ -158,3 +158,23 @@ def test_real_craquelure_is_t_dominated(shared_data):
     r = analyze_image(shared_data / "photos" / "craquelure_image_3.jpg").report(bootstrap=0)
     assert r.p < 0.5
     assert r.n_nodes > 30 and r.n_cells >= 5
+
+
+def test_analyze_labels_finds_the_outside_of_a_round_sample():
+    import cv2
+
+    syn = voronoi(80, rng=9)
+    size = 500
+    lab = np.zeros((size, size), np.int32)
+    for i, poly in enumerate(syn.polygons):
+        xy = np.asarray(poly.exterior.coords)
+        pts = np.column_stack([xy[:, 0] * size - 0.5, (1 - xy[:, 1]) * size - 0.5])
+        cv2.fillPoly(lab, [np.round(pts).astype(np.int32)], i + 1)
+    full = analyze_labels(lab).report()
+    yy, xx = np.mgrid[:size, :size]
+    lab[(yy - 250) ** 2 + (xx - 250) ** 2 > 200 ** 2] = 0  # empty space around a disc
+    m = analyze_labels(lab)
+    r = m.report()
+    # the fragments cut by the disc's rim are frame cells; the interior statistics hold
+    assert m.counts()["frame_cells"] > 20 and r.n_cells >= 20
+    assert abs(r.v_mean - full.v_mean) < 0.3 and abs(r.n_mean - full.n_mean) < 0.15
