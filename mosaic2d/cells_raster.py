@@ -94,27 +94,33 @@ def wedge_cells(labels: np.ndarray, node_rc, branch_node, branch_angle, *, max_d
     if bn.size == 0:
         return out
     first, _, opening, wnode = wedges(bn, branch_angle, len(node_rc))
-    theta = np.mod(np.asarray(branch_angle, float)[first], 2 * np.pi) + opening / 2
+    start = np.mod(np.asarray(branch_angle, float)[first], 2 * np.pi)
+    res = np.full(first.size, -1, dtype=np.int64)
+    todo = np.ones(first.size, bool)
+    if radius is not None:
+        voted, has = _vote(labels, node_rc, wnode, start, opening,
+                           np.broadcast_to(np.asarray(radius, float), (len(node_rc),)))
+        res[has] = voted[has]
+        todo = ~has
+    if todo.any():  # the bisector walk, where no vote decided
+        res[todo] = _bisector(labels, node_rc[wnode[todo]], start[todo] + opening[todo] / 2, max_dist)
+    out[first] = res
+    return out
+
+
+def _bisector(labels, rc, theta, max_dist):
     H, W = labels.shape
     steps = np.arange(1.0, max(2.0, max_dist) + 1e-9, 0.5)
-    r0 = node_rc[wnode, 0][:, None]
-    c0 = node_rc[wnode, 1][:, None]
-    rr = np.round(r0 - steps[None, :] * np.sin(theta)[:, None]).astype(np.int64)
-    cc = np.round(c0 + steps[None, :] * np.cos(theta)[:, None]).astype(np.int64)
+    rr = np.round(rc[:, 0][:, None] - steps[None, :] * np.sin(theta)[:, None]).astype(np.int64)
+    cc = np.round(rc[:, 1][:, None] + steps[None, :] * np.cos(theta)[:, None]).astype(np.int64)
     inside = (rr >= 0) & (rr < H) & (cc >= 0) & (cc < W)
     lab = np.where(inside, labels[np.clip(rr, 0, H - 1), np.clip(cc, 0, W - 1)], -1)
     # the first step that is off the image or on a cell decides
-    hit = (lab != 0)
+    hit = lab != 0
     k = np.argmax(hit, axis=1)
     got = hit[np.arange(k.size), k]
     val = lab[np.arange(k.size), k]
-    res = np.where(got & (val > 0), val - 1, -1)
-    if radius is not None:
-        voted, has = _vote(labels, node_rc, wnode, np.mod(np.asarray(branch_angle, float)[first], 2 * np.pi),
-                           opening, np.broadcast_to(np.asarray(radius, float), (len(node_rc),)))
-        res = np.where(has, voted, res)
-    out[first] = res
-    return out
+    return np.where(got & (val > 0), val - 1, -1)
 
 
 def _vote(labels, node_rc, wnode, start, opening, radius, n_samples: int = 36):
@@ -125,7 +131,7 @@ def _vote(labels, node_rc, wnode, start, opening, radius, n_samples: int = 36):
     margin = np.minimum(0.2 * opening, np.radians(10))[:, None]
     inwedge = (rel > margin) & (rel < opening[:, None] - margin)
     wid, lab_all = [], []
-    for f in (1.0, 1.5):
+    for f in (1.0, 1.6):
         r = radius[wnode][:, None] * f
         rr = np.round(node_rc[wnode, 0][:, None] - r * np.sin(phi)[None, :]).astype(np.int64)
         cc = np.round(node_rc[wnode, 1][:, None] + r * np.cos(phi)[None, :]).astype(np.int64)
