@@ -49,7 +49,7 @@ def _otsu(values: np.ndarray) -> float:
     return float(centres[int(np.argmax(between[:-1]))])
 
 
-def crack_width(mask: np.ndarray) -> float:
+def crack_width(mask: np.ndarray, *, cc=None) -> float:
     """Typical crack width in pixels: twice the distance-transform value along crack ridges, minus 1.
 
     Only the largest crack pieces (together half of the crack area) are measured, so
@@ -64,7 +64,7 @@ def crack_width(mask: np.ndarray) -> float:
     m = np.ascontiguousarray(mask, dtype=np.uint8)
     if not m.any():
         return 0.0
-    n, lab, stats, _ = cv2.connectedComponentsWithStats(m, connectivity=8)
+    n, lab, stats = cc if cc is not None else cv2.connectedComponentsWithStats(m, connectivity=8)[:3]
     area = stats[1:, cv2.CC_STAT_AREA]
     order = np.argsort(area)[::-1]
     upto = int(np.searchsorted(np.cumsum(area[order]), 0.5 * area.sum())) + 1
@@ -192,15 +192,15 @@ def segment(gray, *, cracks: str = "auto", threshold: str = "auto", width_hint: 
         method = "local" if spread > SEG_TOL["local_spread"] else "global"
     thr = thr_map if method == "local" else thr_g
     strong = t > thr
-    mask = _hysteresis(strong, t > SEG_TOL["hysteresis"] * thr)
+    mask, cc = _hysteresis(strong, t > SEG_TOL["hysteresis"] * thr)
     frac = float(mask.mean())
     if frac > SEG_TOL["max_crack_fraction"]:
         raise MosaicInputError(f"{100 * frac:.0f}% of the image segments as crack: not a crack image "
                                "(or the wrong --cracks polarity)")
     if not mask.any():
         raise MosaicInputError("no cracks found after thresholding")
-    w = crack_width(mask) if width_hint is None else float(width_hint)
-    mask, specks, holes, hole_px = clean_mask(mask, w)
+    w = crack_width(mask, cc=cc) if width_hint is None else float(width_hint)
+    mask, specks, holes, hole_px = clean_mask(mask, w, cc=cc)
     if not mask.any():
         raise MosaicInputError("no cracks left after removing specks smaller than the crack width")
     info = {"polarity": polarity, "threshold": method, "threshold_spread": round(spread, 4),
@@ -210,15 +210,17 @@ def segment(gray, *, cracks: str = "auto", threshold: str = "auto", width_hint: 
     return mask, info
 
 
-def _hysteresis(strong: np.ndarray, weak: np.ndarray) -> np.ndarray:
-    """Weak pixels connected (8-neighbours) to a strong one."""
+def _hysteresis(strong: np.ndarray, weak: np.ndarray):
+    """Weak pixels connected (8-neighbours) to a strong one; also the kept pieces' labels and stats."""
     import cv2
 
-    n, lab = cv2.connectedComponents((weak | strong).astype(np.uint8), connectivity=8)
+    n, lab, stats, _ = cv2.connectedComponentsWithStats((weak | strong).view(np.uint8), connectivity=8)
     keep = np.zeros(n, bool)
     keep[np.unique(lab[strong])] = True
     keep[0] = False
-    return keep[lab]
+    stats = stats.copy()
+    stats[~keep, cv2.CC_STAT_AREA] = 0  # pieces left out count as nothing
+    return keep[lab], (n, np.where(keep[lab], lab, 0), stats)
 
 
 def _width_quantile(mask: np.ndarray, q: float) -> float:
@@ -233,7 +235,7 @@ def _width_quantile(mask: np.ndarray, q: float) -> float:
     return float(max(1.0, 2 * np.quantile(vals, q) - 1)) if vals.size else 1.0
 
 
-def clean_mask(mask: np.ndarray, width: float):
+def clean_mask(mask: np.ndarray, width: float, *, cc=None):
     """Remove crack specks (< SEG_TOL['speck_area'] w², or shorter than SEG_TOL['speck_len'] w)
     and fill holes (< SEG_TOL['hole_area'] w²).
 
@@ -249,10 +251,10 @@ def clean_mask(mask: np.ndarray, width: float):
     m = np.ascontiguousarray(mask, dtype=np.uint8)
     speck_px = max(3, int(SEG_TOL["speck_area"] * width * width))
     hole_px = max(2, int(SEG_TOL["hole_area"] * width * width))
-    n, lab, stats, _ = cv2.connectedComponentsWithStats(m, connectivity=8)
+    n, lab, stats = cc if cc is not None else cv2.connectedComponentsWithStats(m, connectivity=8)[:3]
     extent = np.maximum(stats[1:, cv2.CC_STAT_WIDTH], stats[1:, cv2.CC_STAT_HEIGHT])
-    small = np.flatnonzero((stats[1:, cv2.CC_STAT_AREA] < speck_px)
-                           | (extent < SEG_TOL["speck_len"] * width)) + 1
+    area = stats[1:, cv2.CC_STAT_AREA]
+    small = np.flatnonzero((area > 0) & ((area < speck_px) | (extent < SEG_TOL["speck_len"] * width))) + 1
     keep = np.ones(n, bool)
     keep[small] = False
     keep[0] = False
