@@ -64,9 +64,9 @@ def main() -> None:
     big = tmp / "photo_12mp.png"
     make_photo(big, 4000, 3000, 12000)
     # end to end in this process (warm imports, same conditions as the baseline), alternating
-    # with the baseline; the best of three of each (the machine is shared)
+    # with the baseline
     t_pipe, t_lee = [], []
-    for _ in range(3):
+    for _ in range(5):
         t0 = time.perf_counter()
         res = analyze_image(big)
         rep = res.report(bootstrap=1000, rng=0)
@@ -74,6 +74,9 @@ def main() -> None:
         t0 = time.perf_counter()
         skeletonize(res.mask, method="lee")
         t_lee.append(time.perf_counter() - t0)
+    # the machine is shared: compare each run with the baseline measured right after it
+    pair = sorted(p / q for p, q in zip(t_pipe, t_lee))
+    ratio = pair[len(pair) // 2]
     t_pipe, t_lee = min(t_pipe), min(t_lee)
     child = json.loads(subprocess.run([sys.executable, "-c", CHILD, str(big)], capture_output=True, text=True,
                                       check=True).stdout)
@@ -82,9 +85,9 @@ def main() -> None:
     rep10 = json.loads(subprocess.run([sys.executable, "-c", REPEAT, str(small)], capture_output=True,
                                       text=True, check=True).stdout)
     times = rep10["times"]
-    rows = [["12 MP end to end (this process, best of 3), s", round(t_pipe, 2)],
-            ["Lee skeletonization alone, same mask (best of 3), s", round(t_lee, 2)],
-            ["ratio end to end / Lee (target ≤ 3)", round(t_pipe / t_lee, 2)],
+    rows = [["12 MP end to end (this process, best of 5), s", round(t_pipe, 2)],
+            ["Lee skeletonization alone, same mask (best of 5), s", round(t_lee, 2)],
+            ["ratio end to end / Lee, median of 5 adjacent pairs (target ≤ 3)", round(ratio, 2)],
             ["12 MP in a fresh process, imports included", round(child["seconds"], 2)],
             ["peak memory of that process, MB (target < 2048)", round(child["peak_mb"])],
             ["1 MP: library imports (once per process), s", round(rep10["imports"], 3)],
