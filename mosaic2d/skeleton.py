@@ -135,8 +135,6 @@ def crack_graph(skel: np.ndarray, width: float, *, dt: np.ndarray | None = None,
         θ_straight (degrees): junction clusters closer than the merge length stay one
         node only if their four branches form two straight crossing cracks.
     """
-    import cv2
-
     t = {**GRAPH_TOL, **(tol or {})}
     w = max(float(width), 1.0)
     sk = _with_frame(np.asarray(skel, dtype=bool))
@@ -192,7 +190,6 @@ def crack_graph(skel: np.ndarray, width: float, *, dt: np.ndarray | None = None,
              "free_tips": int(nt), "branches": int(np.unique(res["be"]).size),
              "merge_len_px": round(float(cand_len), 3), "spur_len_factor": t["spur"],
              "fit_radius_px": [t["fit_inner"] * w, (t["fit_inner"] + t["fit_len"]) * w]}
-    del cv2
     return CrackGraph(skel=sk, node_rc=res["node_rc"], node_px=res["node_px"], node_rad=res["node_rad"], node_frame=res["node_frame"], node_tip=res["node_tip"],
                       branch_node=res["bnode"], branch_angle=res["bangle"], branch_edge=res["be"],
                       edge_labels=elab, stats=stats)
