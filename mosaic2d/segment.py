@@ -215,12 +215,13 @@ def _hysteresis(strong: np.ndarray, weak: np.ndarray):
     import cv2
 
     n, lab, stats, _ = cv2.connectedComponentsWithStats((weak | strong).view(np.uint8), connectivity=8)
-    keep = np.zeros(n, bool)
-    keep[np.unique(lab[strong])] = True
+    keep = np.bincount(lab[strong], minlength=n) > 0
     keep[0] = False
     stats = stats.copy()
     stats[~keep, cv2.CC_STAT_AREA] = 0  # pieces left out count as nothing
-    return keep[lab], (n, np.where(keep[lab], lab, 0), stats)
+    mask = keep[lab]
+    lab[~mask] = 0
+    return mask, (n, lab, stats)
 
 
 def _width_quantile(mask: np.ndarray, q: float) -> float:
