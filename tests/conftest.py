@@ -6,8 +6,10 @@ from pathlib import Path
 import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
-# MOSAIC_SHARED_DATA points elsewhere (a git worktree is not beside ../shared)
+# MOSAIC_SHARED_DATA points elsewhere; a git worktree one level deeper finds ../../shared
 SHARED_DATA = Path(os.environ.get("MOSAIC_SHARED_DATA", ROOT.parent / "shared" / "data"))
+if not SHARED_DATA.is_dir() and (ROOT.parent.parent / "shared" / "data").is_dir():
+    SHARED_DATA = ROOT.parent.parent / "shared" / "data"
 
 
 @pytest.fixture(scope="session")

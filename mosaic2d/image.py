@@ -1,0 +1,438 @@
+"""Crack photos, crack masks and fragment-label images → :class:`~mosaic2d.mosaic.PlanarMosaic`.
+
+The pipeline: read → gray → segment (polarity, illumination, threshold, cleaning
+scaled to the crack width) → Lee skeleton after edge-replication padding →
+crack graph (merged junctions, pruned spurs, free tips) → cells between the
+cracks → branch directions fitted over a few crack widths → corners by angle
+through :func:`mosaic2d.from_wedges` (the one place the DESIGN.md definitions live).
+
+Pixel (row, col) maps to geometry (x, y) = (col, H − 1 − row), y up, in the
+working resolution; ``scale`` says how it relates to the input image.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from globalchart._checks import check_choice
+from globalchart.errors import MosaicInputError, MosaicTypeError
+
+from .cells_raster import cell_labels_stats, cell_polygons, cell_table, wedge_cells
+from .corners import DEFAULT_STRAIGHT_TOL, MODES
+from .image_io import MAX_PIXELS, read_image, read_mask, to_gray
+from .mosaic import PlanarMosaic, from_wedges
+from .segment import clean_mask, crack_width, segment
+from .skeleton import GRAPH_TOL, crack_graph, skeletonize_mask
+
+__all__ = ["analyze_image", "analyze_mask", "analyze_labels", "ImageAnalysis", "PRESETS", "MIN_SIDE",
+           "bootstrap_counts"]
+
+#: Presets: working resolution (megapixels, None = as given), direction-fit length (crack widths),
+#: upsampling of thin cracks, and bootstrap resamples.
+PRESETS = {
+    "fast": {"max_megapixels": 4.0, "fit_len": 2.5, "upsample_below": None, "bootstrap": 200},
+    "balanced": {"max_megapixels": 16.0, "fit_len": 3.0, "upsample_below": None, "bootstrap": 1000},
+    "accurate": {"max_megapixels": None, "fit_len": 4.0, "upsample_below": 3.0, "bootstrap": 2000},
+}
+#: Images with a side shorter than this (pixels) hold no measurable mosaic.
+MIN_SIDE = 16
+#: Regions with fewer than 3 corners and an area below (SMALL_CELL · crack width)² are dropped
+#: (stain or texture loops, not mosaic cells); they are flagged ``dropped`` (and ``frame``: excluded).
+SMALL_CELL = 5.0
+
+
+@dataclass
+class ImageAnalysis:
+    """Everything the image pipeline found: the mosaic and the rasters behind it."""
+
+    mosaic: PlanarMosaic
+    mask: np.ndarray
+    graph: object
+    labels: np.ndarray
+    scale: float
+    gray: np.ndarray | None = None
+    info: dict = field(default_factory=dict)
+    params: dict = field(default_factory=dict)
+    timings: dict = field(default_factory=dict)
+    warnings: list = field(default_factory=list)
+
+    def report(self, *, bootstrap: int | None = None, rng=None, label: str = "", params=None):
+        """The DESIGN.md planar report (interior only) with segmentation and graph figures in ``extra``."""
+        from globalchart import __version__
+
+        t0 = time.perf_counter()
+        nb = self.params.get("bootstrap", 0) if bootstrap is None else int(bootstrap)
+        p = {**self.params, "bootstrap": nb, "seed": rng if isinstance(rng, (int, type(None))) else "generator",
+             "version": __version__, **(params or {})}
+        m = self.mosaic
+        inn, inc = m.interior_nodes, m.interior_cells
+        iv = bootstrap_counts(m.nodes["n"][inn], m.nodes["regular"][inn], m.cells["v"][inc], n_boot=nb,
+                              rng=rng) if nb else {}
+        r = m.report(bootstrap=0, label=label, params=p, timings=dict(self.timings), intervals=iv,
+                     extra={"image": self.info}, warnings=list(self.warnings))
+        extra = dict(r.extra)
+        extra["v_difference"] = abs(r.v_mean - r.v_formula)
+        timings = dict(r.timings)
+        timings["report"] = round(time.perf_counter() - t0, 4)
+        return r.replace(extra=extra, timings=timings)
+
+    def polygons(self, ids=None):
+        """Shapely polygons of the cells (geometry coordinates of the working resolution)."""
+        return cell_polygons(self.labels, ids)
+
+
+def bootstrap_counts(node_degrees, node_regular, cell_degrees, *, n_boot: int = 1000, rng=None,
+                     level: float = 0.95) -> dict:
+    """Percentile bootstrap intervals of n̄, v̄ and p, drawn as multinomial counts of the distinct values.
+
+    Resampling N values with replacement is the same, in distribution, as drawing
+    how many times each distinct value comes up from a multinomial; degrees take a
+    handful of values, so this costs O(n_boot · K) instead of O(n_boot · N)
+    (a 12-megapixel photo has ten thousand cells).
+
+    >>> iv = bootstrap_counts([3, 3, 3, 2], [1, 1, 1, 0], [6, 5, 7], n_boot=200, rng=0)
+    >>> iv["n_mean"][0] <= 2.75 <= iv["n_mean"][1] and iv["p"][0] <= 0.75 <= iv["p"][1]
+    True
+    """
+    gen = np.random.default_rng(rng)
+    lo, hi = 100 * (1 - level) / 2, 100 * (1 + level) / 2
+    out = {}
+    nd = np.asarray(node_degrees, dtype=np.int64)
+    reg = np.asarray(node_regular, dtype=np.int64)
+    cd = np.asarray(cell_degrees, dtype=np.int64)
+    if nd.size:
+        keys, cnt = np.unique(np.column_stack([nd, reg]), axis=0, return_counts=True)
+        draws = gen.multinomial(nd.size, cnt / nd.size, size=n_boot)
+        out["n_mean"] = np.percentile(draws @ keys[:, 0] / nd.size, [lo, hi]).tolist()
+        out["p"] = np.percentile(draws @ keys[:, 1] / nd.size, [lo, hi]).tolist()
+    if cd.size:
+        vals, cnt = np.unique(cd, return_counts=True)
+        draws = gen.multinomial(cd.size, cnt / cd.size, size=n_boot)
+        out["v_mean"] = np.percentile(draws @ vals / cd.size, [lo, hi]).tolist()
+    return out
+
+
+def _preset(preset: str) -> dict:
+    check_choice(preset, tuple(PRESETS), "preset")
+    return dict(PRESETS[preset])
+
+
+def _as_image(image, max_pixels):
+    if isinstance(image, (str, Path)):
+        return read_image(image, max_pixels=max_pixels), str(image)
+    arr = np.asarray(image)
+    if arr.ndim not in (2, 3):
+        raise MosaicTypeError(f"an image must be a (H, W) or (H, W, C) array; got shape {arr.shape}")
+    if arr.size == 0:
+        raise MosaicInputError(f"the image has zero size {arr.shape}")
+    if arr.shape[0] * arr.shape[1] > max_pixels:
+        raise MosaicInputError(f"the image has {arr.shape[0] * arr.shape[1] / 1e6:.1f} megapixels, above the "
+                               f"limit of {max_pixels / 1e6:.0f}; downscale it or raise max_pixels")
+    return arr, ""
+
+
+def _check_size(shape):
+    if min(shape[:2]) < MIN_SIDE:
+        raise MosaicInputError(f"the image is {shape[1]}x{shape[0]} pixels: too small to hold a mosaic "
+                               f"(each side needs at least {MIN_SIDE} pixels)")
+
+
+def _resample(arr: np.ndarray, factor: float, *, binary: bool):
+    import cv2
+
+    h, w = arr.shape[:2]
+    size = (max(1, int(round(w * factor))), max(1, int(round(h * factor))))
+    if binary:
+        out = cv2.resize(arr.astype(np.float32), size, interpolation=cv2.INTER_AREA if factor < 1
+                         else cv2.INTER_LINEAR)
+        return out > 0.5
+    return cv2.resize(arr, size, interpolation=cv2.INTER_AREA if factor < 1 else cv2.INTER_LINEAR)
+
+
+def analyze_image(image, *, mask: bool = False, cracks: str = "auto", threshold: str = "auto",
+                  straight_tol: float = DEFAULT_STRAIGHT_TOL, mode: str = "geometric",
+                  preset: str = "balanced", max_pixels: int = MAX_PIXELS,
+                  crack_width_px: float | None = None) -> ImageAnalysis:
+    """Analyze a crack photo (or, with ``mask=True``, a binary crack mask).
+
+    Parameters
+    ----------
+    image : path or (H, W[, C]) ndarray
+    mask : bool
+        The image is already a crack mask (the minority value, or 1 in a 0/1 image, is crack).
+    cracks : {"auto", "dark", "light"}
+    threshold : {"auto", "global", "local"}
+    straight_tol : float
+        θ_straight in degrees.
+    mode : {"geometric", "topological"}
+    preset : {"fast", "balanced", "accurate"}
+    max_pixels : int
+        Refuse larger images (checked from the file header, before decoding).
+    crack_width_px : float, optional
+        Crack width in pixels, if known (else measured).
+
+    Returns
+    -------
+    ImageAnalysis
+        ``.mosaic`` (the :class:`PlanarMosaic`), ``.report(bootstrap=..., rng=...)``.
+
+    Examples
+    --------
+    >>> from mosaic2d.synthetic import square_lattice, render
+    >>> g = square_lattice(6, 6, spacing=1.0)
+    >>> img = render(g, px_per_unit=24, line_width=3)
+    >>> r = analyze_image(img).report(bootstrap=0)
+    >>> r.n_mean, r.v_mean, r.p
+    (4.0, 4.0, 1.0)
+    """
+    check_choice(mode, MODES, "mode")
+    cfg = _preset(preset)
+    t0 = time.perf_counter()
+    arr, name = _as_image(image, max_pixels)
+    _check_size(arr.shape)
+    timings = {"read": time.perf_counter() - t0}
+    t1 = time.perf_counter()
+    scale = 1.0
+    h, w = arr.shape[:2]
+    if cfg["max_megapixels"] and h * w > cfg["max_megapixels"] * 1e6:
+        scale = float(np.sqrt(cfg["max_megapixels"] * 1e6 / (h * w)))
+    if mask:
+        m = read_mask(arr)
+        if scale != 1.0:
+            m = _resample(m, scale, binary=True)
+        if m.all():
+            raise MosaicInputError("the mask is crack everywhere: nothing between the cracks")
+        if not m.any():
+            raise MosaicInputError("the mask has no crack pixels")
+        frac = float(m.mean())
+        if frac > 0.6:
+            raise MosaicInputError(f"{100 * frac:.0f}% of the mask is crack: not a crack mask")
+        wid = crack_width(m) if crack_width_px is None else float(crack_width_px) * scale
+        m, specks, holes, hole_px = clean_mask(m, wid)
+        seg = {"polarity": "mask", "threshold": "none", "crack_width": round(wid, 3), "specks_removed": specks,
+               "holes_filled": holes, "hole_area_px": hole_px, "crack_fraction": round(float(m.mean()), 5)}
+        gray = None
+    else:
+        gray = to_gray(arr)
+        if scale != 1.0:
+            gray = _resample(gray, scale, binary=False)
+        hint = None if crack_width_px is None else float(crack_width_px) * scale
+        m, seg = segment(gray, cracks=cracks, threshold=threshold, width_hint=hint)
+    up = cfg["upsample_below"]
+    if up and seg["crack_width"] < up and h * w * 4 <= max_pixels:
+        scale *= 2.0
+        m = _resample(m, 2.0, binary=True)
+        gray = None if gray is None else _resample(gray, 2.0, binary=False)
+        seg["crack_width"] = round(crack_width(m), 3)
+    timings["segment"] = time.perf_counter() - t1
+    res = analyze_mask(m, straight_tol=straight_tol, mode=mode, width=seg["crack_width"],
+                       fit_len=cfg["fit_len"], _timings=timings)
+    res.gray = gray
+    res.scale = scale
+    res.info = {"file": name, "shape": [int(h), int(w)], "scale": scale, "segmentation": seg, **res.info}
+    res.params.update({"preset": preset, "cracks": cracks, "threshold": threshold, "mask_input": bool(mask),
+                       "max_pixels": int(max_pixels), "bootstrap": cfg["bootstrap"],
+                       "crack_width_px": crack_width_px})
+    return res
+
+
+def analyze_mask(mask, *, straight_tol: float = DEFAULT_STRAIGHT_TOL, mode: str = "geometric",
+                 width: float | None = None, fit_len: float = GRAPH_TOL["fit_len"], outside=None,
+                 _timings=None) -> ImageAnalysis:
+    """Analyze a boolean crack mask (True on cracks) already at working resolution.
+
+    ``outside`` (bool mask, optional) marks pixels outside the mapped area: cells
+    reaching into it are frame cells, and nodes in or next to it frame nodes.
+    """
+    import cv2
+
+    check_choice(mode, MODES, "mode")
+    m = np.asarray(mask, dtype=bool)
+    _check_size(m.shape)
+    timings = dict(_timings or {})
+    wid = crack_width(m) if width is None else float(width)
+    t = time.perf_counter()
+    pad = int(np.ceil(2 * wid)) + 2
+    skel = skeletonize_mask(m, pad=pad)
+    timings["skeleton"] = time.perf_counter() - t
+    t = time.perf_counter()
+    dt = cv2.distanceTransform(np.pad(m.astype(np.uint8), 1, mode="edge"), cv2.DIST_L2, 5)[1:-1, 1:-1]
+    tol = {"fit_len": float(fit_len)}
+    g = crack_graph(skel, wid, dt=dt, tol=tol, straight_tol=straight_tol)
+    timings["graph"] = time.perf_counter() - t
+    t = time.perf_counter()
+    labels, n_cells, c_area, c_cent = cell_labels_stats(g.skel)
+    cells = cell_table(labels, n_cells, g.skel, area=c_area, centroid=c_cent)
+    node_frame = g.node_frame.copy()
+    if outside is not None:
+        out = np.asarray(outside, dtype=bool)
+        if out.shape != m.shape:
+            raise MosaicTypeError(f"outside has shape {out.shape}, the mask {m.shape}")
+        near = cv2.dilate(out.astype(np.uint8), np.ones((3, 3), np.uint8), iterations=int(np.ceil(wid)) + 1) > 0
+        # cells reaching into the outside, or lying against it across a crack, are frame cells
+        r, c = np.nonzero(labels)
+        hit = np.unique(labels[r, c][near[r, c]]) - 1
+        cells["frame"][hit] = True
+        nr = np.clip(np.round(g.node_rc[:, 0]).astype(int), 0, m.shape[0] - 1)
+        nc = np.clip(np.round(g.node_rc[:, 1]).astype(int), 0, m.shape[1] - 1)
+        node_frame |= near[nr, nc]
+    timings["cells"] = time.perf_counter() - t
+    t = time.perf_counter()
+    probe = (GRAPH_TOL["fit_inner"] + fit_len) * wid + 2 * wid + 3
+    # vote on circles a little beyond the junction's own pixels
+    vote_r = np.clip(g.node_rad + 0.75 * wid + 1, 2.0, 4 * wid + 2)
+    bcell = wedge_cells(labels, g.node_px, g.branch_node, g.branch_angle, max_dist=probe, radius=vote_r)
+    bnode, bangle, bcell, n_dangling = _drop_dangling(g.branch_node, g.branch_angle, bcell, len(g.node_rc))
+    g.stats["dangling_branches"] = n_dangling
+    H = m.shape[0]
+    xy = np.column_stack([g.node_rc[:, 1], (H - 1) - g.node_rc[:, 0]])
+    params = {"crack_width_measured": round(wid, 3), "graph_tol": {**GRAPH_TOL, **tol},
+              "merge_len_px": g.stats["merge_len_px"], "fit_radius_px": g.stats["fit_radius_px"]}
+    mos = from_wedges(xy, bnode, bangle, bcell, n_cells=n_cells, node_frame=node_frame,
+                      cell_frame=cells.pop("frame"), cell_columns=cells, mode=mode,
+                      straight_tol=straight_tol, params=params)
+    # regions with fewer than three corners and smaller than a few crack widths across are loops
+    # of stains or texture, not cells of a convex mosaic: excluded from the means (and counted)
+    small = (mos.cells["v"] < 3) & (mos.cells["area"] < (SMALL_CELL * wid) ** 2) & ~mos.cells["frame"]
+    if mode == "geometric" and small.any():
+        cells2 = dict(mos.cells)
+        cells2["dropped"] = small
+        cells2["frame"] = mos.cells["frame"] | small
+        mos = PlanarMosaic(nodes=mos.nodes, cells=cells2, mode=mos.mode, straight_tol=mos.straight_tol,
+                           params=mos.params)
+    g.stats["small_cells_dropped"] = int(small.sum()) if mode == "geometric" else 0
+    g.stats["small_cell_px"] = round(float((SMALL_CELL * wid) ** 2), 1)
+    timings["corners"] = time.perf_counter() - t
+    inner_nodes = mos.interior_nodes
+    if not inner_nodes.any() and not mos.interior_cells.any():
+        raise MosaicInputError("no crack network: the cracks never meet inside the image (a single crack "
+                               "or unconnected ones), so there is no node or cell to measure")
+    warnings = []
+    v_in = mos.cells["v"][mos.interior_cells]
+    if v_in.size and np.any(v_in < 3):
+        warnings.append(f"{int(np.sum(v_in < 3))} interior cell(s) have fewer than 3 corners (curved or "
+                        "incomplete cracks)")
+    if g.stats["free_tips"]:
+        warnings.append(f"{g.stats['free_tips']} free crack tip(s) (dangling ends) found; they are not "
+                        "mosaic nodes")
+    info = {"graph": g.stats}
+    return ImageAnalysis(mosaic=mos, mask=m, graph=g, labels=labels, scale=1.0, info=info,
+                         params={"straight_tol": float(straight_tol), "mode": mode, "fit_len": float(fit_len)},
+                         timings={k: round(v, 4) for k, v in timings.items()}, warnings=warnings)
+
+
+def _drop_dangling(bnode, bangle, bcell, n_nodes):
+    """Leave out, at junctions, branches with the same cell on both sides.
+
+    Such a branch is a crack that ends inside a cell (or a stain's scribble): it
+    separates nothing, so cells do not meet there and its wedges are no corners.
+    A junction left with two branches becomes a kink, with none it disappears.
+    Free tips keep their one branch (they are reported).
+    """
+    from .corners import wedges
+
+    first, second, _, wnode = wedges(bnode, bangle, n_nodes)
+    cw_cell = np.empty_like(bcell)
+    cw_cell[second] = bcell[first]  # the wedge before a branch (clockwise side) is its predecessor's
+    deg = np.bincount(bnode, minlength=n_nodes)
+    drop = (bcell >= 0) & (cw_cell == bcell) & (deg[bnode] >= 3)
+    keep = ~drop
+    return bnode[keep], bangle[keep], bcell[keep], int(drop.sum())
+
+
+def _outside_of_labels(zero: np.ndarray) -> np.ndarray:
+    """Background of a label image: zero regions touching the border that are wide, not cracks.
+
+    A crack is a few pixels wide; a zero region reaching the border whose inscribed
+    radius exceeds 5 px and 2% of the image's shorter side is empty space around the sample.
+    """
+    import cv2
+
+    if not zero.any():
+        return np.zeros_like(zero)
+    n, lab = cv2.connectedComponents(zero.view(np.uint8), connectivity=8)
+    dt = cv2.distanceTransform(zero.view(np.uint8), cv2.DIST_L2, 3)
+    border = np.unique(np.concatenate([lab[0], lab[-1], lab[:, 0], lab[:, -1]]))
+    border = border[border > 0]
+    out = np.zeros(n, bool)
+    if border.size:
+        from scipy import ndimage
+
+        wide = np.asarray(ndimage.maximum(dt, lab, border)) > max(5.0, 0.02 * min(zero.shape))
+        out[border[wide]] = True
+    return out[lab]
+
+
+def analyze_labels(labels, *, straight_tol: float = DEFAULT_STRAIGHT_TOL, mode: str = "geometric",
+                   outside=None, fit_len: float = GRAPH_TOL["fit_len"]) -> PlanarMosaic:
+    """Planar mosaic of a fragment-label image (integer labels, 0 = crack or background).
+
+    The crack network is every 0 pixel plus the boundary between two different
+    labels that touch; from there the image pipeline runs as for a crack mask.
+    Each cell gets the fragment ``label`` it overlaps most. ``outside`` (bool)
+    marks pixels beyond the mapped area (e.g. empty space around a DEM sample):
+    cells touching it are frame cells. By default, zero regions that reach the
+    image border and are much wider than the cracks are taken as outside.
+
+    Parameters
+    ----------
+    labels : (H, W) array_like of int
+    straight_tol : float
+    mode : {"geometric", "topological"}
+    outside : (H, W) array_like of bool, optional
+
+    Returns
+    -------
+    PlanarMosaic
+        Node and cell tables; ``.report()`` for n̄, v̄, p.
+
+    Examples
+    --------
+    Four square fragments meeting at an X:
+
+    >>> lab = np.ones((60, 60), int); lab[:30, 30:] = 2; lab[30:, :30] = 3; lab[30:, 30:] = 4
+    >>> m = analyze_labels(lab)
+    >>> m.nodes["kind"][m.interior_nodes].tolist(), m.cells["label"].tolist()
+    (['X'], [1, 2, 3, 4])
+    """
+    lab = np.asarray(labels)
+    if lab.ndim != 2 or not np.issubdtype(lab.dtype, np.integer):
+        raise MosaicTypeError(f"labels must be a 2D integer array; got {lab.dtype} of shape {lab.shape}")
+    _check_size(lab.shape)
+    crack = lab == 0
+    if outside is None:
+        outside = _outside_of_labels(crack)
+    else:
+        outside = np.asarray(outside, dtype=bool)
+    dx = lab[:, 1:] != lab[:, :-1]
+    dy = lab[1:, :] != lab[:-1, :]
+    crack[:, 1:] |= dx
+    crack[1:, :] |= dy
+    # against the outside the boundary pixel must lie on the fragment's side
+    crack[:, :-1] |= dx & outside[:, 1:]
+    crack[:-1, :] |= dy & outside[1:, :]
+    crack &= ~outside
+    if not crack.any():
+        raise MosaicInputError("the label image has a single fragment and no cracks")
+    res = analyze_mask(crack, straight_tol=straight_tol, mode=mode, outside=outside, fit_len=fit_len)
+    mos = res.mosaic
+    cl = res.labels
+    r, c = np.nonzero((cl > 0) & (lab > 0))
+    cid = cl[r, c].astype(np.int64) - 1
+    fl = lab[r, c].astype(np.int64)
+    n = mos.cells["v"].size
+    best = np.zeros(n, dtype=np.int64)
+    if cid.size:
+        key, cnt = np.unique(np.column_stack([cid, fl]), axis=0, return_counts=True)
+        o = np.lexsort((cnt, key[:, 0]))  # per cell, the largest count last
+        key = key[o]
+        last = np.r_[key[1:, 0] != key[:-1, 0], True]
+        best[key[last, 0]] = key[last, 1]
+    cells = dict(mos.cells)
+    cells["label"] = best
+    return PlanarMosaic(nodes=mos.nodes, cells=cells, mode=mos.mode, straight_tol=mos.straight_tol,
+                        params={**mos.params, "source": "labels"})

@@ -1,0 +1,374 @@
+"""Crack skeleton → graph: junction nodes, free tips, branches and their directions at each node.
+
+The mask is padded by edge replication before skeletonizing (zero padding would
+pull cracks away from the frame and merge border cells), skeletonized with Lee's
+method (tight junctions), cropped back, and the image frame is added as a line so
+that every region between cracks is a closed cell. Junction pixel clusters become
+one node; junctions joined by a branch shorter than the crack width are merged
+(an X crossing is often skeletonized as two close Y's); spurs shorter than a few
+local crack widths are pruned; free crack tips are kept and reported. Parallel
+branches between the same two nodes stay separate branches.
+
+Pixel coordinates are (row, col); branch directions are returned in geometry
+(x, y) with y up, converted by :func:`mosaic2d.image_io.pixel_to_xy` conventions
+(x = col, y = H − 1 − row).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ._directions import _continue_short, _fit_directions, _node_table, _refine_nodes
+
+__all__ = ["skeletonize_mask", "crack_graph", "CrackGraph", "GRAPH_TOL"]
+
+#: Graph tolerances, all in units of the (local) crack width w.
+GRAPH_TOL = {
+    "merge": 1.0,     # junctions joined by a branch of at most merge·w pixels become one node
+    "spur": 1.5,      # tip branches shorter than spur·w (local width) are pruned
+    "fit_inner": 0.5,  # branch direction fitted over pixels at distance fit_inner·w ...
+    "fit_len": 3.0,   # ... to (fit_inner + fit_len)·w from the node
+    "x_tol": 0.5,     # two close junctions merge into an X when their outer branches are straight
+                      # within x_tol·θ_straight (stricter than θ_straight: two close Y's rarely pass)
+    "offset": 0.5,    # a straight crack runs through two close junctions when within offset·w + 1 px
+}
+
+_OFFS = np.array([(-1, -1), (-1, 0), (-1, 1), (0, -1), (0, 1), (1, -1), (1, 0), (1, 1)])
+
+
+def skeletonize_mask(mask: np.ndarray, *, pad: int = 4) -> np.ndarray:
+    """Lee skeleton of a crack mask after edge-replication padding, cropped back to the mask's shape.
+
+    >>> m = np.zeros((9, 9), bool); m[3:6, :] = True
+    >>> skeletonize_mask(m).sum(axis=0).tolist()
+    [1, 1, 1, 1, 1, 1, 1, 1, 1]
+    """
+    from skimage.morphology import skeletonize
+
+    m = np.pad(np.asarray(mask, dtype=bool), pad, mode="edge")
+    sk = skeletonize(m, method="lee")
+    return np.ascontiguousarray(sk[pad:-pad, pad:-pad] > 0)
+
+
+@dataclass
+class CrackGraph:
+    """Nodes (junctions, then free tips) and branch ends of a skeleton, with the skeleton itself."""
+
+    skel: np.ndarray           # (H, W) bool, includes the frame line
+    node_rc: np.ndarray        # (N, 2) float, node positions (row, col): where the branch lines meet
+    node_px: np.ndarray        # (N, 2) float, centroid of the node's skeleton pixels (on the skeleton)
+    node_rad: np.ndarray       # (N,) float, how far the node's own pixels reach from node_px
+    node_frame: np.ndarray     # (N,) bool, junctions on the frame line
+    node_tip: np.ndarray       # (N,) bool, free crack tips
+    branch_node: np.ndarray    # (B,) int
+    branch_angle: np.ndarray   # (B,) float, radians CCW from +x, y up
+    branch_edge: np.ndarray    # (B,) int, skeleton branch label
+    edge_labels: np.ndarray    # (H, W) int32, branch label of every non-junction skeleton pixel
+    stats: dict = field(default_factory=dict)
+
+
+def _neighbours(sk: np.ndarray) -> np.ndarray:
+    import cv2
+
+    s = sk.astype(np.uint8)
+    nb = cv2.filter2D(s, cv2.CV_16S, np.ones((3, 3), np.float32), borderType=cv2.BORDER_CONSTANT)
+    return (nb - s).astype(np.int16)
+
+
+def _with_frame(sk: np.ndarray) -> np.ndarray:
+    sk = sk.copy()
+    sk[0, :] = sk[-1, :] = True
+    sk[:, 0] = sk[:, -1] = True
+    return sk
+
+
+def _topology(sk: np.ndarray):
+    """Junction clusters, branches and their contacts (before merging and pruning)."""
+    import cv2
+
+    nb = _neighbours(sk)
+    junc = sk & (nb >= 3)
+    nj, jlab = cv2.connectedComponents(junc.view(np.uint8), connectivity=8)
+    epx = sk & ~junc
+    ne, elab = cv2.connectedComponents(epx.view(np.uint8), connectivity=8)
+    er, ec = np.nonzero(epx)
+    el = elab[er, ec]
+    H, W = sk.shape
+    # only branch pixels next to a junction can touch one: find them with one dilation
+    near = cv2.dilate(junc.view(np.uint8), np.ones((3, 3), np.uint8)).view(bool) & epx
+    nr, nc = np.nonzero(near)
+    nl = elab[nr, nc]
+    ce, cj = [], []
+    for dr, dc in _OFFS:
+        rr, cc = nr + dr, nc + dc
+        ok = (rr >= 0) & (rr < H) & (cc >= 0) & (cc < W)
+        j = np.zeros(nr.size, np.int32)
+        j[ok] = jlab[rr[ok], cc[ok]]
+        hit = j > 0
+        ce.append(nl[hit])
+        cj.append(j[hit])
+    ce, cj = np.concatenate(ce), np.concatenate(cj)
+    key = np.unique(ce.astype(np.int64) * (nj + 1) + cj)
+    contact_e, contact_j = key // (nj + 1), key % (nj + 1)
+    tip = nb[er, ec] == 1  # over the branch pixels (er, ec): free ends
+    jr, jc = np.nonzero(junc)
+    return nb, jlab, nj, elab, ne, er, ec, el, contact_e, contact_j, tip, jr, jc
+
+
+def crack_graph(skel: np.ndarray, width: float, *, dt: np.ndarray | None = None, tol: dict | None = None,
+                straight_tol: float = 15.0) -> CrackGraph:
+    """Build the crack graph of a (cropped) skeleton.
+
+    Parameters
+    ----------
+    skel : (H, W) ndarray of bool
+        Skeleton without the frame line (it is added here).
+    width : float
+        Typical crack width in pixels.
+    dt : (H, W) ndarray of float, optional
+        Distance transform of the crack mask; gives the local crack width at each node.
+    tol : dict, optional
+        Overrides of :data:`GRAPH_TOL`.
+    straight_tol : float
+        θ_straight (degrees): junction clusters closer than the merge length stay one
+        node only if their four branches form two straight crossing cracks.
+    """
+    t = {**GRAPH_TOL, **(tol or {})}
+    w = max(float(width), 1.0)
+    sk = _with_frame(np.asarray(skel, dtype=bool))
+    H, W = sk.shape
+    n_spurs = 0
+    for _ in range(3):  # prune spurs, then rebuild (a pruned spur can expose another)
+        nb, jlab, nj, elab, ne, er, ec, el, cje, cjj, tip, jr, jc = _topology(sk)
+        elen = np.bincount(el, minlength=ne)
+        ncont = np.bincount(cje, minlength=ne)
+        ntip = np.bincount(el[tip], minlength=ne)
+        # local width at the junction a spur hangs on
+        jl = jlab[jr, jc]
+        jcnt = np.maximum(np.bincount(jl, minlength=nj), 1)
+        jcr = np.bincount(jl, jr, minlength=nj) / jcnt
+        jcc = np.bincount(jl, jc, minlength=nj) / jcnt
+        lw = np.full(nj, w)
+        if dt is not None:
+            lw = np.clip(2 * dt[np.round(jcr).astype(int), np.round(jcc).astype(int)] - 1, 0.5 * w, 3 * w)
+        spur_w = np.zeros(ne)
+        np.maximum.at(spur_w, cje, lw[cjj])  # few contacts: a tiny scatter
+        spur = (ntip >= 1) & (ncont == 1) & (elen < t["spur"] * np.maximum(spur_w, w))
+        isolated = (ntip >= 2) & (ncont == 0) & (elen < t["spur"] * w)
+        spur[0] = isolated[0] = False
+        drop = spur | isolated
+        if not drop.any():
+            break
+        n_spurs += int(spur.sum())
+        gone = drop[el]
+        sk[er[gone], ec[gone]] = False
+    topo = (jlab, nj, elab, ne, cje, cjj, tip, elen, ncont, ntip, jr, jc, jl, er, ec, el)
+    # candidate merges: junctions joined by a branch no longer than the overlap of two cracks
+    # crossing at the smallest angle that still makes an X (θ_straight)
+    x_min = np.radians(max(straight_tol, 10.0))
+    cand_len = t["merge"] * w / np.sin(x_min / 2) + 1
+    cand = (ncont == 2) & (elen <= cand_len)
+    cand[0] = False
+    first = _assemble(topo, np.zeros(ne, bool), w, dt, t, H, W, cand_len, final=False)
+    # merge a pair of junctions only where its four outer branches look like two straight cracks
+    # crossing (an X) and the branch joining them is no longer than the overlap of cracks crossing
+    # at the measured angle; otherwise they are separate close junctions (two Y's, two T's)
+    short2 = _x_pairs(first, cand, elen, w * t["merge"], np.radians(t["x_tol"] * straight_tol), ne,
+                      t["offset"] * w + 1)
+    n_pairs = int(short2.sum())
+    res = _assemble(topo, short2, w, dt, t, H, W, cand_len)
+    # close junctions left apart: where one outer branch of each lies on one straight crack, that
+    # crack runs through both (two T's on its sides); their joining branch takes its direction
+    cand_left = cand & ~short2 & (elen <= 2 * w + 2)  # longer joins are fitted well on their own
+    res["bangle"], n_tpairs = _bar_pairs(res, cand_left, ne, np.radians(t["x_tol"] * straight_tol),
+                                         t["offset"] * w + 1)
+    ng, nt = res["ng"], res["nt"]
+    stats = {"junction_clusters": int(nj - 1), "junctions_merged": int(nj - 1 - ng), "spurs_pruned": n_spurs,
+             "x_merges": n_pairs, "close_junctions_kept": int(cand.sum()) - n_pairs, "bar_pairs": n_tpairs,
+             "free_tips": int(nt), "branches": int(np.unique(res["be"]).size),
+             "merge_len_px": round(float(cand_len), 3), "spur_len_factor": t["spur"],
+             "fit_radius_px": [t["fit_inner"] * w, (t["fit_inner"] + t["fit_len"]) * w]}
+    return CrackGraph(skel=sk, node_rc=res["node_rc"], node_px=res["node_px"], node_rad=res["node_rad"], node_frame=res["node_frame"], node_tip=res["node_tip"],
+                      branch_node=res["bnode"], branch_angle=res["bangle"], branch_edge=res["be"],
+                      edge_labels=elab, stats=stats)
+
+
+def _collinear(asm, a, b, ea, eb, tol, max_offset):
+    """Branch ends ea (at node a) and eb (at b) anti-parallel within tol and on one line."""
+    bangle, rc = asm["bangle"], asm["node_rc"]
+    dev = np.abs(np.angle(np.exp(1j * (bangle[ea] - bangle[eb] - np.pi))))
+    d_r, d_c = rc[b, 0] - rc[a, 0], rc[b, 1] - rc[a, 1]
+    th = bangle[ea]
+    offset = np.abs(d_c * np.sin(th) + d_r * np.cos(th))  # |AB × u|, y up
+    return (dev <= tol) & (offset <= max_offset)
+
+
+def _x_pairs(asm, cand, elen, wm, tol, ne, max_offset):
+    """Short branches whose two junctions together form an X (see :func:`crack_graph`).
+
+    The four outer branches must form two straight cracks crossing (opposite
+    branches straight within ``tol``), which the skeleton split into two junctions.
+    """
+    bangle = asm["bangle"]
+    out = np.zeros(ne, bool)
+    edges, i0, i1, a, b, oa, ob = _pair_outer(asm, cand, ne)
+    if edges.size == 0:
+        return out
+    ang = np.sort(np.mod(bangle[np.hstack([oa, ob])], 2 * np.pi), axis=1)
+    op = np.diff(np.hstack([ang, ang[:, :1] + 2 * np.pi]), axis=1)
+    # opposite outer branches straight (the junction points of an acute X lie on its bisector,
+    # off both cracks, so no collinearity test here)
+    x = (np.abs(op[:, 0] + op[:, 1] - np.pi) <= tol) & (np.abs(op[:, 1] + op[:, 2] - np.pi) <= tol)
+    alpha = np.clip(op.min(axis=1), 1e-3, np.pi / 2)
+    x &= elen[edges] <= wm / np.sin(alpha / 2) + 1
+    used = set()
+    for k in np.flatnonzero(x)[np.argsort(elen[edges[x]], kind="stable")]:  # shortest first, once each
+        if a[k] in used or b[k] in used:
+            continue
+        out[edges[k]] = True
+        used.update((a[k], b[k]))
+    return out
+
+
+def _pair_outer(asm, cand, ne):
+    """For short branches joining two 3-branch junctions A, B: the branch ends and the outer ones.
+
+    Returns (edges, i0, i1, a, b, oa, ob): i0/i1 the joining branch's ends at A/B,
+    oa/ob the (k, 2) other branch ends of A and of B.
+    """
+    be, bnode = asm["be"], asm["bnode"]
+    edges = np.flatnonzero(cand)
+    empty = np.zeros(0, np.int64)
+    if edges.size == 0 or be.size == 0:
+        return empty, empty, empty, empty, empty, empty.reshape(0, 2), empty.reshape(0, 2)
+    st = np.searchsorted(be, np.arange(ne))
+    cnt = np.bincount(be, minlength=ne)
+    edges = edges[cnt[edges] == 2]
+    i0, i1 = st[edges], st[edges] + 1
+    a, b = bnode[i0], bnode[i1]
+    nn = int(bnode.max()) + 1
+    deg = np.bincount(bnode, minlength=nn)
+    ok = (a != b) & (deg[a] == 3) & (deg[b] == 3)
+    edges, i0, i1, a, b = edges[ok], i0[ok], i1[ok], a[ok], b[ok]
+    tab = _node_table(bnode, nn, 3)
+    ta, tb = tab[a], tab[b]
+    oa = ta[ta != i0[:, None]].reshape(-1, 2)
+    ob = tb[tb != i1[:, None]].reshape(-1, 2)
+    return edges, i0, i1, a, b, oa, ob
+
+
+def _bar_pairs(asm, cand, ne, tol, max_offset):
+    """Give the joining branch of two close junctions the direction of a straight crack through both.
+
+    The two outer branches must be anti-parallel within ``tol`` and on one line: the
+    junctions lie within ``max_offset`` pixels of it (parallel branches of two Y's do not).
+    """
+    bangle = asm["bangle"].copy()
+    edges, i0, i1, a, b, oa, ob = _pair_outer(asm, cand, ne)
+    if edges.size == 0:
+        return bangle, 0
+    # the straightest pairing of an outer branch of A with one of B
+    dev = np.stack([np.abs(np.angle(np.exp(1j * (bangle[oa[:, i]] - bangle[ob[:, j]] - np.pi))))
+                    for i in (0, 1) for j in (0, 1)], axis=1)
+    k = np.argmin(dev, axis=1)
+    ia = oa[np.arange(k.size), k // 2]
+    ib = ob[np.arange(k.size), k % 2]
+    ok = _collinear(asm, a, b, ia, ib, tol, max_offset)
+    bangle[i0[ok]] = bangle[ib[ok]]   # at A, towards B: along the crack as it leaves B
+    bangle[i1[ok]] = bangle[ia[ok]]
+    return bangle, int(ok.sum())
+
+
+def _assemble(topo, merge_edges, w, dt, t, H, W, cand_len, final=True):
+    """Nodes (merged junction groups, then tips), branch ends and their directions."""
+    from scipy.sparse import coo_matrix
+    from scipy.sparse.csgraph import connected_components
+
+    jlab, nj, elab, ne, cje, cjj, tip, elen, ncont, ntip, jr, jc, jl, er, ec, el = topo
+    order = np.argsort(cje, kind="stable")
+    cje_s, cjj_s = cje[order], cjj[order]
+    start = np.searchsorted(cje_s, np.arange(ne))
+    short_edges = np.flatnonzero(merge_edges)
+    sa = cjj_s[start[short_edges]]
+    sb = cjj_s[np.minimum(start[short_edges] + 1, cje_s.size - 1)]
+    two = np.flatnonzero(merge_edges)
+    a = cjj_s[start[two]]
+    b = cjj_s[start[two] + 1]
+    short_ok = a != b
+    g = coo_matrix((np.ones(int(short_ok.sum())), (a[short_ok], b[short_ok])), shape=(nj, nj))
+    _, group = connected_components(g, directed=False)
+    group[0] = -1
+    internal = np.zeros(ne, bool)
+    internal[two[short_ok]] = True
+    # branches leaving a junction and coming straight back to it (tiny loops) are internal too
+    loops = (ncont == 1) & (ntip == 0) & (elen <= max(2.0, t["merge"] * w))
+    internal |= loops
+    internal[0] = False
+    gid = np.unique(group[1:])
+    gmap = np.full(group.max() + 2 if nj > 1 else 1, -1)
+    gmap[gid] = np.arange(gid.size)
+    ng = gid.size
+    node_of_j = np.full(nj, -1)
+    node_of_j[1:] = gmap[group[1:]]
+    # node centres: junction pixels and the pixels of internal (merged-away) branches
+    inl = internal[el]
+    ir, ic = er[inl], ec[inl]
+    inode = node_of_j[cjj_s[start[elab[ir, ic]]]]
+    rr = np.concatenate([jr, ir])
+    cc = np.concatenate([jc, ic])
+    nn = np.concatenate([node_of_j[jl], inode])
+    cnt = np.maximum(np.bincount(nn, minlength=ng), 1)
+    gr = np.bincount(nn, rr, minlength=ng) / cnt
+    gc = np.bincount(nn, cc, minlength=ng) / cnt
+    # node radius: how far its junction (and merged-away) pixels reach from the centre
+    grad = np.zeros(ng + 1)
+    if nn.size:
+        np.maximum.at(grad, nn, np.hypot(rr - gr[nn], cc - gc[nn]))  # junction pixels only: few
+    gframe = np.zeros(ng, bool)
+    ring_lab = np.concatenate([jlab[0, :], jlab[-1, :], jlab[:, 0], jlab[:, -1]])
+    gframe[np.unique(node_of_j[ring_lab[ring_lab > 0]])] = True
+    # free tips: one node each
+    tr, tc = er[tip], ec[tip]
+    te = elab[tr, tc]
+    keep_t = ~internal[te]
+    tr, tc, te = tr[keep_t], tc[keep_t], te[keep_t]
+    nt = tr.size
+    node_rc = np.column_stack([np.concatenate([gr, tr]), np.concatenate([gc, tc])]).astype(float)
+    node_frame = np.concatenate([gframe, np.zeros(nt, bool)])
+    node_tip = np.concatenate([np.zeros(ng, bool), np.ones(nt, bool)])
+    # branch ends: (edge, node) for junction contacts (unique after merging) and tips
+    ke = cje.astype(np.int64)
+    kn = node_of_j[cjj]
+    keep = ~internal[ke] & (ke > 0)
+    key = np.unique(ke[keep] * (ng + nt + 1) + kn[keep])
+    be = np.concatenate([key // (ng + nt + 1), te])
+    bnode = np.concatenate([key % (ng + nt + 1), ng + np.arange(nt)])
+    o = np.argsort(be, kind="stable")
+    be, bnode = be[o], bnode[o]
+    node_rad = np.concatenate([grad[:ng], np.zeros(nt)])
+    bangle, mx, my, npx = _fit_directions((er[~inl], ec[~inl], el[~inl]), be, bnode, node_rc, w, dt, t,
+                                          node_rad, ne)
+    # a branch too short to fit (a few pixels): its direction is the chord between its two nodes,
+    # placed where the fitted lines of their other branches meet
+    cntb = np.bincount(be, minlength=ne)
+    stb = np.searchsorted(be, np.arange(ne))
+    chord_e = np.flatnonzero((cntb == 2) & (elen < 1.5 * t["fit_inner"] * w + 2) & (np.arange(ne) > 0))
+    fitted = ~np.isin(be, chord_e)
+    node_px = node_rc
+    node_rc = _refine_nodes(node_rc, bnode, bangle, mx, my, npx, fitted, ng, node_rad + w)
+    if chord_e.size:
+        i0, i1 = stb[chord_e], stb[chord_e] + 1
+        n0, n1 = bnode[i0], bnode[i1]
+        d_r = node_rc[n1, 0] - node_rc[n0, 0]
+        d_c = node_rc[n1, 1] - node_rc[n0, 1]
+        okc = (n0 != n1) & (np.hypot(d_r, d_c) > 0)
+        ang = np.arctan2(-d_r, d_c)
+        bangle[i0[okc]] = np.mod(ang[okc], 2 * np.pi)
+        bangle[i1[okc]] = np.mod(ang[okc] + np.pi, 2 * np.pi)
+    if final:
+        bangle = _continue_short(bangle, be, bnode, elen, t["fit_len"] * w, ne)
+    return {"ng": ng, "nt": nt, "node_rc": node_rc, "node_px": node_px, "node_rad": node_rad, "node_frame": node_frame, "node_tip": node_tip,
+            "be": be, "bnode": bnode, "bangle": bangle, "node_of_j": node_of_j, "short_edges": short_edges,
+            "short_a": sa, "short_b": sb}
