@@ -1,0 +1,198 @@
+"""Axis lengths of convex polyhedra: geologists' axes, the smallest box, the smallest shadow.
+
+- :func:`geological_axes`: the field protocol of the paper (SI 5.1): a = the
+  largest diameter, b = the largest diameter orthogonal to a (the diameter of the
+  projection along a), c = the extent orthogonal to both; y1 = c/a, y2 = b/a.
+- :func:`min_volume_box`: the smallest-volume enclosing box, a ≥ b ≥ c, and
+  Y1 = c/a, Y2 = b/a (Table S1). Method: *axis enumeration with 2D rotating
+  calipers*. Every face normal and every edge direction is tried as one box axis;
+  for that axis the smallest rectangle around the projection has a side along an
+  edge of the projected hull (Freeman–Shapira), and those edges are projections of
+  the polyhedron's edges, so trying every projected edge direction as the second
+  axis solves each 2D problem exactly. The result is the exact optimum over all
+  boxes with an axis along a face normal or an edge of the polyhedron; by
+  O'Rourke's theorem the optimum has a face flush with a hull face (covered) or two
+  adjacent faces each containing a hull edge, which this family covers when the
+  third axis is parallel to an edge; the remaining configurations are rare and the
+  answer is then an upper bound (tests compare against dense rotation sampling).
+- :func:`min_projected_area`: P, the smallest area of the orthogonal projection.
+  The projected area along u is ½ Σ A_j |n_j · u|, linear on each cell of the
+  arrangement of the great circles n_j · u = 0 and positive, so its minimum over
+  the sphere is at a vertex u ∝ n_i × n_j of the arrangement: exact.
+
+All three run over padded arrays of many polyhedra at once (grouped by size).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .polyhedra import Polyhedra
+
+__all__ = ["geological_axes", "min_volume_box", "min_projected_area"]
+
+_BUDGET = 3_000_000  # floats in the largest temporary array of a chunk
+
+
+def _pad_index(starts, counts, width):
+    """(K, width) indices starts + min(j, count − 1): padding repeats the last item."""
+    j = np.arange(width)[None, :]
+    return starts[:, None] + np.minimum(j, np.maximum(counts[:, None] - 1, 0))
+
+
+def _groups(counts, per_cell_cost, budget=_BUDGET):
+    """Cells sorted by size, cut into chunks whose padded cost stays within budget."""
+    order = np.argsort(counts, kind="stable")
+    i = 0
+    while i < len(order):
+        cost = max(int(per_cell_cost(counts[order[i]])), 1)
+        n = max(budget // cost, 1)
+        # the largest cell of the chunk sets the padding
+        j = min(i + n, len(order))
+        while j > i + 1 and per_cell_cost(counts[order[j - 1]]) * (j - i) > 4 * budget:
+            j = i + max((j - i) // 2, 1)
+        yield order[i:j]
+        i = j
+
+
+def geological_axes(p: Polyhedra) -> dict:
+    """The geologists' axes a ≥ b ≥ c and y1 = c/a, y2 = b/a of every polyhedron.
+
+    Returns
+    -------
+    dict
+        ``lengths`` (K, 3), ``axes`` (K, 3, 3) unit vectors as rows (a, b, c),
+        ``y1`` and ``y2`` (K,).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from mosaic3d.polyhedra import from_points
+    >>> box = np.array([[i, j, k] for i in (0, 4) for j in (0, 2) for k in (0, 1)], float)
+    >>> g = geological_axes(from_points([box])[0])
+    >>> np.round(g["lengths"][0], 4).tolist()
+    [4.5826, 3.9036, 1.7889]
+    """
+    k = len(p)
+    lengths = np.zeros((k, 3))
+    axes = np.zeros((k, 3, 3))
+    nv = p.n_vertices
+    for idx in _groups(nv, lambda v: 3 * v * v):
+        vmax = int(nv[idx].max())
+        x = p.vertices[_pad_index(p.vertex_offsets[idx], nv[idx], vmax)]  # (n, V, 3)
+        d = x[:, :, None, :] - x[:, None, :, :]
+        d2 = np.einsum("nijd,nijd->nij", d, d).reshape(len(idx), -1)
+        best = d2.argmax(axis=1)
+        avec = d.reshape(len(idx), -1, 3)[np.arange(len(idx)), best]
+        a = np.sqrt(d2[np.arange(len(idx)), best])
+        ea = avec / a[:, None]
+        y = x - np.einsum("nvd,nd->nv", x, ea)[..., None] * ea[:, None, :]
+        dy = y[:, :, None, :] - y[:, None, :, :]
+        dy2 = np.einsum("nijd,nijd->nij", dy, dy).reshape(len(idx), -1)
+        bb = dy2.argmax(axis=1)
+        bvec = dy.reshape(len(idx), -1, 3)[np.arange(len(idx)), bb]
+        b = np.sqrt(dy2[np.arange(len(idx)), bb])
+        eb = bvec / b[:, None]
+        ec = np.cross(ea, eb)
+        pc = np.einsum("nvd,nd->nv", x, ec)
+        c = pc.max(axis=1) - pc.min(axis=1)
+        lengths[idx] = np.column_stack([a, b, c])
+        axes[idx] = np.stack([ea, eb, ec], axis=1)
+    a = np.where(lengths[:, 0] > 0, lengths[:, 0], 1.0)
+    return {"lengths": lengths, "axes": axes, "y1": lengths[:, 2] / a, "y2": lengths[:, 1] / a}
+
+
+def _edge_directions(p: Polyhedra) -> np.ndarray:
+    k = p.edge_darts
+    e = p.vertices[p.head[k]] - p.vertices[p.corners[k]]
+    return e / np.linalg.norm(e, axis=1, keepdims=True)
+
+
+def min_volume_box(p: Polyhedra) -> dict:
+    """The smallest-volume enclosing box of every polyhedron (method in the module docstring).
+
+    Returns
+    -------
+    dict
+        ``lengths`` (K, 3) sorted a ≥ b ≥ c, ``axes`` (K, 3, 3) unit rows matching,
+        ``volume`` (K,), ``Y1`` = c/a and ``Y2`` = b/a (K,).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from mosaic3d.polyhedra import from_points
+    >>> box = np.array([[i, j, k] for i in (0, 4) for j in (0, 2) for k in (0, 1)], float)
+    >>> rot = np.linalg.qr(np.arange(9.0).reshape(3, 3) + np.eye(3))[0]
+    >>> b = min_volume_box(from_points([box @ rot.T])[0])
+    >>> np.round(b["lengths"][0], 9).tolist(), round(float(b["Y1"][0]), 9)
+    ([4.0, 2.0, 1.0], 0.25)
+    """
+    k = len(p)
+    edirs = _edge_directions(p)
+    eoff = np.searchsorted(p.edge_cell, np.arange(k + 1))
+    ne = np.diff(eoff)
+    nf = p.n_faces
+    nv = p.n_vertices
+    lengths = np.zeros((k, 3))
+    axes = np.zeros((k, 3, 3))
+    size = nv * (nf + ne) * ne  # padded work per cell
+    for idx in _groups(size, lambda s: s):
+        vm, fm, em = int(nv[idx].max()), int(nf[idx].max()), int(ne[idx].max())
+        x = p.vertices[_pad_index(p.vertex_offsets[idx], nv[idx], vm)]
+        nrm = p.normals[_pad_index(p.cell_face_offsets[idx], nf[idx], fm)]
+        ed = edirs[_pad_index(eoff[idx], ne[idx], em)]
+        w = np.concatenate([nrm, ed], axis=1)                         # (n, W, 3) first axis
+        u = ed[:, None, :, :] - np.einsum("nwd,ned->nwe", w, ed)[..., None] * w[:, :, None, :]
+        un = np.linalg.norm(u, axis=-1)
+        ok = un > 1e-9
+        u = u / np.where(ok, un, 1.0)[..., None]
+        t = np.cross(w[:, :, None, :], u)
+        pw = np.einsum("nwd,nvd->nwv", w, x)
+        lw = pw.max(-1) - pw.min(-1)
+        pu = np.einsum("nwed,nvd->nwev", u, x)
+        lu = pu.max(-1) - pu.min(-1)
+        pt = np.einsum("nwed,nvd->nwev", t, x)
+        lt = pt.max(-1) - pt.min(-1)
+        vol = np.where(ok, lw[:, :, None] * lu * lt, np.inf).reshape(len(idx), -1)
+        best = vol.argmin(axis=1)
+        iw, ie = np.divmod(best, em)
+        r = np.arange(len(idx))
+        ls = np.column_stack([lw[r, iw], lu[r, iw, ie], lt[r, iw, ie]])
+        ax = np.stack([w[r, iw], u[r, iw, ie], t[r, iw, ie]], axis=1)
+        o = np.argsort(-ls, axis=1)
+        lengths[idx] = np.take_along_axis(ls, o, axis=1)
+        axes[idx] = np.take_along_axis(ax, o[:, :, None], axis=1)
+    a = np.where(lengths[:, 0] > 0, lengths[:, 0], 1.0)
+    return {"lengths": lengths, "axes": axes, "volume": lengths.prod(axis=1),
+            "Y1": lengths[:, 2] / a, "Y2": lengths[:, 1] / a}
+
+
+def min_projected_area(p: Polyhedra, areas=None) -> np.ndarray:
+    """(K,) smallest area of an orthogonal projection (shadow) of every polyhedron (exact).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from mosaic3d.polyhedra import from_points
+    >>> box = np.array([[i, j, k] for i in (0, 4) for j in (0, 2) for k in (0, 1)], float)
+    >>> float(min_projected_area(from_points([box])[0])[0])
+    2.0
+    """
+    from ._mass import face_areas
+
+    areas = face_areas(p) if areas is None else areas
+    nf = p.n_faces
+    out = np.zeros(len(p))
+    for idx in _groups(nf, lambda f: f ** 3 + 3 * f * f):
+        fm = int(nf[idx].max())
+        pi = _pad_index(p.cell_face_offsets[idx], nf[idx], fm)
+        n = p.normals[pi]
+        ar = np.where(np.arange(fm)[None, :] < nf[idx][:, None], areas[pi], 0.0)
+        c = np.cross(n[:, :, None, :], n[:, None, :, :]).reshape(len(idx), -1, 3)
+        c = np.concatenate([c, n], axis=1)  # face normals too (harmless, never below the minimum)
+        cn = np.linalg.norm(c, axis=-1)
+        ok = cn > 1e-9
+        c = c / np.where(ok, cn, 1.0)[..., None]
+        proj = 0.5 * np.einsum("nf,ncf->nc", ar, np.abs(np.einsum("ncd,nfd->ncf", c, n)))
+        out[idx] = np.where(ok, proj, np.inf).min(axis=1)
+    return out
