@@ -13,8 +13,11 @@
   boxes with an axis along a face normal or an edge of the polyhedron; by
   O'Rourke's theorem the optimum has a face flush with a hull face (covered) or two
   adjacent faces each containing a hull edge, which this family covers when the
-  third axis is parallel to an edge; the remaining configurations are rare and the
-  answer is then an upper bound (tests compare against dense rotation sampling).
+  third axis is parallel to an edge. For the remaining configurations the three
+  best enumerated boxes are refined by a local descent over rotations (six small
+  rotations about the box's axes per step, halving the angle when none helps); the
+  answer is always a valid enclosing box, exact on the family above and tested
+  never to be worse than 4000 random orientations.
 - :func:`min_projected_area`: P, the smallest area of the orthogonal projection.
   The projected area along u is ½ Σ A_j |n_j · u|, linear on each cell of the
   arrangement of the great circles n_j · u = 0 and positive, so its minimum over
@@ -32,6 +35,7 @@ from .polyhedra import Polyhedra
 __all__ = ["geological_axes", "min_volume_box", "min_projected_area"]
 
 _BUDGET = 3_000_000  # floats in the largest temporary array of a chunk
+_STARTS = 3  # best enumerated frames refined by local descent
 
 
 def _pad_index(starts, counts, width):
@@ -154,17 +158,58 @@ def min_volume_box(p: Polyhedra) -> dict:
         pt = np.einsum("nwed,nvd->nwev", t, x)
         lt = pt.max(-1) - pt.min(-1)
         vol = np.where(ok, lw[:, :, None] * lu * lt, np.inf).reshape(len(idx), -1)
-        best = vol.argmin(axis=1)
+        nstart = min(_STARTS, vol.shape[1])
+        best = np.argsort(vol, axis=1)[:, :nstart]
         iw, ie = np.divmod(best, em)
-        r = np.arange(len(idx))
-        ls = np.column_stack([lw[r, iw], lu[r, iw, ie], lt[r, iw, ie]])
-        ax = np.stack([w[r, iw], u[r, iw, ie], t[r, iw, ie]], axis=1)
+        r = np.arange(len(idx))[:, None]
+        frames = np.stack([w[r, iw], u[r, iw, ie], t[r, iw, ie]], axis=2)  # (n, s, 3, 3)
+        frames, fvol = _descend(x, frames)
+        pick = fvol.argmin(axis=1)
+        ax = frames[np.arange(len(idx)), pick]
+        proj = np.einsum("nad,nvd->nav", ax, x)
+        ls = proj.max(-1) - proj.min(-1)
         o = np.argsort(-ls, axis=1)
         lengths[idx] = np.take_along_axis(ls, o, axis=1)
         axes[idx] = np.take_along_axis(ax, o[:, :, None], axis=1)
     a = np.where(lengths[:, 0] > 0, lengths[:, 0], 1.0)
     return {"lengths": lengths, "axes": axes, "volume": lengths.prod(axis=1),
             "Y1": lengths[:, 2] / a, "Y2": lengths[:, 1] / a}
+
+
+def _box_volume(x, frames):
+    proj = np.einsum("nsad,nvd->nsav", frames, x)
+    return np.prod(proj.max(-1) - proj.min(-1), axis=-1)
+
+
+def _descend(x, frames, *, steps: int = 60, delta: float = 0.05):
+    """Local descent of the box volume over rotations, from several start frames at once.
+
+    Each step tries the six rotations by ±δ about the frame's own axes, keeps the best if
+    it shrinks the box and halves δ otherwise (δ from 0.05 rad down to ~1e-18).
+    """
+    n, s = frames.shape[:2]
+    vol = _box_volume(x, frames)
+    d = np.full((n, s), delta)
+    eye = np.eye(3)
+    skew = np.array([[[0, 0, 0], [0, 0, -1], [0, 1, 0]], [[0, 0, 1], [0, 0, 0], [-1, 0, 0]],
+                     [[0, -1, 0], [1, 0, 0], [0, 0, 0]]], float)
+    gens = np.concatenate([skew, -skew])  # (6, 3, 3)
+    for _ in range(steps):
+        sn, cs = np.sin(d)[..., None, None, None], (1 - np.cos(d))[..., None, None, None]
+        rot = eye + sn * gens + cs * (gens @ gens)  # (n, s, 6, 3, 3) Rodrigues
+        cand = rot @ frames[:, :, None]  # rows rotated within the frame
+        cv = _box_volume(x, cand.reshape(n, s * 6, 3, 3)).reshape(n, s, 6)
+        j = cv.argmin(axis=2)
+        bestv = np.take_along_axis(cv, j[..., None], axis=2)[..., 0]
+        better = bestv < vol
+        pick = np.take_along_axis(cand, j[..., None, None, None], axis=2)[:, :, 0]
+        frames = np.where(better[..., None, None], pick, frames)
+        vol = np.where(better, bestv, vol)
+        d = np.where(better, d, d / 2)
+    # re-orthonormalize (rounding drift over the steps)
+    q, rr = np.linalg.qr(np.swapaxes(frames, -1, -2))
+    frames = np.swapaxes(q * np.sign(np.diagonal(rr, axis1=-2, axis2=-1))[..., None, :], -1, -2)
+    return frames, _box_volume(x, frames)
 
 
 def min_projected_area(p: Polyhedra, areas=None) -> np.ndarray:
