@@ -5,19 +5,19 @@
   projection along a), c = the extent orthogonal to both; y1 = c/a, y2 = b/a.
 - :func:`min_volume_box`: the smallest-volume enclosing box, a ≥ b ≥ c, and
   Y1 = c/a, Y2 = b/a (Table S1). Method: *axis enumeration with 2D rotating
-  calipers*. Every face normal and every edge direction is tried as one box axis;
-  for that axis the smallest rectangle around the projection has a side along an
-  edge of the projected hull (Freeman–Shapira), and those edges are projections of
-  the polyhedron's edges, so trying every projected edge direction as the second
-  axis solves each 2D problem exactly. The result is the exact optimum over all
-  boxes with an axis along a face normal or an edge of the polyhedron; by
-  O'Rourke's theorem the optimum has a face flush with a hull face (covered) or two
-  adjacent faces each containing a hull edge, which this family covers when the
-  third axis is parallel to an edge. For the remaining configurations the three
-  best enumerated boxes are refined by a local descent over rotations (six small
-  rotations about the box's axes per step, halving the angle when none helps); the
-  answer is always a valid enclosing box, exact on the family above and tested
-  never to be worse than 4000 random orientations.
+  calipers, then local descent*. By O'Rourke's theorem the optimal box has a face
+  flush with a hull face, or two adjacent faces each containing a hull edge (its
+  normals then lie in those edges' normal cones). First axes tried: every face
+  normal, every edge direction and ``_ARC`` points inside every edge's normal cone.
+  For each first axis the smallest rectangle around the projection has a side
+  along an edge of the projected hull (Freeman–Shapira), and those are projections
+  of the polyhedron's edges, so every projected edge direction is tried as the
+  second axis: this solves the face-flush case exactly. The ``_STARTS`` best boxes
+  are then refined by a descent over rotations (±δ about the box's axes and their
+  diagonals, δ halved when nothing helps). The answer is always a valid enclosing
+  box; it is exact in the face-flush case and, on cut-model cells, within ~2% of
+  (and mostly below) the best of 20,000 random orientations (the tests check it
+  is never worse than 4000).
 - :func:`min_projected_area`: P, the smallest area of the orthogonal projection.
   The projected area along u is ½ Σ A_j |n_j · u|, linear on each cell of the
   arrangement of the great circles n_j · u = 0 and positive, so its minimum over
@@ -35,7 +35,8 @@ from .polyhedra import Polyhedra
 __all__ = ["geological_axes", "min_volume_box", "min_projected_area"]
 
 _BUDGET = 3_000_000  # floats in the largest temporary array of a chunk
-_STARTS = 3  # best enumerated frames refined by local descent
+_STARTS = 4  # best enumerated frames refined by local descent
+_ARC = 4     # first axes sampled inside each edge's normal cone
 
 
 def _pad_index(starts, counts, width):
@@ -45,16 +46,17 @@ def _pad_index(starts, counts, width):
 
 
 def _groups(counts, per_cell_cost, budget=_BUDGET):
-    """Cells sorted by size, cut into chunks whose padded cost stays within budget."""
+    """Cells sorted by size, cut into chunks whose *padded* cost stays within budget.
+
+    A chunk is padded to its largest cell, so its cost is (cells) × cost(largest).
+    """
     order = np.argsort(counts, kind="stable")
+    cost = np.maximum(np.array([per_cell_cost(c) for c in np.asarray(counts)[order]], float), 1.0)
     i = 0
     while i < len(order):
-        cost = max(int(per_cell_cost(counts[order[i]])), 1)
-        n = max(budget // cost, 1)
-        # the largest cell of the chunk sets the padding
-        j = min(i + n, len(order))
-        while j > i + 1 and per_cell_cost(counts[order[j - 1]]) * (j - i) > 4 * budget:
-            j = i + max((j - i) // 2, 1)
+        # largest j with (j − i) · cost[j − 1] ≤ budget (increasing in j since cost is sorted)
+        span = (np.arange(i + 1, len(order) + 1) - i) * cost[i:]
+        j = i + max(int(np.searchsorted(span, budget, side="right")), 1)
         yield order[i:j]
         i = j
 
@@ -133,29 +135,45 @@ def min_volume_box(p: Polyhedra) -> dict:
     """
     k = len(p)
     edirs = _edge_directions(p)
+    en1 = p.normals[p.corner_face[p.edge_darts]]
+    en2 = p.normals[p.corner_face[p.rev[p.edge_darts]]]
     eoff = np.searchsorted(p.edge_cell, np.arange(k + 1))
     ne = np.diff(eoff)
     nf = p.n_faces
     nv = p.n_vertices
     lengths = np.zeros((k, 3))
     axes = np.zeros((k, 3, 3))
-    size = nv * (nf + ne) * ne  # padded work per cell
+    tau = (np.arange(_ARC) + 0.5) / _ARC
+    size = nv * (nf + ne * (1 + _ARC)) * ne  # padded work per cell
     for idx in _groups(size, lambda s: s):
         vm, fm, em = int(nv[idx].max()), int(nf[idx].max()), int(ne[idx].max())
         x = p.vertices[_pad_index(p.vertex_offsets[idx], nv[idx], vm)]
         nrm = p.normals[_pad_index(p.cell_face_offsets[idx], nf[idx], fm)]
-        ed = edirs[_pad_index(eoff[idx], ne[idx], em)]
-        w = np.concatenate([nrm, ed], axis=1)                         # (n, W, 3) first axis
+        ei = _pad_index(eoff[idx], ne[idx], em)
+        ed = edirs[ei]
+        # first axes inside the normal cone of every edge (O'Rourke's edge-flush boxes)
+        n1, n2 = en1[ei], en2[ei]
+        ang = np.arccos(np.clip(np.einsum("ned,ned->ne", n1, n2), -1, 1))[..., None, None]
+        sl = (np.sin((1 - tau)[:, None] * ang) * n1[:, :, None] + np.sin(tau[:, None] * ang) * n2[:, :, None])
+        sl = (sl / np.maximum(np.sin(ang), 1e-300)).reshape(len(idx), em * _ARC, 3)
+        w = np.concatenate([nrm, ed, sl], axis=1)                     # (n, W, 3) first axis
         u = ed[:, None, :, :] - np.einsum("nwd,ned->nwe", w, ed)[..., None] * w[:, :, None, :]
         un = np.linalg.norm(u, axis=-1)
-        ok = un > 1e-9
+        # padded normals and edges repeat the cell's last one: leave them out
+        wvalid = np.concatenate([np.arange(fm)[None, :] < nf[idx][:, None],
+                                 np.arange(em)[None, :] < ne[idx][:, None],
+                                 np.repeat(np.arange(em)[None, :] < ne[idx][:, None], _ARC, axis=1)],
+                                axis=1)
+        evalid = np.arange(em)[None, :] < ne[idx][:, None]
+        ok = (un > 1e-9) & wvalid[:, :, None] & evalid[:, None, :]
         u = u / np.where(ok, un, 1.0)[..., None]
         t = np.cross(w[:, :, None, :], u)
-        pw = np.einsum("nwd,nvd->nwv", w, x)
+        xt = np.swapaxes(x, 1, 2)
+        pw = w @ xt
         lw = pw.max(-1) - pw.min(-1)
-        pu = np.einsum("nwed,nvd->nwev", u, x)
+        pu = u @ xt[:, None]
         lu = pu.max(-1) - pu.min(-1)
-        pt = np.einsum("nwed,nvd->nwev", t, x)
+        pt = t @ xt[:, None]
         lt = pt.max(-1) - pt.min(-1)
         vol = np.where(ok, lw[:, :, None] * lu * lt, np.inf).reshape(len(idx), -1)
         nstart = min(_STARTS, vol.shape[1])
@@ -177,28 +195,34 @@ def min_volume_box(p: Polyhedra) -> dict:
 
 
 def _box_volume(x, frames):
-    proj = np.einsum("nsad,nvd->nsav", frames, x)
+    """Volumes of the boxes with axes ``frames`` (n, s, 3, 3) around the points x (n, V, 3)."""
+    proj = frames @ np.swapaxes(x, 1, 2)[:, None]  # matmul, not einsum: BLAS-backed and fast
     return np.prod(proj.max(-1) - proj.min(-1), axis=-1)
 
 
-def _descend(x, frames, *, steps: int = 60, delta: float = 0.05):
+def _descend(x, frames, *, steps: int = 30, delta: float = 0.05):
     """Local descent of the box volume over rotations, from several start frames at once.
 
-    Each step tries the six rotations by ±δ about the frame's own axes, keeps the best if
-    it shrinks the box and halves δ otherwise (δ from 0.05 rad down to ~1e-18).
+    Each step tries the rotations by ±δ about the frame's axes and their diagonals, keeps the best if
+    it shrinks the box and halves δ otherwise (δ from 0.05 rad down to ~1e-13).
     """
     n, s = frames.shape[:2]
     vol = _box_volume(x, frames)
     d = np.full((n, s), delta)
     eye = np.eye(3)
-    skew = np.array([[[0, 0, 0], [0, 0, -1], [0, 1, 0]], [[0, 0, 1], [0, 0, 0], [-1, 0, 0]],
-                     [[0, -1, 0], [1, 0, 0], [0, 0, 0]]], float)
-    gens = np.concatenate([skew, -skew])  # (6, 3, 3)
+    # rotation axes: the frame's three axes and the six diagonals between two of them
+    dirs = np.vstack([np.eye(3), (np.eye(3)[[0, 0, 1]] + np.eye(3)[[1, 2, 2]]) / np.sqrt(2),
+                      (np.eye(3)[[0, 0, 1]] - np.eye(3)[[1, 2, 2]]) / np.sqrt(2)])
+    skew = np.zeros((len(dirs), 3, 3))
+    skew[:, 0, 1], skew[:, 0, 2], skew[:, 1, 2] = -dirs[:, 2], dirs[:, 1], -dirs[:, 0]
+    skew -= np.swapaxes(skew, 1, 2)
+    gens = np.concatenate([skew, -skew])  # (18, 3, 3)
+    ng = len(gens)
     for _ in range(steps):
         sn, cs = np.sin(d)[..., None, None, None], (1 - np.cos(d))[..., None, None, None]
-        rot = eye + sn * gens + cs * (gens @ gens)  # (n, s, 6, 3, 3) Rodrigues
+        rot = eye + sn * gens + cs * (gens @ gens)  # (n, s, 18, 3, 3) Rodrigues
         cand = rot @ frames[:, :, None]  # rows rotated within the frame
-        cv = _box_volume(x, cand.reshape(n, s * 6, 3, 3)).reshape(n, s, 6)
+        cv = _box_volume(x, cand.reshape(n, s * ng, 3, 3)).reshape(n, s, ng)
         j = cv.argmin(axis=2)
         bestv = np.take_along_axis(cv, j[..., None], axis=2)[..., 0]
         better = bestv < vol

@@ -26,7 +26,7 @@ from globalchart.errors import MosaicInputError
 
 from . import _desc_tol
 
-__all__ = ["Polyhedra", "from_points"]
+__all__ = ["Polyhedra", "from_points", "from_cells"]
 
 
 @dataclass(frozen=True, eq=False)
@@ -333,3 +333,33 @@ def _assemble(pts, tris, eqs, tcell, k) -> Polyhedra:
         corners=vert.astype(np.int64), face_offsets=_offsets(np.bincount(face, minlength=len(face_eq))),
         cell_face_offsets=_offsets(np.bincount(face_cell, minlength=k)),
         normals=face_eq[:, :3].copy(), plane_d=-face_eq[:, 3].copy())
+
+
+def from_cells(cells) -> Polyhedra:
+    """The exact polytopes of a :class:`mosaic3d.cells.Cells` (no hull recomputed).
+
+    Face loops are taken as they are (counter-clockwise seen from outside); the
+    outward normals come from Newell's formula. Use :func:`from_points` on the
+    cells' vertices when the faces are not trusted.
+
+    Examples
+    --------
+    >>> from mosaic3d.polytope import box
+    >>> p = from_cells(box())
+    >>> p.n_faces.tolist(), p.n_vertices.tolist(), p.n_edges.tolist()
+    ([6], [8], [12])
+    """
+    corners = np.asarray(cells.global_faces, dtype=np.int64)
+    fo = np.asarray(cells.face_offsets, dtype=np.int64)
+    x = np.asarray(cells.vertices, dtype=float)
+    sizes = np.diff(fo)
+    face = np.repeat(np.arange(len(sizes)), sizes)
+    nxt = np.arange(len(corners)) + 1
+    nxt[fo[1:] - 1] = fo[:-1]
+    a, b = x[corners], x[corners[nxt]]
+    newell = np.stack([np.bincount(face, (a[:, i] - b[:, i]) * (a[:, j] + b[:, j]), minlength=len(sizes))
+                       for i, j in ((1, 2), (2, 0), (0, 1))], axis=1)
+    n = newell / np.maximum(np.linalg.norm(newell, axis=1, keepdims=True), 1e-300)
+    cen = np.stack([np.bincount(face, a[:, d], minlength=len(sizes)) for d in range(3)], 1) / sizes[:, None]
+    return Polyhedra(x, np.asarray(cells.offsets, np.int64), corners, fo,
+                     np.asarray(cells.cell_face_offsets, np.int64), n, np.einsum("ij,ij->i", n, cen))

@@ -251,3 +251,21 @@ def test_degenerate_bodies_are_named(pts, match):
 def test_unknown_descriptor_lists_choices():
     with pytest.raises(MosaicValueError, match="unknown descriptor 'Q'.*choose from f, v"):
         describe(from_points([_solids.cube()])[0], descriptors=["S", "Q"])
+
+
+def test_cut_model_cells_exact_faces_agree_with_recomputed_hulls():
+    from mosaic3d import cut_model
+    from mosaic3d.polyhedra import from_cells
+
+    cells = cut_model(12, rng=3)
+    exact = from_cells(cells)
+    hull, kept = from_points(cells.vertices, cells.offsets)
+    assert kept.all()
+    a = describe(exact, descriptors=["S", "U", "H", "y1", "y2", "volume", "class", "simple", "alpha"])
+    b = describe(hull, descriptors=["S", "U", "H", "y1", "y2", "volume", "class", "simple", "alpha"])
+    for key in ("f", "v", "S", "U", "H", "class", "simple"):
+        assert np.array_equal(a[key], b[key]), key
+    for key in ("y1", "y2", "volume", "alpha"):
+        assert a[key] == pytest.approx(b[key], rel=1e-9, abs=1e-15), key
+    assert a["volume"] == pytest.approx(cells.volume, rel=1e-9)
+    assert a["simple"].all() and np.array_equal(a["v"], 2 * a["f"] - 4)  # cut cells are simple
