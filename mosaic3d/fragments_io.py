@@ -1,0 +1,202 @@
+"""Read fragments from files: meshes (STL, OBJ, PLY, OFF, GLB via trimesh), cells files, vertex CSVs.
+
+Every reader returns a :class:`FragmentSet`: one point array per fragment, a name
+per fragment (``file``, ``file body 2``, ``file cell 7``, ``file fragment A``)
+used in every message, and for meshes how much volume the convex hull adds (a
+scanned fragment that is not convex is replaced by its hull).
+"""
+
+from __future__ import annotations
+
+import csv
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from globalchart.errors import MosaicInputError
+
+__all__ = ["FragmentSet", "read_fragments", "read_mesh", "read_cells_file", "read_vertex_csv",
+           "MESH_SUFFIXES"]
+
+MESH_SUFFIXES = (".stl", ".obj", ".ply", ".off", ".glb", ".gltf")
+_ID_COLUMNS = ("fragment", "id", "body", "cell")
+
+
+@dataclass
+class FragmentSet:
+    points: list = field(default_factory=list)
+    names: list = field(default_factory=list)
+    hull_excess: list = field(default_factory=list)  # (hull volume − mesh volume) / mesh volume
+
+    def extend(self, other: "FragmentSet") -> None:
+        self.points += other.points
+        self.names += other.names
+        self.hull_excess += other.hull_excess
+
+
+def read_fragments(path) -> FragmentSet:
+    """Fragments of one file, by its suffix (.npz cells file, .csv vertices, else a mesh)."""
+    path = Path(path)
+    if not path.is_file():
+        raise MosaicInputError(f"cannot read {path}: no such file")
+    suffix = path.suffix.lower()
+    if suffix == ".npz":
+        return read_cells_file(path)
+    if suffix == ".csv":
+        return read_vertex_csv(path)
+    if suffix in MESH_SUFFIXES:
+        return read_mesh(path)
+    raise MosaicInputError(f"{path}: unknown file type {suffix!r}; give a mesh "
+                           f"({', '.join(MESH_SUFFIXES)}), a cells file (.npz) or a vertex CSV (.csv)")
+
+
+def read_mesh(path) -> FragmentSet:
+    """Every connected body of a mesh file is a fragment; it must be closed (watertight)."""
+    import trimesh
+
+    path = Path(path)
+    try:
+        loaded = trimesh.load(str(path), process=False)
+    except Exception as exc:  # trimesh raises many kinds for a broken file
+        raise MosaicInputError(f"cannot read mesh {path}: {exc}") from None
+    if isinstance(loaded, trimesh.Scene):
+        meshes = [g for g in loaded.dump()] if loaded.geometry else []
+    else:
+        meshes = [loaded]
+    meshes = [m for m in meshes if isinstance(m, trimesh.Trimesh)]
+    if not meshes or all(len(m.faces) == 0 for m in meshes):
+        raise MosaicInputError(f"{path}: the mesh is empty (no triangles)")
+    out = FragmentSet()
+    bodies = []
+    for m in meshes:
+        if not np.isfinite(m.vertices).all():
+            raise MosaicInputError(f"{path}: the mesh has NaN or infinite vertex coordinates")
+        m = trimesh.Trimesh(m.vertices, m.faces, process=True)  # merges duplicate vertices
+        bodies += _bodies(np.asarray(m.vertices, float), np.asarray(m.faces)) if len(m.faces) else []
+    if not bodies:
+        raise MosaicInputError(f"{path}: the mesh is empty (no triangles)")
+    many = len(bodies) > 1
+    for i, body in enumerate(bodies):
+        name = f"{path.name} body {i}" if many else path.name
+        verts, faces = body
+        if not _closed(faces):
+            raise MosaicInputError(f"{name} is an open surface (not watertight); close the scan's holes "
+                                   "or give its vertices as a CSV to use their convex hull")
+        pts = verts[np.unique(faces)]
+        vol = abs(_mesh_volume(verts, faces))
+        excess = 0.0
+        if vol > 0:
+            try:
+                from scipy.spatial import ConvexHull, QhullError
+
+                excess = max(ConvexHull(pts).volume - vol, 0.0) / vol
+            except (QhullError, ValueError):
+                excess = 0.0  # degenerate: from_points names it
+        out.points.append(pts)
+        out.names.append(name)
+        out.hull_excess.append(excess)
+    return out
+
+
+def _bodies(verts, faces) -> list:
+    """Connected pieces of a triangle mesh, as (vertices, faces) pairs (faces index ``verts``)."""
+    from scipy.sparse import coo_matrix
+    from scipy.sparse.csgraph import connected_components
+
+    e = np.concatenate([faces[:, [0, 1]], faces[:, [1, 2]]])
+    g = coo_matrix((np.ones(len(e)), (e[:, 0], e[:, 1])), shape=(len(verts), len(verts)))
+    _, comp = connected_components(g, directed=False)
+    fcomp = comp[faces[:, 0]]
+    return [(verts, faces[fcomp == c]) for c in np.unique(fcomp)]
+
+
+def _mesh_volume(verts, faces) -> float:
+    a, b, c = verts[faces[:, 0]], verts[faces[:, 1]], verts[faces[:, 2]]
+    return float(np.einsum("ij,ij->i", a, np.cross(b, c)).sum() / 6.0)
+
+
+def _closed(faces) -> bool:
+    """Every edge of the triangles shared by exactly two of them (a closed surface)."""
+    if len(faces) < 4:
+        return False
+    e = np.sort(np.concatenate([faces[:, [0, 1]], faces[:, [1, 2]], faces[:, [2, 0]]]), axis=1)
+    _, counts = np.unique(e, axis=0, return_counts=True)
+    return bool((counts == 2).all())
+
+
+def read_cells_file(path) -> FragmentSet:
+    """A cells file (DESIGN.md): ``vertices`` (M, 3) and ``offsets`` (K + 1) suffice."""
+    path = Path(path)
+    try:
+        with np.load(path, allow_pickle=False) as data:
+            if "vertices" not in data.files or "offsets" not in data.files:
+                raise MosaicInputError(f"{path} is not a cells file: it needs 'vertices' and 'offsets' "
+                                       f"arrays; it has {', '.join(data.files) or 'none'}")
+            verts = np.asarray(data["vertices"])
+            off = np.asarray(data["offsets"])
+    except MosaicInputError:
+        raise
+    except (OSError, ValueError, EOFError) as exc:
+        raise MosaicInputError(f"cannot read cells file {path}: {exc}") from None
+    if verts.ndim != 2 or verts.shape[1] != 3 or not np.issubdtype(verts.dtype, np.number):
+        raise MosaicInputError(f"{path}: 'vertices' must be an (M, 3) numeric array; got shape {verts.shape}")
+    if off.ndim != 1 or off.size < 2 or not np.issubdtype(off.dtype, np.integer):
+        raise MosaicInputError(f"{path}: 'offsets' must be a 1-D integer array of K + 1 ≥ 2 entries")
+    if off[0] != 0 or off[-1] != len(verts) or (np.diff(off) < 0).any():
+        raise MosaicInputError(f"{path}: 'offsets' must rise from 0 to the number of vertices ({len(verts)})")
+    verts = verts.astype(float)
+    out = FragmentSet()
+    for i in range(off.size - 1):
+        out.points.append(verts[off[i]:off[i + 1]])
+        out.names.append(f"{path.name} cell {i}")
+        out.hull_excess.append(0.0)
+    return out
+
+
+def read_vertex_csv(path) -> FragmentSet:
+    """A CSV with a header ``x,y,z`` and optionally a fragment id column (fragment/id/body/cell)."""
+    path = Path(path)
+    try:
+        with open(path, newline="", encoding="utf-8-sig") as fh:
+            rows = list(csv.reader(fh))
+    except (OSError, UnicodeDecodeError) as exc:
+        raise MosaicInputError(f"cannot read {path}: {exc}") from None
+    rows = [r for r in rows if any(c.strip() for c in r)]
+    if not rows:
+        raise MosaicInputError(f"{path}: the CSV is empty; expected a header x,y,z[,fragment]")
+    header = [h.strip().lower() for h in rows[0]]
+    missing = [c for c in ("x", "y", "z") if c not in header]
+    if missing:
+        raise MosaicInputError(f"{path}: the header must name columns x, y, z (and optionally "
+                               f"{'/'.join(_ID_COLUMNS)}); got {','.join(header)}")
+    idcol = next((header.index(c) for c in _ID_COLUMNS if c in header), None)
+    unknown = [h for h in header if h not in ("x", "y", "z") + _ID_COLUMNS]
+    if unknown:
+        raise MosaicInputError(f"{path}: unknown column {unknown[0]!r}; expected x, y, z and "
+                               f"optionally one of {', '.join(_ID_COLUMNS)}")
+    cols = [header.index(c) for c in ("x", "y", "z")]
+    ids, pts = [], []
+    for lineno, row in enumerate(rows[1:], start=2):
+        if len(row) < len(header):
+            raise MosaicInputError(f"{path} row {lineno}: expected {len(header)} values, got {len(row)}")
+        try:
+            xyz = [float(row[c]) for c in cols]
+        except ValueError:
+            raise MosaicInputError(f"{path} row {lineno}: x, y, z must be numbers; got "
+                                   f"{', '.join(row[c] for c in cols)}") from None
+        if not np.isfinite(xyz).all():
+            raise MosaicInputError(f"{path} row {lineno}: NaN or infinite coordinate")
+        pts.append(xyz)
+        ids.append(row[idcol].strip() if idcol is not None else "")
+    if not pts:
+        raise MosaicInputError(f"{path}: no vertex rows after the header")
+    pts = np.asarray(pts)
+    ids = np.asarray(ids)
+    out = FragmentSet()
+    order = list(dict.fromkeys(ids.tolist()))
+    for fid in order:
+        out.points.append(pts[ids == fid])
+        out.names.append(f"{path.name} fragment {fid}" if idcol is not None else path.name)
+        out.hull_excess.append(0.0)
+    return out

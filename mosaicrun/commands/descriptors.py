@@ -1,0 +1,136 @@
+"""``mosaic descriptors``: shape descriptors of fragments from meshes, cells files or vertex CSVs."""
+
+from __future__ import annotations
+
+NAME = "descriptors"
+HELP = "shape descriptors (f, v, angles, Y1/Y2, y1/y2, S/U/H, mass, class) of meshes, cells files, CSVs"
+EXAMPLE = "mosaic descriptors scans/*.stl --cells cut.npz --tables out/ --json desc.json"
+DEMO_ORDER = 60
+
+
+def add_arguments(parser) -> None:
+    from .._common import add_json_option, positive_float
+
+    parser.add_argument("files", nargs="*", metavar="FILE",
+                        help="meshes (.stl .obj .ply .off: every closed body is a fragment; a non-convex "
+                             "one is replaced by its hull), cells files (.npz) or vertex CSVs (x,y,z[,fragment])")
+    parser.add_argument("--cells", action="append", default=[], metavar="X.npz",
+                        help="a cells file of the models (vertices + offsets suffice); repeatable")
+    parser.add_argument("--descriptors", metavar="LIST",
+                        help="comma-separated descriptors to compute (default all): f,v,edges,simple,alpha,beta,"
+                             "Y1,Y2,y1,y2,S,U,H,volume,mass,center,extents,P,class")
+    parser.add_argument("--density", type=positive_float, default=1.0, help="mass per unit volume (default 1)")
+    parser.add_argument("--tol", type=positive_float, default=None,
+                        help="coplanarity tolerance relative to size for merging triangles into faces "
+                             "(default 1e-9; ~1e-3 for noisy scans)")
+    parser.add_argument("--tables", metavar="DIR", help="write fragments.csv (one row per fragment) here")
+    add_json_option(parser)
+
+
+def run(args) -> int:
+    import time
+    from pathlib import Path
+
+    from globalchart import __version__
+    from globalchart.errors import MosaicInputError
+    from mosaic3d import _desc_tol
+    from mosaic3d.descriptors import angles, check_descriptors, describe, descriptor_report
+    from mosaic3d.fragments_io import FragmentSet, read_fragments
+    from mosaic3d.polyhedra import from_points
+
+    from .._common import emit_report, progress
+
+    files = list(args.files) + list(args.cells)
+    if not files:
+        raise MosaicInputError("give at least one FILE or --cells X.npz")
+    names = check_descriptors(args.descriptors.split(",")) if args.descriptors else None
+    tables = _check_tables(args.tables)
+    if args.json and args.json != "-":
+        from globalchart._io import check_writable
+
+        check_writable(args.json)
+    t0 = time.perf_counter()
+    frags = FragmentSet()
+    for f in files:
+        frags.extend(read_fragments(f))
+    t1 = time.perf_counter()
+    tol = _desc_tol.COPLANAR if args.tol is None else args.tol
+    polys, _ = from_points(frags.points, names=frags.names, tol=tol,
+                           progress=lambda it, total: progress(it, total=total, desc="hulls", unit="fragment"))
+    t2 = time.perf_counter()
+    table = describe(polys, descriptors=names, density=args.density)
+    import numpy as np
+
+    table["hull_excess"] = np.asarray(frags.hull_excess, float)
+    ang = angles(polys) if names is None or {"alpha", "beta"} & set(names) else None
+    t3 = time.perf_counter()
+    warnings = []
+    nonconvex = int((table["hull_excess"] > 1e-6).sum())
+    if nonconvex:
+        warnings.append(f"{nonconvex} fragment(s) were not convex and were replaced by their convex hull "
+                        f"(largest added volume {100 * table['hull_excess'].max():.1f}%)")
+    label = Path(files[0]).stem if len(files) == 1 else f"{len(files)} files"
+    params = {"files": [str(f) for f in files], "descriptors": list(names or check_descriptors(None)),
+              "density": args.density, "tol": tol, "version": __version__}
+    report = descriptor_report(table, angles_=ang, names=frags.names, label=label, params=params,
+                               timings={"read": t1 - t0, "hulls": t2 - t1, "descriptors": t3 - t2},
+                               warnings=warnings)
+    if tables:
+        _write_table(tables / "fragments.csv", table, frags.names)
+    emit_report(report, args.json)
+    return 0
+
+
+def _check_tables(path):
+    if not path:
+        return None
+    from pathlib import Path
+
+    from globalchart.errors import MosaicInputError
+
+    p = Path(path)
+    try:
+        p.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise MosaicInputError(f"cannot create --tables folder {p}: {exc.strerror or exc}") from None
+    return p
+
+
+def _write_table(path, table: dict, names) -> None:
+    import csv
+    import io
+
+    import numpy as np
+
+    from globalchart._io import atomic_write_text
+
+    cols = list(table)
+    buf = io.StringIO()
+    w = csv.writer(buf, lineterminator="\n")
+    w.writerow(["name"] + cols)
+    arrays = [np.asarray(table[c]) for c in cols]
+    for i, name in enumerate(names):
+        row = [name]
+        for a in arrays:
+            v = a[i]
+            row.append(f"{v:.10g}" if isinstance(v, (float, np.floating)) else str(v))
+        w.writerow(row)
+    atomic_write_text(path, buf.getvalue())
+
+
+def demo(out_dir):
+    """Demo step: descriptors of one cut-model realization's fragments (20 planes)."""
+    import numpy as np
+
+    from mosaic3d import cut_model, save_cells
+
+    cells_path = out_dir / "descriptors_cut20.npz"
+    save_cells(cut_model(20, rng=np.random.default_rng(6)), cells_path)
+    json_path = out_dir / "descriptors_cut20.json"
+
+    class A:  # the parsed arguments of: mosaic descriptors --cells ... --json ...
+        files, cells, descriptors, density, tol, tables, json = [], [str(cells_path)], None, 1.0, None, None, \
+            str(json_path)
+
+    run(A)
+    return [json_path], []

@@ -1,0 +1,103 @@
+"""``mosaic descriptors`` end to end: meshes, cells files, CSVs, tables, bad input."""
+
+import csv
+import json
+
+import numpy as np
+import pytest
+
+from mosaic3d import _solids
+from mosaicrun.cli import main
+
+
+@pytest.fixture()
+def files(tmp_path):
+    import trimesh
+
+    box = trimesh.creation.box((1, 2, 3))
+    tet = trimesh.Trimesh(_solids.tetrahedron(), [[0, 1, 2], [0, 3, 1], [0, 2, 3], [1, 3, 2]])
+    tet.apply_translation((10, 0, 0))
+    (box + tet).export(tmp_path / "two.stl")
+    trimesh.creation.annulus(1, 2, 1).export(tmp_path / "ring.obj")
+    cube = _solids.cube()
+    np.savez(tmp_path / "bare.npz", vertices=np.vstack([cube, _solids.prism() + 3]),
+             offsets=np.array([0, 8, 14]))
+    rows = ["x,y,z,fragment"] + [f"{x},{y},{z},T" for x, y, z in _solids.tetrahedron()]
+    (tmp_path / "v.csv").write_text("\n".join(rows) + "\n")
+    return tmp_path
+
+
+def test_meshes_cells_and_csv(files, capsys):
+    out = files / "r.json"
+    rc = main(["descriptors", str(files / "two.stl"), str(files / "ring.obj"), str(files / "v.csv"),
+               "--cells", str(files / "bare.npz"), "--tables", str(files / "tab"), "--json", str(out)])
+    assert rc == 0
+    r = json.loads(out.read_text())
+    names = [f["name"] for f in r["fragments"]]
+    assert names == ["two.stl body 0", "two.stl body 1", "ring.obj", "v.csv fragment T", "bare.npz cell 0",
+                     "bare.npz cell 1"]
+    fr = {f["name"]: f for f in r["fragments"]}
+    assert (fr["two.stl body 0"]["f"], fr["two.stl body 0"]["v"], fr["two.stl body 0"]["S"]) == (6, 8, 6)
+    assert fr["two.stl body 0"]["volume"] == pytest.approx(6.0)
+    assert (fr["two.stl body 1"]["S"], fr["two.stl body 1"]["U"]) == (4, 4)
+    assert (fr["bare.npz cell 1"]["f"], fr["bare.npz cell 1"]["U"]) == (5, 6)
+    assert fr["ring.obj"]["hull_excess"] > 0.2  # a ring is far from convex
+    assert any("not convex" in w for w in r["warnings"])
+    assert r["kind"] == "polyhedral" and r["n_fragments"] == 6
+    assert r["f_mean"] == pytest.approx(np.mean([f["f"] for f in r["fragments"]]))
+    assert r["poincare_failures"] == 0
+    assert "S" in r["histograms"] and "y1" in r["histograms"]
+    with open(files / "tab" / "fragments.csv") as fh:
+        rows = list(csv.DictReader(fh))
+    assert [row["name"] for row in rows] == names and int(rows[0]["U"]) == 8
+
+
+def test_descriptor_subset_computes_only_those(files):
+    out = files / "s.json"
+    assert main(["descriptors", str(files / "two.stl"), "--descriptors", "S,y1", "--json", str(out)]) == 0
+    frag = json.loads(out.read_text())["fragments"][0]
+    assert {"S", "y1", "f", "v"} <= set(frag) and "Y1" not in frag and "class" not in frag
+
+
+def _bad(tmp_path):
+    import trimesh
+
+    m = trimesh.creation.box()
+    trimesh.Trimesh(m.vertices, m.faces[:-2], process=False).export(tmp_path / "open.stl")
+    (tmp_path / "empty.stl").write_text("solid x\nendsolid x\n")
+    (tmp_path / "nan.csv").write_text("x,y,z\n0,0,0\n1,0,0\n0,1,0\nnan,0,1\n")
+    (tmp_path / "neg.csv").write_text("x,y,z\n0,0,0\n1,0,oops\n")
+    (tmp_path / "cols.csv").write_text("x,y,w\n0,0,0\n")
+    (tmp_path / "flat.csv").write_text("x,y,z\n0,0,0\n1,0,0\n0,1,0\n1,1,0\n")
+    (tmp_path / "line.csv").write_text("x,y,z\n0,0,0\n1,1,1\n2,2,2\n3,3,3\n")
+    (tmp_path / "point.csv").write_text("x,y,z\n1,1,1\n1,1,1\n1,1,1\n1,1,1\n")
+    np.savez(tmp_path / "nooff.npz", vertices=np.zeros((4, 3)))
+    np.savez(tmp_path / "badoff.npz", vertices=np.zeros((4, 3)), offsets=np.array([0, 9]))
+
+
+@pytest.mark.parametrize("name,message", [
+    ("open.stl", "open.stl is an open surface"),
+    ("empty.stl", "empty.stl: the mesh is empty"),
+    ("nan.csv", "nan.csv row 5: NaN"),
+    ("neg.csv", "neg.csv row 3: x, y, z must be numbers"),
+    ("cols.csv", "header must name columns x, y, z"),
+    ("flat.csv", "flat.csv is flat"),
+    ("line.csv", "line.csv is a line"),
+    ("point.csv", "point.csv is a single point"),
+    ("nooff.npz", "needs 'vertices' and 'offsets'"),
+    ("badoff.npz", "'offsets' must rise from 0"),
+    ("missing.stl", "no such file"),
+])
+def test_bad_input_one_line_exit_2(tmp_path, capsys, name, message):
+    _bad(tmp_path)
+    out = tmp_path / "r.json"
+    assert main(["descriptors", str(tmp_path / name), "--json", str(out)]) == 2
+    err = capsys.readouterr().err
+    assert message in err and len(err.strip().splitlines()) == 1
+    assert not out.exists()
+
+
+def test_unknown_descriptor_and_no_input(capsys):
+    assert main(["descriptors", "x.stl", "--descriptors", "S,bogus"]) == 2
+    assert "unknown descriptor 'bogus'" in capsys.readouterr().err
+    assert main(["descriptors"]) == 2
