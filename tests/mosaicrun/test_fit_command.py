@@ -1,0 +1,69 @@
+"""``mosaic fit`` end to end on small synthetic field data, and its bad-input messages."""
+
+import json
+
+import numpy as np
+import pytest
+
+from mosaicrun.cli import main
+
+
+@pytest.fixture(scope="module")
+def field_csv(tmp_path_factory):
+    from mosaic3d.fit import model_polyhedra, prepare_model, synthetic_field
+
+    s = prepare_model(model_polyhedra("cut", n_planes=15, rng=4), name="cut", sigma0_grid=(0.05,),
+                      A0_grid=(0.1,), trials=20, rng=1)
+    d = synthetic_field(s, m0=1e-4, sigma0=0.05, A0=0.1, n=150, rng=2, columns=("m", "f", "v", "y1", "S", "U"))
+    path = tmp_path_factory.mktemp("field") / "field.csv"
+    rows = ["m,f,v,y1,S,U"] + [f"{d['m'][i]:.6g},{d['f'][i]},{d['v'][i]},{d['y1'][i]:.6g},{d['S'][i]},{d['U'][i]}"
+                               for i in range(150)]
+    path.write_text("\n".join(rows) + "\n")
+    return path
+
+
+def test_fit_both_models_with_plots(field_csv, tmp_path):
+    out = tmp_path / "fit.json"
+    rc = main(["fit", str(field_csv), "--planes", "15", "--trials", "20", "--generations", "3",
+               "--m0", "1e-5:1e-3:5", "--sigma0", "0,0.05", "--A0", "0,0.1",
+               "--plot", str(tmp_path / "h.png"), "--chart", str(tmp_path / "e.png"), "--json", str(out)])
+    assert rc == 0
+    r = json.loads(out.read_text())
+    assert r["kind"] == "polyhedral" and r["label"] == "field data" and r["n_fragments"] == 150
+    assert set(r["fits"]) == {"cut", "break"} and r["best_model"] in ("cut", "break")
+    for fit in r["fits"].values():
+        assert set(fit["r2"]) == {"m", "f", "v", "y1", "S", "U"}
+        assert fit["r2_min"] == pytest.approx(min(fit["r2"].values()))
+        assert fit["params"]["sigma0"] in (0, 0.05) and fit["params"]["A0"] in (0, 0.1)
+        h = fit["histograms"]["f"]
+        assert len(h["bins"]) == len(h["field"]) + 1 and sum(h["model"]) == pytest.approx(1)
+    assert r["params"]["seed"] == 0 and "version" in r["params"]
+    assert (tmp_path / "h.png").stat().st_size > 1000 and (tmp_path / "e.png").stat().st_size > 1000
+
+
+def test_fit_same_seed_same_bytes(field_csv, tmp_path):
+    args = ["fit", str(field_csv), "--model", "cut", "--planes", "15", "--trials", "10",
+            "--m0", "1e-5,1e-4", "--sigma0", "0.05", "--A0", "0.1"]
+    a, b = tmp_path / "a.json", tmp_path / "b.json"
+    assert main(args + ["--json", str(a)]) == 0 and main(args + ["--json", str(b)]) == 0
+    strip = lambda p: {k: v for k, v in json.loads(p.read_text()).items() if k != "timings"}  # noqa: E731
+    assert strip(a) == strip(b)
+
+
+@pytest.mark.parametrize("extra,message", [
+    (["--m0", "abc"], "--m0: expected a comma list"),
+    (["--sigma0", "-1"], "--sigma0: values must be finite and ≥ 0"),
+    (["--m0", "1:0.1:3"], "--m0: expected"),
+])
+def test_fit_bad_options(field_csv, capsys, extra, message):
+    assert main(["fit", str(field_csv)] + extra) == 2
+    assert message in capsys.readouterr().err
+
+
+def test_fit_bad_field_file(tmp_path, capsys):
+    bad = tmp_path / "bad.csv"
+    bad.write_text("m,f,weight\n1,6,3\n")
+    assert main(["fit", str(bad), "--json", str(tmp_path / "x.json")]) == 2
+    err = capsys.readouterr().err
+    assert "unknown column 'weight'" in err and len(err.strip().splitlines()) == 1
+    assert not (tmp_path / "x.json").exists()
