@@ -35,8 +35,9 @@ from .polyhedra import Polyhedra
 __all__ = ["geological_axes", "min_volume_box", "min_projected_area"]
 
 _BUDGET = 3_000_000  # floats in the largest temporary array of a chunk
-_STARTS = 4  # best enumerated frames refined by local descent
-_ARC = 4     # first axes sampled inside each edge's normal cone
+_STARTS = 3  # best enumerated frames refined by local descent
+_ARC = 2     # first axes sampled inside each edge's normal cone
+_STEPS = 16  # descent steps
 
 
 def _pad_index(starts, counts, width):
@@ -157,30 +158,36 @@ def min_volume_box(p: Polyhedra) -> dict:
         sl = (np.sin((1 - tau)[:, None] * ang) * n1[:, :, None] + np.sin(tau[:, None] * ang) * n2[:, :, None])
         sl = (sl / np.maximum(np.sin(ang), 1e-300)).reshape(len(idx), em * _ARC, 3)
         w = np.concatenate([nrm, ed, sl], axis=1)                     # (n, W, 3) first axis
-        u = ed[:, None, :, :] - np.einsum("nwd,ned->nwe", w, ed)[..., None] * w[:, :, None, :]
-        un = np.linalg.norm(u, axis=-1)
+        # second axis u ∝ e − (e·w) w, third t = w × u; projections as elementwise products
+        # of (V, n, W, E) arrays, vertex axis first so that the extents are V − 1 elementwise
+        # max/min (numpy's reductions over a short last axis dominate the run time otherwise)
+        xv = np.moveaxis(x, 1, 0)                                     # (V, n, 3)
+        pw = np.einsum("nwd,vnd->vnw", w, xv)                         # (V, n, W)
+        pe = np.einsum("ned,vnd->vne", ed, xv)                        # (V, n, E)
+        ew = w @ np.swapaxes(ed, 1, 2)                                # (n, W, E)
+        un = np.linalg.norm(np.cross(w[:, :, None], ed[:, None]), axis=-1)  # |u|, accurate when small
         # padded normals and edges repeat the cell's last one: leave them out
         wvalid = np.concatenate([np.arange(fm)[None, :] < nf[idx][:, None],
                                  np.arange(em)[None, :] < ne[idx][:, None],
                                  np.repeat(np.arange(em)[None, :] < ne[idx][:, None], _ARC, axis=1)],
                                 axis=1)
         evalid = np.arange(em)[None, :] < ne[idx][:, None]
-        ok = (un > 1e-9) & wvalid[:, :, None] & evalid[:, None, :]
-        u = u / np.where(ok, un, 1.0)[..., None]
-        t = np.cross(w[:, :, None, :], u)
-        xt = np.swapaxes(x, 1, 2)
-        pw = w @ xt
-        lw = pw.max(-1) - pw.min(-1)
-        pu = u @ xt[:, None]
-        lu = pu.max(-1) - pu.min(-1)
-        pt = t @ xt[:, None]
-        lt = pt.max(-1) - pt.min(-1)
-        vol = np.where(ok, lw[:, :, None] * lu * lt, np.inf).reshape(len(idx), -1)
+        ok = (un > 1e-7) & wvalid[:, :, None] & evalid[:, None, :]
+        lu = _ptp0(pe[:, :, None, :] - ew[None] * pw[..., None])      # |u| × extent along u
+        ex = np.cross(ed[None, :, :, :], xv[:, :, None, :])           # (V, n, E, 3) e × x
+        lt = _ptp0(np.einsum("nwd,vned->vnwe", w, ex))                # (w × e)·x = |u| t·x
+        del ex
+        lw = _ptp0(pw)
+        safe = np.where(ok, un, 1.0)
+        vol = np.where(ok, lw[:, :, None] * lu * lt / (safe * safe), np.inf).reshape(len(idx), -1)
         nstart = min(_STARTS, vol.shape[1])
-        best = np.argsort(vol, axis=1)[:, :nstart]
+        best = np.argpartition(vol, nstart - 1, axis=1)[:, :nstart] if vol.shape[1] > nstart \
+            else np.argsort(vol, axis=1)
         iw, ie = np.divmod(best, em)
         r = np.arange(len(idx))[:, None]
-        frames = np.stack([w[r, iw], u[r, iw, ie], t[r, iw, ie]], axis=2)  # (n, s, 3, 3)
+        fw = w[r, iw]
+        fu = (ed[r, ie] - ew[r, iw, ie][..., None] * fw) / safe[r, iw, ie][..., None]
+        frames = np.stack([fw, fu, np.cross(fw, fu)], axis=2)         # (n, s, 3, 3)
         frames, fvol = _descend(x, frames)
         pick = fvol.argmin(axis=1)
         ax = frames[np.arange(len(idx)), pick]
@@ -194,40 +201,59 @@ def min_volume_box(p: Polyhedra) -> dict:
             "Y1": lengths[:, 2] / a, "Y2": lengths[:, 1] / a}
 
 
+def _ptp0(a):
+    """max − min over the first axis, as elementwise maxima/minima of its slices."""
+    hi = a[0].copy()
+    lo = a[0].copy()
+    for i in range(1, len(a)):
+        np.maximum(hi, a[i], out=hi)
+        np.minimum(lo, a[i], out=lo)
+    return hi - lo
+
+
 def _box_volume(x, frames):
     """Volumes of the boxes with axes ``frames`` (n, s, 3, 3) around the points x (n, V, 3)."""
-    proj = frames @ np.swapaxes(x, 1, 2)[:, None]  # matmul, not einsum: BLAS-backed and fast
+    proj = frames @ np.swapaxes(x, 1, 2)[:, None]
     return np.prod(proj.max(-1) - proj.min(-1), axis=-1)
 
 
-def _descend(x, frames, *, steps: int = 30, delta: float = 0.05):
+def _generators():
+    """Skew matrices of the rotation axes tried: the frame's axes and the six diagonals, both senses."""
+    e = np.eye(3)
+    dirs = np.vstack([e, (e[[0, 0, 1]] + e[[1, 2, 2]]) / np.sqrt(2), (e[[0, 0, 1]] - e[[1, 2, 2]]) / np.sqrt(2)])
+    k = np.zeros((len(dirs), 3, 3))
+    k[:, 0, 1], k[:, 0, 2], k[:, 1, 2] = -dirs[:, 2], dirs[:, 1], -dirs[:, 0]
+    k -= np.swapaxes(k, 1, 2)
+    k = np.concatenate([k, -k])
+    return k, k @ k
+
+
+def _descend(x, frames, *, steps: int = _STEPS, delta: float = 0.03):
     """Local descent of the box volume over rotations, from several start frames at once.
 
-    Each step tries the rotations by ±δ about the frame's axes and their diagonals, keeps the best if
-    it shrinks the box and halves δ otherwise (δ from 0.05 rad down to ~1e-13).
+    Each step tries rotations by ±δ about the frame's axes and their diagonals (in the
+    frame's own coordinates, so a trial is nine elementwise products), keeps the best if
+    it shrinks the box and halves δ otherwise (δ from 0.03 rad down to ~3e-8).
     """
     n, s = frames.shape[:2]
-    vol = _box_volume(x, frames)
+    y = np.einsum("nsad,vnd->vnsa", frames, np.moveaxis(x, 1, 0))  # (V, n, s, 3) frame coordinates
+    vol = np.prod(_ptp0(y), axis=-1)
     d = np.full((n, s), delta)
+    k1, k2 = _generators()                                # (G, 3, 3)
     eye = np.eye(3)
-    # rotation axes: the frame's three axes and the six diagonals between two of them
-    dirs = np.vstack([np.eye(3), (np.eye(3)[[0, 0, 1]] + np.eye(3)[[1, 2, 2]]) / np.sqrt(2),
-                      (np.eye(3)[[0, 0, 1]] - np.eye(3)[[1, 2, 2]]) / np.sqrt(2)])
-    skew = np.zeros((len(dirs), 3, 3))
-    skew[:, 0, 1], skew[:, 0, 2], skew[:, 1, 2] = -dirs[:, 2], dirs[:, 1], -dirs[:, 0]
-    skew -= np.swapaxes(skew, 1, 2)
-    gens = np.concatenate([skew, -skew])  # (18, 3, 3)
-    ng = len(gens)
     for _ in range(steps):
-        sn, cs = np.sin(d)[..., None, None, None], (1 - np.cos(d))[..., None, None, None]
-        rot = eye + sn * gens + cs * (gens @ gens)  # (n, s, 18, 3, 3) Rodrigues
-        cand = rot @ frames[:, :, None]  # rows rotated within the frame
-        cv = _box_volume(x, cand.reshape(n, s * ng, 3, 3)).reshape(n, s, ng)
+        g = eye + np.sin(d)[..., None, None, None] * k1 + (1 - np.cos(d))[..., None, None, None] * k2
+        # (V, n, s, G, 3): rotated coordinates, summed over the three input axes
+        yr = (g[..., 0] * y[:, :, :, None, None, 0] + g[..., 1] * y[:, :, :, None, None, 1]
+              + g[..., 2] * y[:, :, :, None, None, 2])
+        cv = np.prod(_ptp0(yr), axis=-1)                  # (n, s, G)
         j = cv.argmin(axis=2)
         bestv = np.take_along_axis(cv, j[..., None], axis=2)[..., 0]
         better = bestv < vol
-        pick = np.take_along_axis(cand, j[..., None, None, None], axis=2)[:, :, 0]
-        frames = np.where(better[..., None, None], pick, frames)
+        gj = np.take_along_axis(g, j[..., None, None, None], axis=2)[:, :, 0]
+        ybest = np.take_along_axis(yr, j[None, ..., None, None], axis=3)[:, :, :, 0]
+        y = np.where(better[None, ..., None], ybest, y)
+        frames = np.where(better[..., None, None], gj @ frames, frames)
         vol = np.where(better, bestv, vol)
         d = np.where(better, d, d / 2)
     # re-orthonormalize (rounding drift over the steps)
