@@ -15,9 +15,9 @@
   second axis: this solves the face-flush case exactly. The ``_STARTS`` best boxes
   are then refined by a descent over rotations (±δ about the box's axes and their
   diagonals, δ halved when nothing helps). The answer is always a valid enclosing
-  box; it is exact in the face-flush case and, on cut-model cells, within ~2% of
-  (and mostly below) the best of 20,000 random orientations (the tests check it
-  is never worse than 4000).
+  box; it is exact in the face-flush case and, on cut-model cells, at or below the
+  best of 20,000 random orientations for ~97% of them and within 7% for the rest
+  (the tests check it is never worse than 4000 random orientations on random hulls).
 - :func:`min_projected_area`: P, the smallest area of the orthogonal projection.
   The projected area along u is ½ Σ A_j |n_j · u|, linear on each cell of the
   arrangement of the great circles n_j · u = 0 and positive, so its minimum over

@@ -269,3 +269,20 @@ def test_cut_model_cells_exact_faces_agree_with_recomputed_hulls():
         assert a[key] == pytest.approx(b[key], rel=1e-9, abs=1e-15), key
     assert a["volume"] == pytest.approx(cells.volume, rel=1e-9)
     assert a["simple"].all() and np.array_equal(a["v"], 2 * a["f"] - 4)  # cut cells are simple
+
+
+def test_class_counts_of_simple_polyhedra_in_the_cut_model():
+    # simple polyhedra with f = 4, 5, 6, 7, 8 faces come in 1, 1, 2, 5, 14 combinatorial classes
+    # (duals of the simplicial ones); cut-model cells are simple, so no more may appear
+    from collections import Counter
+
+    from mosaic3d import concat_cells, cut_model
+    from mosaic3d.combinatorics import class_histogram, class_keys
+    from mosaic3d.polyhedra import from_cells
+
+    rng = np.random.default_rng(0)
+    p = from_cells(concat_cells([cut_model(30, rng=rng) for _ in range(3)]))
+    hist = class_histogram(class_keys(p), p.n_faces)
+    per_f = Counter(int(k.split(".")[0]) for k in hist)
+    assert [per_f[f] for f in (4, 5, 6, 7)] == [1, 1, 2, 5]
+    assert 10 <= per_f[8] <= 14
