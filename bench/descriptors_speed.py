@@ -80,9 +80,9 @@ def main() -> None:
         one = part.take([i])
         describe(from_points([one.vertices])[0])
     t_loop = (time.perf_counter() - t0) / nb
-    per_vec = t_all / len(p)
+    per_vec = t_all / len(p) + t_hull  # same work as the baseline: hull and all descriptors
     print(f"hull from vertices: {1e6 * t_hull:.0f} µs/fragment; one-at-a-time baseline "
-          f"{1e3 * t_loop:.1f} ms/fragment; vectorized {1e6 * per_vec:.0f} µs/fragment "
+          f"{1e3 * t_loop:.1f} ms/fragment; vectorized with hulls {1e6 * per_vec:.0f} µs/fragment "
           f"({t_loop / per_vec:.0f}× faster)")
 
     # σ0 jitter: trials K against the stability of S and U, and time
@@ -120,8 +120,9 @@ def main() -> None:
             + table(["descriptors", "seconds", "µs / fragment"], rows)
             + f"\n\nHull recomputed from the vertices only (`--cells` of vertices + offsets, meshes): "
               f"{1e6 * t_hull:.0f} µs / fragment more. One fragment at a time through the same code "
-              f"(naive baseline, {nb} fragments): {1e3 * t_loop:.1f} ms / fragment, "
-              f"{t_loop / per_vec:.0f}× slower than the vectorized run.\n\n"
+              f"(naive baseline, hull + all descriptors, {nb} fragments): {1e3 * t_loop:.1f} ms / fragment, "
+              f"{t_loop / per_vec:.1f}× the vectorized run with hulls ({1e6 * per_vec:.0f} µs / fragment; "
+              f"the smallest box dominates both).\n\n"
               f"σ0 = 0.05 jitter on {len(jp):,} fragments (exact S̄ = {exact['S'].mean():.3f}, "
               f"Ū = {exact['U'].mean():.3f}; agreement = fraction of fragments whose count equals "
               f"the K = 400 count):\n\n"
