@@ -185,12 +185,19 @@ REAL_BINS = {"y1": (0.0, 1.0, 0.05), "y2": (0.0, 1.0, 0.05), "Y1": (0.0, 1.0, 0.
 
 
 def binned(values, low, high, width) -> dict:
-    """Counts in bins of ``width`` from ``low``, keyed by the bin's lower edge (as a string)."""
+    """Counts in bins of ``width`` from ``low``, keyed by the bin's lower edge (``"0.05"``).
+
+    Keys keep two decimals so that they never read back as integers (the report's
+    integer histograms of f, v, S, U are keyed by int).
+
+    >>> binned([0.01, 0.07, 0.99], 0.0, 1.0, 0.5)
+    {'0.00': 2, '0.50': 1}
+    """
     values = np.asarray(values, float)
     nb = int(round((high - low) / width))
     idx = np.clip(np.floor((values - low) / width).astype(int), 0, nb - 1)
     counts = np.bincount(idx, minlength=nb)
-    return {f"{low + i * width:g}": int(c) for i, c in enumerate(counts)}
+    return {f"{low + i * width:.2f}": int(c) for i, c in enumerate(counts)}
 
 
 def descriptor_report(table: dict, *, angles_: dict | None = None, names=None, label: str = "",

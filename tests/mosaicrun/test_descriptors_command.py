@@ -101,3 +101,23 @@ def test_unknown_descriptor_and_no_input(capsys):
     assert main(["descriptors", "x.stl", "--descriptors", "S,bogus"]) == 2
     assert "unknown descriptor 'bogus'" in capsys.readouterr().err
     assert main(["descriptors"]) == 2
+
+
+def test_cells_written_by_mosaic_cut(tmp_path):
+    from globalchart.report import read_report
+    from mosaic3d import load_cells
+
+    cells = tmp_path / "cut.npz"
+    assert main(["cut", "--planes", "12", "--seed", "3", "--cells", str(cells), "--json",
+                 str(tmp_path / "cut.json")]) == 0
+    out = tmp_path / "d.json"
+    assert main(["descriptors", "--cells", str(cells), "--json", str(out)]) == 0
+    r = read_report(out)
+    c = load_cells(cells)
+    assert r.n_fragments == c.n_cells
+    assert [f["f"] for f in r.extra["fragments"]] == c.f.tolist()
+    assert [f["v"] for f in r.extra["fragments"]] == c.v.tolist()
+    assert [f["volume"] for f in r.extra["fragments"]] == pytest.approx(c.volume.tolist(), rel=1e-9)
+    assert r.f_mean == pytest.approx(read_report(tmp_path / "cut.json").f_mean)
+    assert all(f["simple"] and f["poincare"] == 2 for f in r.extra["fragments"])
+    assert isinstance(next(iter(r.histograms["y1"])), str)  # real-valued bins keep string keys

@@ -67,3 +67,22 @@ def test_fit_bad_field_file(tmp_path, capsys):
     err = capsys.readouterr().err
     assert "unknown column 'weight'" in err and len(err.strip().splitlines()) == 1
     assert not (tmp_path / "x.json").exists()
+
+
+def test_fit_large_dataset_columns_only(tmp_path):
+    # the paper's large data set has m, y1, y2, S, U but no f, v: the report places the best model
+    from mosaic3d.fit import model_polyhedra, prepare_model, synthetic_field
+
+    s = prepare_model(model_polyhedra("cut", n_planes=15, rng=8), name="cut", sigma0_grid=(0.05,),
+                      A0_grid=(0.0,), trials=20, rng=1)
+    d = synthetic_field(s, m0=1e-4, sigma0=0.05, A0=0.0, n=120, rng=2, columns=("y1", "y2", "S", "U"))
+    path = tmp_path / "large.csv"
+    path.write_text("y1,y2,S,U\n" + "".join(f"{d['y1'][i]:.5f},{d['y2'][i]:.5f},{d['S'][i]},{d['U'][i]}\n"
+                                            for i in range(120)))
+    out = tmp_path / "fit.json"
+    assert main(["fit", str(path), "--model", "cut", "--planes", "15", "--trials", "20",
+                 "--m0", "1e-5,1e-4", "--sigma0", "0,0.05", "--A0", "0", "--json", str(out)]) == 0
+    r = json.loads(out.read_text())
+    assert r["label"] == "cut model fitted to field data" and r["field_columns"] == ["y1", "y2", "S", "U"]
+    assert set(r["fits"]["cut"]["r2"]) == {"y1", "y2", "S", "U"}
+    assert r["n_fragments"] == r["fits"]["cut"]["n_selected"]
