@@ -15,9 +15,12 @@
   second axis: this solves the face-flush case exactly. The ``_STARTS`` best boxes
   are then refined by a descent over rotations (±δ about the box's axes and their
   diagonals, δ halved when nothing helps). The answer is always a valid enclosing
-  box; it is exact in the face-flush case and, on cut-model cells, at or below the
-  best of 20,000 random orientations for ~97% of them and within 7% for the rest
-  (the tests check it is never worse than 4000 random orientations on random hulls).
+  box; it is exact in the face-flush case. On cut-model cells, against a far
+  costlier search (10 starts, 6 cone samples, 30 steps), 6% of the boxes come out
+  more than 1% larger (at most 9%) and 3.5% have Y1 or Y2 off by more than 0.05:
+  the smallest box is ill-conditioned where several orientations have almost the
+  same volume. The tests check the box is never worse than the best of 4000
+  random orientations on random hulls.
 - :func:`min_projected_area`: P, the smallest area of the orthogonal projection.
   The projected area along u is ½ Σ A_j |n_j · u|, linear on each cell of the
   arrangement of the great circles n_j · u = 0 and positive, so its minimum over
@@ -35,8 +38,8 @@ from .polyhedra import Polyhedra
 __all__ = ["geological_axes", "min_volume_box", "min_projected_area"]
 
 _BUDGET = 3_000_000  # floats in the largest temporary array of a chunk
-_STARTS = 3  # best enumerated frames refined by local descent
-_ARC = 2     # first axes sampled inside each edge's normal cone
+_STARTS = 4  # best enumerated frames refined by local descent
+_ARC = 4     # first axes sampled inside each edge's normal cone
 _STEPS = 16  # descent steps
 
 
@@ -228,13 +231,14 @@ def _generators():
     return k, k @ k
 
 
-def _descend(x, frames, *, steps: int = _STEPS, delta: float = 0.03):
+def _descend(x, frames, *, steps: int | None = None, delta: float = 0.03):
     """Local descent of the box volume over rotations, from several start frames at once.
 
     Each step tries rotations by ±δ about the frame's axes and their diagonals (in the
     frame's own coordinates, so a trial is nine elementwise products), keeps the best if
     it shrinks the box and halves δ otherwise (δ from 0.03 rad down to ~3e-8).
     """
+    steps = _STEPS if steps is None else steps
     n, s = frames.shape[:2]
     y = np.einsum("nsad,vnd->vnsa", frames, np.moveaxis(x, 1, 0))  # (V, n, s, 3) frame coordinates
     vol = np.prod(_ptp0(y), axis=-1)
