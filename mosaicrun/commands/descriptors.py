@@ -24,6 +24,7 @@ def add_arguments(parser) -> None:
                         help="coplanarity tolerance relative to size for merging triangles into faces "
                              "(default 1e-9; ~1e-3 for noisy scans)")
     parser.add_argument("--tables", metavar="DIR", help="write fragments.csv (one row per fragment) here")
+    parser.add_argument("--plot", metavar="PNG", help="histograms of f, v, S, U, y1, y2 and of all angles α, β")
     add_json_option(parser)
 
 
@@ -45,10 +46,11 @@ def run(args) -> int:
         raise MosaicInputError("give at least one FILE or --cells X.npz")
     names = check_descriptors(args.descriptors.split(",")) if args.descriptors else None
     tables = _check_tables(args.tables)
-    if args.json and args.json != "-":
-        from globalchart._io import check_writable
+    from globalchart._io import check_writable
 
-        check_writable(args.json)
+    for out in (None if args.json == "-" else args.json, getattr(args, "plot", None)):
+        if out:
+            check_writable(out)
     t0 = time.perf_counter()
     frags = FragmentSet()
     for f in files:
@@ -77,6 +79,10 @@ def run(args) -> int:
                                warnings=warnings)
     if tables:
         _write_table(tables / "fragments.csv", table, frags.names)
+    if getattr(args, "plot", None):
+        from mosaic3d._plots import descriptor_figure, save_figure
+
+        save_figure(descriptor_figure(table, ang, title=label), args.plot)
     emit_report(report, args.json)
     return 0
 
@@ -131,6 +137,7 @@ def demo(out_dir):
     class A:  # the parsed arguments of: mosaic descriptors --cells ... --json ...
         files, cells, descriptors, density, tol, tables, json = [], [str(cells_path)], None, 1.0, None, None, \
             str(json_path)
+        plot = str(out_dir / "descriptors_cut20.png")
 
     run(A)
-    return [json_path], []
+    return [json_path], [out_dir / "descriptors_cut20.png"]

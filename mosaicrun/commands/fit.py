@@ -109,7 +109,7 @@ def run(args) -> int:
                                        timings=timings, extra=extra)
         chart_reports = reports
     if args.plot:
-        from mosaic3d._fitplot import fit_figure, save_figure
+        from mosaic3d._plots import fit_figure, save_figure
 
         save_figure(fit_figure(fits, title=f"{args.field}: {extra['n_field']} fragments"), args.plot)
     if args.chart:

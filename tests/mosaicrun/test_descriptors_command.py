@@ -30,7 +30,8 @@ def files(tmp_path):
 def test_meshes_cells_and_csv(files, capsys):
     out = files / "r.json"
     rc = main(["descriptors", str(files / "two.stl"), str(files / "ring.obj"), str(files / "v.csv"),
-               "--cells", str(files / "bare.npz"), "--tables", str(files / "tab"), "--json", str(out)])
+               "--cells", str(files / "bare.npz"), "--tables", str(files / "tab"), "--json", str(out),
+               "--plot", str(files / "d.png")])
     assert rc == 0
     r = json.loads(out.read_text())
     names = [f["name"] for f in r["fragments"]]
@@ -50,6 +51,7 @@ def test_meshes_cells_and_csv(files, capsys):
     with open(files / "tab" / "fragments.csv") as fh:
         rows = list(csv.DictReader(fh))
     assert [row["name"] for row in rows] == names and int(rows[0]["U"]) == 8
+    assert (files / "d.png").stat().st_size > 1000
 
 
 def test_descriptor_subset_computes_only_those(files):

@@ -1,4 +1,4 @@
-"""Field against model histograms, one panel per descriptor (like the paper's Figs. S11–S12)."""
+"""Pictures: field against model histograms (Figs. S11–S12) and a descriptor table's histograms."""
 
 from __future__ import annotations
 
@@ -53,3 +53,43 @@ def save_figure(fig, path) -> None:
     with atomic_path(path) as tmp:
         fig.savefig(tmp, dpi=120)
     plt.close(fig)
+
+
+def descriptor_figure(table: dict, angles_: dict | None = None, *, title: str = ""):
+    """Histograms of a descriptor table: f, v, S, U, y1, y2 (Y1, Y2) and all angles α, β (Fig. S12 M/N)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    panels = [c for c in ("f", "v", "S", "U", "y1", "y2", "Y1", "Y2") if c in table]
+    if angles_ is not None:
+        panels.append("angles")
+    ncol = min(max(len(panels), 1), 4)
+    nrow = int(np.ceil(len(panels) / ncol)) if panels else 1
+    fig, axs = plt.subplots(nrow, ncol, figsize=(3.4 * ncol, 2.8 * nrow), squeeze=False)
+    for ax, name in zip(axs.ravel(), panels):
+        if name == "angles":
+            bins = np.arange(0, 181, 5)
+            ax.hist(np.degrees(angles_["alpha"]), bins=bins, density=True, histtype="step", lw=1.6,
+                    label="dihedral α")
+            ax.hist(np.degrees(angles_["beta"]), bins=bins, density=True, histtype="step", lw=1.6,
+                    label="face β")
+            ax.axvline(90, color="#b8860b", ls="--", lw=1)
+            ax.set_xlabel("angle (degrees)")
+            ax.legend(fontsize=7)
+        elif name in ("f", "v", "S", "U"):
+            vals = np.asarray(table[name], int)
+            ax.hist(vals, bins=np.arange(vals.min() - 0.5, vals.max() + 1.5), density=True, color="#1f77b4")
+            ax.set_xlabel(_LABELS.get(name, name))
+        else:
+            ax.hist(np.asarray(table[name], float), bins=np.linspace(0, 1, 21), density=True, color="#2ca02c")
+            ax.set_xlabel(_LABELS.get(name, name if name not in ("Y1", "Y2") else f"{name} (smallest box)"))
+        ax.set_ylabel("density")
+    for ax in axs.ravel()[len(panels):]:
+        ax.axis("off")
+    n = len(table["f"])
+    fig.suptitle(f"{title + ': ' if title else ''}{n} fragment(s), f̄ = {np.mean(table['f']):.2f}, "
+                 f"v̄ = {np.mean(table['v']):.2f}", fontsize=9)
+    fig.tight_layout()
+    return fig
