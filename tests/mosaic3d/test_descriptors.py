@@ -286,3 +286,26 @@ def test_class_counts_of_simple_polyhedra_in_the_cut_model():
     per_f = Counter(int(k.split(".")[0]) for k in hist)
     assert [per_f[f] for f in (4, 5, 6, 7)] == [1, 1, 2, 5]
     assert 10 <= per_f[8] <= 14
+
+
+def test_invariants_on_random_bodies_hypothesis():
+    from hypothesis import given, settings
+    from hypothesis import strategies as st
+
+    @settings(max_examples=25, deadline=None)
+    @given(st.integers(5, 40), st.integers(0, 2**32 - 1), st.floats(0.2, 5.0))
+    def check(n, seed, stretch):
+        rng = np.random.default_rng(seed)
+        q = _solids.random_hull(n, rng) * [stretch, 1, 1 / stretch]
+        rot = _solids.rotation(rng)
+        p, _ = from_points([q, q @ rot.T * 2.0 + 3.0])
+        t = describe(p, descriptors=["edges", "S", "U", "y1", "y2", "volume", "class", "P"])
+        assert np.array_equal(t["v"] - t["edges"] + t["f"], [2, 2])     # Euler
+        assert np.array_equal(t["poincare"], [2, 2])                     # Poincaré–Hopf
+        assert t["S"][0] == t["S"][1] and t["U"][0] == t["U"][1]        # similarity invariance
+        assert t["class"][0] == t["class"][1]
+        assert t["volume"][1] == pytest.approx(8 * t["volume"][0], rel=1e-9)
+        assert t["P"][1] == pytest.approx(4 * t["P"][0], rel=1e-9)
+        assert (t["y1"] == pytest.approx(t["y1"][::-1], rel=1e-9)) and (0 < t["y1"][0] <= t["y2"][0] <= 1)
+
+    check()
