@@ -28,11 +28,32 @@ class FragmentSet:
     points: list = field(default_factory=list)
     names: list = field(default_factory=list)
     hull_excess: list = field(default_factory=list)  # (hull volume − mesh volume) / mesh volume
+    # False for model cells: a sliver too thin for a hull is skipped (and counted), not refused
+    strict: list = field(default_factory=list)
 
     def extend(self, other: "FragmentSet") -> None:
         self.points += other.points
         self.names += other.names
         self.hull_excess += other.hull_excess
+        self.strict += other.strict or [True] * len(other.points)
+
+    def polyhedra(self, *, tol: float, progress=None):
+        """Hulls of all fragments: (Polyhedra, names kept, hull_excess kept, number skipped).
+
+        A degenerate mesh or CSV body raises :class:`MosaicInputError` naming it; a
+        degenerate model cell (a sliver) is skipped.
+        """
+        from .polyhedra import from_points
+
+        strict = self.strict or [True] * len(self.points)
+        polys, kept = from_points(self.points, names=self.names, tol=tol, on_degenerate="skip",
+                                  progress=progress)
+        for i in np.flatnonzero(~kept):
+            if strict[i]:
+                from_points([self.points[i]], names=[self.names[i]], tol=tol)  # raises, naming it
+        names = [n for n, k in zip(self.names, kept) if k]
+        excess = [e for e, k in zip(self.hull_excess, kept) if k]
+        return polys, names, excess, int((~kept).sum())
 
 
 def read_fragments(path) -> FragmentSet:
@@ -151,6 +172,7 @@ def read_cells_file(path) -> FragmentSet:
         out.points.append(verts[off[i]:off[i + 1]])
         out.names.append(f"{path.name} cell {i}")
         out.hull_excess.append(0.0)
+        out.strict.append(False)
     return out
 
 

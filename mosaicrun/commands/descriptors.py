@@ -37,7 +37,6 @@ def run(args) -> int:
     from mosaic3d import _desc_tol
     from mosaic3d.descriptors import angles, check_descriptors, describe, descriptor_report
     from mosaic3d.fragments_io import FragmentSet, read_fragments
-    from mosaic3d.polyhedra import from_points
 
     from .._common import emit_report, progress
 
@@ -57,16 +56,21 @@ def run(args) -> int:
         frags.extend(read_fragments(f))
     t1 = time.perf_counter()
     tol = _desc_tol.COPLANAR if args.tol is None else args.tol
-    polys, _ = from_points(frags.points, names=frags.names, tol=tol,
-                           progress=lambda it, total: progress(it, total=total, desc="hulls", unit="fragment"))
+    polys, kept_names, excess, skipped = frags.polyhedra(
+        tol=tol, progress=lambda it, total: progress(it, total=total, desc="hulls", unit="fragment"))
+    if not len(polys):
+        raise MosaicInputError("no fragment has a 3D convex hull (all cells are degenerate slivers)")
     t2 = time.perf_counter()
     table = describe(polys, descriptors=names, density=args.density)
     import numpy as np
 
-    table["hull_excess"] = np.asarray(frags.hull_excess, float)
+    table["hull_excess"] = np.asarray(excess, float)
     ang = angles(polys) if names is None or {"alpha", "beta"} & set(names) else None
     t3 = time.perf_counter()
     warnings = []
+    if skipped:
+        warnings.append(f"{skipped} cell(s) of the cells file(s) were skipped: too thin for a 3D hull "
+                        f"(slivers below the tolerance {tol:g} of their size)")
     nonconvex = int((table["hull_excess"] > 1e-6).sum())
     if nonconvex:
         warnings.append(f"{nonconvex} fragment(s) were not convex and were replaced by their convex hull "
@@ -74,11 +78,11 @@ def run(args) -> int:
     label = Path(files[0]).stem if len(files) == 1 else f"{len(files)} files"
     params = {"files": [str(f) for f in files], "descriptors": list(names or check_descriptors(None)),
               "density": args.density, "tol": tol, "version": __version__}
-    report = descriptor_report(table, angles_=ang, names=frags.names, label=label, params=params,
+    report = descriptor_report(table, angles_=ang, names=kept_names, label=label, params=params,
                                timings={"read": t1 - t0, "hulls": t2 - t1, "descriptors": t3 - t2},
                                warnings=warnings)
     if tables:
-        _write_table(tables / "fragments.csv", table, frags.names)
+        _write_table(tables / "fragments.csv", table, kept_names)
     if getattr(args, "plot", None):
         from mosaic3d._plots import descriptor_figure, save_figure
 

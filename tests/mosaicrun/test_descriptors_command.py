@@ -123,3 +123,14 @@ def test_cells_written_by_mosaic_cut(tmp_path):
     assert r.f_mean == pytest.approx(read_report(tmp_path / "cut.json").f_mean)
     assert all(f["simple"] and f["poincare"] == 2 for f in r.extra["fragments"])
     assert isinstance(next(iter(r.histograms["y1"])), str)  # real-valued bins keep string keys
+
+
+def test_sliver_cells_are_skipped_with_a_warning(tmp_path):
+    cube = _solids.cube()
+    sliver = cube * [1, 1, 1e-13]
+    np.savez(tmp_path / "s.npz", vertices=np.vstack([cube, sliver]), offsets=np.array([0, 8, 16]))
+    out = tmp_path / "r.json"
+    assert main(["descriptors", "--cells", str(tmp_path / "s.npz"), "--json", str(out)]) == 0
+    r = json.loads(out.read_text())
+    assert r["n_fragments"] == 1 and [f["name"] for f in r["fragments"]] == ["s.npz cell 0"]
+    assert any("1 cell(s)" in w and "skipped" in w for w in r["warnings"])
