@@ -13,14 +13,15 @@
   along an edge of the projected hull (Freeman–Shapira), and those are projections
   of the polyhedron's edges, so every projected edge direction is tried as the
   second axis: this solves the face-flush case exactly. The ``_STARTS`` best boxes
-  are then refined by a descent over rotations (±δ about the box's axes and their
-  diagonals, δ halved when nothing helps). The answer is always a valid enclosing
-  box; it is exact in the face-flush case. On cut-model cells, against a far
-  costlier search (10 starts, 6 cone samples, 30 steps), 6% of the boxes come out
-  more than 1% larger (at most 9%) and 3.5% have Y1 or Y2 off by more than 0.05:
-  the smallest box is ill-conditioned where several orientations have almost the
-  same volume. The tests check the box is never worse than the best of 4000
-  random orientations on random hulls.
+  are refined: those from an edge's normal cone by a golden-section search along
+  that cone (the edge-flush family), then all by a descent over rotations (±δ about
+  the box's axes and their diagonals, δ halved when nothing helps). The answer is
+  always a valid enclosing box, exact in the face-flush case. On cut-model cells,
+  against a far costlier search (10 starts, 6 cone samples, 30 steps), 3.5% of the
+  boxes come out more than 1% larger (at most 7%) and 2.7% have Y1 or Y2 off by
+  more than 0.05: the smallest box is ill-conditioned where several orientations
+  have almost the same volume. The tests check the box is never worse than the
+  best of 4000 random orientations on random hulls.
 - :func:`min_projected_area`: P, the smallest area of the orthogonal projection.
   The projected area along u is ½ Σ A_j |n_j · u|, linear on each cell of the
   arrangement of the great circles n_j · u = 0 and positive, so its minimum over
@@ -41,6 +42,7 @@ _BUDGET = 3_000_000  # floats in the largest temporary array of a chunk
 _STARTS = 4  # best enumerated frames refined by local descent
 _ARC = 4     # first axes sampled inside each edge's normal cone
 _STEPS = 16  # descent steps
+_ARC_ITERS = 12  # golden-section steps along an edge cone
 
 
 def _pad_index(starts, counts, width):
@@ -191,6 +193,13 @@ def min_volume_box(p: Polyhedra) -> dict:
         fw = w[r, iw]
         fu = (ed[r, ie] - ew[r, iw, ie][..., None] * fw) / safe[r, iw, ie][..., None]
         frames = np.stack([fw, fu, np.cross(fw, fu)], axis=2)         # (n, s, 3, 3)
+        # starts from an edge's normal cone: search that O'Rourke family (first face flush
+        # with edge i, second axis from edge j) along the cone before the descent
+        arc = iw >= fm + em
+        if arc.any():
+            ii = np.where(arc, (iw - fm - em) // _ARC, 0)
+            frames = np.where(arc[..., None, None],
+                              _arc_search(x, n1[r, ii], n2[r, ii], ang[r, ii, 0, 0], ed[r, ie]), frames)
         frames, fvol = _descend(x, frames)
         pick = fvol.argmin(axis=1)
         ax = frames[np.arange(len(idx)), pick]
@@ -218,6 +227,41 @@ def _box_volume(x, frames):
     """Volumes of the boxes with axes ``frames`` (n, s, 3, 3) around the points x (n, V, 3)."""
     proj = frames @ np.swapaxes(x, 1, 2)[:, None]
     return np.prod(proj.max(-1) - proj.min(-1), axis=-1)
+
+
+def _arc_frames(n1, n2, ang, ej, tau):
+    """Frames with first axis slerp(n1, n2, τ) and second axis along ej projected off it."""
+    sa = np.maximum(np.sin(ang), 1e-300)[..., None]
+    w = (np.sin((1 - tau) * ang)[..., None] * n1 + np.sin(tau * ang)[..., None] * n2) / sa
+    u = ej - np.einsum("nsd,nsd->ns", ej, w)[..., None] * w
+    u /= np.maximum(np.linalg.norm(u, axis=-1, keepdims=True), 1e-300)
+    return np.stack([w, u, np.cross(w, u)], axis=2)
+
+
+def _arc_search(x, n1, n2, ang, ej, *, iters: int | None = None):
+    """Golden-section search of the box volume over τ ∈ [0, 1] of each start's edge cone."""
+    iters = _ARC_ITERS if iters is None else iters
+    gr = (np.sqrt(5) - 1) / 2
+    lo, hi = np.zeros(ang.shape), np.ones(ang.shape)
+    c, d = hi - gr * (hi - lo), lo + gr * (hi - lo)
+    fc = _box_volume(x, _arc_frames(n1, n2, ang, ej, c))
+    fd = _box_volume(x, _arc_frames(n1, n2, ang, ej, d))
+    for _ in range(iters):
+        left = fc < fd
+        hi = np.where(left, d, hi)
+        lo = np.where(left, lo, c)
+        c_new = hi - gr * (hi - lo)
+        d_new = lo + gr * (hi - lo)
+        # one new evaluation per bracket: the surviving interior point is reused
+        probe = np.where(left, c_new, d_new)
+        fp = _box_volume(x, _arc_frames(n1, n2, ang, ej, probe))
+        c2 = np.where(left, c_new, d)
+        fc2 = np.where(left, fp, fd)
+        d2 = np.where(left, c, d_new)
+        fd2 = np.where(left, fc, fp)
+        c, fc, d, fd = c2, fc2, d2, fd2
+    tau = np.where(fc < fd, c, d)
+    return _arc_frames(n1, n2, ang, ej, tau)
 
 
 def _generators():
