@@ -8,7 +8,7 @@
   calipers, then local descent*. By O'Rourke's theorem the optimal box has a face
   flush with a hull face, or two adjacent faces each containing a hull edge (its
   normals then lie in those edges' normal cones). First axes tried: every face
-  normal, every edge direction and ``_ARC`` points inside every edge's normal cone.
+  normal and ``_ARC`` points inside every edge's normal cone.
   For each first axis the smallest rectangle around the projection has a side
   along an edge of the projected hull (Freeman–Shapira), and those are projections
   of the polyhedron's edges, so every projected edge direction is tried as the
@@ -17,8 +17,8 @@
   that cone (the edge-flush family), then all by a descent over rotations (±δ about
   the box's axes and their diagonals, δ halved when nothing helps). The answer is
   always a valid enclosing box, exact in the face-flush case. On cut-model cells,
-  against a far costlier search (10 starts, 6 cone samples, 30 steps), 3.5% of the
-  boxes come out more than 1% larger (at most 7%) and 2.7% have Y1 or Y2 off by
+  against a far costlier search (10 starts, 6 cone samples, 30 steps), 3% of the
+  boxes come out more than 1% larger (at most 6%) and 2.5% have Y1 or Y2 off by
   more than 0.05: the smallest box is ill-conditioned where several orientations
   have almost the same volume. The tests check the box is never worse than the
   best of 4000 random orientations on random hulls.
@@ -41,8 +41,9 @@ __all__ = ["geological_axes", "min_volume_box", "min_projected_area"]
 _BUDGET = 3_000_000  # floats in the largest temporary array of a chunk
 _STARTS = 4  # best enumerated frames refined by local descent
 _ARC = 4     # first axes sampled inside each edge's normal cone
-_STEPS = 16  # descent steps
+_STEPS = 12  # descent steps (δ from 0.03 rad down to 7e-6)
 _ARC_ITERS = 12  # golden-section steps along an edge cone
+_EDGE_AXES = False  # also try every edge direction as a box axis
 
 
 def _pad_index(starts, counts, width):
@@ -162,7 +163,8 @@ def min_volume_box(p: Polyhedra) -> dict:
         ang = np.arccos(np.clip(np.einsum("ned,ned->ne", n1, n2), -1, 1))[..., None, None]
         sl = (np.sin((1 - tau)[:, None] * ang) * n1[:, :, None] + np.sin(tau[:, None] * ang) * n2[:, :, None])
         sl = (sl / np.maximum(np.sin(ang), 1e-300)).reshape(len(idx), em * _ARC, 3)
-        w = np.concatenate([nrm, ed, sl], axis=1)                     # (n, W, 3) first axis
+        ea = em if _EDGE_AXES else 0
+        w = np.concatenate([nrm, ed[:, :ea], sl], axis=1)             # (n, W, 3) first axis
         # second axis u ∝ e − (e·w) w, third t = w × u; projections as elementwise products
         # of (V, n, W, E) arrays, vertex axis first so that the extents are V − 1 elementwise
         # max/min (numpy's reductions over a short last axis dominate the run time otherwise)
@@ -173,7 +175,7 @@ def min_volume_box(p: Polyhedra) -> dict:
         un = np.linalg.norm(np.cross(w[:, :, None], ed[:, None]), axis=-1)  # |u|, accurate when small
         # padded normals and edges repeat the cell's last one: leave them out
         wvalid = np.concatenate([np.arange(fm)[None, :] < nf[idx][:, None],
-                                 np.arange(em)[None, :] < ne[idx][:, None],
+                                 np.arange(ea)[None, :] < ne[idx][:, None],
                                  np.repeat(np.arange(em)[None, :] < ne[idx][:, None], _ARC, axis=1)],
                                 axis=1)
         evalid = np.arange(em)[None, :] < ne[idx][:, None]
@@ -195,9 +197,9 @@ def min_volume_box(p: Polyhedra) -> dict:
         frames = np.stack([fw, fu, np.cross(fw, fu)], axis=2)         # (n, s, 3, 3)
         # starts from an edge's normal cone: search that O'Rourke family (first face flush
         # with edge i, second axis from edge j) along the cone before the descent
-        arc = iw >= fm + em
+        arc = iw >= fm + ea
         if arc.any():
-            ii = np.where(arc, (iw - fm - em) // _ARC, 0)
+            ii = np.where(arc, (iw - fm - ea) // _ARC, 0)
             frames = np.where(arc[..., None, None],
                               _arc_search(x, n1[r, ii], n2[r, ii], ang[r, ii, 0, 0], ed[r, ie]), frames)
         frames, fvol = _descend(x, frames)
@@ -280,7 +282,7 @@ def _descend(x, frames, *, steps: int | None = None, delta: float = 0.03):
 
     Each step tries rotations by ±δ about the frame's axes and their diagonals (in the
     frame's own coordinates, so a trial is nine elementwise products), keeps the best if
-    it shrinks the box and halves δ otherwise (δ from 0.03 rad down to ~3e-8).
+    it shrinks the box and halves δ otherwise (δ from 0.03 rad, halved at most ``_STEPS`` times).
     """
     steps = _STEPS if steps is None else steps
     n, s = frames.shape[:2]
