@@ -14,10 +14,10 @@
   of the polyhedron's edges, so every projected edge direction is tried as the
   second axis: this solves the face-flush case exactly. The ``_STARTS`` best boxes
   are refined: those from an edge's normal cone by a golden-section search along
-  that cone (the edge-flush family), then all by a descent over rotations (±δ about
+  that cone (the edge-flush family), then the best ``_DESCEND`` by a descent over rotations (±δ about
   the box's axes and their diagonals, δ halved when nothing helps). The answer is
   always a valid enclosing box, exact in the face-flush case. On cut-model cells,
-  against a far costlier search (10 starts, 6 cone samples, 30 steps), 3% of the
+  against a far costlier search (10 starts, 6 cone samples, 30 steps), 2% of the
   boxes come out more than 1% larger (at most 6%) and 2.5% have Y1 or Y2 off by
   more than 0.05: the smallest box is ill-conditioned where several orientations
   have almost the same volume. The tests check the box is never worse than the
@@ -39,11 +39,12 @@ from .polyhedra import Polyhedra
 __all__ = ["geological_axes", "min_volume_box", "min_projected_area"]
 
 _BUDGET = 3_000_000  # floats in the largest temporary array of a chunk
-_STARTS = 4  # best enumerated frames refined by local descent
+_STARTS = 5  # best enumerated frames refined (golden section along their edge cone)
 _ARC = 4     # first axes sampled inside each edge's normal cone
 _STEPS = 12  # descent steps (δ from 0.03 rad down to 7e-6)
 _ARC_ITERS = 12  # golden-section steps along an edge cone
-_EDGE_AXES = False  # also try every edge direction as a box axis
+_EDGE_AXES = False
+_DESCEND = 2  # of the starts, how many the rotation descent refines  # also try every edge direction as a box axis
 
 
 def _pad_index(starts, counts, width):
@@ -202,6 +203,9 @@ def min_volume_box(p: Polyhedra) -> dict:
             ii = np.where(arc, (iw - fm - ea) // _ARC, 0)
             frames = np.where(arc[..., None, None],
                               _arc_search(x, n1[r, ii], n2[r, ii], ang[r, ii, 0, 0], ed[r, ie]), frames)
+        if frames.shape[1] > _DESCEND:  # descend from the best few only (the costly part)
+            keep = np.argsort(_box_volume(x, frames), axis=1)[:, :_DESCEND]
+            frames = np.take_along_axis(frames, keep[..., None, None], axis=1)
         frames, fvol = _descend(x, frames)
         pick = fvol.argmin(axis=1)
         ax = frames[np.arange(len(idx)), pick]
