@@ -1,4 +1,4 @@
-"""Convex polytopes, the cut and break models, 3D Voronoi and columnar mosaics, sections."""
+"""Convex polytopes, the cut and break models, 3D Voronoi and columnar mosaics, sections, descriptors."""
 
 from .breakup import break_cells, break_model, break_probability
 from .cells import Cells, concat_cells, export_cells, load_cells, save_cells
@@ -8,6 +8,14 @@ from .polytope import box, euler_characteristic, hull_counts, split, split_each
 from .sections import Section, periodic_section, section, section_report
 from .stats import cluster_interval, ensemble_report, mass_distribution
 from .voronoi import voronoi_cells
+from .polyhedra import Polyhedra, from_cells, from_points
+from .descriptors import DESCRIPTORS, angles, describe, descriptor_report
+from .equilibria import equilibria, jittered_equilibria
+from .axes import geological_axes, min_projected_area, min_volume_box
+from .combinatorics import class_histogram, class_keys
+from .biases import collapse_small_faces, mass_filter
+from .fragments_io import read_fragments
+from .fit import fit_model, prepare_model, read_field_csv, synthetic_field
 
 __all__: list[str] = [
     "Cells", "concat_cells", "export_cells", "load_cells", "save_cells",
@@ -16,4 +24,9 @@ __all__: list[str] = [
     "voronoi_cells", "columnar_cells",
     "Section", "section", "periodic_section", "section_report",
     "cluster_interval", "ensemble_report", "mass_distribution",
+    # shape descriptors, sampling biases, fitting (issue 6)
+    "Polyhedra", "from_cells", "from_points", "DESCRIPTORS", "angles", "describe", "descriptor_report",
+    "equilibria", "jittered_equilibria", "geological_axes", "min_projected_area", "min_volume_box",
+    "class_histogram", "class_keys", "collapse_small_faces", "mass_filter", "read_fragments",
+    "fit_model", "prepare_model", "read_field_csv", "synthetic_field",
 ]
