@@ -4,6 +4,13 @@ import os
 from pathlib import Path
 
 import pytest
+from hypothesis import settings
+
+# Same seed, same bytes: hypothesis draws the same examples on every run unless a
+# developer asks for fresh ones with --hypothesis-profile=explore.
+settings.register_profile("ci", derandomize=True, deadline=None, print_blob=True)
+settings.register_profile("explore", deadline=None, print_blob=True)
+settings.load_profile("ci")
 
 ROOT = Path(__file__).resolve().parents[1]
 # MOSAIC_SHARED_DATA points elsewhere; a git worktree one level deeper finds ../../shared

@@ -4,7 +4,7 @@ import itertools
 
 import numpy as np
 import pytest
-from hypothesis import given, settings, strategies as st
+from hypothesis import example, given, settings, strategies as st
 
 from globalchart.errors import MosaicTypeError, MosaicValueError
 from mosaic3d.cut import cut_cube, random_planes
@@ -21,10 +21,14 @@ def _check_parts(parent, cells, parents, *, generic=True, hull=True):
         assert abs(kids.sum() - parent.volume[i]) <= 1e-12 * parent.volume[i]
     assert np.all(euler_characteristic(cells) == 2)
     assert np.all(cells.f >= 4) and np.all(cells.v >= 4)
+    # every convex polytope lies between the simple and simplicial bounds (no degree-2 vertices)
+    assert np.all(cells.v <= 2 * cells.f - 4) and np.all(cells.f <= 2 * cells.v - 4)
     if generic:
         assert np.all(cells.v == 2 * cells.f - 4)
     if hull:
         for i in range(cells.n_cells):
+            if cells.volume[i] < 1e-9 * cells.volume.max():
+                continue  # Qhull, the oracle, cannot resolve slivers; the invariants above still hold
             assert hull_counts(cells.polytope(i)[0]) == (cells.f[i], cells.v[i])
 
 
@@ -39,6 +43,7 @@ unit = st.floats(-1, 1, allow_nan=False)
 @given(seed=st.integers(0, 2**31), n=st.integers(0, 6),
        normal=st.tuples(unit, unit, unit).filter(lambda t: np.linalg.norm(t) > 1e-3),
        t=st.floats(0, 1))
+@example(seed=3, n=3, normal=(0, 0.875, 1e-13), t=0.0)  # a 1e-13 sliver along a face: f = 5, v = 8 once
 def test_generic_cut_of_random_polytopes(seed, n, normal, t):
     parent = _poly(seed, n) if n else box()
     offset = np.asarray(normal) @ (np.asarray([t, 1 - t, t * t]))
