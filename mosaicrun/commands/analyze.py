@@ -206,34 +206,15 @@ def _run_folder(folder, args) -> int:
 
 
 def _run_vector(path, args) -> int:
-    from pathlib import Path
-
-    from globalchart.errors import MosaicInputError
-    from globalchart.report import Report
+    from mosaic2d.vector import analyze_vector_file
 
     from .._common import emit_report
 
-    try:
-        from mosaic2d.vector import analyze_vector_file
-    except ImportError:
-        raise MosaicInputError("vector input needs mosaic2d.vector") from None
     _check_outputs(args)
-    res = analyze_vector_file(path, area=args.area, mode=args.mode, snap=args.snap,
-                              straight_tol=args.straight_tol)
-    if isinstance(res, Report):
-        report = res
-    else:
-        nb = 1000 if args.bootstrap is None else args.bootstrap
-        report = res.report(bootstrap=nb, rng=args.seed, label=args.label or path.stem)
-    if args.overlay:
-        if not hasattr(res, "save_overlay"):
-            raise MosaicInputError("--overlay is not available for this vector input")
-        res.save_overlay(args.overlay)
-    if args.tables:
-        target = res if hasattr(res, "write_tables") else getattr(res, "mosaic", None)
-        if target is None:
-            raise MosaicInputError("--tables is not available for this vector input")
-        target.write_tables(Path(args.tables))
+    nb = 1000 if args.bootstrap is None else args.bootstrap
+    report = analyze_vector_file(path, area=args.area, mode=args.mode, snap=args.snap,
+                                 straight_tol=args.straight_tol, bootstrap=nb, seed=args.seed,
+                                 tables=args.tables, overlay=args.overlay, label=args.label or path.stem)
     emit_report(report, args.json)
     return 0
 

@@ -56,16 +56,28 @@ def test_folder(photo, tmp_path, capsys):
     assert (tmp_path / "ov" / "a_overlay.png").exists()
 
 
-def test_vector_input_dispatches(tmp_path, capsys):
+def test_vector_map_through_the_cli(tmp_path, samples):
+    # KB11 clipped to its area: fractopo's node counts, Y split from T by angle, all outputs written
+    out = tmp_path / "kb11.json"
+    args = ["analyze", str(samples / "kb11" / "KB11_traces.geojson"), "--area",
+            str(samples / "kb11" / "KB11_area.geojson"), "--json", str(out), "--tables", str(tmp_path / "t"),
+            "--overlay", str(tmp_path / "kb11.png"), "--bootstrap", "200"]
+    assert main(args) == 0
+    r = json.loads(out.read_text())
+    assert r["topology_counts"] == {"I": 476, "K": 0, "Y": 826, "X": 268, "E": 114}
+    net = r["network_node_counts"]
+    assert net["Y_nodes"] + net["T_nodes"] == 826 and net["T_nodes"] > net["Y_nodes"] > 0
+    assert r["intervals"]["n_mean"][0] <= r["n_mean"] <= r["intervals"]["n_mean"][1]
+    assert (tmp_path / "t" / "nodes.csv").exists() and (tmp_path / "kb11.png").stat().st_size > 10_000
+
+
+def test_empty_vector_map_is_one_line(tmp_path, capsys):
     f = tmp_path / "traces.geojson"
     f.write_text('{"type": "FeatureCollection", "features": []}')
-    try:
-        import mosaic2d.vector  # noqa: F401
-    except ImportError:
-        assert main(["analyze", str(f)]) == 2
-        assert "vector input needs mosaic2d.vector" in capsys.readouterr().err
-    else:
-        pytest.skip("mosaic2d.vector is present; its own tests cover vector input")
+    assert main(["analyze", str(f), "--json", str(tmp_path / "r.json")]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "traces.geojson" in err
+    assert not (tmp_path / "r.json").exists()
 
 
 def _bad_files(tmp_path):
