@@ -80,6 +80,11 @@ def _mib(n: int) -> str:
     return f"{n / 2**20:.1f} MiB" if n >= 2**20 else f"{n} bytes"
 
 
+#: Limits of what a reader loads (bytes); every message names the limit it hit.
+MAX_TABLE_BYTES = 256 * 2**20   # CSV tables, GeoJSON, report JSON
+MAX_MESH_BYTES = 1024 * 2**20   # STL / OBJ / PLY meshes
+
+
 def read_text_bounded(path, *, max_bytes: int, what: str = "input file") -> str:
     """The UTF-8 text of ``path``, refusing files over ``max_bytes`` before reading them.
 

@@ -283,9 +283,11 @@ def read_report(path) -> Report:
     """Read a report JSON file; a bad file raises :class:`MosaicInputError` naming it."""
     from pathlib import Path
 
+    from ._io import MAX_TABLE_BYTES, read_text_bounded
+
     path = Path(path)
     try:
-        text = path.read_text(encoding="utf-8")
+        text = read_text_bounded(path, max_bytes=MAX_TABLE_BYTES, what="report")
     except OSError as exc:
         raise MosaicInputError(f"cannot read report {path}: {exc.strerror or exc}") from None
     try:

@@ -54,12 +54,13 @@ def read_field_csv(path) -> dict:
     Every present column must be filled on every row: m > 0; f, v ≥ 4 and S, U ≥ 1
     integers; 0 < y1, y2 ≤ 1. Errors name the file, row and column.
     """
+    import io
+
+    from globalchart._io import MAX_TABLE_BYTES, read_text_bounded
+
     path = Path(path)
-    try:
-        with open(path, newline="", encoding="utf-8-sig") as fh:
-            rows = [r for r in csv.reader(fh) if any(c.strip() for c in r)]
-    except (OSError, UnicodeDecodeError) as exc:
-        raise MosaicInputError(f"cannot read field data {path}: {exc}") from None
+    text = read_text_bounded(path, max_bytes=MAX_TABLE_BYTES, what="field data")
+    rows = [r for r in csv.reader(io.StringIO(text, newline="")) if any(c.strip() for c in r)]
     if not rows:
         raise MosaicInputError(f"{path}: empty; expected a header with some of {', '.join(FIELD_COLUMNS)}")
     header = [h.strip() for h in rows[0]]

@@ -76,7 +76,12 @@ def read_mesh(path) -> FragmentSet:
     """Every connected body of a mesh file is a fragment; it must be closed (watertight)."""
     import trimesh
 
+    from globalchart._io import MAX_MESH_BYTES
+
     path = Path(path)
+    if path.is_file() and path.stat().st_size > MAX_MESH_BYTES:
+        raise MosaicInputError(f"mesh {path} is {path.stat().st_size / 2**20:.0f} MiB, over the limit of "
+                               f"{MAX_MESH_BYTES // 2**20} MiB; split it into smaller files")
     try:
         loaded = trimesh.load(str(path), process=False)
     except Exception as exc:  # trimesh raises many kinds for a broken file
@@ -178,12 +183,13 @@ def read_cells_file(path) -> FragmentSet:
 
 def read_vertex_csv(path) -> FragmentSet:
     """A CSV with a header ``x,y,z`` and optionally a fragment id column (fragment/id/body/cell)."""
+    import io
+
+    from globalchart._io import MAX_TABLE_BYTES, read_text_bounded
+
     path = Path(path)
-    try:
-        with open(path, newline="", encoding="utf-8-sig") as fh:
-            rows = list(csv.reader(fh))
-    except (OSError, UnicodeDecodeError) as exc:
-        raise MosaicInputError(f"cannot read {path}: {exc}") from None
+    text = read_text_bounded(path, max_bytes=MAX_TABLE_BYTES, what="vertex CSV")
+    rows = list(csv.reader(io.StringIO(text, newline="")))
     rows = [r for r in rows if any(c.strip() for c in r)]
     if not rows:
         raise MosaicInputError(f"{path}: the CSV is empty; expected a header x,y,z[,fragment]")

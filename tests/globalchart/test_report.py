@@ -84,7 +84,7 @@ def test_bad_kind_and_bad_json(tmp_path):
     bad.write_text('{"kind": "planar", "n_mean": 3, "colour": 1, "histograms": 5}')
     with pytest.raises(MosaicInputError, match="bad.json"):
         read_report(bad)
-    with pytest.raises(MosaicInputError, match="cannot read"):
+    with pytest.raises(MosaicInputError, match="does not exist"):
         read_report(tmp_path / "missing.json")
 
 

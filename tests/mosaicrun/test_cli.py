@@ -50,7 +50,7 @@ def test_chart_on_two_reports(tmp_path):
 
 
 @pytest.mark.parametrize("args,match", [
-    (["chart", "missing.json", "--out", "c.png"], "cannot read report"),
+    (["chart", "missing.json", "--out", "c.png"], "does not exist"),
     (["chart", "bad.json", "--out", "c.png"], "not a JSON report"),
     (["chart", "--out", "c.jpg"], ".png or .svg"),
     (["chart", "--out", "nodir/c.png"], "does not exist"),
