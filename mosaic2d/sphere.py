@@ -337,3 +337,38 @@ def cap_report(mosaic, *, sphere_radius: float, scale: float = 1.0, **report_kw)
     extra = {**base.extra, "sphere_cap": {**cap, "sphere_radius": sphere_radius, "scale": scale}}
     params = {**base.params, "sphere_radius": sphere_radius, "scale": scale}
     return base.replace(extra=extra, params=params)
+
+
+def cap_report_if_needed(report: Report, *, sphere_radius: float, scale: float = 1.0) -> Report:
+    """:func:`cap_report`, and the corrected v_formula put in place only when it matters.
+
+    The correction |v_spherical − v_planar| is compared with the measurement's own
+    error: the half-width of the 95% interval of v̄ when the report has one, else
+    the internal inconsistency |v_mean − v_formula|. The correction, the error and
+    the decision are in ``extra["sphere_cap"]`` either way.
+
+    Examples
+    --------
+    >>> from globalchart import planar_report
+    >>> r = planar_report([3] * 100, [True] * 100, [6] * 48 + [5] * 2, mode="topological",
+    ...                   extra={"cell_areas": [1.0] * 50})
+    >>> cap_report_if_needed(r, sphere_radius=1e3).extra["sphere_cap"]["applied"]   # a small patch
+    False
+    >>> big = cap_report_if_needed(r, sphere_radius=2.0)                          # half a small moon
+    >>> big.extra["sphere_cap"]["applied"], round(big.v_formula, 3) < 6
+    (True, True)
+    """
+    capped = cap_report(report, sphere_radius=sphere_radius, scale=scale)
+    cap = dict(capped.extra["sphere_cap"])
+    correction = cap["v_formula_spherical"] - cap["v_formula_planar"]
+    interval = report.intervals.get("v_mean")
+    if interval:
+        error, basis = (float(interval[1]) - float(interval[0])) / 2, "half-width of the 95% interval of v_mean"
+    else:
+        error, basis = abs(report.v_mean - report.v_formula), "|v_mean - v_formula|"
+    applied = abs(correction) > error
+    cap.update(correction=correction, error=error, error_basis=basis, applied=applied)
+    extra = {**capped.extra, "sphere_cap": cap}
+    if not applied:
+        return capped.replace(extra=extra)
+    return capped.replace(extra=extra, v_formula=cap["v_formula_spherical"], mu=cap["mu"])

@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import argparse
 
-from .._common import add_json_option, add_seed_option, positive_float
+from .._common import add_json_option, add_seed_option, add_sweep_options, positive_float
 
 NAME = "analyze"
 HELP = "measure n̄, v̄, p of a crack photo, crack mask, folder of images or vector map (planar report)"
@@ -70,6 +70,13 @@ def add_arguments(parser) -> None:
                      "(default: measured)")
     img.add_argument("--max-megapixels", type=positive_float, default=100.0, metavar="MP",
                      help="refuse larger images, checked before decoding (default 100)")
+    cap = parser.add_argument_group("planetary surfaces")
+    cap.add_argument("--sphere-radius", type=positive_float, metavar="R",
+                     help="the mosaic lies on a sphere of radius R: report the angle-excess correction of "
+                          "v_formula, applied only when it exceeds the measurement error")
+    cap.add_argument("--scale", type=positive_float, default=1.0, metavar="S",
+                     help="with --sphere-radius: length of one pixel (or map unit) in the unit of R (default 1)")
+    add_sweep_options(parser)
     vec = parser.add_argument_group("vector maps")
     vec.add_argument("--area", metavar="PATH", help="polygon of the mapped area (frame)")
     vec.add_argument("--snap", type=positive_float, metavar="TOL", help="snap trace ends closer than TOL")
@@ -123,6 +130,15 @@ def _report(res, path, args):
                       params={"input": str(path)})
 
 
+def _with_cap(report, args):
+    """The spherical-cap correction, reported always, applied when larger than the error."""
+    if not getattr(args, "sphere_radius", None):
+        return report
+    from mosaic2d.sphere import cap_report_if_needed
+
+    return cap_report_if_needed(report, sphere_radius=args.sphere_radius, scale=args.scale)
+
+
 def _run_image(path, args) -> int:
     from pathlib import Path
 
@@ -132,7 +148,7 @@ def _run_image(path, args) -> int:
 
     _check_outputs(args)
     res = _analyze(path, args)
-    report = _report(res, path, args)
+    report = _with_cap(_report(res, path, args), args)
     # everything is computed before the first file is written
     if args.overlay:
         save_overlay(res, args.overlay)
@@ -150,17 +166,43 @@ def _note(line: str) -> None:
     sys.stderr.write(line + "\n")
 
 
+_IMAGE_OPTIONS = ("mask", "cracks", "threshold", "straight_tol", "mode", "preset", "max_megapixels",
+                  "crack_width", "bootstrap", "seed", "sphere_radius", "scale")
+
+
+def analyze_task(params: dict, seed) -> dict:
+    """One image of a folder (what the sweep runner calls): its report, and its tables and overlay if asked.
+
+    The bootstrap uses the command's ``--seed``, not the task seed, so an image
+    analysed in a folder gives the same report as analysed alone.
+    """
+    from pathlib import Path
+    from types import SimpleNamespace
+
+    from mosaic2d.overlay import save_overlay
+
+    args = SimpleNamespace(**params["options"], label=None)
+    path = Path(params["file"])
+    res = _analyze(path, args)
+    report = _with_cap(_report(res, path, args), args)
+    if params.get("tables"):
+        res.mosaic.write_tables(Path(params["tables"]))
+    if params.get("overlay"):
+        save_overlay(res, params["overlay"])
+    return report.to_dict()
+
+
 def _run_folder(folder, args) -> int:
     import json
     from pathlib import Path
 
     from globalchart._io import atomic_write_text
-    from globalchart.errors import MosaicError, MosaicInputError
-    from globalchart.report import write_report
+    from globalchart.errors import MosaicInputError
+    from globalchart.report import Report, write_report
     from mosaic2d.image_io import IMAGE_SUFFIXES
-    from mosaic2d.overlay import save_overlay
 
-    from .._common import progress, summary_line
+    from .._common import print_sweep_outcome, summary_line, sweep_kwargs
+    from ..sweep import run_tasks
 
     files = sorted(p for p in folder.iterdir() if p.is_file() and p.suffix.lower() in IMAGE_SUFFIXES)
     if not files:
@@ -174,25 +216,28 @@ def _run_folder(folder, args) -> int:
             if v}
     for d in outs.values():
         d.mkdir(parents=True, exist_ok=True)
+    options = {k: getattr(args, k, None) for k in _IMAGE_OPTIONS}
+    tasks = [{"file": str(f.resolve()), "options": options,
+              "tables": str((outs["tables"] / f.stem).resolve()) if "tables" in outs else None,
+              "overlay": str((outs["overlay"] / f"{f.stem}_overlay.png").resolve()) if "overlay" in outs else None}
+             for f in files]
+    res = run_tasks(analyze_task, tasks, seed=args.seed, desc="images", **sweep_kwargs(args))
+    if args.store:
+        print_sweep_outcome(res, what="image")
     rows, failed = [], []
-    for f in progress(files, desc="images", unit="image"):
-        try:
-            res = _analyze(f, args)
-            rep = _report(res, f, args)
-        except MosaicError as exc:
-            failed.append({"file": f.name, "error": str(exc)})
-            _note(f"{f.name}: skipped: {exc}")
+    for f, result, err in zip(files, res.results, res.errors):
+        if err is not None:
+            failed.append({"file": f.name, "error": err})
+            _note(f"{f.name}: skipped: {err}")
             continue
+        rep = Report.from_dict(result)
         if "json" in outs:
             write_report(rep, outs["json"] / f"{f.stem}.json")
-        if "tables" in outs:
-            res.mosaic.write_tables(outs["tables"] / f.stem)
-        if "overlay" in outs:
-            save_overlay(res, outs["overlay"] / f"{f.stem}_overlay.png")
         print(summary_line(rep))
         rows.append({"file": f.name, "n_mean": rep.n_mean, "v_mean": rep.v_mean, "v_formula": rep.v_formula,
                      "p": rep.p, "n_nodes": rep.n_nodes, "n_cells": rep.n_cells, "intervals": rep.intervals})
-    summary = {"folder": str(folder), "analyzed": len(rows), "failed": failed, "reports": rows}
+    summary = {"folder": str(folder), "analyzed": len(rows), "failed": failed, "reports": rows,
+               "tasks": {"reused": res.n_reused, "computed": res.n_computed, "failed": res.n_failed}}
     if "json" in outs:
         atomic_write_text(outs["json"] / "summary.json", json.dumps(summary, indent=2) + "\n")
         head = "file,n_mean,v_mean,v_formula,p,n_nodes,n_cells\n"
@@ -215,6 +260,7 @@ def _run_vector(path, args) -> int:
     report = analyze_vector_file(path, area=args.area, mode=args.mode, snap=args.snap,
                                  straight_tol=args.straight_tol, bootstrap=nb, seed=args.seed,
                                  tables=args.tables, overlay=args.overlay, label=args.label or path.stem)
+    report = _with_cap(report, args)
     emit_report(report, args.json)
     return 0
 

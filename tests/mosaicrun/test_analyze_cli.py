@@ -135,3 +135,38 @@ def test_demo_step(tmp_path):
     rep = json.loads(reports[0].read_text())
     assert rep["p"] > 0.7 and rep["v_mean"] > 5
     assert pics[0].exists() and (tmp_path / "mudcrack_tables" / "cells.csv").exists()
+
+
+def test_spherical_cap_reported_always_applied_when_it_matters(photo, tmp_path):
+    base = tmp_path / "base.json"
+    assert main(["analyze", str(photo), "--json", str(base), "--bootstrap", "100"]) == 0
+    covered = sum(json.loads(base.read_text())["cell_areas"])
+    out = {}
+    # a sphere so large the patch is flat, and one the interior cells cover to 90%
+    for name, radius in (("flat", 1e4 * covered ** 0.5), ("moon", (covered / (4 * np.pi * 0.9)) ** 0.5)):
+        js = tmp_path / f"{name}.json"
+        assert main(["analyze", str(photo), "--json", str(js), "--bootstrap", "100",
+                     "--sphere-radius", str(radius)]) == 0
+        out[name] = json.loads(js.read_text())
+    flat, moon = out["flat"]["sphere_cap"], out["moon"]["sphere_cap"]
+    assert moon["fraction_of_sphere"] == pytest.approx(0.9)
+    assert not flat["applied"] and abs(flat["correction"]) < 1e-6
+    assert out["flat"]["v_formula"] == pytest.approx(flat["v_formula_planar"])
+    assert moon["correction"] < -0.1 and moon["applied"] == (abs(moon["correction"]) > moon["error"])
+    expected = moon["v_formula_spherical"] if moon["applied"] else moon["v_formula_planar"]
+    assert out["moon"]["v_formula"] == pytest.approx(expected)
+
+
+def test_folder_resumes_from_store(photo, tmp_path, capsys):
+    folder = tmp_path / "imgs"
+    folder.mkdir()
+    for k in range(3):
+        (folder / f"c{k}.png").write_bytes(photo.read_bytes())
+    store, out = tmp_path / "store", tmp_path / "reports"
+    args = ["analyze", str(folder), "--json", str(out), "--store", str(store), "--bootstrap", "50"]
+    assert main(args) == 0
+    first = (out / "c1.json").read_text()
+    assert main(args) == 0
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["tasks"] == {"reused": 3, "computed": 0, "failed": 0}
+    assert (out / "c1.json").read_text() == first
