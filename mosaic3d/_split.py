@@ -17,13 +17,15 @@ import numpy as np
 from . import _tol
 from ._geometry import volumes_centroids
 from ._index import next_in_group, offsets_from_counts, ranges
+from ._repair import closed, prune
 from .cells import Cells, concat_cells
 
 
-def classify(cells: Cells, normals, offsets, span=None) -> tuple[np.ndarray, np.ndarray]:
+def classify(cells: Cells, normals, offsets, span=None, rel=_tol.PLANE) -> tuple[np.ndarray, np.ndarray]:
     """Signed distances (M,) with on-plane vertices snapped to 0, and sides (M,) in {-1, 0, 1}.
 
-    ``span``: an upper bound of every cell's extent (default: the extent of all vertices).
+    ``span``: an upper bound of every cell's extent (default: the extent of all vertices);
+    ``rel``: the on-plane tolerance relative to each cell's extent.
     """
     verts = cells.vertices
     vcell = cells.vertex_cell
@@ -34,14 +36,14 @@ def classify(cells: Cells, normals, offsets, span=None) -> tuple[np.ndarray, np.
     # per-cell tolerance, needed only where |s| is below the largest possible one
     if span is None:
         span = float((verts.max(axis=0) - verts.min(axis=0)).max())
-    tol = np.full(s.shape, _tol.PLANE * float(span))
+    tol = np.full(s.shape, rel * float(span))
     near = np.abs(s) <= tol
     if near.any():
         ids = np.unique(vcell[near])
         sub = ranges(cells.offsets[ids], cells.v[ids])
         starts = offsets_from_counts(cells.v[ids])[:-1]
         ext = np.maximum.reduceat(verts[sub], starts, axis=0) - np.minimum.reduceat(verts[sub], starts, axis=0)
-        tol[sub] = _tol.PLANE * ext.max(axis=1)[np.repeat(np.arange(ids.size), cells.v[ids])]
+        tol[sub] = rel * ext.max(axis=1)[np.repeat(np.arange(ids.size), cells.v[ids])]
     side = (s > tol).astype(np.int8) - (s < -tol).astype(np.int8)
     s = np.where(side == 0, 0.0, s)
     return s, side
@@ -54,6 +56,9 @@ def split_kernel(cells: Cells, normals, offsets, plane_ids, active=None, span=No
     (rows of ``cells.planes`` for the cap faces), ``active`` (K,) bool or None, ``span``
     an upper bound of the cells' extents (splitting never enlarges it; see :func:`classify`).
     New cells: the unsplit ones in order, then the + parts, then the - parts.
+
+    A cell is left whole when one of its parts is below ``SLIVER`` of its volume or
+    is not a closed polytope after :func:`mosaic3d._repair.prune` (see :mod:`._tol`).
     """
     k = cells.n_cells
     normals = np.asarray(normals, dtype=np.float64)
@@ -63,9 +68,39 @@ def split_kernel(cells: Cells, normals, offsets, plane_ids, active=None, span=No
     split = (np.bincount(vcell[side > 0], minlength=k) > 0) & (np.bincount(vcell[side < 0], minlength=k) > 0)
     if active is not None:
         split &= active
+    cap_planes = np.broadcast_to(np.asarray(plane_ids, dtype=np.int64), (k,))
     sidx = np.flatnonzero(split)
     if sidx.size == 0:
         return cells, np.arange(k, dtype=np.int64), sidx
+    children, ok = _parts(cells, s, side, sidx, normals, cap_planes[sidx])
+    if not ok.all():
+        # a face nearly parallel to the plane was snapped inconsistently: classify those
+        # cells again with the fine tolerance (tiny edges, consistent faces); still invalid
+        # or a sliver: leave the cell whole
+        redo = np.zeros(k, dtype=bool)
+        redo[sidx[~ok]] = True
+        s2, side2 = classify(cells, normals, offsets, span, _tol.PLANE_FINE)
+        fine = redo[vcell]
+        s, side = np.where(fine, s2, s), np.where(fine, side2, side)
+        both = (np.bincount(vcell[side > 0], minlength=k) > 0) & (np.bincount(vcell[side < 0], minlength=k) > 0)
+        split &= both | ~redo
+        sidx = np.flatnonzero(split)
+        if sidx.size == 0:
+            return cells, np.arange(k, dtype=np.int64), sidx
+        children, ok = _parts(cells, s, side, sidx, normals, cap_planes[sidx])
+        if not ok.all():
+            split[sidx[~ok]] = False
+            sidx = np.flatnonzero(split)
+            if sidx.size == 0:
+                return cells, np.arange(k, dtype=np.int64), sidx
+            children, ok = _parts(cells, s, side, sidx, normals, cap_planes[sidx])
+    keep = np.flatnonzero(~split)
+    out = concat_cells([_drop(cells, split)] + children, shared_planes=True)
+    return out, np.concatenate([keep, sidx, sidx]), sidx
+
+
+def _parts(cells: Cells, s, side, sidx, normals, cap_planes):
+    """The + and - parts of the cells ``sidx`` and, per cell, whether both are valid polytopes."""
     n_s = sidx.size
     # -- gather the split cells: vertices, faces, corners ------------------------
     nv = cells.v[sidx]
@@ -108,8 +143,11 @@ def split_kernel(cells: Cells, normals, offsets, plane_ids, active=None, span=No
     mean /= np.maximum(n_cap, 1)[:, None]
     d = cand_xyz[cap] - mean[cap_cell]
     angle = np.arctan2(np.einsum("ij,ij->i", d, w[cap_cell]), np.einsum("ij,ij->i", d, u[cap_cell]))
-    cap_planes = np.broadcast_to(np.asarray(plane_ids, dtype=np.int64), (k,))[sidx]
     children = []
+    ok = np.ones(n_s, dtype=bool)
+    # only a cell with an on-plane vertex can come out degenerate: check those (cheap, rare)
+    on = sd == 0
+    touched = (np.bincount(vcell_s[on], minlength=n_s) > 0) if on.any() else None
     for sigma in (1, -1):
         # vertices of this side's children, grouped by cell, original order kept
         kept = np.flatnonzero(cand_side * sigma >= 0)
@@ -119,8 +157,8 @@ def split_kernel(cells: Cells, normals, offsets, plane_ids, active=None, span=No
         local[order] = np.arange(order.size) - offsets_from_counts(cnt_v)[:-1][cand_cell[order]]
         # clipped faces: each corner gives its start vertex (if kept) then its crossing
         ent = np.stack([ca, xid], axis=1).ravel()
-        ok = np.stack([sa * sigma >= 0, cross], axis=1).ravel()
-        ent, ent_face = ent[ok], np.repeat(cface, 2)[ok]
+        use = np.stack([sa * sigma >= 0, cross], axis=1).ravel()
+        ent, ent_face = ent[use], np.repeat(cface, 2)[use]
         cnt = np.bincount(ent_face, minlength=fidx.size)
         strict = np.bincount(cface[sa == sigma], minlength=fidx.size) > 0
         keep_face = (cnt >= 3) & strict
@@ -135,15 +173,16 @@ def split_kernel(cells: Cells, normals, offsets, plane_ids, active=None, span=No
         entries = entries[ranges(offsets_from_counts(face_len)[:-1][forder], face_len[forder])]
         fo = offsets_from_counts(face_len[forder])
         cfo = offsets_from_counts(np.bincount(face_cell, minlength=n_s))
-        off = offsets_from_counts(cnt_v)
-        faces = local[entries]
-        verts = cand_xyz[order]
+        part = (cand_xyz[order], offsets_from_counts(cnt_v), local[entries], fo, cfo, face_plane[forder])
+        verts, off, faces, fo, cfo, fplane = part if touched is None else prune(*part)
         vol, _ = volumes_centroids(verts, off, faces, fo, cfo)
-        children.append(Cells(verts, off, faces, fo, cfo, face_plane[forder], cells.planes,
+        ok &= vol >= _tol.SLIVER * cells.volume[sidx]      # not a sliver of rounding noise
+        if touched is not None:                           # closed, and its cap (last face) kept
+            cap_last = fplane[np.maximum(cfo[1:] - 1, 0)] == cap_planes
+            ok &= closed(verts.shape[0], off, faces, fo, cfo, touched) & (cap_last | ~touched)
+        children.append(Cells(verts, off, faces, fo, cfo, fplane, cells.planes,
                               cells.plane_boundary, vol, cells.realization[sidx]))
-    keep = np.flatnonzero(~split)
-    out = concat_cells([_drop(cells, split)] + children, shared_planes=True)
-    return out, np.concatenate([keep, sidx, sidx]), sidx
+    return children, ok
 
 
 def _drop(cells: Cells, split) -> Cells:

@@ -17,6 +17,8 @@ so the parts' volumes sum to the parent to ~1e-13 relative.
 """
 
 PLANE = 1e-13
+PLANE_FINE = 1e-15
+SLIVER = 1e-13
 COPLANAR = 1e-9
 
-__all__ = ["PLANE", "COPLANAR"]
+__all__ = ["PLANE", "PLANE_FINE", "SLIVER", "COPLANAR"]
