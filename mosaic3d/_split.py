@@ -8,6 +8,12 @@ sharing the edge get bit-identical points. Each face loop is clipped
 (Sutherland–Hodgman), faces left with no strict vertex on a side are dropped
 from that side, and the cap face (on-plane vertices and crossings) is sorted by
 angle about its mean, reversed between the two children so both stay outward.
+
+Then, only for cells with an on-plane vertex (the only ones that can come out
+degenerate), each part is repaired (:func:`mosaic3d._repair.prune`) and checked
+(:func:`mosaic3d._repair.closed`); a cell failing it is classified again with the
+fine tolerance, and left whole if it still fails. A part below ``SLIVER`` of its
+parent's volume is merged back: the cell is left whole.
 """
 
 from __future__ import annotations

@@ -7,10 +7,27 @@ import pytest
 from hypothesis import example, given, settings, strategies as st
 
 from globalchart.errors import MosaicTypeError, MosaicValueError
+from mosaic3d import _tol
 from mosaic3d.cut import cut_cube, random_planes
 from mosaic3d.polytope import box, euler_characteristic, hull_counts, split, split_each
 
 CUBE = np.array(list(itertools.product([0, 1], repeat=3)), float)
+
+
+def _check_combinatorics(cells):
+    """Each cell a closed oriented polytope surface, checked loop by loop (independent of the engine):
+    faces of >= 3 vertices, every vertex used and on >= 3 edges, each directed edge once and its
+    reverse once."""
+    for i in range(cells.n_cells):
+        verts, loops = cells.polytope(i)
+        assert all(len(loop) >= 3 for loop in loops), f"cell {i}: a face with < 3 vertices"
+        edges = [(int(a), int(b)) for loop in loops for a, b in zip(loop, np.roll(loop, -1))]
+        assert len(set(edges)) == len(edges), f"cell {i}: a directed edge twice"
+        assert all((b, a) in set(edges) for a, b in edges), f"cell {i}: an edge on one face only"
+        nbrs = [set() for _ in range(len(verts))]
+        for a, b in edges:
+            nbrs[a].add(b)
+        assert min(len(x) for x in nbrs) >= 3, f"cell {i}: a vertex with < 3 edges"
 
 
 def _check_parts(parent, cells, parents, *, generic=True, hull=True):
@@ -21,6 +38,7 @@ def _check_parts(parent, cells, parents, *, generic=True, hull=True):
         assert abs(kids.sum() - parent.volume[i]) <= 1e-12 * parent.volume[i]
     assert np.all(euler_characteristic(cells) == 2)
     assert np.all(cells.f >= 4) and np.all(cells.v >= 4)
+    _check_combinatorics(cells)
     # every convex polytope lies between the simple and simplicial bounds (no degree-2 vertices)
     assert np.all(cells.v <= 2 * cells.f - 4) and np.all(cells.f <= 2 * cells.v - 4)
     if generic:
@@ -170,3 +188,188 @@ def test_slivers_off_any_vertex(seed, pick, log_gap, normal):
     assert abs(cells.volume.sum() - cell.volume[0]) <= 1e-12 * cell.volume[0]
     assert np.all(euler_characteristic(cells) == 2) and np.all(cells.f >= 4)
     assert cells.n_cells in (1, 2)
+
+
+# -- near-degenerate cuts: planes a hair off vertices, nearly parallel to faces, at the tolerance --
+
+def _part_volumes(verts, loops, n, d):
+    """Exact volumes (+, -) of a convex cell cut by ``n · x = d`` (an independent oracle).
+
+    The cell is coned from its vertex 0 into tetrahedra, each clipped analytically: the side
+    with one vertex i is a corner tetrahedron, V · s_i³ / prod(s_i - s_j); a 2–2 split is a
+    wedge, summed as three tetrahedra. Small parts are computed directly, never as differences.
+    """
+    s_all = verts @ n - d
+
+    def tet(a, b, c, e):
+        return abs(np.dot(b - a, np.cross(c - a, e - a))) / 6
+
+    out = np.zeros(2)
+    for loop in loops:
+        for k in range(1, len(loop) - 1):
+            idx = [0, loop[0], loop[k], loop[k + 1]]
+            p, s = verts[idx], s_all[idx]
+            vol = tet(*p)
+            pos = s > 0
+            if pos.all() or not pos.any():
+                out[0 if pos.all() else 1] += vol
+                continue
+            if pos.sum() != 2:
+                lone = pos if pos.sum() == 1 else ~pos
+                i, o = np.flatnonzero(lone)[0], np.flatnonzero(~lone)
+                small = vol * abs(s[i] ** 3 / np.prod(s[i] - s[o]))
+                out[0], out[1] = (out[0] + small, out[1] + vol - small) if pos.sum() == 1 else \
+                    (out[0] + vol - small, out[1] + small)
+                continue
+            for side, mask in ((0, pos), (1, ~pos)):
+                i, j = np.flatnonzero(mask)
+                a, b = np.flatnonzero(~mask)
+
+                def x(u, w):
+                    return p[u] + s[u] / (s[u] - s[w]) * (p[w] - p[u])
+                ia, ib, ja, jb = x(i, a), x(i, b), x(j, a), x(j, b)
+                out[side] += tet(p[i], ia, ib, jb) + tet(p[i], ia, jb, ja) + tet(p[i], p[j], ja, jb)
+    return out
+
+
+def _check_against_oracle(cell, cells, n, d):
+    """A cell with a vertex strictly beyond the tolerance on each side, both true parts above
+    SLIVER (with margin), is split in two, and the parts' volumes are the exact ones."""
+    verts, loops = cell.polytope(0)
+    n = np.asarray(n, float) / np.linalg.norm(n)
+    true = _part_volumes(verts, loops, n, d)
+    ext = np.ptp(verts, axis=0).max()
+    s = (verts @ n - d) / ext
+    strict = s.max() > 1.01 * _tol.PLANE and s.min() < -1.01 * _tol.PLANE
+    if strict and true.min() > 10 * _tol.SLIVER * cell.volume[0]:
+        assert cells.n_cells == 2, f"lost part of volume {true.min() / cell.volume[0]:.1e} of the parent"
+    if cells.n_cells == 2:
+        got = np.sort(cells.volume)
+        assert np.allclose(got, np.sort(true), rtol=0, atol=1e-12 * cell.volume[0])
+    else:
+        assert true.min() <= 10 * _tol.SLIVER * cell.volume[0] or not strict
+
+
+def _unit(v):
+    v = np.asarray(v, dtype=float)
+    return v / np.linalg.norm(v)
+
+
+def _hull_safe(cells):
+    """Qhull resolves neither slivers nor vertices closer than ~1e-9 of the cell: check the others."""
+    ok = np.zeros(cells.n_cells, dtype=bool)
+    for i in range(cells.n_cells):
+        verts, loops = cells.polytope(i)
+        ext = np.ptp(verts, axis=0).max()
+        short = min(np.linalg.norm(verts[loop] - verts[np.roll(loop, -1)], axis=1).min() for loop in loops)
+        ok[i] = cells.volume[i] >= 1e-9 * cells.volume.max() and short > 1e-9 * ext
+    return ok
+
+
+def _check_near_degenerate(cell, n, d, *, hull=True):
+    cells, parents = split(cell, n, d)
+    _check_parts(cell, cells, parents, generic=False, hull=False)
+    _check_against_oracle(cell, cells, n, d)
+    assert cells.n_cells in (1, 2)
+    for i in np.flatnonzero(_hull_safe(cells) if hull else []):
+        assert hull_counts(cells.polytope(i)[0]) == (cells.f[i], cells.v[i])
+    return cells
+
+
+cell_pick = st.tuples(st.integers(0, 2**31), st.integers(0, 6), st.integers(0, 10**6))
+direction = st.tuples(unit, unit, unit).filter(lambda t: np.linalg.norm(t) > 1e-3)
+sign = st.sampled_from([-1.0, 1.0])
+
+
+def _cell(pick):
+    seed, n, k = pick
+    parent = _poly(seed, n) if n else box()
+    return parent.take([k % parent.n_cells])
+
+
+@settings(max_examples=60, deadline=None)
+@given(pick=cell_pick, normal=direction, vertex=st.integers(0, 100), log_gap=st.floats(-15, -11), sgn=sign)
+def test_planes_a_hair_off_a_vertex(pick, normal, vertex, log_gap, sgn):
+    # within 1e-15..1e-11 (of the cell's size) of one of its vertices
+    cell = _cell(pick)
+    verts, _ = cell.polytope(0)
+    n = _unit(normal)
+    d = n @ verts[vertex % len(verts)] + sgn * 10 ** log_gap * np.ptp(verts, axis=0).max()
+    _check_near_degenerate(cell, n, d)
+
+
+@settings(max_examples=80, deadline=None)
+@given(pick=cell_pick, face=st.integers(0, 100), log_tilt=st.floats(-15, -9), axis=direction,
+       where=st.tuples(st.floats(0.01, 1), st.floats(0.01, 1), st.floats(0.01, 1)),
+       shift=st.sampled_from([0.0, 1e-15, -1e-15, 1e-13, -1e-13, 1e-11, -1e-11]))
+@example(pick=(3, 3, 2), face=0, log_tilt=-13, axis=(0, 0, 1), where=(1, 1, 1), shift=0.0)
+@example(pick=(0, 0, 0), face=4, log_tilt=-11, axis=(1, 0, 0), where=(1, 1, 1), shift=0.0)
+def test_planes_nearly_parallel_to_a_face(pick, face, log_tilt, axis, where, shift):
+    # a face's plane tilted by 1e-15..1e-9 about a line through a point of the face (weights
+    # `where` on its first three vertices), moved by `shift` of the cell's size. No Qhull check:
+    # it merges facets within 1e-9, so it cannot see the cap at these tilts; the oracle's exact
+    # volumes and the combinatorial checks stand in for it
+    cell = _cell(pick)
+    verts, loops = cell.polytope(0)
+    q = verts[loops[face % len(loops)]]
+    nf = _unit(np.cross(q[1] - q[0], q[2] - q[0]))
+    perp = np.cross(nf, axis)
+    if np.linalg.norm(perp) < 1e-3:
+        perp = np.cross(nf, [1.0, 0, 0]) if abs(nf[0]) < 0.9 else np.cross(nf, [0, 1.0, 0])
+    n = _unit(nf + 10 ** log_tilt * _unit(perp))
+    p = np.asarray(where) @ q[:3] / np.sum(where)
+    _check_near_degenerate(cell, n, n @ p + shift * np.ptp(verts, axis=0).max(), hull=False)
+
+
+@settings(max_examples=60, deadline=None)
+@given(pick=cell_pick, normal=direction, vertex=st.integers(0, 100), sgn=sign,
+       k=st.sampled_from([0.5, 0.9, 0.99, 1.0, 1.01, 1.1, 2.0, 10.0]), parallel=st.booleans())
+def test_offsets_right_at_the_tolerance(pick, normal, vertex, sgn, k, parallel):
+    # k times the on-plane tolerance off a vertex; `parallel`: along the plane of a face through it
+    cell = _cell(pick)
+    verts, loops = cell.polytope(0)
+    j = vertex % len(verts)
+    n = _unit(normal)
+    if parallel:
+        loop = next(loop for loop in loops if j in loop)
+        q = verts[loop]
+        n = _unit(np.cross(q[1] - q[0], q[2] - q[0]))
+    d = n @ verts[j] + sgn * k * _tol.PLANE * np.ptp(verts, axis=0).max()
+    _check_near_degenerate(cell, n, d)
+
+
+def test_the_issue_sliver_is_merged_back_and_valid_when_kept(monkeypatch):
+    # y + 1.14e-13 z = 1: exactly through two cube vertices at y = 1, z = 0, within 1.1e-13 of
+    # those at y = 1, z = 1. Parts of 8.8e-14 and 8.6e-15 of their parents: below SLIVER, so
+    # both cells are left whole; with SLIVER = 0 they are kept, repaired to valid polytopes
+    parent = cut_cube(*random_planes(3, rng=3))
+    normal = np.array((0, 0.875, 1e-13))
+    offset = normal @ np.array([0.0, 1.0, 0.0])
+    cells, parents = split(parent, normal, offset)
+    assert cells.n_cells == parent.n_cells and parents.tolist() == list(range(parent.n_cells))
+    np.testing.assert_array_equal(cells.vertices, parent.vertices)
+    sliver = _tol.SLIVER
+    monkeypatch.setattr(_tol, "SLIVER", 0.0)
+    cells, parents = split(parent, normal, offset)
+    assert cells.n_cells == parent.n_cells + 2
+    _check_parts(parent, cells, parents, generic=False)
+    small = np.sort(cells.volume / parent.volume[parents])[:2]
+    assert 1e-15 < small[0] < small[1] < sliver
+
+
+def test_a_degree_two_vertex_is_pruned_and_the_sliver_kept():
+    # the unit box with its (x=0, y=1) edge chopped: the top face is a pentagon whose vertex
+    # (0.005, 1, 1) is 0.005 from the hinge x = 0 of the plane z + 1e-11 x = 1. With the 1e-13
+    # tolerance it, (0, 0.99, 1) and (0, 0, 1) are on the plane, so the top face and the cap of the
+    # wedge share two edges and (0, 0.99, 1) is on two faces only; pruned, the wedge is a valid
+    # triangular prism of volume ~ 1e-11 / 2, above SLIVER, kept as its own cell
+    chopped, _ = split(box(), [-0.01, 0.005, 0], 0.005 * 0.99)
+    cell = chopped.take([int(np.argmax(chopped.volume))])
+    assert (cell.f[0], cell.v[0]) == (7, 10)
+    cells, parents = split(cell, [1e-11, 0, 1], 1.0)
+    _check_parts(cell, cells, parents, generic=False)
+    wedge = int(np.argmin(cells.volume))
+    assert (cells.f[wedge], cells.v[wedge]) == (5, 6)
+    # snapping moves at most PLANE x size x area of volume (here 1.7e-14 of the 5e-12)
+    assert abs(cells.volume[wedge] - 0.5e-11) < _tol.PLANE * 1.0 * 1.0
+    _check_against_oracle(cell, cells, [1e-11, 0, 1], 1.0)
