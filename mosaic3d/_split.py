@@ -78,35 +78,35 @@ def split_kernel(cells: Cells, normals, offsets, plane_ids, active=None, span=No
     sidx = np.flatnonzero(split)
     if sidx.size == 0:
         return cells, np.arange(k, dtype=np.int64), sidx
-    children, ok = _parts(cells, s, side, sidx, normals, cap_planes[sidx])
-    if not ok.all():
-        # a face nearly parallel to the plane was snapped inconsistently: classify those
-        # cells again with the fine tolerance (tiny edges, consistent faces); still invalid
-        # or a sliver: leave the cell whole
-        redo = np.zeros(k, dtype=bool)
-        redo[sidx[~ok]] = True
-        s2, side2 = classify(cells, normals, offsets, span, _tol.PLANE_FINE)
-        fine = redo[vcell]
-        s, side = np.where(fine, s2, s), np.where(fine, side2, side)
-        both = (np.bincount(vcell[side > 0], minlength=k) > 0) & (np.bincount(vcell[side < 0], minlength=k) > 0)
-        split &= both | ~redo
+    children, valid, big = _parts(cells, s, side, sidx, normals, cap_planes[sidx])
+    for attempt in range(2):
+        if (valid & big).all():
+            break
+        split[sidx[~big]] = False                         # slivers: merged back, the cell left whole
+        if attempt == 0 and (~valid & big).any():
+            # a face nearly parallel to the plane was snapped inconsistently: classify those
+            # cells again with the fine tolerance (tiny edges, consistent faces)
+            redo = np.zeros(k, dtype=bool)
+            redo[sidx[~valid & big]] = True
+            s2, side2 = classify(cells, normals, offsets, span, _tol.PLANE_FINE)
+            fine = redo[vcell]
+            s, side = np.where(fine, s2, s), np.where(fine, side2, side)
+            both = (np.bincount(vcell[side > 0], minlength=k) > 0) & (np.bincount(vcell[side < 0], minlength=k) > 0)
+            split &= both | ~redo
+        else:
+            split[sidx[~valid]] = False                   # last resort: still invalid, left whole
         sidx = np.flatnonzero(split)
         if sidx.size == 0:
             return cells, np.arange(k, dtype=np.int64), sidx
-        children, ok = _parts(cells, s, side, sidx, normals, cap_planes[sidx])
-        if not ok.all():
-            split[sidx[~ok]] = False
-            sidx = np.flatnonzero(split)
-            if sidx.size == 0:
-                return cells, np.arange(k, dtype=np.int64), sidx
-            children, ok = _parts(cells, s, side, sidx, normals, cap_planes[sidx])
+        children, valid, big = _parts(cells, s, side, sidx, normals, cap_planes[sidx])
     keep = np.flatnonzero(~split)
     out = concat_cells([_drop(cells, split)] + children, shared_planes=True)
     return out, np.concatenate([keep, sidx, sidx]), sidx
 
 
 def _parts(cells: Cells, s, side, sidx, normals, cap_planes):
-    """The + and - parts of the cells ``sidx`` and, per cell, whether both are valid polytopes."""
+    """The + and - parts of the cells ``sidx``; per cell, whether both are valid polytopes
+    (closed, checked only where a vertex is on the plane) and whether both are above ``SLIVER``."""
     n_s = sidx.size
     # -- gather the split cells: vertices, faces, corners ------------------------
     nv = cells.v[sidx]
@@ -150,7 +150,8 @@ def _parts(cells: Cells, s, side, sidx, normals, cap_planes):
     d = cand_xyz[cap] - mean[cap_cell]
     angle = np.arctan2(np.einsum("ij,ij->i", d, w[cap_cell]), np.einsum("ij,ij->i", d, u[cap_cell]))
     children = []
-    ok = np.ones(n_s, dtype=bool)
+    valid = np.ones(n_s, dtype=bool)
+    big = np.ones(n_s, dtype=bool)
     # only a cell with an on-plane vertex can come out degenerate: check those (cheap, rare)
     on = sd == 0
     touched = (np.bincount(vcell_s[on], minlength=n_s) > 0) if on.any() else None
@@ -182,13 +183,13 @@ def _parts(cells: Cells, s, side, sidx, normals, cap_planes):
         part = (cand_xyz[order], offsets_from_counts(cnt_v), local[entries], fo, cfo, face_plane[forder])
         verts, off, faces, fo, cfo, fplane = part if touched is None else prune(*part)
         vol, _ = volumes_centroids(verts, off, faces, fo, cfo)
-        ok &= vol >= _tol.SLIVER * cells.volume[sidx]      # not a sliver of rounding noise
+        big &= vol >= _tol.SLIVER * cells.volume[sidx]     # not a sliver of rounding noise
         if touched is not None:                           # closed, and its cap (last face) kept
             cap_last = fplane[np.maximum(cfo[1:] - 1, 0)] == cap_planes
-            ok &= closed(verts.shape[0], off, faces, fo, cfo, touched) & (cap_last | ~touched)
+            valid &= closed(verts.shape[0], off, faces, fo, cfo, touched) & (cap_last | ~touched)
         children.append(Cells(verts, off, faces, fo, cfo, fplane, cells.planes,
                               cells.plane_boundary, vol, cells.realization[sidx]))
-    return children, ok
+    return children, valid, big
 
 
 def _drop(cells: Cells, split) -> Cells:

@@ -244,8 +244,12 @@ def _check_against_oracle(cell, cells, n, d):
     if strict and true.min() > 10 * _tol.SLIVER * cell.volume[0]:
         assert cells.n_cells == 2, f"lost part of volume {true.min() / cell.volume[0]:.1e} of the parent"
     if cells.n_cells == 2:
-        got = np.sort(cells.volume)
-        assert np.allclose(got, np.sort(true), rtol=0, atol=1e-12 * cell.volume[0])
+        # snapping moves at most PLANE x extent x area between the parts (_tol.py): 1e-13 of a
+        # compact cell, more of a flat one
+        area = sum(np.linalg.norm(np.cross(verts[lp[1:-1]] - verts[lp[0]], verts[lp[2:]] - verts[lp[0]]),
+                                  axis=1).sum() / 2 for lp in loops)
+        tol = max(1e-12 * cell.volume[0], _tol.PLANE * ext * area / 2)
+        assert np.allclose(np.sort(cells.volume), np.sort(true), rtol=0, atol=tol)
     else:
         assert true.min() <= 10 * _tol.SLIVER * cell.volume[0] or not strict
 
