@@ -23,7 +23,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 from _results import table, update_section  # noqa: E402
 
 from mosaic3d.cut import cut_cube, random_planes  # noqa: E402
-from mosaicrun._ensemble import _run_ensemble, realization_seeds  # noqa: E402
+from mosaicrun._ensemble import run_ensemble  # noqa: E402
 from mosaicrun.commands.cut import realization  # noqa: E402
 
 EPS = 1e-10
@@ -86,11 +86,11 @@ def main() -> None:
     r = int(np.ceil(args.target / per_real * 1.05))
     params = {"n_planes": n, "keep": "interior"}
     t0 = time.perf_counter()
-    res = _run_ensemble(realization, params, realization_seeds(1, r), workers=args.workers)
+    res = run_ensemble(realization, params, r, seed=1, workers=args.workers)[0]
     t_ens = time.perf_counter() - t0
     got = sum(int(x["f"].size) for x in res)
     while got < args.target:        # top up (rarely needed)
-        more = _run_ensemble(realization, params, realization_seeds(10_000 + len(res), 4), workers=args.workers)
+        more = run_ensemble(realization, params, 4, seed=10_000 + len(res), workers=args.workers)[0]
         res += more
         got += sum(int(x["f"].size) for x in more)
         t_ens = time.perf_counter() - t0

@@ -12,8 +12,8 @@ angle about its mean, reversed between the two children so both stay outward.
 Then, only for cells with an on-plane vertex (the only ones that can come out
 degenerate), each part is repaired (:func:`mosaic3d._repair.prune`) and checked
 (:func:`mosaic3d._repair.closed`); a cell failing it is classified again with the
-fine tolerance, and left whole if it still fails. A part below ``SLIVER`` of its
-parent's volume is merged back: the cell is left whole.
+fine tolerance, and left whole if it still fails. A part thinner on average than
+``SLIVER × extent`` (volume / cap area) is merged back: the cell is left whole.
 """
 
 from __future__ import annotations
@@ -63,12 +63,14 @@ def split_kernel(cells: Cells, normals, offsets, plane_ids, active=None, span=No
     an upper bound of the cells' extents (splitting never enlarges it; see :func:`classify`).
     New cells: the unsplit ones in order, then the + parts, then the - parts.
 
-    A cell is left whole when one of its parts is below ``SLIVER`` of its volume or
-    is not a closed polytope after :func:`mosaic3d._repair.prune` (see :mod:`._tol`).
+    A cell is left whole when one of its parts is a sliver (mean thickness below
+    ``SLIVER × extent``) or is not a closed polytope even after the fine retry (see :mod:`._tol`).
     """
     k = cells.n_cells
     normals = np.asarray(normals, dtype=np.float64)
     offsets = np.asarray(offsets, dtype=np.float64)
+    if span is None:
+        span = float((cells.vertices.max(axis=0) - cells.vertices.min(axis=0)).max()) if cells.n_cells else 1.0
     s, side = classify(cells, normals, offsets, span)
     vcell = cells.vertex_cell
     split = (np.bincount(vcell[side > 0], minlength=k) > 0) & (np.bincount(vcell[side < 0], minlength=k) > 0)
@@ -78,7 +80,7 @@ def split_kernel(cells: Cells, normals, offsets, plane_ids, active=None, span=No
     sidx = np.flatnonzero(split)
     if sidx.size == 0:
         return cells, np.arange(k, dtype=np.int64), sidx
-    children, valid, big = _parts(cells, s, side, sidx, normals, cap_planes[sidx])
+    children, valid, big = _parts(cells, s, side, sidx, normals, cap_planes[sidx], span)
     for attempt in range(2):
         if (valid & big).all():
             break
@@ -98,15 +100,15 @@ def split_kernel(cells: Cells, normals, offsets, plane_ids, active=None, span=No
         sidx = np.flatnonzero(split)
         if sidx.size == 0:
             return cells, np.arange(k, dtype=np.int64), sidx
-        children, valid, big = _parts(cells, s, side, sidx, normals, cap_planes[sidx])
+        children, valid, big = _parts(cells, s, side, sidx, normals, cap_planes[sidx], span)
     keep = np.flatnonzero(~split)
     out = concat_cells([_drop(cells, split)] + children, shared_planes=True)
     return out, np.concatenate([keep, sidx, sidx]), sidx
 
 
-def _parts(cells: Cells, s, side, sidx, normals, cap_planes):
+def _parts(cells: Cells, s, side, sidx, normals, cap_planes, span):
     """The + and - parts of the cells ``sidx``; per cell, whether both are valid polytopes
-    (closed, checked only where a vertex is on the plane) and whether both are above ``SLIVER``."""
+    (closed, checked only where a vertex is on the plane) and whether both are thicker than slivers."""
     n_s = sidx.size
     # -- gather the split cells: vertices, faces, corners ------------------------
     nv = cells.v[sidx]
@@ -149,6 +151,7 @@ def _parts(cells: Cells, s, side, sidx, normals, cap_planes):
     mean /= np.maximum(n_cap, 1)[:, None]
     d = cand_xyz[cap] - mean[cap_cell]
     angle = np.arctan2(np.einsum("ij,ij->i", d, w[cap_cell]), np.einsum("ij,ij->i", d, u[cap_cell]))
+    thin = _thin_limit(cand_xyz, cap, cap_cell, angle, mean, n_cap, v_old, vstart)
     children = []
     valid = np.ones(n_s, dtype=bool)
     big = np.ones(n_s, dtype=bool)
@@ -183,13 +186,28 @@ def _parts(cells: Cells, s, side, sidx, normals, cap_planes):
         part = (cand_xyz[order], offsets_from_counts(cnt_v), local[entries], fo, cfo, face_plane[forder])
         verts, off, faces, fo, cfo, fplane = part if touched is None else prune(*part)
         vol, _ = volumes_centroids(verts, off, faces, fo, cfo)
-        big &= vol >= _tol.SLIVER * cells.volume[sidx]     # not a sliver of rounding noise
+        if np.any(vol < 2 * _tol.SLIVER * span ** 3):      # cheap bound first: slivers are rare
+            big &= vol >= thin()                          # not a sliver of rounding noise
         if touched is not None:                           # closed, and its cap (last face) kept
             cap_last = fplane[np.maximum(cfo[1:] - 1, 0)] == cap_planes
             valid &= closed(verts.shape[0], off, faces, fo, cfo, touched) & (cap_last | ~touched)
         children.append(Cells(verts, off, faces, fo, cfo, fplane, cells.planes,
                               cells.plane_boundary, vol, cells.realization[sidx]))
     return children, valid, big
+
+
+def _thin_limit(cand_xyz, cap, cap_cell, angle, mean, n_cap, v_old, vstart):
+    """A function giving, per split cell, ``SLIVER × extent × cap area``: parts below it are slivers."""
+    def limit():
+        n_s = n_cap.size
+        order = np.lexsort((angle, cap_cell))
+        d = cand_xyz[cap[order]] - mean[cap_cell[order]]
+        cr = np.cross(d, d[next_in_group(offsets_from_counts(n_cap))])
+        area = 0.5 * np.linalg.norm(np.stack([np.bincount(cap_cell[order], weights=cr[:, j], minlength=n_s)
+                                              for j in range(3)], 1), axis=1)
+        ext = (np.maximum.reduceat(v_old, vstart) - np.minimum.reduceat(v_old, vstart)).max(axis=1)
+        return _tol.SLIVER * ext * area
+    return limit
 
 
 def _drop(cells: Cells, split) -> Cells:

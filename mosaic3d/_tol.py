@@ -21,12 +21,14 @@ face ≥ 3 vertices, every edge on exactly two faces, V − E + F = 2). A split 
 parts still fail that check is redone for that cell with ``PLANE_FINE`` (100×
 finer: consistent faces at the price of edges ~1e-15 × scale long).
 
-``SLIVER``: a part whose volume is below ``SLIVER`` times its parent's is merged
-back, i.e. that cell is left whole (its sibling would be the parent). Such a part
-is at the level of the volume that snapping moves (above), so neither its volume
-nor its sign is resolved; parts from ``SLIVER`` up (a 1e-12 slab) are kept as valid
-polytopes of their own. The same happens, as a last resort, to a cell whose parts
-are still invalid after the fine retry (a last resort; not met in our stress runs).
+``SLIVER``: a part whose volume is below ``SLIVER × scale × (cap area)`` — whose
+mean thickness across the cut is below ``SLIVER × scale`` — is merged back, i.e.
+that cell is left whole (its sibling would be the parent). Such a part is at the
+level of the volume that snapping moves (above), so neither its volume nor its
+sign is resolved. Resolved parts are kept as valid polytopes of their own, however
+small their volume: a 1e-12 slab, a corner tetrahedron 1e-6 deep (volume ~1e-19).
+The same happens, as a last resort, to a cell whose parts are still invalid after
+the fine retry (not met in our stress runs).
 
 ``COPLANAR`` is the tolerance used by checks that merge hull facets into faces
 (tests, :func:`mosaic3d.polytope.hull_counts`).

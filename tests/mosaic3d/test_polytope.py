@@ -233,25 +233,26 @@ def _part_volumes(verts, loops, n, d):
 
 
 def _check_against_oracle(cell, cells, n, d):
-    """A cell with a vertex strictly beyond the tolerance on each side, both true parts above
-    SLIVER (with margin), is split in two, and the parts' volumes are the exact ones."""
+    """A cell with a vertex strictly beyond the tolerance on each side, both true parts thicker
+    than a sliver (with margin), is split in two, and the parts' volumes are the exact ones."""
     verts, loops = cell.polytope(0)
     n = np.asarray(n, float) / np.linalg.norm(n)
     true = _part_volumes(verts, loops, n, d)
     ext = np.ptp(verts, axis=0).max()
     s = (verts @ n - d) / ext
-    strict = s.max() > 1.01 * _tol.PLANE and s.min() < -1.01 * _tol.PLANE
-    if strict and true.min() > 10 * _tol.SLIVER * cell.volume[0]:
+    # a section of a convex body has at most half its surface area
+    area = sum(np.linalg.norm(np.cross(verts[lp[1:-1]] - verts[lp[0]], verts[lp[2:]] - verts[lp[0]]),
+                              axis=1).sum() / 2 for lp in loops)
+    resolved = s.max() > 1.01 * _tol.PLANE and s.min() < -1.01 * _tol.PLANE and \
+        true.min() > 10 * _tol.SLIVER * ext * area / 2
+    if resolved:
         assert cells.n_cells == 2, f"lost part of volume {true.min() / cell.volume[0]:.1e} of the parent"
     if cells.n_cells == 2:
         # snapping moves at most PLANE x extent x area between the parts (_tol.py): 1e-13 of a
         # compact cell, more of a flat one
-        area = sum(np.linalg.norm(np.cross(verts[lp[1:-1]] - verts[lp[0]], verts[lp[2:]] - verts[lp[0]]),
-                                  axis=1).sum() / 2 for lp in loops)
         tol = max(1e-12 * cell.volume[0], _tol.PLANE * ext * area / 2)
         assert np.allclose(np.sort(cells.volume), np.sort(true), rtol=0, atol=tol)
-    else:
-        assert true.min() <= 10 * _tol.SLIVER * cell.volume[0] or not strict
+    return resolved
 
 
 def _unit(v):
@@ -344,8 +345,9 @@ def test_offsets_right_at_the_tolerance(pick, normal, vertex, sgn, k, parallel):
 
 def test_the_issue_sliver_is_merged_back_and_valid_when_kept(monkeypatch):
     # y + 1.14e-13 z = 1: exactly through two cube vertices at y = 1, z = 0, within 1.1e-13 of
-    # those at y = 1, z = 1. Parts of 8.8e-14 and 8.6e-15 of their parents: below SLIVER, so
-    # both cells are left whole; with SLIVER = 0 they are kept, repaired to valid polytopes
+    # those at y = 1, z = 1. Parts of 7.4e-14 and 8.6e-15 of their parents, thinner than
+    # SLIVER x extent, so both cells are left whole; with SLIVER = 0 they are kept, repaired to
+    # valid polytopes
     parent = cut_cube(*random_planes(3, rng=3))
     normal = np.array((0, 0.875, 1e-13))
     offset = normal @ np.array([0.0, 1.0, 0.0])
@@ -358,7 +360,7 @@ def test_the_issue_sliver_is_merged_back_and_valid_when_kept(monkeypatch):
     assert cells.n_cells == parent.n_cells + 2
     _check_parts(parent, cells, parents, generic=False)
     small = np.sort(cells.volume / parent.volume[parents])[:2]
-    assert 1e-15 < small[0] < small[1] < sliver
+    assert 1e-15 < small[0] < small[1] < 1e-13 and sliver > 0
 
 
 def test_a_degree_two_vertex_is_pruned_and_the_sliver_kept():
@@ -366,7 +368,7 @@ def test_a_degree_two_vertex_is_pruned_and_the_sliver_kept():
     # (0.005, 1, 1) is 0.005 from the hinge x = 0 of the plane z + 1e-11 x = 1. With the 1e-13
     # tolerance it, (0, 0.99, 1) and (0, 0, 1) are on the plane, so the top face and the cap of the
     # wedge share two edges and (0, 0.99, 1) is on two faces only; pruned, the wedge is a valid
-    # triangular prism of volume ~ 1e-11 / 2, above SLIVER, kept as its own cell
+    # triangular prism of volume ~ 1e-11 / 2 (mean thickness 5e-12, above SLIVER), its own cell
     chopped, _ = split(box(), [-0.01, 0.005, 0], 0.005 * 0.99)
     cell = chopped.take([int(np.argmax(chopped.volume))])
     assert (cell.f[0], cell.v[0]) == (7, 10)
@@ -376,4 +378,12 @@ def test_a_degree_two_vertex_is_pruned_and_the_sliver_kept():
     assert (cells.f[wedge], cells.v[wedge]) == (5, 6)
     # snapping moves at most PLANE x size x area of volume (here 1.7e-14 of the 5e-12)
     assert abs(cells.volume[wedge] - 0.5e-11) < _tol.PLANE * 1.0 * 1.0
-    _check_against_oracle(cell, cells, [1e-11, 0, 1], 1.0)
+    assert _check_against_oracle(cell, cells, [1e-11, 0, 1], 1.0)
+
+
+def test_a_deep_corner_tetrahedron_is_kept_however_small():
+    # a corner cut 1e-5 deep: volume 8.7e-16, far thicker than a sliver, its own cell
+    cells, parents = split(box(), [1, 1, 1], 1e-5 * np.sqrt(3) * 1)
+    _check_parts(box(), cells, parents, generic=False, hull=False)
+    assert cells.n_cells == 2 and sorted(cells.f.tolist()) == [4, 7]
+    assert abs(cells.volume.min() - (np.sqrt(3) * 1e-5) ** 3 / 6) < 1e-6 * cells.volume.min()
