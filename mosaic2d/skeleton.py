@@ -21,6 +21,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ._directions import _continue_short, _fit_directions, _node_table, _refine_nodes
+from ._junctions import split_clusters
 
 __all__ = ["skeletonize_mask", "crack_graph", "CrackGraph", "GRAPH_TOL"]
 
@@ -33,6 +34,8 @@ GRAPH_TOL = {
     "x_tol": 0.5,     # two close junctions merge into an X when their outer branches are straight
                       # within x_tol·θ_straight (stricter than θ_straight: two close Y's rarely pass)
     "offset": 0.5,    # a straight crack runs through two close junctions when within offset·w + 1 px
+    "x_cluster": 1.0,  # one four-branch junction cluster is an X when opposite branches are straight
+                       # within x_cluster·θ_straight and their fitted lines within offset·w + 1 px
 }
 
 _OFFS = np.array([(-1, -1), (-1, 0), (-1, 1), (0, -1), (0, 1), (1, -1), (1, 0), (1, 1)])
@@ -185,14 +188,39 @@ def crack_graph(skel: np.ndarray, width: float, *, dt: np.ndarray | None = None,
     res["bangle"], n_tpairs = _bar_pairs(res, cand_left, ne, np.radians(t["x_tol"] * straight_tol),
                                          t["offset"] * w + 1)
     ng, nt = res["ng"], res["nt"]
+    # one junction cluster of four branches is an X only if they pair into two straight cracks
+    # (x_cluster·θ_straight) whose fitted lines coincide; otherwise two close Y's or T's
+    n_split = _split(res, np.radians(t["x_cluster"] * straight_tol), t["offset"] * w + 1, ne)
     stats = {"junction_clusters": int(nj - 1), "junctions_merged": int(nj - 1 - ng), "spurs_pruned": n_spurs,
-             "x_merges": n_pairs, "close_junctions_kept": int(cand.sum()) - n_pairs, "bar_pairs": n_tpairs,
+             "x_merges": n_pairs, "close_junctions_kept": int(cand.sum()) - n_pairs, "bar_pairs": n_tpairs, "clusters_split": n_split,
              "free_tips": int(nt), "branches": int(np.unique(res["be"]).size),
              "merge_len_px": round(float(cand_len), 3), "spur_len_factor": t["spur"],
              "fit_radius_px": [t["fit_inner"] * w, (t["fit_inner"] + t["fit_len"]) * w]}
     return CrackGraph(skel=sk, node_rc=res["node_rc"], node_px=res["node_px"], node_rad=res["node_rad"], node_frame=res["node_frame"], node_tip=res["node_tip"],
                       branch_node=res["bnode"], branch_angle=res["bangle"], branch_edge=res["be"],
                       edge_labels=elab, stats=stats)
+
+
+def _split(res, tol, max_offset, ne):
+    """Split four-branch junctions that are not an X into two nodes (see :mod:`mosaic2d._junctions`)."""
+    rc, bnode = res["node_rc"], res["bnode"]
+    xy = np.column_stack([rc[:, 1], -rc[:, 0]])               # any y-up frame will do
+    fit = np.column_stack([res["node_px"][bnode, 1] + res["fit_mx"], -res["node_px"][bnode, 0] + res["fit_my"]])
+    new_xy, parent, bnode, ends = split_clusters(xy, bnode, res["bangle"], fit, res["ng"], res["node_frame"],
+                                                 tol=tol, max_offset=max_offset)
+    k = parent.size
+    if k == 0:
+        return 0
+    xy = np.vstack([xy, new_xy])
+    res["node_rc"] = np.column_stack([-xy[:, 1], xy[:, 0]])
+    res["node_px"] = np.vstack([res["node_px"], res["node_px"][parent]])
+    res["node_rad"] = np.concatenate([res["node_rad"], res["node_rad"][parent]])
+    res["node_frame"] = np.concatenate([res["node_frame"], np.zeros(k, bool)])
+    res["node_tip"] = np.concatenate([res["node_tip"], np.zeros(k, bool)])
+    res["bnode"] = np.concatenate([bnode, ends[:, :, 0].ravel().astype(np.int64)])
+    res["bangle"] = np.concatenate([res["bangle"], ends[:, :, 1].ravel()])
+    res["be"] = np.concatenate([res["be"], np.repeat(ne + np.arange(k), 2)])
+    return k
 
 
 def _collinear(asm, a, b, ea, eb, tol, max_offset):
@@ -370,5 +398,5 @@ def _assemble(topo, merge_edges, w, dt, t, H, W, cand_len, final=True):
     if final:
         bangle = _continue_short(bangle, be, bnode, elen, t["fit_len"] * w, ne)
     return {"ng": ng, "nt": nt, "node_rc": node_rc, "node_px": node_px, "node_rad": node_rad, "node_frame": node_frame, "node_tip": node_tip,
-            "be": be, "bnode": bnode, "bangle": bangle, "node_of_j": node_of_j, "short_edges": short_edges,
+            "be": be, "bnode": bnode, "bangle": bangle, "fit_mx": mx, "fit_my": my, "node_of_j": node_of_j, "short_edges": short_edges,
             "short_a": sa, "short_b": sb}

@@ -1,0 +1,145 @@
+"""Four-branch junction clusters: one X, or two close Y's / T's (private to :mod:`mosaic2d.skeleton`).
+
+Two junctions closer than about one crack width share one skeleton pixel cluster
+and look like one node with four branches. It is an X only when the four
+branches pair into two straight cracks (opposite branches anti-parallel) whose
+fitted lines also coincide (each pair's two lines within ``max_offset`` pixels of
+each other): the two lines then cross inside the cluster. Otherwise the cluster
+is split into two nodes joined by a short hidden edge: each keeps two
+neighbouring branches and sits where their fitted lines meet. Of the two ways to
+pair neighbouring branches, the one is taken for which the hidden edge runs
+through the two wedges it must cross. Where the two halves' lines meet at one
+point (closer than half a pixel) the cluster stays one node: there is no
+evidence of an edge between them.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ._directions import _node_table
+
+
+def _wrap(a):
+    return np.mod(a, 2 * np.pi)
+
+
+def _meet(p, u, q, v):
+    """Intersection of lines p + s·u and q + t·v (rows of (k, 2) arrays); NaN where near parallel."""
+    den = u[:, 0] * v[:, 1] - u[:, 1] * v[:, 0]
+    d = q - p
+    s = (d[:, 0] * v[:, 1] - d[:, 1] * v[:, 0]) / np.where(np.abs(den) > 0.17, den, np.nan)
+    return p + s[:, None] * u
+
+
+def split_clusters(node_xy, bnode, bangle, fit_xy, n_junctions, node_frame, *, tol, max_offset):
+    """Split four-branch junctions that are not an X (see the module docstring).
+
+    Parameters
+    ----------
+    node_xy : (N, 2) float
+        Node positions, (x, y) with y up.
+    bnode, bangle : (B,) arrays
+        Node and direction (radians, CCW from +x) of every branch end.
+    fit_xy : (B, 2) float
+        A point on each branch end's fitted line (the mean of its fit pixels), (x, y).
+    n_junctions : int
+        Nodes ``0 .. n_junctions - 1`` are junctions (the others free tips).
+    node_frame : (N,) bool
+        Frame nodes are never split.
+    tol : float
+        Opposite branches of an X are anti-parallel within ``tol`` radians.
+    max_offset : float
+        ... and their fitted lines within ``max_offset`` pixels of each other.
+
+    Returns
+    -------
+    (new_node_xy, parent, bnode, new_ends) : positions of the appended nodes, the node each was split
+    from, the updated ``bnode``, and for every split the (2,) hidden-edge ends as
+    (node, angle) rows ``(k, 2, 2)``; ``node_xy`` is updated in place for the kept halves.
+    """
+    nn = len(node_xy)
+    empty = (np.zeros((0, 2)), np.zeros(0, np.int64), bnode, np.zeros((0, 2, 2)))
+    if bnode.size == 0:
+        return empty
+    deg = np.bincount(bnode, minlength=nn)
+    cand = np.flatnonzero((deg[:n_junctions] == 4) & ~node_frame[:n_junctions])
+    if cand.size == 0:
+        return empty
+    tab = _node_table(bnode, nn, 4)[cand]                     # (k, 4) branch ends
+    ang = _wrap(bangle[tab])
+    o = np.argsort(ang, axis=1)
+    tab = np.take_along_axis(tab, o, axis=1)
+    ang = np.take_along_axis(ang, o, axis=1)
+    gap = _wrap(np.roll(ang, -1, axis=1) - ang)                # gap i: from branch i to branch i+1, CCW
+    gap[:, -1] = np.where(gap[:, -1] == 0, 2 * np.pi, gap[:, -1])
+    # X test: both opposite pairs anti-parallel, and each pair's fitted lines coincide
+    dev02 = np.abs(gap[:, 0] + gap[:, 1] - np.pi)
+    dev13 = np.abs(gap[:, 1] + gap[:, 2] - np.pi)
+    pts, u = fit_xy[tab], np.stack([np.cos(ang), np.sin(ang)], axis=-1)
+
+    def off(i, j):  # distance of line j's point from line i, and back, averaged
+        d = pts[:, j] - pts[:, i]
+        return 0.5 * (np.abs(d[:, 0] * u[:, i, 1] - d[:, 1] * u[:, i, 0])
+                      + np.abs(d[:, 0] * u[:, j, 1] - d[:, 1] * u[:, j, 0]))
+
+    is_x = (dev02 <= tol) & (dev13 <= tol) & (off(0, 2) <= max_offset) & (off(1, 3) <= max_offset)
+    split = ~is_x
+    if not split.any():
+        return empty
+    k = np.flatnonzero(split)
+    tab, ang, gap, pts, u, cand = tab[k], ang[k], gap[k], pts[k], u[k], cand[k]
+    best_score = np.full(k.size, -np.inf)
+    best = np.zeros(k.size, np.int64)
+    best_p = np.zeros((k.size, 2, 2))
+    best_phi = np.zeros(k.size)
+    for s in (0, 1):  # pairing {s, s+1} / {s+2, s+3}: kept wedges s and s+2
+        i0, i1, i2, i3 = s, s + 1, (s + 2) % 4, (s + 3) % 4
+        p1 = _meet(pts[:, i0], u[:, i0], pts[:, i1], u[:, i1])
+        p2 = _meet(pts[:, i2], u[:, i2], pts[:, i3], u[:, i3])
+        d = p2 - p1
+        far = np.hypot(d[:, 0], d[:, 1]) > 0.5
+        far &= np.isfinite(d).all(axis=1)
+        phi = np.arctan2(d[:, 1], d[:, 0])
+        # the hidden edge leaves node 1 inside the CCW range from branch i1 to branch i0,
+        # and node 2 inside the range from branch i3 to branch i2
+        m1 = np.minimum(_wrap(phi - ang[:, i1]), _wrap(ang[:, i0] - phi))
+        ok1 = _wrap(phi - ang[:, i1]) < _wrap(ang[:, i0] - ang[:, i1])
+        m2 = np.minimum(_wrap(phi + np.pi - ang[:, i3]), _wrap(ang[:, i2] - phi - np.pi))
+        ok2 = _wrap(phi + np.pi - ang[:, i3]) < _wrap(ang[:, i2] - ang[:, i3])
+        geo = np.where(far & ok1 & ok2, np.minimum(m1, m2), -1.0)
+        # coincident nodes: the kept wedges are the larger pair; the edge runs opposite the bisectors
+        bis1 = ang[:, i0] + gap[:, i0] / 2
+        bis2 = ang[:, i2] + gap[:, i2] / 2
+        phi0 = np.angle(np.exp(1j * (bis1 + np.pi)) + np.exp(1j * bis2))
+        score = np.where(far, geo, -10 + gap[:, i0] + gap[:, i2])
+        phi = np.where(far, phi, phi0)
+        c = np.nanmean(np.stack([pts[:, i] for i in range(4)]), axis=0)
+        p1 = np.where(np.isfinite(p1) & far[:, None], p1, c)
+        p2 = np.where(np.isfinite(p2) & far[:, None], p2, c)
+        take = score > best_score
+        best_score = np.where(take, score, best_score)
+        best = np.where(take, s, best)
+        best_p[take, 0], best_p[take, 1] = p1[take], p2[take]
+        best_phi = np.where(take, phi, best_phi)
+    # keep the split only where its nodes stay near the cluster (fits of branches too short
+    # to be straight can meet far away): within a few pixels of the old node
+    ctr = node_xy[cand]
+    # split only where the two halves' lines meet apart, consistently with the wedges the hidden edge
+    # crosses (coincident halves: too little evidence, stays one node)
+    near = (best_score > 0) & (np.hypot(*(best_p[:, 0] - ctr).T) <= 2 * max_offset + 2) & \
+           (np.hypot(*(best_p[:, 1] - ctr).T) <= 2 * max_offset + 2)
+    best_p = np.where(near[:, None, None], best_p, ctr[:, None, :])
+    k = int(near.sum())
+    tab, best, best_p, best_phi, cand = tab[near], best[near], best_p[near], best_phi[near], cand[near]
+    if k == 0:
+        return empty
+    new_id = nn + np.arange(k)
+    bnode = bnode.copy()
+    rows = np.arange(k)
+    for j in (2, 3):  # the second pair moves to the new node
+        bnode[tab[rows, (best + j) % 4]] = new_id
+    node_xy[cand] = best_p[:, 0]
+    ends = np.stack([np.stack([cand, _wrap(best_phi)], axis=1),
+                     np.stack([new_id, _wrap(best_phi + np.pi)], axis=1)], axis=1)
+    return best_p[:, 1], cand, bnode, ends
