@@ -32,6 +32,16 @@ def _meet(p, u, q, v):
     return p + s[:, None] * u
 
 
+def line_offset(pts, u, i, j):
+    """How far apart the lines of branch ends i and j lie: each one's point from the other line, averaged.
+
+    ``pts`` (k, 4, 2) points on the lines, ``u`` (k, 4, 2) their unit directions.
+    """
+    d = pts[:, j] - pts[:, i]
+    return 0.5 * (np.abs(d[:, 0] * u[:, i, 1] - d[:, 1] * u[:, i, 0])
+                  + np.abs(d[:, 0] * u[:, j, 1] - d[:, 1] * u[:, j, 0]))
+
+
 def split_clusters(node_xy, bnode, bangle, fit_xy, n_junctions, node_frame, *, tol, max_offset):
     """Split four-branch junctions that are not an X (see the module docstring).
 
@@ -78,11 +88,7 @@ def split_clusters(node_xy, bnode, bangle, fit_xy, n_junctions, node_frame, *, t
     dev13 = np.abs(gap[:, 1] + gap[:, 2] - np.pi)
     pts, u = fit_xy[tab], np.stack([np.cos(ang), np.sin(ang)], axis=-1)
 
-    def off(i, j):  # distance of line j's point from line i, and back, averaged
-        d = pts[:, j] - pts[:, i]
-        return 0.5 * (np.abs(d[:, 0] * u[:, i, 1] - d[:, 1] * u[:, i, 0])
-                      + np.abs(d[:, 0] * u[:, j, 1] - d[:, 1] * u[:, j, 0]))
-
+    off = lambda i, j: line_offset(pts, u, i, j)
     is_x = (dev02 <= tol) & (dev13 <= tol) & (off(0, 2) <= max_offset) & (off(1, 3) <= max_offset)
     split = ~is_x
     if not split.any():

@@ -21,7 +21,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ._directions import _continue_short, _fit_directions, _node_table, _refine_nodes
-from ._junctions import split_clusters
+from ._junctions import line_offset, split_clusters
 
 __all__ = ["skeletonize_mask", "crack_graph", "CrackGraph", "GRAPH_TOL"]
 
@@ -201,11 +201,17 @@ def crack_graph(skel: np.ndarray, width: float, *, dt: np.ndarray | None = None,
                       edge_labels=elab, stats=stats)
 
 
+def _fit_points(res):
+    """A point on each branch end's fitted line (mean of its fit pixels), (x, y) = (col, −row)."""
+    px, b = res["node_px"], res["bnode"]
+    return np.column_stack([px[b, 1] + res["fit_mx"], -px[b, 0] + res["fit_my"]])
+
+
 def _split(res, tol, max_offset, ne):
     """Split four-branch junctions that are not an X into two nodes (see :mod:`mosaic2d._junctions`)."""
     rc, bnode = res["node_rc"], res["bnode"]
     xy = np.column_stack([rc[:, 1], -rc[:, 0]])               # any y-up frame will do
-    fit = np.column_stack([res["node_px"][bnode, 1] + res["fit_mx"], -res["node_px"][bnode, 0] + res["fit_my"]])
+    fit = _fit_points(res)
     new_xy, parent, bnode, ends = split_clusters(xy, bnode, res["bangle"], fit, res["ng"], res["node_frame"],
                                                  tol=tol, max_offset=max_offset)
     k = parent.size
@@ -244,11 +250,19 @@ def _x_pairs(asm, cand, elen, wm, tol, ne, max_offset):
     edges, i0, i1, a, b, oa, ob = _pair_outer(asm, cand, ne)
     if edges.size == 0:
         return out
-    ang = np.sort(np.mod(bangle[np.hstack([oa, ob])], 2 * np.pi), axis=1)
+    ends = np.hstack([oa, ob])
+    ang = np.mod(bangle[ends], 2 * np.pi)
+    o = np.argsort(ang, axis=1)
+    ang, ends = np.take_along_axis(ang, o, axis=1), np.take_along_axis(ends, o, axis=1)
     op = np.diff(np.hstack([ang, ang[:, :1] + 2 * np.pi]), axis=1)
-    # opposite outer branches straight (the junction points of an acute X lie on its bisector,
-    # off both cracks, so no collinearity test here)
+    # opposite outer branches straight, and their fitted lines coincide (the junction points of an
+    # acute X lie on its bisector, off both cracks, so the lines, not the nodes, are compared):
+    # two T's on the two sides of a crack have their stems parallel but apart
     x = (np.abs(op[:, 0] + op[:, 1] - np.pi) <= tol) & (np.abs(op[:, 1] + op[:, 2] - np.pi) <= tol)
+    if "fit_mx" in asm:
+        pts = _fit_points(asm)[ends]
+        u = np.stack([np.cos(ang), np.sin(ang)], axis=-1)
+        x &= (line_offset(pts, u, 0, 2) <= max_offset) & (line_offset(pts, u, 1, 3) <= max_offset)
     alpha = np.clip(op.min(axis=1), 1e-3, np.pi / 2)
     x &= elen[edges] <= wm / np.sin(alpha / 2) + 1
     used = set()
