@@ -92,31 +92,31 @@ def _topology(sk: np.ndarray):
     import cv2
 
     nb = _neighbours(sk)
-    junc = sk & (nb >= 3)
-    nj, jlab = cv2.connectedComponents(junc.view(np.uint8), connectivity=8)
-    epx = sk & ~junc
-    ne, elab = cv2.connectedComponents(epx.view(np.uint8), connectivity=8)
-    er, ec = np.nonzero(epx)
+    # one pass over the skeleton's pixels (a few % of the image) instead of full-image scans
+    sr, sc = np.nonzero(sk)
+    isj = nb[sr, sc] >= 3
+    jr, jc, er, ec = sr[isj], sc[isj], sr[~isj], sc[~isj]
+    junc = np.zeros(sk.shape, np.uint8)
+    junc[jr, jc] = 1
+    nj, jlab = cv2.connectedComponents(junc, connectivity=8)
+    ne, elab = cv2.connectedComponents(sk.view(np.uint8) - junc, connectivity=8)
     el = elab[er, ec]
     H, W = sk.shape
-    # only branch pixels next to a junction can touch one: find them with one dilation
-    near = cv2.dilate(junc.view(np.uint8), np.ones((3, 3), np.uint8)).view(bool) & epx
-    nr, nc = np.nonzero(near)
-    nl = elab[nr, nc]
+    # branch/junction contacts: the branch pixels among each junction pixel's 8 neighbours
+    jj = jlab[jr, jc]
     ce, cj = [], []
     for dr, dc in _OFFS:
-        rr, cc = nr + dr, nc + dc
+        rr, cc = jr + dr, jc + dc
         ok = (rr >= 0) & (rr < H) & (cc >= 0) & (cc < W)
-        j = np.zeros(nr.size, np.int32)
-        j[ok] = jlab[rr[ok], cc[ok]]
-        hit = j > 0
-        ce.append(nl[hit])
-        cj.append(j[hit])
+        e = np.zeros(jr.size, np.int32)
+        e[ok] = elab[rr[ok], cc[ok]]
+        hit = e > 0
+        ce.append(e[hit])
+        cj.append(jj[hit])
     ce, cj = np.concatenate(ce), np.concatenate(cj)
     key = np.unique(ce.astype(np.int64) * (nj + 1) + cj)
     contact_e, contact_j = key // (nj + 1), key % (nj + 1)
     tip = nb[er, ec] == 1  # over the branch pixels (er, ec): free ends
-    jr, jc = np.nonzero(junc)
     return nb, jlab, nj, elab, ne, er, ec, el, contact_e, contact_j, tip, jr, jc
 
 
@@ -174,7 +174,11 @@ def crack_graph(skel: np.ndarray, width: float, *, dt: np.ndarray | None = None,
     cand_len = t["merge"] * w / np.sin(x_min / 2) + 1
     cand = (ncont == 2) & (elen <= cand_len)
     cand[0] = False
-    first = _assemble(topo, np.zeros(ne, bool), w, dt, t, H, W, cand_len, final=False)
+    # the X test needs directions only at the junctions of candidate branches: fit just their branches
+    near_cand = np.zeros(nj, bool)
+    near_cand[cjj[cand[cje]]] = True
+    first = _assemble(topo, np.zeros(ne, bool), w, dt, t, H, W, cand_len, final=False,
+                      fit_edges=np.bincount(cje[near_cand[cjj]], minlength=ne) > 0)
     # merge a pair of junctions only where its four outer branches look like two straight cracks
     # crossing (an X) and the branch joining them is no longer than the overlap of cracks crossing
     # at the measured angle; otherwise they are separate close junctions (two Y's, two T's)
@@ -323,8 +327,12 @@ def _bar_pairs(asm, cand, ne, tol, max_offset):
     return bangle, int(ok.sum())
 
 
-def _assemble(topo, merge_edges, w, dt, t, H, W, cand_len, final=True):
-    """Nodes (merged junction groups, then tips), branch ends and their directions."""
+def _assemble(topo, merge_edges, w, dt, t, H, W, cand_len, final=True, fit_edges=None):
+    """Nodes (merged junction groups, then tips), branch ends and their directions.
+
+    ``fit_edges`` (bool per branch, optional): fit directions of these branches only (the others
+    get meaningless directions; for a first pass that looks at a few junctions).
+    """
     from scipy.sparse import coo_matrix
     from scipy.sparse.csgraph import connected_components
 
@@ -390,7 +398,8 @@ def _assemble(topo, merge_edges, w, dt, t, H, W, cand_len, final=True):
     o = np.argsort(be, kind="stable")
     be, bnode = be[o], bnode[o]
     node_rad = np.concatenate([grad[:ng], np.zeros(nt)])
-    bangle, mx, my, npx = _fit_directions((er[~inl], ec[~inl], el[~inl]), be, bnode, node_rc, w, dt, t,
+    use = ~inl if fit_edges is None else ~inl & fit_edges[el]
+    bangle, mx, my, npx = _fit_directions((er[use], ec[use], el[use]), be, bnode, node_rc, w, dt, t,
                                           node_rad, ne)
     # a branch too short to fit (a few pixels): its direction is the chord between its two nodes,
     # placed where the fitted lines of their other branches meet
