@@ -28,6 +28,43 @@ def mean_edge(syn) -> float:
     return (sum(p.length for p in syn.polygons) + 2 * (syn.width + syn.height)) / 2 / n_edges
 
 
+def contracted_truth(syn, d: float):
+    """The exact mosaic with every edge shorter than ``d`` (units) contracted to a point.
+
+    A fairer yardstick for what a raster can resolve, never a replacement for the strict truth:
+    the vertices joined by short polygon edges become one node at their centroid (two Y's an X),
+    and the truth is rebuilt from the contracted polygons' vertex angles.
+    """
+    import numpy as np
+    import shapely
+    from scipy.sparse import coo_matrix
+    from scipy.sparse.csgraph import connected_components
+
+    from mosaic2d.synthetic import truth_from_polygons
+
+    polys = [np.asarray(shapely.geometry.polygon.orient(p).exterior.coords)[:-1] for p in syn.polygons]
+    counts = np.array([len(c) for c in polys])
+    allv = np.concatenate(polys)
+    uniq, inv = np.unique(np.round(allv, 7), axis=0, return_inverse=True)
+    inv = inv.ravel()
+    start = np.repeat(np.cumsum(counts) - counts, counts)
+    nxt = np.where(np.arange(inv.size) + 1 < start + np.repeat(counts, counts), np.arange(inv.size) + 1, start)
+    a, b = inv, inv[nxt]
+    short = np.hypot(*(uniq[a] - uniq[b]).T) < d
+    g = coo_matrix((np.ones(int(short.sum())), (a[short], b[short])), shape=(len(uniq),) * 2)
+    _, root = connected_components(g, directed=False)
+    cnt = np.bincount(root)
+    cen = np.column_stack([np.bincount(root, uniq[:, j]) / cnt for j in (0, 1)])
+    out, k = [], 0
+    for n in counts:
+        ids = root[inv[k:k + n]]
+        k += n
+        keep = ids[ids != np.roll(ids, 1)]
+        if keep.size >= 3 and shapely.Polygon(cen[keep]).area > 0:
+            out.append(cen[keep])
+    return truth_from_polygons(out)
+
+
 def main() -> None:
     from mosaic2d.image import analyze_image
     from mosaic2d.synthetic import breakup, poisson_lines, render, voronoi
@@ -39,6 +76,7 @@ def main() -> None:
         truth = syn.truth().report()
         edge = mean_edge(syn)
         for px in (300, 450, 700):
+            soft = contracted_truth(syn, 3.0 / px).report()  # edges under the 3 px crack width contracted
             for cond, kw in (("clean", {}), ("noisy", NOISY)):
                 img = render(syn, px_per_unit=px, line_width=3, rng=0, **kw)
                 for preset in ("fast", "balanced", "accurate"):
@@ -50,15 +88,20 @@ def main() -> None:
                     rows.append([name, px, round(edge * px, 1), cond, preset, truth.n_cells,
                                  round(r.n_mean - truth.n_mean, 3), round(r.v_mean - truth.v_mean, 3),
                                  round(r.p - truth.p, 3),
-                                 f"{100 * (r.n_cells - truth.n_cells) / truth.n_cells:+.1f}%", round(dt, 3)])
+                                 f"{100 * (r.n_cells - truth.n_cells) / truth.n_cells:+.1f}%",
+                                 round(r.n_mean - soft.n_mean, 3), round(r.v_mean - soft.v_mean, 3),
+                                 round(r.p - soft.p, 3), round(dt, 3)])
                     print(rows[-1])
     body = ("## Image accuracy vs scale and preset (bench/image_accuracy.py)\n\n"
             "Errors (image − exact truth from the geometry) on interior n̄, v̄, p and the interior cell "
             "count; 3 px cracks; `noisy` adds texture, uneven light, blur σ = 1 px and noise σ = 0.05. "
             "Issue targets on clean renders: |Δv̄| ≤ 0.1, |Δn̄| ≤ 0.1, |Δp| ≤ 0.05, cells within 5%; "
-            "noisy: |Δv̄| ≤ 0.2.\n\n"
+            "noisy: |Δv̄| ≤ 0.2. The columns marked ′ compare with a softer truth, the exact mosaic with "
+            "every edge shorter than the crack width (3 px) contracted to a point (two Y's become an X): "
+            "what a raster cannot resolve. It is a yardstick for the cause of an error, not the figure "
+            "the targets are stated on (the strict columns are).\n\n"
             + table(["mosaic", "px/unit", "px per mean edge", "render", "preset", "truth cells", "Δn̄", "Δv̄",
-                     "Δp", "Δcells", "time s"], rows))
+                     "Δp", "Δcells", "Δn̄′", "Δv̄′", "Δp′", "time s"], rows))
     update_section("image_accuracy", body)
 
 

@@ -29,9 +29,9 @@ def test_voronoi_clean_meets_targets(vor):
     assert abs(r.n_mean - t.n_mean) <= 0.1
     assert abs(r.p - t.p) <= 0.05
     assert abs(r.n_cells - t.n_cells) <= 0.05 * t.n_cells
-    # measured -0.14 to -0.17 (issue target 0.1): corners are lost at Voronoi edges only a few
-    # crack widths long, whose direction the image barely resolves
-    assert abs(r.v_mean - t.v_mean) <= 0.2
+    # measured -0.08 (issue target 0.1), since four-branch junction clusters that are not an X are
+    # split into their two Y's; before, -0.15
+    assert abs(r.v_mean - t.v_mean) <= 0.1
 
 
 def test_voronoi_noisy_meets_target(vor):
@@ -46,9 +46,10 @@ def test_breakup_is_t_dominated():
     assert t.p == 0.0
     assert abs(r.v_mean - t.v_mean) <= 0.1
     assert abs(r.n_cells - t.n_cells) <= 0.05 * t.n_cells
-    # T pairs closer than a few crack widths on both sides of one crack, with stems in line,
-    # read as X's: p comes out ~0.09 (target 0.05) and n̄ ~0.15 high (target 0.1)
-    assert r.p <= 0.12 and abs(r.n_mean - t.n_mean) <= 0.2
+    # T pairs a pixel or two apart on both sides of one crack, stems in line, still read as X's
+    # (no image can tell them apart), and some T's in clusters of close T's as Y's: measured
+    # p = 0.075 (target 0.05) and n̄ 0.10 high (target 0.1); before, p ~0.09 and n̄ ~0.15 high
+    assert r.p <= 0.1 and abs(r.n_mean - t.n_mean) <= 0.15
 
 
 def test_poisson_lines_are_x_dominated():
@@ -56,7 +57,8 @@ def test_poisson_lines_are_x_dominated():
     r, t = _errors(syn, 700)
     assert abs(r.v_mean - t.v_mean) <= 0.1
     # many Poisson-line cells are slivers below the crack width, near-concurrent lines merge, and
-    # acute crossings read as two T's: p and n̄ come out low (the issue's targets are not met)
+    # acute crossings read as two T's: p and n̄ come out low (the issue's targets are not met;
+    # measured p = 0.65, n̄ = 3.16 against 1 and 4)
     assert r.p >= 0.6 and r.n_mean >= 3.1
 
 
