@@ -89,12 +89,16 @@ def split_clusters(node_xy, bnode, bangle, fit_xy, n_junctions, node_frame, *, t
     pts, u = fit_xy[tab], np.stack([np.cos(ang), np.sin(ang)], axis=-1)
 
     off = lambda i, j: line_offset(pts, u, i, j)
-    is_x = (dev02 <= tol) & (dev13 <= tol) & (off(0, 2) <= max_offset) & (off(1, 3) <= max_offset)
+    angles_x = (dev02 <= tol) & (dev13 <= tol)
+    o02, o13 = off(0, 2) <= max_offset, off(1, 3) <= max_offset
+    is_x = angles_x & o02 & o13
+    # two straight cracks of which one has its two halves apart: two T's on the sides of the other
+    crack = np.where(angles_x & o02 & ~o13, 0, np.where(angles_x & o13 & ~o02, 1, -1))
     split = ~is_x
     if not split.any():
         return empty
     k = np.flatnonzero(split)
-    tab, ang, gap, pts, u, cand = tab[k], ang[k], gap[k], pts[k], u[k], cand[k]
+    tab, ang, gap, pts, u, cand, crack = tab[k], ang[k], gap[k], pts[k], u[k], cand[k], crack[k]
     best_score = np.full(k.size, -np.inf)
     best = np.zeros(k.size, np.int64)
     best_p = np.zeros((k.size, 2, 2))
@@ -128,24 +132,33 @@ def split_clusters(node_xy, bnode, bangle, fit_xy, n_junctions, node_frame, *, t
         best = np.where(take, s, best)
         best_p[take, 0], best_p[take, 1] = p1[take], p2[take]
         best_phi = np.where(take, phi, best_phi)
-    # keep the split only where its nodes stay near the cluster (fits of branches too short
-    # to be straight can meet far away): within a few pixels of the old node
-    ctr = node_xy[cand]
     # split only where the two halves' lines meet apart, consistently with the wedges the hidden edge
-    # crosses (coincident halves: too little evidence, stays one node)
+    # crosses (coincident halves: too little evidence, stays one node), and within a few pixels of
+    # the old node (fits of branches too short to be straight can meet far away)
+    ctr = node_xy[cand]
     near = (best_score > 0) & (np.hypot(*(best_p[:, 0] - ctr).T) <= 2 * max_offset + 2) & \
            (np.hypot(*(best_p[:, 1] - ctr).T) <= 2 * max_offset + 2)
     best_p = np.where(near[:, None, None], best_p, ctr[:, None, :])
     k = int(near.sum())
     tab, best, best_p, best_phi, cand = tab[near], best[near], best_p[near], best_phi[near], cand[near]
+    ang, crack = ang[near], crack[near]
     if k == 0:
         return empty
+    # two T's: the hidden edge is a piece of the crack through both, so it takes that crack's
+    # direction (its branch at the other node), not the less certain chord between the halves
+    rows = np.arange(k)
+    t2 = crack >= 0
+    c0 = np.where(crack == 1, 1, 0)                        # the crack's two branches: c0 and c0 + 2
+    own0 = ((c0 - best) % 4) < 2                            # c0 is in the first half
+    far_end = np.where(own0, (c0 + 2) % 4, c0)              # the crack branch at the second node
+    near_end = np.where(own0, c0, (c0 + 2) % 4)
+    best_phi = np.where(t2, ang[rows, far_end], best_phi)
+    phi2 = np.where(t2, ang[rows, near_end], best_phi + np.pi)
     new_id = nn + np.arange(k)
     bnode = bnode.copy()
-    rows = np.arange(k)
     for j in (2, 3):  # the second pair moves to the new node
         bnode[tab[rows, (best + j) % 4]] = new_id
     node_xy[cand] = best_p[:, 0]
     ends = np.stack([np.stack([cand, _wrap(best_phi)], axis=1),
-                     np.stack([new_id, _wrap(best_phi + np.pi)], axis=1)], axis=1)
+                     np.stack([new_id, _wrap(phi2)], axis=1)], axis=1)
     return best_p[:, 1], cand, bnode, ends
