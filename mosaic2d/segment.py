@@ -71,21 +71,25 @@ def crack_width(mask: np.ndarray, *, cc=None) -> float:
     big = np.zeros(n, bool)
     big[order[:upto] + 1] = True
     dt = cv2.distanceTransform(np.pad(m, 1, constant_values=0), cv2.DIST_L2, 5)[1:-1, 1:-1]
-    ridge = (dt >= cv2.dilate(dt, np.ones((3, 3), np.uint8))) & big[lab]
-    vals = dt[ridge]
+    rr, rc = np.nonzero((dt >= cv2.dilate(dt, np.ones((3, 3), np.uint8))) & (m > 0))
+    on_big = big[lab[rr, rc]]  # labels looked up on the ridge only, not over the whole image
+    vals = dt[rr[on_big], rc[on_big]]
     if vals.size == 0:
         vals = dt[m > 0]
     return float(max(1.0, 2.0 * np.median(vals) - 1.0))
 
 
 def _tophat(gray: np.ndarray, polarity: str, size: int) -> np.ndarray:
-    """Black (dark cracks) or white top-hat, on 8 bits (OpenCV's fast path), as float32 in [0, 1]."""
+    """Black (dark cracks) or white top-hat, on 8 bits (OpenCV's fast path), kept as uint8 (0–255).
+
+    Thresholds are then taken on the 8-bit scale: no float copy of the full image is made.
+    """
     import cv2
 
     g8 = gray if gray.dtype == np.uint8 else np.clip(gray * 255 + 0.5, 0, 255).astype(np.uint8)
     k = cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (size, size))
     op = cv2.MORPH_BLACKHAT if polarity == "dark" else cv2.MORPH_TOPHAT
-    return cv2.morphologyEx(g8, op, k, borderType=cv2.BORDER_REPLICATE).astype(np.float32) / np.float32(255)
+    return cv2.morphologyEx(g8, op, k, borderType=cv2.BORDER_REPLICATE)
 
 
 def _sample(a: np.ndarray, n: int = 1_000_000) -> np.ndarray:
@@ -106,7 +110,7 @@ def _polarity(gray: np.ndarray) -> str:
     # carries most of the top-hat response (the other top-hat only sees narrow cell corners)
     q1, med, q99 = np.percentile(_sample(small), [1, 50, 99]) / 255.0
     tail = (med - q1) - (q99 - med)
-    return "dark" if tail + float(dark.mean() - light.mean()) >= 0 else "light"
+    return "dark" if tail + (float(dark.mean()) - float(light.mean())) / 255.0 >= 0 else "light"
 
 
 def _local_threshold(t: np.ndarray, tiles: int) -> tuple[np.ndarray, float]:
@@ -173,7 +177,7 @@ def segment(gray, *, cracks: str = "auto", threshold: str = "auto", width_hint: 
         small = cv2.resize(g8, None, fx=0.5, fy=0.5, interpolation=cv2.INTER_AREA) if half else g8
         t = _tophat(small, polarity, 9 if half else size)
         ts = _sample(t)
-        if float(np.percentile(ts, 99.5)) < SEG_TOL["min_contrast"]:
+        if float(np.percentile(ts, 99.5)) < 255 * SEG_TOL["min_contrast"]:
             raise MosaicInputError("no cracks found: the image has no thin dark or light lines "
                                    "(a uniform or smooth image?)")
         w95 = _width_quantile(t > _otsu(ts), 0.95) * (2.0 if half else 1.0)
@@ -182,7 +186,7 @@ def segment(gray, *, cracks: str = "auto", threshold: str = "auto", width_hint: 
             t = _tophat(g8, polarity, size)
     else:
         t = _tophat(g8, polarity, size)
-    if float(np.percentile(_sample(t), 99.5)) < SEG_TOL["min_contrast"]:
+    if float(np.percentile(_sample(t), 99.5)) < 255 * SEG_TOL["min_contrast"]:
         raise MosaicInputError("no cracks found: the image has no thin dark or light lines "
                                "(a uniform or smooth image?)")
     thr_g = _otsu(_sample(t))
@@ -190,9 +194,14 @@ def segment(gray, *, cracks: str = "auto", threshold: str = "auto", width_hint: 
     method = threshold
     if threshold == "auto":
         method = "local" if spread > SEG_TOL["local_spread"] else "global"
-    thr = thr_map if method == "local" else thr_g
-    strong = t > thr
-    mask, cc = _hysteresis(strong, t > SEG_TOL["hysteresis"] * thr)
+    # t is integer: t > thr exactly when t > floor(thr), so the maps can be uint8 too
+    if method == "local":
+        strong = t > thr_map.astype(np.uint8)
+        weak = t > (SEG_TOL["hysteresis"] * thr_map).astype(np.uint8)
+    else:
+        strong = t > np.uint8(min(255, int(np.floor(thr_g))))
+        weak = t > np.uint8(min(255, int(np.floor(SEG_TOL["hysteresis"] * thr_g))))
+    mask, cc = _hysteresis(strong, weak)
     frac = float(mask.mean())
     if frac > SEG_TOL["max_crack_fraction"]:
         raise MosaicInputError(f"{100 * frac:.0f}% of the image segments as crack: not a crack image "
@@ -204,7 +213,7 @@ def segment(gray, *, cracks: str = "auto", threshold: str = "auto", width_hint: 
     if not mask.any():
         raise MosaicInputError("no cracks left after removing specks smaller than the crack width")
     info = {"polarity": polarity, "threshold": method, "threshold_spread": round(spread, 4),
-            "threshold_value": round(float(thr_g), 5), "crack_width": round(w, 3), "tophat_size": size,
+            "threshold_value": round(float(thr_g) / 255, 5), "crack_width": round(w, 3), "tophat_size": size,
             "specks_removed": specks, "holes_filled": holes, "hole_area_px": hole_px,
             "crack_fraction": round(float(mask.mean()), 5)}
     return mask, info
@@ -214,7 +223,8 @@ def _hysteresis(strong: np.ndarray, weak: np.ndarray):
     """Weak pixels connected (8-neighbours) to a strong one; also the kept pieces' labels and stats."""
     import cv2
 
-    n, lab, stats, _ = cv2.connectedComponentsWithStats((weak | strong).view(np.uint8), connectivity=8)
+    # the weak threshold is below the strong one: weak already holds every strong pixel
+    n, lab, stats, _ = cv2.connectedComponentsWithStats(np.ascontiguousarray(weak).view(np.uint8), connectivity=8)
     keep = np.bincount(lab[strong], minlength=n) > 0
     keep[0] = False
     stats = stats.copy()
