@@ -162,3 +162,35 @@ def split_clusters(node_xy, bnode, bangle, fit_xy, n_junctions, node_frame, *, t
     ends = np.stack([np.stack([cand, _wrap(best_phi)], axis=1),
                      np.stack([new_id, _wrap(phi2)], axis=1)], axis=1)
     return best_p[:, 1], cand, bnode, ends
+
+
+def fit_points(res):
+    """A point on each branch end's fitted line (mean of its fit pixels), (x, y) = (col, −row)."""
+    px, b = res["node_px"], res["bnode"]
+    return np.column_stack([px[b, 1] + res["fit_mx"], -px[b, 0] + res["fit_my"]])
+
+
+def split_nodes(res, tol, max_offset, ne):
+    """Split the four-branch junctions of an assembled graph ``res`` that are not an X (in place).
+
+    Appends the new nodes and the two ends of each hidden edge (branch label ``ne + i``);
+    returns the number of splits.
+    """
+    rc, bnode = res["node_rc"], res["bnode"]
+    xy = np.column_stack([rc[:, 1], -rc[:, 0]])               # any y-up frame will do
+    fit = fit_points(res)
+    new_xy, parent, bnode, ends = split_clusters(xy, bnode, res["bangle"], fit, res["ng"], res["node_frame"],
+                                                 tol=tol, max_offset=max_offset)
+    k = parent.size
+    if k == 0:
+        return 0
+    xy = np.vstack([xy, new_xy])
+    res["node_rc"] = np.column_stack([-xy[:, 1], xy[:, 0]])
+    res["node_px"] = np.vstack([res["node_px"], res["node_px"][parent]])
+    res["node_rad"] = np.concatenate([res["node_rad"], res["node_rad"][parent]])
+    res["node_frame"] = np.concatenate([res["node_frame"], np.zeros(k, bool)])
+    res["node_tip"] = np.concatenate([res["node_tip"], np.zeros(k, bool)])
+    res["bnode"] = np.concatenate([bnode, ends[:, :, 0].ravel().astype(np.int64)])
+    res["bangle"] = np.concatenate([res["bangle"], ends[:, :, 1].ravel()])
+    res["be"] = np.concatenate([res["be"], np.repeat(ne + np.arange(k), 2)])
+    return k

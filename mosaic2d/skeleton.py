@@ -4,8 +4,10 @@ The mask is padded by edge replication before skeletonizing (zero padding would
 pull cracks away from the frame and merge border cells), skeletonized with Lee's
 method (tight junctions), cropped back, and the image frame is added as a line so
 that every region between cracks is a closed cell. Junction pixel clusters become
-one node; junctions joined by a branch shorter than the crack width are merged
-(an X crossing is often skeletonized as two close Y's); spurs shorter than a few
+one node; two junctions joined by a short branch are merged into an X only when
+their outer branches form two straight cracks whose fitted lines coincide (an X
+crossing is often skeletonized as two close Y's), and a single four-branch
+cluster that fails that test is split into two nodes (:mod:`mosaic2d._junctions`); spurs shorter than a few
 local crack widths are pruned; free crack tips are kept and reported. Parallel
 branches between the same two nodes stay separate branches.
 
@@ -21,7 +23,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ._directions import _continue_short, _fit_directions, _node_table, _refine_nodes
-from ._junctions import line_offset, split_clusters
+from ._junctions import fit_points, line_offset, split_nodes
 
 __all__ = ["skeletonize_mask", "crack_graph", "CrackGraph", "GRAPH_TOL"]
 
@@ -194,7 +196,7 @@ def crack_graph(skel: np.ndarray, width: float, *, dt: np.ndarray | None = None,
     ng, nt = res["ng"], res["nt"]
     # one junction cluster of four branches is an X only if they pair into two straight cracks
     # (x_cluster·θ_straight) whose fitted lines coincide; otherwise two close Y's or T's
-    n_split = _split(res, np.radians(t["x_cluster"] * straight_tol), t["offset"] * w + 1, ne)
+    n_split = split_nodes(res, np.radians(t["x_cluster"] * straight_tol), t["offset"] * w + 1, ne)
     stats = {"junction_clusters": int(nj - 1), "junctions_merged": int(nj - 1 - ng), "spurs_pruned": n_spurs,
              "x_merges": n_pairs, "close_junctions_kept": int(cand.sum()) - n_pairs, "bar_pairs": n_tpairs, "clusters_split": n_split,
              "free_tips": int(nt), "branches": int(np.unique(res["be"]).size),
@@ -203,34 +205,6 @@ def crack_graph(skel: np.ndarray, width: float, *, dt: np.ndarray | None = None,
     return CrackGraph(skel=sk, node_rc=res["node_rc"], node_px=res["node_px"], node_rad=res["node_rad"], node_frame=res["node_frame"], node_tip=res["node_tip"],
                       branch_node=res["bnode"], branch_angle=res["bangle"], branch_edge=res["be"],
                       edge_labels=elab, stats=stats)
-
-
-def _fit_points(res):
-    """A point on each branch end's fitted line (mean of its fit pixels), (x, y) = (col, −row)."""
-    px, b = res["node_px"], res["bnode"]
-    return np.column_stack([px[b, 1] + res["fit_mx"], -px[b, 0] + res["fit_my"]])
-
-
-def _split(res, tol, max_offset, ne):
-    """Split four-branch junctions that are not an X into two nodes (see :mod:`mosaic2d._junctions`)."""
-    rc, bnode = res["node_rc"], res["bnode"]
-    xy = np.column_stack([rc[:, 1], -rc[:, 0]])               # any y-up frame will do
-    fit = _fit_points(res)
-    new_xy, parent, bnode, ends = split_clusters(xy, bnode, res["bangle"], fit, res["ng"], res["node_frame"],
-                                                 tol=tol, max_offset=max_offset)
-    k = parent.size
-    if k == 0:
-        return 0
-    xy = np.vstack([xy, new_xy])
-    res["node_rc"] = np.column_stack([-xy[:, 1], xy[:, 0]])
-    res["node_px"] = np.vstack([res["node_px"], res["node_px"][parent]])
-    res["node_rad"] = np.concatenate([res["node_rad"], res["node_rad"][parent]])
-    res["node_frame"] = np.concatenate([res["node_frame"], np.zeros(k, bool)])
-    res["node_tip"] = np.concatenate([res["node_tip"], np.zeros(k, bool)])
-    res["bnode"] = np.concatenate([bnode, ends[:, :, 0].ravel().astype(np.int64)])
-    res["bangle"] = np.concatenate([res["bangle"], ends[:, :, 1].ravel()])
-    res["be"] = np.concatenate([res["be"], np.repeat(ne + np.arange(k), 2)])
-    return k
 
 
 def _collinear(asm, a, b, ea, eb, tol, max_offset):
@@ -264,7 +238,7 @@ def _x_pairs(asm, cand, elen, wm, tol, ne, max_offset):
     # two T's on the two sides of a crack have their stems parallel but apart
     x = (np.abs(op[:, 0] + op[:, 1] - np.pi) <= tol) & (np.abs(op[:, 1] + op[:, 2] - np.pi) <= tol)
     if "fit_mx" in asm:
-        pts = _fit_points(asm)[ends]
+        pts = fit_points(asm)[ends]
         u = np.stack([np.cos(ang), np.sin(ang)], axis=-1)
         x &= (line_offset(pts, u, 0, 2) <= max_offset) & (line_offset(pts, u, 1, 3) <= max_offset)
     alpha = np.clip(op.min(axis=1), 1e-3, np.pi / 2)
