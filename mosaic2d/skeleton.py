@@ -4,8 +4,10 @@ The mask is padded by edge replication before skeletonizing (zero padding would
 pull cracks away from the frame and merge border cells), skeletonized with Lee's
 method (tight junctions), cropped back, and the image frame is added as a line so
 that every region between cracks is a closed cell. Junction pixel clusters become
-one node; junctions joined by a branch shorter than the crack width are merged
-(an X crossing is often skeletonized as two close Y's); spurs shorter than a few
+one node; two junctions joined by a short branch are merged into an X only when
+their outer branches form two straight cracks whose fitted lines coincide (an X
+crossing is often skeletonized as two close Y's), and a single four-branch
+cluster that fails that test is split into two nodes (:mod:`mosaic2d._junctions`); spurs shorter than a few
 local crack widths are pruned; free crack tips are kept and reported. Parallel
 branches between the same two nodes stay separate branches.
 
@@ -21,6 +23,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ._directions import _continue_short, _fit_directions, _node_table, _refine_nodes
+from ._junctions import fit_points, line_offset, split_nodes
 
 __all__ = ["skeletonize_mask", "crack_graph", "CrackGraph", "GRAPH_TOL"]
 
@@ -33,6 +36,8 @@ GRAPH_TOL = {
     "x_tol": 0.5,     # two close junctions merge into an X when their outer branches are straight
                       # within x_tol·θ_straight (stricter than θ_straight: two close Y's rarely pass)
     "offset": 0.5,    # a straight crack runs through two close junctions when within offset·w + 1 px
+    "x_cluster": 1.0,  # one four-branch junction cluster is an X when opposite branches are straight
+                       # within x_cluster·θ_straight and their fitted lines within offset·w + 1 px
 }
 
 _OFFS = np.array([(-1, -1), (-1, 0), (-1, 1), (0, -1), (0, 1), (1, -1), (1, 0), (1, 1)])
@@ -89,31 +94,31 @@ def _topology(sk: np.ndarray):
     import cv2
 
     nb = _neighbours(sk)
-    junc = sk & (nb >= 3)
-    nj, jlab = cv2.connectedComponents(junc.view(np.uint8), connectivity=8)
-    epx = sk & ~junc
-    ne, elab = cv2.connectedComponents(epx.view(np.uint8), connectivity=8)
-    er, ec = np.nonzero(epx)
+    # one pass over the skeleton's pixels (a few % of the image) instead of full-image scans
+    sr, sc = np.nonzero(sk)
+    isj = nb[sr, sc] >= 3
+    jr, jc, er, ec = sr[isj], sc[isj], sr[~isj], sc[~isj]
+    junc = np.zeros(sk.shape, np.uint8)
+    junc[jr, jc] = 1
+    nj, jlab = cv2.connectedComponents(junc, connectivity=8)
+    ne, elab = cv2.connectedComponents(sk.view(np.uint8) - junc, connectivity=8)
     el = elab[er, ec]
     H, W = sk.shape
-    # only branch pixels next to a junction can touch one: find them with one dilation
-    near = cv2.dilate(junc.view(np.uint8), np.ones((3, 3), np.uint8)).view(bool) & epx
-    nr, nc = np.nonzero(near)
-    nl = elab[nr, nc]
+    # branch/junction contacts: the branch pixels among each junction pixel's 8 neighbours
+    jj = jlab[jr, jc]
     ce, cj = [], []
     for dr, dc in _OFFS:
-        rr, cc = nr + dr, nc + dc
+        rr, cc = jr + dr, jc + dc
         ok = (rr >= 0) & (rr < H) & (cc >= 0) & (cc < W)
-        j = np.zeros(nr.size, np.int32)
-        j[ok] = jlab[rr[ok], cc[ok]]
-        hit = j > 0
-        ce.append(nl[hit])
-        cj.append(j[hit])
+        e = np.zeros(jr.size, np.int32)
+        e[ok] = elab[rr[ok], cc[ok]]
+        hit = e > 0
+        ce.append(e[hit])
+        cj.append(jj[hit])
     ce, cj = np.concatenate(ce), np.concatenate(cj)
     key = np.unique(ce.astype(np.int64) * (nj + 1) + cj)
     contact_e, contact_j = key // (nj + 1), key % (nj + 1)
     tip = nb[er, ec] == 1  # over the branch pixels (er, ec): free ends
-    jr, jc = np.nonzero(junc)
     return nb, jlab, nj, elab, ne, er, ec, el, contact_e, contact_j, tip, jr, jc
 
 
@@ -171,7 +176,11 @@ def crack_graph(skel: np.ndarray, width: float, *, dt: np.ndarray | None = None,
     cand_len = t["merge"] * w / np.sin(x_min / 2) + 1
     cand = (ncont == 2) & (elen <= cand_len)
     cand[0] = False
-    first = _assemble(topo, np.zeros(ne, bool), w, dt, t, H, W, cand_len, final=False)
+    # the X test needs directions only at the junctions of candidate branches: fit just their branches
+    near_cand = np.zeros(nj, bool)
+    near_cand[cjj[cand[cje]]] = True
+    first = _assemble(topo, np.zeros(ne, bool), w, dt, t, H, W, cand_len, final=False,
+                      fit_edges=np.bincount(cje[near_cand[cjj]], minlength=ne) > 0)
     # merge a pair of junctions only where its four outer branches look like two straight cracks
     # crossing (an X) and the branch joining them is no longer than the overlap of cracks crossing
     # at the measured angle; otherwise they are separate close junctions (two Y's, two T's)
@@ -185,8 +194,11 @@ def crack_graph(skel: np.ndarray, width: float, *, dt: np.ndarray | None = None,
     res["bangle"], n_tpairs = _bar_pairs(res, cand_left, ne, np.radians(t["x_tol"] * straight_tol),
                                          t["offset"] * w + 1)
     ng, nt = res["ng"], res["nt"]
+    # one junction cluster of four branches is an X only if they pair into two straight cracks
+    # (x_cluster·θ_straight) whose fitted lines coincide; otherwise two close Y's or T's
+    n_split = split_nodes(res, np.radians(t["x_cluster"] * straight_tol), t["offset"] * w + 1, ne)
     stats = {"junction_clusters": int(nj - 1), "junctions_merged": int(nj - 1 - ng), "spurs_pruned": n_spurs,
-             "x_merges": n_pairs, "close_junctions_kept": int(cand.sum()) - n_pairs, "bar_pairs": n_tpairs,
+             "x_merges": n_pairs, "close_junctions_kept": int(cand.sum()) - n_pairs, "bar_pairs": n_tpairs, "clusters_split": n_split,
              "free_tips": int(nt), "branches": int(np.unique(res["be"]).size),
              "merge_len_px": round(float(cand_len), 3), "spur_len_factor": t["spur"],
              "fit_radius_px": [t["fit_inner"] * w, (t["fit_inner"] + t["fit_len"]) * w]}
@@ -216,11 +228,19 @@ def _x_pairs(asm, cand, elen, wm, tol, ne, max_offset):
     edges, i0, i1, a, b, oa, ob = _pair_outer(asm, cand, ne)
     if edges.size == 0:
         return out
-    ang = np.sort(np.mod(bangle[np.hstack([oa, ob])], 2 * np.pi), axis=1)
+    ends = np.hstack([oa, ob])
+    ang = np.mod(bangle[ends], 2 * np.pi)
+    o = np.argsort(ang, axis=1)
+    ang, ends = np.take_along_axis(ang, o, axis=1), np.take_along_axis(ends, o, axis=1)
     op = np.diff(np.hstack([ang, ang[:, :1] + 2 * np.pi]), axis=1)
-    # opposite outer branches straight (the junction points of an acute X lie on its bisector,
-    # off both cracks, so no collinearity test here)
+    # opposite outer branches straight, and their fitted lines coincide (the junction points of an
+    # acute X lie on its bisector, off both cracks, so the lines, not the nodes, are compared):
+    # two T's on the two sides of a crack have their stems parallel but apart
     x = (np.abs(op[:, 0] + op[:, 1] - np.pi) <= tol) & (np.abs(op[:, 1] + op[:, 2] - np.pi) <= tol)
+    if "fit_mx" in asm:
+        pts = fit_points(asm)[ends]
+        u = np.stack([np.cos(ang), np.sin(ang)], axis=-1)
+        x &= (line_offset(pts, u, 0, 2) <= max_offset) & (line_offset(pts, u, 1, 3) <= max_offset)
     alpha = np.clip(op.min(axis=1), 1e-3, np.pi / 2)
     x &= elen[edges] <= wm / np.sin(alpha / 2) + 1
     used = set()
@@ -281,8 +301,12 @@ def _bar_pairs(asm, cand, ne, tol, max_offset):
     return bangle, int(ok.sum())
 
 
-def _assemble(topo, merge_edges, w, dt, t, H, W, cand_len, final=True):
-    """Nodes (merged junction groups, then tips), branch ends and their directions."""
+def _assemble(topo, merge_edges, w, dt, t, H, W, cand_len, final=True, fit_edges=None):
+    """Nodes (merged junction groups, then tips), branch ends and their directions.
+
+    ``fit_edges`` (bool per branch, optional): fit directions of these branches only (the others
+    get meaningless directions; for a first pass that looks at a few junctions).
+    """
     from scipy.sparse import coo_matrix
     from scipy.sparse.csgraph import connected_components
 
@@ -348,7 +372,8 @@ def _assemble(topo, merge_edges, w, dt, t, H, W, cand_len, final=True):
     o = np.argsort(be, kind="stable")
     be, bnode = be[o], bnode[o]
     node_rad = np.concatenate([grad[:ng], np.zeros(nt)])
-    bangle, mx, my, npx = _fit_directions((er[~inl], ec[~inl], el[~inl]), be, bnode, node_rc, w, dt, t,
+    use = ~inl if fit_edges is None else ~inl & fit_edges[el]
+    bangle, mx, my, npx = _fit_directions((er[use], ec[use], el[use]), be, bnode, node_rc, w, dt, t,
                                           node_rad, ne)
     # a branch too short to fit (a few pixels): its direction is the chord between its two nodes,
     # placed where the fitted lines of their other branches meet
@@ -370,5 +395,5 @@ def _assemble(topo, merge_edges, w, dt, t, H, W, cand_len, final=True):
     if final:
         bangle = _continue_short(bangle, be, bnode, elen, t["fit_len"] * w, ne)
     return {"ng": ng, "nt": nt, "node_rc": node_rc, "node_px": node_px, "node_rad": node_rad, "node_frame": node_frame, "node_tip": node_tip,
-            "be": be, "bnode": bnode, "bangle": bangle, "node_of_j": node_of_j, "short_edges": short_edges,
+            "be": be, "bnode": bnode, "bangle": bangle, "fit_mx": mx, "fit_my": my, "node_of_j": node_of_j, "short_edges": short_edges,
             "short_a": sa, "short_b": sb}
