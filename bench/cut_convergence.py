@@ -11,13 +11,15 @@ import sys
 import time
 from pathlib import Path
 
+import tempfile
+
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from _results import table, update_section  # noqa: E402
 
 from mosaic3d.stats import cluster_interval  # noqa: E402
-from mosaicrun._ensemble import _run_ensemble, realization_seeds  # noqa: E402
+from mosaicrun._ensemble import run_ensemble  # noqa: E402
 from mosaicrun.commands.cut import realization  # noqa: E402
 
 
@@ -33,19 +35,23 @@ def main() -> None:
     for n in range(a, b + 1, c):
         # a pilot of 20 realizations sets how many give about --fragments interior cells
         t0 = time.perf_counter()
-        seeds = realization_seeds(n, 4000)
-        res = _run_ensemble(realization, {"n_planes": n, "keep": "interior"}, seeds[:20],
-                            workers=args.workers, desc=f"N={n}")
-        per = max(0.05, np.mean([x["f"].size for x in res]))
-        r = int(np.clip(np.ceil(args.fragments / per), 20, 4000))
-        if r > 20:
-            res += _run_ensemble(realization, {"n_planes": n, "keep": "interior"}, seeds[20:r],
-                                 workers=args.workers, desc=f"N={n}")
+        # the store makes the pilot's 20 realizations the first 20 of the full run
+        params = {"n_planes": n, "keep": "interior"}
+        with tempfile.TemporaryDirectory() as store:
+            res, _ = run_ensemble(realization, params, 20, seed=n, workers=args.workers, store=store,
+                                  desc=f"N={n}")
+            per = max(0.05, np.mean([x["f"].size for x in res]))
+            r = int(np.clip(np.ceil(args.fragments / per), 20, 4000))
+            if r > 20:
+                res, _ = run_ensemble(realization, params, r, seed=n, workers=args.workers, store=store,
+                                      desc=f"N={n}")
         fm, fi = cluster_interval([x["f"] for x in res])
         vm, vi = cluster_interval([x["v"] for x in res])
         k = sum(x["f"].size for x in res)
         dt = time.perf_counter() - t0
-        rows.append([n, r, k, fm, f"[{fi[0]:.3f}, {fi[1]:.3f}]", vm, f"[{vi[0]:.3f}, {vi[1]:.3f}]", f"{dt:.1f}"])
+        dist = float(np.hypot(fm - 6.0, vm - 8.0))   # distance of [f̄, v̄] from the primitive attractor
+        rows.append([n, r, k, fm, f"[{fi[0]:.3f}, {fi[1]:.3f}]", vm, f"[{vi[0]:.3f}, {vi[1]:.3f}]",
+                     f"{dist:.3f}", f"{dt:.1f}", f"{1e3 * dt / max(k, 1):.3f}"])
         data.append((n, fm, fi, vm, vi))
         print(*rows[-1])
     import matplotlib
@@ -68,7 +74,8 @@ def main() -> None:
     out = Path(__file__).with_name("cut_convergence.png")
     fig.savefig(out, dpi=120)
     body = "\n".join(["### Cut model convergence (`bench/cut_convergence.py`)", "",
-                      table(["N", "realizations", "interior fragments", "f̄", "95% f̄", "v̄", "95% v̄", "s"], rows),
+                      table(["N", "realizations", "interior fragments", "f̄", "95% f̄", "v̄", "95% v̄",
+                            "distance from [6, 8]", "s", "ms per fragment"], rows),
                       "", f"Intervals are cluster-robust (realizations as clusters). Plot: `bench/{out.name}`. "
                       f"Total {time.perf_counter() - t_all:.0f} s on {args.workers} workers."])
     update_section("cut_convergence", body)
