@@ -1,0 +1,220 @@
+"""Glued contacts as elastic beams (cylinders in 3D, unit-thickness strips in 2D).
+
+After Brendel et al. (2011) and the beam model of Kun & Herrmann: the glue
+between particles i and j is an Euler–Bernoulli beam of length ``L0`` (the
+distance when glued) and radius ``rb`` (``radius_ratio`` × the smaller
+particle radius). Each end is clamped to its particle: the unit vectors
+``ui``, ``uj`` (along the bond when glued) turn with the particles, and in 3D
+``pi``, ``pj`` (perpendicular to it) follow the twist.
+
+The elastic energy of one bond is a function of the configuration only, so
+forces and torques are its exact gradients and the model conserves energy::
+
+    U = ½ kN (L − L0)² + c (2ψi² + 2ψi·ψj + 2ψj²) + ½ kT τ²
+
+with kN = E A / L0, c = E I / L0, kT = G J / L0, ψ = n × u the bending of each
+end against the chord n (sine of its angle), and τ = n · (pi × pj) the twist.
+The end moments are ``mi = c (4ψi + 2ψj)``, ``mj = c (2ψi + 4ψj)``, their sum
+over L the shear force: a sideways displacement of j shears the beam and bends
+both ends, exactly as for a clamped beam (transverse stiffness 12 E I / L³).
+
+A bond breaks, permanently, when the largest shear stress over its cross
+section exceeds the Tresca limit: at the rim, with σ = |F_n|/A + M_b r_b/I and
+τ = |F_s|/A + M_t r_b/J, the maximum shear stress is √((σ/2)² + τ²).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from globalchart.errors import MosaicValueError
+
+from ._vec import cross_pv, cross_vp, cross_vv, dot, minimum_image, norm, pnorm, rotate, scatter_pair
+
+__all__ = ["BondModel", "Bonds", "bond_forces", "bond_energy"]
+
+
+@dataclass(frozen=True)
+class BondModel:
+    """Material of the glue: Young's modulus, Poisson ratio, Tresca limit, beam radius ratio."""
+
+    young: float = 1.0e4
+    poisson: float = 0.3
+    tresca: float = 15.0
+    radius_ratio: float = 1.0
+
+    def __post_init__(self):
+        for name in ("young", "tresca", "radius_ratio"):
+            value = getattr(self, name)
+            if not (np.isfinite(value) and value > 0):
+                raise MosaicValueError(f"bond {name} must be a positive number; got {value}")
+        if not -1.0 < self.poisson < 0.5:
+            raise MosaicValueError(f"bond poisson ratio must lie in (-1, 0.5); got {self.poisson}")
+
+    @property
+    def shear_modulus(self) -> float:
+        return self.young / (2.0 * (1.0 + self.poisson))
+
+
+class Bonds:
+    """The bonds of a sample: partners, rest lengths, section, attached frames, intact flags.
+
+    Parameters
+    ----------
+    i, j : (B,) array_like of int
+        Partners.
+    x : (N, d) ndarray of float
+        Positions when glued (the bonds are stress-free there).
+    radius : (N,) ndarray of float
+    box : (d,) ndarray of float
+        Periodic box lengths.
+    model : BondModel
+    """
+
+    def __init__(self, i, j, x, radius, box, model: BondModel):
+        self.i = np.asarray(i, dtype=np.int64)
+        self.j = np.asarray(j, dtype=np.int64)
+        self.model = model
+        self.dim = x.shape[1]
+        d = minimum_image(x[self.j] - x[self.i], box)
+        self.L0 = norm(d)
+        if np.any(self.L0 <= 0):
+            raise MosaicValueError("two glued particles sit at the same place; the bond has no direction")
+        n = d / self.L0[:, None]
+        self.rb = model.radius_ratio * np.minimum(radius[self.i], radius[self.j])
+        rb = self.rb
+        if self.dim == 2:  # a strip of width 2 rb and unit thickness
+            self.area, self.inertia, self.polar = 2.0 * rb, 2.0 * rb**3 / 3.0, np.zeros_like(rb)
+        else:
+            self.area, self.inertia, self.polar = np.pi * rb**2, np.pi * rb**4 / 4.0, np.pi * rb**4 / 2.0
+        self.kn = model.young * self.area / self.L0
+        self.kb = model.young * self.inertia / self.L0
+        self.kt = model.shear_modulus * self.polar / self.L0
+        self.ui = n.copy()
+        self.uj = n.copy()
+        if self.dim == 3:
+            self.pi = _perpendicular(n)
+            self.pj = self.pi.copy()
+        self.intact = np.ones(self.i.size, dtype=bool)
+
+    @property
+    def n_bonds(self) -> int:
+        return int(self.i.size)
+
+    def rotate(self, w, dt) -> None:
+        """Turn the attached frames with the particles' angular velocities ``w`` over ``dt``."""
+        wi, wj = w[self.i], w[self.j]
+        self.ui = rotate(self.ui, wi, dt)
+        self.uj = rotate(self.uj, wj, dt)
+        if self.dim == 3:
+            self.pi = rotate(self.pi, wi, dt)
+            self.pj = rotate(self.pj, wj, dt)
+
+    def subset(self, keep) -> "Bonds":
+        """A copy holding only the bonds selected by ``keep``."""
+        out = object.__new__(Bonds)
+        for key, value in self.__dict__.items():
+            out.__dict__[key] = value[keep] if isinstance(value, np.ndarray) else value
+        return out
+
+
+def _perpendicular(n):
+    """A unit vector perpendicular to each row of ``n`` (3D)."""
+    trial = np.where(np.abs(n[:, :1]) < 0.9, [[1.0, 0.0, 0.0]], [[0.0, 1.0, 0.0]])
+    p = trial - dot(trial, n)[:, None] * n
+    return p / norm(p)[:, None]
+
+
+def _deformation(bonds: Bonds, x, box, sel):
+    i, j = bonds.i[sel], bonds.j[sel]
+    d = minimum_image(x[j] - x[i], box)
+    L = norm(d)
+    n = d / L[:, None]
+    psi_i = cross_vv(n, bonds.ui[sel])
+    psi_j = cross_vv(n, bonds.uj[sel])
+    return i, j, d, L, n, psi_i, psi_j
+
+
+def bond_forces(bonds: Bonds, x, box, n_particles: int):
+    """Forces, torques and cross-section stress of the intact bonds.
+
+    Returns
+    -------
+    force : (N, d) ndarray
+    torque : (N,) (2D) or (N, 3) ndarray
+    virial : (d, d) ndarray
+        Σ over bonds of −d ⊗ F_j (divide by the volume for the stress; tension positive).
+    tresca : (B,) ndarray
+        Largest shear stress over the cross-section of each bond (0 for broken ones).
+
+    Examples
+    --------
+    One bond stretched by 1 %: a pure tension F = kN ΔL, no torque.
+
+    >>> import numpy as np
+    >>> x = np.array([[0.0, 0.0], [1.0, 0.0]]); box = np.array([10.0, 10.0])
+    >>> b = Bonds([0], [1], x, np.array([0.5, 0.5]), box, BondModel(young=100.0))
+    >>> f, t, vir, s = bond_forces(b, x + [[0, 0], [0.01, 0]], box, 2)
+    >>> f.round(6).tolist()
+    [[1.0, 0.0], [-1.0, 0.0]]
+    >>> t.tolist()
+    [0.0, 0.0]
+    >>> round(float(s[0]), 9)   # σ = F/A = 1/1, Tresca τ = σ/2
+    0.5
+    """
+    sel = np.flatnonzero(bonds.intact)
+    dim = x.shape[1]
+    tres = np.zeros(bonds.n_bonds)
+    if sel.size == 0:
+        zt = np.zeros(n_particles) if dim == 2 else np.zeros((n_particles, 3))
+        return np.zeros((n_particles, dim)), zt, np.zeros((dim, dim)), tres
+    i, j, d, L, n, psi_i, psi_j = _deformation(bonds, x, box, sel)
+    kn, kb, kt = bonds.kn[sel], bonds.kb[sel], bonds.kt[sel]
+    ui, uj = bonds.ui[sel], bonds.uj[sel]
+    fn = kn * (L - bonds.L0[sel])  # tension positive
+    col = (lambda a: a) if dim == 2 else (lambda a: a[:, None])
+    m_i = col(kb) * (4.0 * psi_i + 2.0 * psi_j)
+    m_j = col(kb) * (2.0 * psi_i + 4.0 * psi_j)
+    g_n = cross_vp(ui, m_i) + cross_vp(uj, m_j)  # ∂U/∂n
+    t_i = -cross_vv(ui, cross_pv(m_i, n))
+    t_j = -cross_vv(uj, cross_pv(m_j, n))
+    m_t = np.zeros_like(fn)
+    if dim == 3:
+        pi, pj = bonds.pi[sel], bonds.pj[sel]
+        pij = cross_vv(pi, pj)
+        s = kt * dot(n, pij)
+        g_n = g_n + s[:, None] * pij
+        t_i = t_i - cross_vv(pi, s[:, None] * cross_vv(pj, n))
+        t_j = t_j - cross_vv(pj, s[:, None] * cross_vv(n, pi))
+        m_t = np.abs(s)
+    g_perp = g_n - dot(g_n, n)[:, None] * n
+    f_shear = -g_perp / L[:, None]
+    f_j = -fn[:, None] * n + f_shear
+    force = scatter_pair(i, j, -f_j, f_j, n_particles)
+    torque = scatter_pair(i, j, t_i, t_j, n_particles)
+    virial = -np.einsum("bi,bj->ij", d, f_j)
+    area, inertia, rb = bonds.area[sel], bonds.inertia[sel], bonds.rb[sel]
+    m_b = np.maximum(pnorm(m_i), pnorm(m_j))
+    sigma = np.abs(fn) / area + m_b * rb / inertia
+    tau = norm(f_shear) / area
+    if dim == 3:
+        tau = tau + m_t * rb / bonds.polar[sel]
+    tres[sel] = np.sqrt((0.5 * sigma) ** 2 + tau**2)
+    return force, torque, virial, tres
+
+
+def bond_energy(bonds: Bonds, x, box) -> float:
+    """Elastic energy stored in the intact bonds (the potential of :func:`bond_forces`)."""
+    sel = np.flatnonzero(bonds.intact)
+    if sel.size == 0:
+        return 0.0
+    i, j, d, L, n, psi_i, psi_j = _deformation(bonds, x, box, sel)
+    ii = lambda a, b: a * b if a.ndim == 1 else dot(a, b)
+    u = 0.5 * bonds.kn[sel] * (L - bonds.L0[sel]) ** 2
+    u += bonds.kb[sel] * (2 * ii(psi_i, psi_i) + 2 * ii(psi_i, psi_j) + 2 * ii(psi_j, psi_j))
+    if x.shape[1] == 3:
+        tw = dot(n, cross_vv(bonds.pi[sel], bonds.pj[sel]))
+        u += 0.5 * bonds.kt[sel] * tw**2
+    return float(u.sum())

@@ -1,0 +1,69 @@
+"""Particle masses, the stability limit of the stiffest bond, velocity-Verlet with rotations.
+
+Particles are discs of unit thickness in 2D (m = ρπr², I = m r²/2) and
+spheres in 3D (m = ρ 4/3 π r³, I = 2/5 m r²). Velocities are *peculiar*:
+relative to the affine flow of the deforming box, which moves the positions
+itself (LAMMPS' ``fix deform ... remap x``); the viscous drag pulls them to 0,
+i.e. every particle towards the affine background velocity. The drag is
+integrated exactly over each half kick (``v ← v·exp(−η dt / 2m)``), so it is
+stable for any η.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from globalchart.errors import MosaicValueError
+
+__all__ = ["mass_inertia", "stable_dt", "kick"]
+
+
+def mass_inertia(radius, dim: int, density: float = 1.0):
+    """Mass and moment of inertia of discs (2D, unit thickness) or spheres (3D).
+
+    >>> m, i = mass_inertia(np.array([0.5]), 3)
+    >>> round(float(m[0]), 6), round(float(i[0] / (m[0] * 0.25)), 6)
+    (0.523599, 0.4)
+    """
+    r = np.asarray(radius, dtype=float)
+    if dim == 2:
+        m = density * np.pi * r**2
+        return m, 0.5 * m * r**2
+    m = density * 4.0 / 3.0 * np.pi * r**3
+    return m, 0.4 * m * r**2
+
+
+def stable_dt(bonds, mass, inertia) -> float:
+    """Stability limit 2/ω_max of velocity-Verlet for the stiffest bond alone.
+
+    ω² of a bond is taken as the largest of its axial mode kN (1/m_i + 1/m_j),
+    its shear-bending mode 12c/L0² (1/m_i + 1/m_j) + 6c (1/I_i + 1/I_j) and its
+    twisting mode 2 kT (1/I_i + 1/I_j). In a network a particle has several
+    bonds, so run well below this (the default dt is ~100 times smaller).
+    """
+    if bonds is None or bonds.n_bonds == 0:
+        return np.inf
+    i, j = bonds.i, bonds.j
+    im = 1.0 / mass[i] + 1.0 / mass[j]
+    ii = 1.0 / inertia[i] + 1.0 / inertia[j]
+    w2 = np.maximum(bonds.kn * im, 12.0 * bonds.kb / bonds.L0**2 * im + 6.0 * bonds.kb * ii)
+    w2 = np.maximum(w2, 2.0 * bonds.kt * ii)
+    return float(2.0 / np.sqrt(w2.max()))
+
+
+def kick(v, w, force, torque, mass, inertia, half_dt, decay=None):
+    """Half a kick of velocity-Verlet, then the exact drag decay of the peculiar velocity."""
+    v += (half_dt / mass)[:, None] * force
+    if w.ndim == 1:
+        w += (half_dt / inertia) * torque
+    else:
+        w += (half_dt / inertia)[:, None] * torque
+    if decay is not None:
+        v *= decay[:, None]
+
+
+def check_finite(v, dt, rmin) -> None:
+    """Stop a run that blew up (a time step too large for the network, say) with one clear line."""
+    if not np.all(np.isfinite(v)) or (v.size and np.max(np.abs(v)) * dt > 0.2 * rmin):
+        raise MosaicValueError(f"the run became unstable (a particle moved over 0.2 radii in one step); "
+                               f"lower dt (now {dt:g}) or the strain rate")

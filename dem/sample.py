@@ -1,0 +1,224 @@
+"""The initial sample: random sequential deposition, Hertzian compaction, every contact glued.
+
+After the paper's SI (DEM, computational model): N particles with diameters
+uniform on [0.9, 1.1] are deposited at random, without overlap, in a periodic
+square (2D) or cube (3D); the box is then contracted with frictionless Hertzian
+contacts and strong drag until the particles have 4 (2D) or 6 (3D) contacts
+on average; every contact is then glued with a stress-free bond (rest length
+the current distance) and the velocities are set to zero.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+from scipy.spatial import cKDTree
+
+from globalchart.errors import MosaicValueError
+
+from ._vec import minimum_image, norm
+from .contacts import ContactModel, contact_forces
+from .integrate import kick, mass_inertia
+from .neighbors import NeighborList
+
+__all__ = ["Sample", "prepare_sample", "lattice_sample", "deposit"]
+
+#: Initial packing fraction of the deposition (below the RSA jamming limits 0.547 / 0.38).
+DEPOSIT_FRACTION = {2: 0.45, 3: 0.30}
+#: Mean contacts per particle at which compaction stops (the SI's 4 in 2D, 6 in 3D).
+TARGET_CONTACTS = {2: 4.0, 3: 6.0}
+
+
+@dataclass
+class Sample:
+    """A prepared sample: positions, radii, periodic box and the glued pairs.
+
+    ``x`` is (N, d) in [0, box); ``bonds`` is (B, 2) with i < j.
+    """
+
+    x: np.ndarray
+    radius: np.ndarray
+    box: np.ndarray
+    bonds: np.ndarray
+    params: dict = field(default_factory=dict)
+
+    @property
+    def dim(self) -> int:
+        return int(self.x.shape[1])
+
+    @property
+    def n(self) -> int:
+        return int(self.x.shape[0])
+
+    @property
+    def contacts_per_particle(self) -> float:
+        return 2.0 * len(self.bonds) / max(self.n, 1)
+
+    def save(self, path) -> None:
+        """Write the sample as ``.npz`` (atomically)."""
+        from globalchart._io import atomic_path
+
+        with atomic_path(path) as tmp:
+            with open(tmp, "wb") as fh:
+                np.savez(fh, x=self.x, radius=self.radius, box=self.box, bonds=self.bonds)
+
+    @classmethod
+    def load(cls, path) -> "Sample":
+        from globalchart.errors import MosaicInputError
+
+        try:
+            with np.load(path) as z:
+                return cls(z["x"], z["radius"], z["box"], z["bonds"].astype(np.int64))
+        except (OSError, KeyError, ValueError) as exc:
+            raise MosaicInputError(f"cannot read sample {path}: {exc}") from None
+
+
+def _check_n_dim(n, dim):
+    if dim not in (2, 3):
+        raise MosaicValueError(f"dim must be 2 or 3; got {dim}")
+    if int(n) != n or n < 2:
+        raise MosaicValueError(f"the sample needs at least 2 particles; got {n}")
+
+
+def deposit(radius, box, rng, *, batch: int = 4096, max_rounds: int = 10000):
+    """Random sequential deposition of non-overlapping particles in a periodic box.
+
+    Candidates are drawn in batches; a candidate is kept when it overlaps none of
+    the particles placed before it, nor an earlier candidate of its batch.
+    """
+    n, dim = radius.size, box.size
+    x = np.empty((n, dim))
+    placed = 0
+    rmax = radius.max()
+    for _ in range(max_rounds):
+        if placed == n:
+            return x
+        k = min(batch, n - placed)
+        cand = rng.random((k, dim)) * box
+        rc = radius[placed:placed + k]
+        ok = np.ones(k, bool)
+        if placed:
+            tree = cKDTree(x[:placed], boxsize=box)
+            hits = tree.query_ball_point(cand, rc + rmax)
+            for a, nb in enumerate(hits):  # short lists: per-candidate check of the few near ones
+                if nb:
+                    d = norm(minimum_image(x[nb] - cand[a], box))
+                    ok[a] = np.all(d >= radius[nb] + rc[a])
+        own = cKDTree(cand, boxsize=box).query_pairs(2 * rmax, output_type="ndarray")
+        if len(own):
+            d = norm(minimum_image(cand[own[:, 1]] - cand[own[:, 0]], box))
+            clash = own[d < rc[own[:, 0]] + rc[own[:, 1]]]
+            ok[clash.max(axis=1)] = False  # the later of two clashing candidates goes
+        good = np.flatnonzero(ok)
+        # keep order: the accepted candidates take the radii in sequence
+        take = good.size
+        x[placed:placed + take] = cand[good]
+        radius[placed:placed + take] = rc[good]
+        placed += take
+    raise MosaicValueError("random sequential deposition did not finish; lower the packing fraction")
+
+
+def prepare_sample(n: int, *, dim: int = 2, rng=None, contacts: float | None = None,
+                   kn: float = 1.0e5, density: float = 1.0, progress=None) -> Sample:
+    """Deposit ``n`` particles and compact them until ``contacts`` per particle, glued.
+
+    Parameters
+    ----------
+    n : int
+        Number of particles.
+    dim : {2, 3}
+    rng : int or numpy.random.Generator, optional
+    contacts : float, optional
+        Mean contacts per particle to reach (default 4 in 2D, 6 in 3D).
+    kn : float
+        Hertz stiffness used for the compaction.
+
+    Examples
+    --------
+    >>> s = prepare_sample(60, dim=2, rng=1)
+    >>> s.n, s.contacts_per_particle >= 4.0
+    (60, True)
+    """
+    _check_n_dim(n, dim)
+    gen = np.random.default_rng(rng)
+    target = TARGET_CONTACTS[dim] if contacts is None else float(contacts)
+    radius = gen.uniform(0.45, 0.55, size=int(n))
+    vol = np.sum(np.pi * radius**2) if dim == 2 else np.sum(4 / 3 * np.pi * radius**3)
+    side = (vol / DEPOSIT_FRACTION[dim]) ** (1.0 / dim)
+    box = np.full(dim, side)
+    x = deposit(radius, box, gen)
+    mass, inertia = mass_inertia(radius, dim, density)
+    model = ContactModel(kn=kn, friction=0.0, damping=0.0)
+    nl = NeighborList(2 * radius.max(), skin=0.3)
+    v = np.zeros_like(x)
+    w = np.zeros(n) if dim == 2 else np.zeros((n, 3))
+    # Hertz stiffness at 1 % overlap sets the relaxation step and a near-critical drag.
+    k_typ = 1.5 * kn * np.sqrt(0.25) * np.sqrt(0.01)
+    dt = 0.1 * np.sqrt(mass.min() / k_typ)
+    decay = np.exp(-2.0 * np.sqrt(k_typ * mass) * 0.5 * dt / mass)
+    z, cycles = 0.0, 0
+    while z < target:
+        cycles += 1
+        if cycles > 2000:
+            raise MosaicValueError(f"compaction stopped at {z:.2f} contacts per particle")
+        shrink = 0.01 if z < 1.0 else 0.002
+        x *= 1.0 - shrink
+        box = box * (1.0 - shrink)
+        v[:] = 0.0
+        force = None
+        for _ in range(60 if z >= 1.0 else 10):
+            pairs = nl.pairs(x, box)
+            if force is not None:
+                kick(v, w, force, torque, mass, inertia, 0.5 * dt, decay)
+                x += v * dt
+            force, torque, _, k = contact_forces(pairs, x, v, w, radius, box, model)
+            kick(v, w, force, torque, mass, inertia, 0.5 * dt, decay)
+        z = 2.0 * k / n
+        if progress is not None:
+            progress(z / target)
+    x = np.mod(x, box)
+    pairs = nl.pairs(x, box)
+    d = norm(minimum_image(x[pairs[:, 1]] - x[pairs[:, 0]], box))
+    glued = pairs[d < radius[pairs[:, 0]] + radius[pairs[:, 1]]]
+    glued = np.sort(glued, axis=1)
+    glued = glued[np.lexsort((glued[:, 1], glued[:, 0]))]
+    params = {"n": int(n), "dim": dim, "contacts_target": target, "kn": kn,
+              "contacts_per_particle": 2.0 * len(glued) / n, "compaction_cycles": cycles}
+    return Sample(x, radius, box, glued, params)
+
+
+def lattice_sample(kind: str, cells, *, spacing: float = 1.0) -> Sample:
+    """A perfect lattice of equal particles touching their nearest neighbours, all glued.
+
+    ``kind`` is ``"triangular"`` (2D, cells = (nx, ny), ny even) or ``"fcc"`` (3D, cells = (n, n, n)).
+    Used by the tests: the effective elastic constants of a Bravais lattice follow
+    from the bond model exactly (the deformation is affine).
+
+    >>> s = lattice_sample("triangular", (4, 4))
+    >>> s.n, s.contacts_per_particle
+    (16, 6.0)
+    """
+    if kind == "triangular":
+        nx, ny = cells
+        if ny % 2:
+            raise MosaicValueError("a periodic triangular lattice needs an even number of rows")
+        a = spacing
+        ix, iy = np.meshgrid(np.arange(nx), np.arange(ny), indexing="ij")
+        x = np.stack([(ix + 0.5 * (iy % 2)) * a, iy * a * np.sqrt(3) / 2], axis=-1).reshape(-1, 2)
+        box = np.array([nx * a, ny * a * np.sqrt(3) / 2])
+    elif kind == "fcc":
+        n = cells[0]
+        basis = np.array([[0, 0, 0], [0.5, 0.5, 0], [0.5, 0, 0.5], [0, 0.5, 0.5]])
+        g = np.stack(np.meshgrid(*[np.arange(n)] * 3, indexing="ij"), -1).reshape(-1, 1, 3)
+        c = spacing * np.sqrt(2.0)
+        x = ((g + basis[None]) * c).reshape(-1, 3)
+        box = np.full(3, n * c)
+    else:
+        raise MosaicValueError(f"lattice kind must be 'triangular' or 'fcc'; got {kind!r}")
+    radius = np.full(len(x), spacing / 2)
+    tree = cKDTree(np.mod(x, box), boxsize=box)
+    pairs = tree.query_pairs(spacing * 1.001, output_type="ndarray")
+    pairs = np.sort(pairs, axis=1)
+    pairs = pairs[np.lexsort((pairs[:, 1], pairs[:, 0]))]
+    return Sample(x, radius, box, pairs.astype(np.int64), {"lattice": kind, "cells": list(cells)})
