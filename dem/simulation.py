@@ -1,0 +1,259 @@
+"""One strain-controlled DEM run of a glued sample in a periodic, affinely deforming box.
+
+The box lengths grow at constant rate, ``L_k(t) = L_k(0) (1 + ė_k t)``, with
+principal strains ``e_k`` reached after ``steps`` time steps; positions are
+remapped affinely every step and the drag η pulls every particle towards the
+affine background velocity, which keeps the stress homogeneous (SI, DEM).
+Broken bonds become Hertz–Coulomb contacts.
+"""
+
+from __future__ import annotations
+
+from dataclasses import asdict, dataclass, field
+
+import numpy as np
+
+from globalchart.errors import MosaicValueError
+
+from .bonds import BondModel, Bonds, bond_energy, bond_forces
+from .contacts import ContactModel, contact_forces
+from .integrate import check_finite, kick, mass_inertia, stable_dt
+from .neighbors import NeighborList
+from .sample import Sample
+
+__all__ = ["DEMConfig", "Simulation"]
+
+
+@dataclass(frozen=True)
+class DEMConfig:
+    """Every parameter of a run (SI defaults: kn 1e5, ρ 1, μ 0.5, dt 1e-4, E 1e4, ν 0.3, η 1000).
+
+    ``tresca`` is the Tresca limit of the glue (largest shear stress it
+    carries); ``drag`` the viscous coefficient η of F = −η (v − v_affine);
+    ``record_every`` the spacing of the history in steps.
+    """
+
+    young: float = 1.0e4
+    poisson: float = 0.3
+    tresca: float = 15.0
+    radius_ratio: float = 1.0
+    kn: float = 1.0e5
+    friction: float = 0.5
+    contact_damping: float = 1.0e3
+    density: float = 1.0
+    dt: float = 1.0e-4
+    drag: float = 1.0e3
+    skin: float = 0.3
+    record_every: int = 100
+
+    def __post_init__(self):
+        for name in ("density", "dt", "skin"):
+            value = getattr(self, name)
+            if not (np.isfinite(value) and value > 0):
+                raise MosaicValueError(f"{name} must be a positive number; got {value}")
+        if not (np.isfinite(self.drag) and self.drag >= 0):
+            raise MosaicValueError(f"drag must be a non-negative number; got {self.drag}")
+        if int(self.record_every) != self.record_every or self.record_every < 1:
+            raise MosaicValueError(f"record_every must be a positive integer; got {self.record_every}")
+        self.bond_model()
+        self.contact_model()
+
+    def bond_model(self) -> BondModel:
+        return BondModel(young=self.young, poisson=self.poisson, tresca=self.tresca,
+                         radius_ratio=self.radius_ratio)
+
+    def contact_model(self) -> ContactModel:
+        return ContactModel(kn=self.kn, friction=self.friction, damping=self.contact_damping)
+
+    def to_dict(self) -> dict:
+        return asdict(self)
+
+
+def check_strain(strain, dim: int) -> np.ndarray:
+    """Principal strains as a (dim,) array; strains at or below −1 would invert the box."""
+    e = np.asarray(strain, dtype=float).ravel()
+    if e.size != dim:
+        raise MosaicValueError(f"--strain needs {dim} principal strains for a {dim}D run; got {e.size}")
+    if not np.all(np.isfinite(e)):
+        raise MosaicValueError(f"strains must be finite; got {e.tolist()}")
+    if np.any(e <= -1.0):
+        raise MosaicValueError(f"a strain of {e.min():g} would invert the box; strains must be above -1")
+    return e
+
+
+@dataclass
+class History:
+    """Recorded every ``record_every`` steps: time, applied strain, stress, broken fraction, contacts."""
+
+    t: list = field(default_factory=list)
+    strain: list = field(default_factory=list)
+    stress: list = field(default_factory=list)
+    broken: list = field(default_factory=list)
+    contacts: list = field(default_factory=list)
+    kinetic: list = field(default_factory=list)
+
+    def as_arrays(self) -> dict:
+        return {k: np.asarray(v) for k, v in asdict(self).items()}
+
+
+class Simulation:
+    """The state of one run: particles, bonds, box, clock, history.
+
+    Parameters
+    ----------
+    sample : Sample
+    config : DEMConfig
+    strain : (d,) array_like
+        Principal (engineering) strains reached after ``steps`` steps.
+    steps : int
+        Steps over which ``strain`` is applied at constant rate (sets the rate).
+
+    Examples
+    --------
+    >>> from dem.sample import lattice_sample
+    >>> sim = Simulation(lattice_sample("triangular", (6, 6)), DEMConfig(), strain=[0.001, 0.001], steps=200)
+    >>> sim.run(200)
+    >>> bool(sim.stress()[0, 0] > 0), sim.broken_fraction
+    (True, 0.0)
+    """
+
+    def __init__(self, sample: Sample, config: DEMConfig | None = None, *, strain=None, steps: int = 10000):
+        self.config = config = config or DEMConfig()
+        self.sample = sample
+        self.dim = dim = sample.dim
+        if sample.n < 1:
+            raise MosaicValueError("the sample has no particles")
+        self.n = sample.n
+        self.radius = np.asarray(sample.radius, float)
+        self.mass, self.inertia = mass_inertia(self.radius, dim, config.density)
+        self.x = np.array(sample.x, dtype=float)
+        self.v = np.zeros_like(self.x)
+        self.w = np.zeros(self.n) if dim == 2 else np.zeros((self.n, 3))
+        self.box0 = np.array(sample.box, dtype=float)
+        self.box = self.box0.copy()
+        self.bonds = Bonds(sample.bonds[:, 0], sample.bonds[:, 1], self.x, self.radius, self.box,
+                           config.bond_model())
+        self.dt_limit = stable_dt(self.bonds, self.mass, self.inertia)
+        if config.dt >= self.dt_limit:
+            raise MosaicValueError(f"dt = {config.dt:g} is above the stability limit {self.dt_limit:.3g} of "
+                                   f"the stiffest bond; use dt well below it (e.g. {self.dt_limit / 20:.2g})")
+        self.contact = config.contact_model()
+        self.strain_target = check_strain(np.zeros(dim) if strain is None else strain, dim)
+        if int(steps) != steps or steps < 1:
+            raise MosaicValueError(f"steps must be a positive integer; got {steps}")
+        self.erate = self.strain_target / (int(steps) * config.dt)  # engineering rate
+        self.cutoff = 2.0 * self.radius.max()
+        self.neighbors = NeighborList(self.cutoff, skin=config.skin)
+        self._pair_key = None
+        self._contact_pairs = np.zeros((0, 2), np.int64)
+        self.step_count = 0
+        self.t = 0.0
+        self.history = History()
+        self.decay = np.exp(-config.drag * 0.5 * config.dt / self.mass) if config.drag > 0 else None
+        self.break_time = np.full(self.bonds.n_bonds, np.nan)
+        self._force = None
+
+    # -- geometry --------------------------------------------------------
+    @property
+    def strain(self) -> np.ndarray:
+        """Applied engineering strain of the box now."""
+        return self.box / self.box0 - 1.0
+
+    @property
+    def rate(self) -> np.ndarray:
+        """True strain rate of the box now (ė / (1 + e))."""
+        return self.erate / (1.0 + self.erate * self.t)
+
+    @property
+    def volume(self) -> float:
+        return float(np.prod(self.box))
+
+    @property
+    def broken_fraction(self) -> float:
+        return float(1.0 - self.bonds.intact.mean()) if self.bonds.n_bonds else 0.0
+
+    def _contact_candidates(self) -> np.ndarray:
+        builds = self.neighbors.builds
+        pairs = self.neighbors.pairs(self.x, self.box)
+        if self.neighbors.builds != builds or self._pair_key is None:
+            keys = pairs[:, 0] * self.n + pairs[:, 1]
+            b = self.bonds
+            bkeys = (np.minimum(b.i, b.j) * self.n + np.maximum(b.i, b.j))[b.intact]
+            self._contact_pairs = pairs[~np.isin(keys, bkeys)]
+            self._pair_key = builds
+        return self._contact_pairs
+
+    # -- forces ----------------------------------------------------------
+    def forces(self):
+        fb, tb, vir_b, tres = bond_forces(self.bonds, self.x, self.box, self.n)
+        fc, tc, vir_c, k = contact_forces(self._contact_candidates(), self.x, self.v, self.w, self.radius,
+                                          self.box, self.contact, rate=self.rate)
+        self._virial = vir_b + vir_c
+        self._n_contacts = k
+        breaking = tres > self.bonds.model.tresca
+        if np.any(breaking):
+            self.bonds.intact[breaking] = False
+            self.break_time[breaking] = self.t
+            self.neighbors.invalidate()  # broken pairs must join the contact candidates
+            self._pair_key = None
+        return fb + fc, tb + tc
+
+    def stress(self) -> np.ndarray:
+        """Virial stress tensor (tension positive) of the last force evaluation."""
+        if self._force is None:
+            self._force = self.forces()
+        return self._virial / self.volume
+
+    def energy(self) -> dict:
+        """Kinetic (translational, rotational) and bond energy (peculiar velocities)."""
+        kt = 0.5 * float(np.sum(self.mass[:, None] * self.v**2))
+        w2 = self.w**2 if self.w.ndim == 1 else np.sum(self.w**2, axis=1)
+        kr = 0.5 * float(np.sum(self.inertia * w2))
+        return {"kinetic": kt, "rotational": kr, "bond": bond_energy(self.bonds, self.x, self.box)}
+
+    # -- time stepping ---------------------------------------------------
+    def step(self) -> None:
+        dt = self.config.dt
+        if self._force is None:
+            self._force = self.forces()
+        f, tq = self._force
+        kick(self.v, self.w, f, tq, self.mass, self.inertia, 0.5 * dt, self.decay)
+        self.x += self.v * dt
+        self.bonds.rotate(self.w, dt)
+        self.t += dt
+        new_box = self.box0 * (1.0 + self.erate * self.t)
+        if np.any(new_box < 2.0 * (self.cutoff + self.config.skin)):
+            raise MosaicValueError("the box has shrunk below twice the interaction range; use smaller "
+                                   "compressive strains or more particles")
+        self.x *= new_box / self.box
+        self.box = new_box
+        self._force = f, tq = self.forces()
+        kick(self.v, self.w, f, tq, self.mass, self.inertia, 0.5 * dt, self.decay)
+        self.step_count += 1
+        if self.step_count % 64 == 0:
+            check_finite(self.v, dt, self.radius.min())
+
+    def record(self) -> None:
+        h = self.history
+        h.t.append(self.t)
+        h.strain.append(self.strain.copy())
+        h.stress.append(self.stress().copy())
+        h.broken.append(self.broken_fraction)
+        h.contacts.append(self._n_contacts)
+        h.kinetic.append(0.5 * float(np.sum(self.mass[:, None] * self.v**2)))
+
+    def run(self, steps: int, *, callback=None) -> None:
+        """Advance ``steps`` steps, recording every ``record_every``; ``callback(k)`` after each chunk."""
+        every = self.config.record_every
+        if self.step_count == 0 and not self.history.t:
+            self.record()
+        for k in range(int(steps)):
+            self.step()
+            if self.step_count % every == 0:
+                self.record()
+                if callback is not None:
+                    callback(every)
+        check_finite(self.v, self.config.dt, self.radius.min())
+
+    def wrapped_positions(self) -> np.ndarray:
+        return np.mod(self.x, self.box)
