@@ -97,11 +97,32 @@ class Bonds:
         if self.dim == 3:
             self.pi = _perpendicular(n)
             self.pj = self.pi.copy()
+        # Per-bond arrays hold the intact bonds only (broken ones are dropped, so every step
+        # works on contiguous arrays); ``id`` maps them to the original numbering.
+        self.id = np.arange(self.i.size)
+        self.all_i, self.all_j, self.all_L0 = self.i.copy(), self.j.copy(), self.L0.copy()
         self.intact = np.ones(self.i.size, dtype=bool)
 
     @property
     def n_bonds(self) -> int:
+        """Number of bonds glued at the start (intact or not)."""
+        return int(self.all_i.size)
+
+    @property
+    def n_intact(self) -> int:
         return int(self.i.size)
+
+    def break_bonds(self, which) -> np.ndarray:
+        """Break the intact bonds selected by ``which`` (mask over the intact ones); return their ids."""
+        ids = self.id[which]
+        self.intact[ids] = False
+        keep = ~np.asarray(which, bool)
+        n = keep.size
+        for key, value in list(self.__dict__.items()):
+            if key not in ("intact", "all_i", "all_j", "all_L0") and isinstance(value, np.ndarray) \
+                    and value.shape[:1] == (n,):
+                self.__dict__[key] = value[keep]
+        return ids
 
     def rotate(self, w, dt) -> None:
         """Turn the attached frames with the particles' angular velocities ``w`` over ``dt``."""
@@ -112,12 +133,6 @@ class Bonds:
             self.pi = rotate(self.pi, wi, dt)
             self.pj = rotate(self.pj, wj, dt)
 
-    def subset(self, keep) -> "Bonds":
-        """A copy holding only the bonds selected by ``keep``."""
-        out = object.__new__(Bonds)
-        for key, value in self.__dict__.items():
-            out.__dict__[key] = value[keep] if isinstance(value, np.ndarray) else value
-        return out
 
 
 def _perpendicular(n):
@@ -127,13 +142,13 @@ def _perpendicular(n):
     return p / norm(p)[:, None]
 
 
-def _deformation(bonds: Bonds, x, box, sel):
-    i, j = bonds.i[sel], bonds.j[sel]
+def _deformation(bonds: Bonds, x, box):
+    i, j = bonds.i, bonds.j
     d = minimum_image(x[j] - x[i], box)
     L = norm(d)
     n = d / L[:, None]
-    psi_i = cross_vv(n, bonds.ui[sel])
-    psi_j = cross_vv(n, bonds.uj[sel])
+    psi_i = cross_vv(n, bonds.ui)
+    psi_j = cross_vv(n, bonds.uj)
     return i, j, d, L, n, psi_i, psi_j
 
 
@@ -146,8 +161,8 @@ def bond_forces(bonds: Bonds, x, box, n_particles: int):
     torque : (N,) (2D) or (N, 3) ndarray
     virial : (d, d) ndarray
         Σ over bonds of −d ⊗ F_j (divide by the volume for the stress; tension positive).
-    tresca : (B,) ndarray
-        Largest shear stress over the cross-section of each bond (0 for broken ones).
+    tresca : (B_intact,) ndarray
+        Largest shear stress over the cross-section of each intact bond (order of ``bonds.id``).
 
     Examples
     --------
@@ -164,16 +179,14 @@ def bond_forces(bonds: Bonds, x, box, n_particles: int):
     >>> round(float(s[0]), 9)   # σ = F/A = 1/1, Tresca τ = σ/2
     0.5
     """
-    sel = np.flatnonzero(bonds.intact)
     dim = x.shape[1]
-    tres = np.zeros(bonds.n_bonds)
-    if sel.size == 0:
+    if bonds.n_intact == 0:
         zt = np.zeros(n_particles) if dim == 2 else np.zeros((n_particles, 3))
-        return np.zeros((n_particles, dim)), zt, np.zeros((dim, dim)), tres
-    i, j, d, L, n, psi_i, psi_j = _deformation(bonds, x, box, sel)
-    kn, kb, kt = bonds.kn[sel], bonds.kb[sel], bonds.kt[sel]
-    ui, uj = bonds.ui[sel], bonds.uj[sel]
-    fn = kn * (L - bonds.L0[sel])  # tension positive
+        return np.zeros((n_particles, dim)), zt, np.zeros((dim, dim)), np.zeros(0)
+    i, j, d, L, n, psi_i, psi_j = _deformation(bonds, x, box)
+    kn, kb, kt = bonds.kn, bonds.kb, bonds.kt
+    ui, uj = bonds.ui, bonds.uj
+    fn = kn * (L - bonds.L0)  # tension positive
     col = (lambda a: a) if dim == 2 else (lambda a: a[:, None])
     m_i = col(kb) * (4.0 * psi_i + 2.0 * psi_j)
     m_j = col(kb) * (2.0 * psi_i + 4.0 * psi_j)
@@ -182,7 +195,7 @@ def bond_forces(bonds: Bonds, x, box, n_particles: int):
     t_j = -cross_vv(uj, cross_pv(m_j, n))
     m_t = np.zeros_like(fn)
     if dim == 3:
-        pi, pj = bonds.pi[sel], bonds.pj[sel]
+        pi, pj = bonds.pi, bonds.pj
         pij = cross_vv(pi, pj)
         s = kt * dot(n, pij)
         g_n = g_n + s[:, None] * pij
@@ -195,26 +208,24 @@ def bond_forces(bonds: Bonds, x, box, n_particles: int):
     force = scatter_pair(i, j, -f_j, f_j, n_particles)
     torque = scatter_pair(i, j, t_i, t_j, n_particles)
     virial = -np.einsum("bi,bj->ij", d, f_j)
-    area, inertia, rb = bonds.area[sel], bonds.inertia[sel], bonds.rb[sel]
+    area, inertia, rb = bonds.area, bonds.inertia, bonds.rb
     m_b = np.maximum(pnorm(m_i), pnorm(m_j))
     sigma = np.abs(fn) / area + m_b * rb / inertia
     tau = norm(f_shear) / area
     if dim == 3:
-        tau = tau + m_t * rb / bonds.polar[sel]
-    tres[sel] = np.sqrt((0.5 * sigma) ** 2 + tau**2)
-    return force, torque, virial, tres
+        tau = tau + m_t * rb / bonds.polar
+    return force, torque, virial, np.sqrt((0.5 * sigma) ** 2 + tau**2)
 
 
 def bond_energy(bonds: Bonds, x, box) -> float:
     """Elastic energy stored in the intact bonds (the potential of :func:`bond_forces`)."""
-    sel = np.flatnonzero(bonds.intact)
-    if sel.size == 0:
+    if bonds.n_intact == 0:
         return 0.0
-    i, j, d, L, n, psi_i, psi_j = _deformation(bonds, x, box, sel)
+    i, j, d, L, n, psi_i, psi_j = _deformation(bonds, x, box)
     ii = lambda a, b: a * b if a.ndim == 1 else dot(a, b)
-    u = 0.5 * bonds.kn[sel] * (L - bonds.L0[sel]) ** 2
-    u += bonds.kb[sel] * (2 * ii(psi_i, psi_i) + 2 * ii(psi_i, psi_j) + 2 * ii(psi_j, psi_j))
+    u = 0.5 * bonds.kn * (L - bonds.L0) ** 2
+    u += bonds.kb * (2 * ii(psi_i, psi_i) + 2 * ii(psi_i, psi_j) + 2 * ii(psi_j, psi_j))
     if x.shape[1] == 3:
-        tw = dot(n, cross_vv(bonds.pi[sel], bonds.pj[sel]))
-        u += 0.5 * bonds.kt[sel] * tw**2
+        tw = dot(n, cross_vv(bonds.pi, bonds.pj))
+        u += 0.5 * bonds.kt * tw**2
     return float(u.sum())

@@ -37,7 +37,7 @@ class ContactModel:
             raise MosaicValueError(f"contact damping must be a non-negative number; got {self.damping}")
 
 
-def contact_forces(pairs, x, v, w, radius, box, model: ContactModel, *, rate=None):
+def contact_forces(pairs, x, v, w, radius, box, model: ContactModel, *, rate=None, overlap0=None):
     """Forces and torques of the overlapping candidate pairs.
 
     Parameters
@@ -52,6 +52,10 @@ def contact_forces(pairs, x, v, w, radius, box, model: ContactModel, *, rate=Non
     box : (d,) ndarray
     rate : (d,) ndarray, optional
         True strain rate of the box; adds the affine part of the relative velocity.
+    overlap0 : (P,) ndarray, optional
+        Overlap at which each pair is at rest: a broken bond was glued at the
+        overlap left by the compaction, and its contact starts from there
+        (the sample is stress-free when glued, and stays so when a bond breaks).
 
     Returns
     -------
@@ -74,6 +78,8 @@ def contact_forces(pairs, x, v, w, radius, box, model: ContactModel, *, rate=Non
     d = minimum_image(x[j] - x[i], box)
     L = norm(d)
     overlap = radius[i] + radius[j] - L
+    if overlap0 is not None:
+        overlap = overlap - overlap0
     touch = overlap > 0
     if not np.any(touch):
         return np.zeros((n_part, dim)), zt, np.zeros((dim, dim)), 0

@@ -146,6 +146,7 @@ class Simulation:
         self.neighbors = NeighborList(self.cutoff, skin=config.skin)
         self._pair_key = None
         self._contact_pairs = np.zeros((0, 2), np.int64)
+        self._overlap0 = np.zeros(0)
         self.step_count = 0
         self.t = 0.0
         self.history = History()
@@ -178,24 +179,41 @@ class Simulation:
         if self.neighbors.builds != builds or self._pair_key is None:
             keys = pairs[:, 0] * self.n + pairs[:, 1]
             b = self.bonds
-            bkeys = (np.minimum(b.i, b.j) * self.n + np.maximum(b.i, b.j))[b.intact]
-            self._contact_pairs = pairs[~np.isin(keys, bkeys)]
+            bi, bj = np.minimum(b.all_i, b.all_j), np.maximum(b.all_i, b.all_j)
+            allkeys = bi * self.n + bj
+            free = ~np.isin(keys, allkeys[b.intact])
+            self._contact_pairs = pairs[free]
+            # broken bonds keep the overlap they were glued at as their contact's rest state
+            bro = ~b.intact
+            self._overlap0 = np.zeros(len(self._contact_pairs))
+            if np.any(bro):
+                bk = allkeys[bro]
+                order = np.argsort(bk)
+                pos = np.minimum(np.searchsorted(bk[order], keys[free]), bk.size - 1)
+                hit = bk[order][pos] == keys[free]
+                glued = np.maximum(self.radius[bi] + self.radius[bj] - b.all_L0, 0.0)[bro][order]
+                self._overlap0[hit] = glued[pos[hit]]
             self._pair_key = builds
         return self._contact_pairs
 
     # -- forces ----------------------------------------------------------
     def forces(self):
         fb, tb, vir_b, tres = bond_forces(self.bonds, self.x, self.box, self.n)
-        fc, tc, vir_c, k = contact_forces(self._contact_candidates(), self.x, self.v, self.w, self.radius,
-                                          self.box, self.contact, rate=self.rate)
+        pairs = self._contact_candidates()
+        fc, tc, vir_c, k = contact_forces(pairs, self.x, self.v, self.w, self.radius, self.box, self.contact,
+                                          rate=self.rate, overlap0=self._overlap0)
         self._virial = vir_b + vir_c
         self._n_contacts = k
         breaking = tres > self.bonds.model.tresca
         if np.any(breaking):
-            self.bonds.intact[breaking] = False
-            self.break_time[breaking] = self.t
-            self.neighbors.invalidate()  # broken pairs must join the contact candidates
-            self._pair_key = None
+            b = self.bonds
+            ii, jj = np.minimum(b.i[breaking], b.j[breaking]), np.maximum(b.i[breaking], b.j[breaking])
+            glued = np.maximum(self.radius[ii] + self.radius[jj] - b.L0[breaking], 0.0)
+            ids = b.break_bonds(breaking)
+            self.break_time[ids] = self.t
+            # the broken pairs join the contact candidates now (a bonded pair is always in range)
+            self._contact_pairs = np.concatenate([self._contact_pairs, np.stack([ii, jj], 1)])
+            self._overlap0 = np.concatenate([self._overlap0, glued])
         return fb + fc, tb + tc
 
     def stress(self) -> np.ndarray:
