@@ -33,7 +33,7 @@ from globalchart.errors import MosaicValueError
 
 from ._vec import cross_pv, cross_vp, cross_vv, dot, minimum_image, norm, pnorm, rotate, scatter_pair
 
-__all__ = ["BondModel", "Bonds", "bond_forces", "bond_energy"]
+__all__ = ["BondModel", "Bonds", "bond_forces", "bond_energy", "bond_damping"]
 
 
 @dataclass(frozen=True)
@@ -229,3 +229,33 @@ def bond_energy(bonds: Bonds, x, box) -> float:
         tw = dot(n, cross_vv(bonds.pi, bonds.pj))
         u += 0.5 * bonds.kt * tw**2
     return float(u.sum())
+
+
+def bond_damping(bonds: Bonds, x, v, w, radius, box, zeta: float, mass, *, rate=None):
+    """Dashpot forces on the intact bonds: a fraction ``zeta`` of critical damping of each bond.
+
+    The glue point (between the two particle surfaces) of particle i moves at
+    v_i + ω_i × r_i n, that of j at v_j + ω_j × (−r_j n) (plus the affine flow
+    ``rate ⊙ d``); the dashpot γ = 2 ζ √(kN m*) resists their relative velocity
+    (normal and tangential alike), like the damping terms of LAMMPS' bpm/rotational.
+    Dissipative: set ``zeta = 0`` for energy-conserving runs.
+    """
+    dim = x.shape[1]
+    n_part = x.shape[0]
+    if bonds.n_intact == 0 or zeta == 0:
+        zt = np.zeros(n_part) if dim == 2 else np.zeros((n_part, 3))
+        return np.zeros((n_part, dim)), zt
+    i, j = bonds.i, bonds.j
+    d = minimum_image(x[j] - x[i], box)
+    L = norm(d)
+    n = d / L[:, None]
+    ri, rj = radius[i][:, None], radius[j][:, None]
+    vrel = v[j] - v[i] - cross_pv(w[j], rj * n) - cross_pv(w[i], ri * n)
+    if rate is not None:
+        vrel = vrel + np.asarray(rate) * d
+    mstar = mass[i] * mass[j] / (mass[i] + mass[j])
+    gamma = 2.0 * zeta * np.sqrt(bonds.kn * mstar)
+    f_j = -gamma[:, None] * vrel
+    force = scatter_pair(i, j, -f_j, f_j, n_part)
+    torque = scatter_pair(i, j, cross_vv(ri * n, -f_j), cross_vv(-rj * n, f_j), n_part)
+    return force, torque

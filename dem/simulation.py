@@ -15,7 +15,7 @@ import numpy as np
 
 from globalchart.errors import MosaicValueError
 
-from .bonds import BondModel, Bonds, bond_energy, bond_forces
+from .bonds import BondModel, Bonds, bond_damping, bond_energy, bond_forces
 from .contacts import ContactModel, contact_forces
 from .integrate import check_finite, kick, mass_inertia, stable_dt
 from .neighbors import NeighborList
@@ -30,7 +30,8 @@ class DEMConfig:
 
     ``tresca`` is the Tresca limit of the glue (largest shear stress it
     carries); ``drag`` the viscous coefficient η of F = −η (v − v_affine);
-    ``record_every`` the spacing of the history in steps.
+    ``bond_damping`` the fraction of critical damping of each bond's dashpot
+    (0 for energy-conserving runs); ``record_every`` the spacing of the history in steps.
     """
 
     young: float = 1.0e4
@@ -40,6 +41,7 @@ class DEMConfig:
     kn: float = 1.0e5
     friction: float = 0.5
     contact_damping: float = 1.0e3
+    bond_damping: float = 0.1
     density: float = 1.0
     dt: float = 1.0e-4
     drag: float = 1.0e3
@@ -47,6 +49,8 @@ class DEMConfig:
     record_every: int = 100
 
     def __post_init__(self):
+        if not (np.isfinite(self.bond_damping) and self.bond_damping >= 0):
+            raise MosaicValueError(f"bond_damping must be a non-negative number; got {self.bond_damping}")
         for name in ("density", "dt", "skin"):
             value = getattr(self, name)
             if not (np.isfinite(value) and value > 0):
@@ -199,6 +203,10 @@ class Simulation:
     # -- forces ----------------------------------------------------------
     def forces(self):
         fb, tb, vir_b, tres = bond_forces(self.bonds, self.x, self.box, self.n)
+        if self.config.bond_damping > 0:
+            fd, td = bond_damping(self.bonds, self.x, self.v, self.w, self.radius, self.box,
+                                  self.config.bond_damping, self.mass, rate=self.rate)
+            fb, tb = fb + fd, tb + td
         pairs = self._contact_candidates()
         fc, tc, vir_c, k = contact_forces(pairs, self.x, self.v, self.w, self.radius, self.box, self.contact,
                                           rate=self.rate, overlap0=self._overlap0)

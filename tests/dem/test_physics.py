@@ -28,7 +28,7 @@ def _kick(sim, rng, scale=0.05):
 def test_momentum_conserved_without_drag(which, request):
     sample = request.getfixturevalue(which)
     # weak glue: bonds break and broken pairs turn into frictional Hertz contacts on the way
-    sim = Simulation(sample, DEMConfig(drag=0.0, tresca=1.0, young=1e3))
+    sim = Simulation(sample, DEMConfig(drag=0.0, tresca=1.0, young=1e3, bond_damping=0.2))
     _kick(sim, 1, scale=0.5)
     p0 = (sim.mass[:, None] * sim.v).sum(axis=0)
     sim.run(400)
@@ -41,7 +41,7 @@ def test_momentum_conserved_without_drag(which, request):
 @pytest.mark.parametrize("which", ["small2d", "small3d"])
 def test_energy_conserved_without_damping(which, request):
     sample = request.getfixturevalue(which)
-    sim = Simulation(sample, DEMConfig(drag=0.0, tresca=1e12, young=1e3, friction=0.0, record_every=1000))
+    sim = Simulation(sample, DEMConfig(drag=0.0, tresca=1e12, young=1e3, friction=0.0, bond_damping=0.0, record_every=1000))
     _kick(sim, 2, scale=0.02)
     e = sim.energy()
     e0 = sum(e.values())
@@ -108,7 +108,7 @@ def _pair(dim):
 @pytest.mark.parametrize("dim", [2, 3])
 def test_single_bond_breaks_at_tresca_stress(dim):
     tau_c = 7.0
-    cfg = DEMConfig(young=1e4, tresca=tau_c, drag=0.0)
+    cfg = DEMConfig(young=1e4, tresca=tau_c, drag=0.0, bond_damping=0.0)
     # pure tension: τ_max = σ/2 = kN δ / (2A) = E δ / (2 L0)
     crit = 2 * tau_c / cfg.young
     for factor, breaks in ((1 - 1e-6, False), (1 + 1e-6, True)):

@@ -1,0 +1,182 @@
+"""Crack patterns as planar mosaics, junction statistics of sections, and the pattern decision.
+
+2D: the fragment-label image of the sample is measured with
+:func:`mosaic2d.analyze_labels` (n̄, v̄, p of the crack pattern). 3D: planar
+sections normal to each principal axis (several parallel ones each) are
+measured the same way, and their interior junctions counted by kind. As the
+paper's SI decides by eye, we decide by the share of Y junctions among the
+interior junctions of each orientation (Y: three corners; T/X: a crack running
+straight through, or four cells):
+
+- Y on all three orientations → ``"voronoi"``;
+- Y on one orientation only (or two: the closest, flagged) → ``"columnar"``;
+- Y on none → ``"primitive"``.
+
+An orientation "has Y junctions" when their share reaches ``y_share`` (default
+0.5: a planar section of a Poisson–Voronoi mosaic has only Y junctions, one of a
+primitive mosaic none). In 2D the sample itself is the one section: ``"voronoi"``
+when Y junctions dominate, ``"primitive"`` otherwise.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from globalchart.errors import MosaicValueError
+
+from .fragments import DEFAULT_PIXEL, label_image, section_image
+
+__all__ = ["PATTERNS", "Y_SHARE", "crack_mosaic", "junction_stats", "section_survey", "decide_pattern"]
+
+PATTERNS = ("primitive", "columnar", "voronoi")
+#: Share of Y among interior junctions from which a section counts as "Y" (see module doc).
+Y_SHARE = 0.5
+
+
+#: Periodic margin of the pictures (fraction of the box) and the branch-direction fit length
+#: (crack widths = pixels): directions are fitted over ~2 particle diameters, so the zig-zag of a
+#: crack around single particles does not turn Y junctions into T ones.
+MARGIN = 0.25
+FIT_LEN = 6.0
+#: Fragments of fewer particles are debris: drawn as part of their nearest real fragment.
+MIN_FRAGMENT = 8
+
+
+def crack_mosaic(image, *, straight_tol: float = 15.0, mode: str = "geometric", margin_px=(0, 0),
+                 fit_len: float = FIT_LEN):
+    """The planar mosaic of a fragment-label image (via :func:`mosaic2d.analyze_labels`).
+
+    With a periodic margin of ``margin_px`` = (columns, rows) pixels around the box,
+    only nodes inside the box and cells whose centroid lies inside it are interior:
+    every fragment is counted once, and none is cut by a frame.
+    """
+    from mosaic2d import PlanarMosaic, analyze_labels
+
+    mos = analyze_labels(image, straight_tol=straight_tol, mode=mode, fit_len=fit_len)
+    mc, mr = margin_px
+    if not (mc or mr):
+        return mos
+    H, W = image.shape
+    lo_x, hi_x = mc - 0.5, W - mc - 0.5
+    lo_y, hi_y = mr - 0.5, H - mr - 0.5
+
+    def outside(px, py):
+        return (px < lo_x) | (px >= hi_x) | (py < lo_y) | (py >= hi_y)
+
+    nodes = dict(mos.nodes)
+    nodes["frame"] = nodes["frame"] | outside(nodes["x"], nodes["y"])
+    cells = dict(mos.cells)
+    cells["frame"] = cells["frame"] | outside(cells["cx"], cells["cy"])
+    return PlanarMosaic(nodes=nodes, cells=cells, mode=mos.mode, straight_tol=mos.straight_tol,
+                        params={**mos.params, "periodic_margin_px": [int(mc), int(mr)]})
+
+
+def junction_stats(mosaic) -> dict:
+    """Interior junction counts by kind, the Y share, and n̄, v̄, p of one planar mosaic.
+
+    >>> from mosaic2d import from_wedges
+    >>> m = from_wedges([(0, 0)], [0, 0, 0], np.radians([0, 120, 240]), [0, 1, 2], n_cells=3)
+    >>> junction_stats(m)["y_share"]
+    1.0
+    """
+    nodes = mosaic.nodes
+    inner = nodes["is_node"] & ~nodes["frame"]
+    kinds = nodes["kind"][inner]
+    counts = {k: int(np.sum(kinds == k)) for k in ("Y", "T", "X", "R")}
+    total = sum(counts.values())
+    cells = ~mosaic.cells["frame"]
+    v = mosaic.cells["v"][cells]
+    n = nodes["n"][inner]
+    return {"junctions": counts, "n_junctions": total,
+            "y_share": counts["Y"] / total if total else 0.0,
+            "n_mean": float(n.mean()) if n.size else 0.0,
+            "v_mean": float(v.mean()) if v.size else 0.0,
+            "p": float(nodes["regular"][inner].mean()) if n.size else 0.0,
+            "n_cells": int(cells.sum())}
+
+
+def section_survey(x, box, labels, *, sections: int = 3, pixel: float = DEFAULT_PIXEL,
+                   min_fragment: int = MIN_FRAGMENT, straight_tol: float = 15.0, margin: float = MARGIN,
+                   fit_len: float = FIT_LEN) -> dict:
+    """Junction statistics of ``sections`` parallel planes normal to each axis of a 3D sample.
+
+    Returns ``{"x": [stats, ...], "y": [...], "z": [...]}`` (the axis the planes are normal to).
+    """
+    if int(sections) != sections or sections < 1:
+        raise MosaicValueError(f"sections must be a positive integer; got {sections}")
+    out = {}
+    for axis, name in enumerate("xyz"):
+        rows = []
+        for k in range(int(sections)):
+            offset = (k + 0.5) / sections * box[axis]
+            img = section_image(x, box, labels, axis=axis, offset=offset, pixel=pixel, min_fragment=min_fragment,
+                                margin=margin)
+            a, b = (axis + 1) % 3, (axis + 2) % 3
+            mpx = (int(round(margin * round(box[a] / pixel))), int(round(margin * round(box[b] / pixel))))
+            stats = {"offset": float(offset)}
+            if np.unique(img).size < 2:
+                stats.update({"junctions": {"Y": 0, "T": 0, "X": 0, "R": 0}, "n_junctions": 0, "y_share": 0.0,
+                              "n_mean": 0.0, "v_mean": 0.0, "p": 0.0, "n_cells": 0})
+            else:
+                stats.update(junction_stats(crack_mosaic(img, straight_tol=straight_tol, margin_px=mpx,
+                                                         fit_len=fit_len)))
+            rows.append(stats)
+        out[name] = rows
+    return out
+
+
+def _pooled_share(rows) -> float:
+    y = sum(r["junctions"]["Y"] for r in rows)
+    tot = sum(r["n_junctions"] for r in rows)
+    return y / tot if tot else 0.0
+
+
+def decide_pattern(survey: dict, *, y_share: float = Y_SHARE) -> tuple[str, dict]:
+    """The pattern from a section survey (3D) or from one section's stats (2D), with the evidence.
+
+    >>> s = {"junctions": {"Y": 8, "T": 2, "X": 0, "R": 0}, "n_junctions": 10}
+    >>> decide_pattern({"x": [s], "y": [s], "z": [s]})[0]
+    'voronoi'
+    >>> t = {"junctions": {"Y": 1, "T": 7, "X": 2, "R": 0}, "n_junctions": 10}
+    >>> decide_pattern({"x": [t], "y": [t], "z": [s]})[0], decide_pattern({"x": [t], "y": [t], "z": [t]})[0]
+    ('columnar', 'primitive')
+    """
+    shares = {axis: _pooled_share(rows) for axis, rows in survey.items()}
+    y_axes = sorted(a for a, s in shares.items() if s >= y_share)
+    evidence = {"y_share": shares, "y_share_threshold": y_share, "y_planes": y_axes}
+    if len(survey) == 1:
+        return ("voronoi" if y_axes else "primitive"), evidence
+    k = len(y_axes)
+    if k == 3:
+        return "voronoi", evidence
+    if k == 0:
+        return "primitive", evidence
+    if k == 2:
+        evidence["ambiguous"] = "Y junctions dominate on two orientations; called columnar"
+    evidence["columnar_axis"] = max(shares, key=shares.get)
+    return "columnar", evidence
+
+
+def survey_2d(x, box, labels, *, pixel: float = DEFAULT_PIXEL, min_fragment: int = MIN_FRAGMENT,
+              straight_tol: float = 15.0, margin: float = MARGIN, fit_len: float = FIT_LEN):
+    """The 2D crack mosaic, its (periodically extended) label image, junction statistics and geometry.
+
+    Node and cell coordinates of the mosaic are in pixels of that image (y up);
+    ``to_sample_xy(px, py, geom)`` converts them to sample coordinates.
+    """
+    box = np.asarray(box, dtype=float)
+    img = label_image(x, box, labels, pixel=pixel, min_fragment=min_fragment, margin=margin)
+    if np.unique(img).size < 2:
+        raise MosaicValueError("the sample has not fractured (one fragment); strain it further "
+                               "(--strain, --steps) or lower --tresca")
+    n_px = [max(int(round(box[k] / pixel)), 1) for k in (0, 1)]
+    mpx = tuple(int(round(margin * n)) for n in n_px)
+    geom = {"pixel": [float(box[0] / n_px[0]), float(box[1] / n_px[1])], "margin_px": list(mpx)}
+    mos = crack_mosaic(img, straight_tol=straight_tol, margin_px=mpx, fit_len=fit_len)
+    return mos, img, junction_stats(mos), geom
+
+
+def to_sample_xy(px, py, geom):
+    """Sample coordinates of node/cell coordinates (image pixels, y up) of a :func:`survey_2d` image."""
+    (hx, hy), (mx, my) = geom["pixel"], geom["margin_px"]
+    return (np.asarray(px) - mx + 0.5) * hx, (np.asarray(py) - my + 0.5) * hy
