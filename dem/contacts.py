@@ -17,7 +17,7 @@ from globalchart.errors import MosaicValueError
 
 from ._vec import cross_pv, cross_vv, dot, minimum_image, norm, scatter_pair
 
-__all__ = ["ContactModel", "contact_forces"]
+__all__ = ["ContactModel", "contact_forces", "contact_energy"]
 
 
 @dataclass(frozen=True)
@@ -103,3 +103,15 @@ def contact_forces(pairs, x, v, w, radius, box, model: ContactModel, *, rate=Non
     torque = scatter_pair(i, j, t_i, t_j, n_part)
     virial = -np.einsum("bi,bj->ij", d, f_j)
     return force, torque, virial, int(i.size)
+
+
+def contact_energy(pairs, x, radius, box, model: ContactModel, *, overlap0=None) -> float:
+    """Elastic energy of the Hertz contacts, (2/5) kn √R* δ^{5/2} summed (the potential of the normal force)."""
+    if len(pairs) == 0:
+        return 0.0
+    i, j = pairs[:, 0], pairs[:, 1]
+    L = norm(minimum_image(x[j] - x[i], box))
+    overlap = radius[i] + radius[j] - L - (0.0 if overlap0 is None else overlap0)
+    touch = overlap > 0
+    reff = radius[i] * radius[j] / (radius[i] + radius[j])
+    return float(np.sum(0.4 * model.kn * np.sqrt(reff[touch]) * overlap[touch] ** 2.5))

@@ -16,7 +16,7 @@ import numpy as np
 from globalchart.errors import MosaicValueError
 
 from .bonds import BondModel, Bonds, bond_damping, bond_energy, bond_forces
-from .contacts import ContactModel, contact_forces
+from .contacts import ContactModel, contact_energy, contact_forces
 from .integrate import check_finite, kick, mass_inertia, stable_dt
 from .neighbors import NeighborList
 from .sample import Sample
@@ -26,7 +26,13 @@ __all__ = ["DEMConfig", "Simulation"]
 
 @dataclass(frozen=True)
 class DEMConfig:
-    """Every parameter of a run (SI defaults: kn 1e5, ρ 1, μ 0.5, dt 1e-4, E 1e4, ν 0.3, η 1000).
+    """Every parameter of a run (SI defaults: kn 1e5, ρ 1, μ 0.5, dt 1e-4, E 1e4, ν 0.3).
+
+    The drag default is η = 3, not the SI's 1000: the fragment size is set by
+    η·ė against the glue strength, and our runs strain ~10³ times faster than
+    the paper's (unstated) rate so that a laptop finishes them; η = 1000 at our
+    rates grinds the sample to debris. Pass ``drag=1000`` with a slow rate
+    (many steps) to follow the SI literally.
 
     ``tresca`` is the Tresca limit of the glue (largest shear stress it
     carries); ``drag`` the viscous coefficient η of F = −η (v − v_affine);
@@ -44,7 +50,7 @@ class DEMConfig:
     bond_damping: float = 0.1
     density: float = 1.0
     dt: float = 1.0e-4
-    drag: float = 1.0e3
+    drag: float = 3.0
     skin: float = 0.3
     record_every: int = 100
 
@@ -157,6 +163,12 @@ class Simulation:
         self.decay = np.exp(-config.drag * 0.5 * config.dt / self.mass) if config.drag > 0 else None
         self.break_time = np.full(self.bonds.n_bonds, np.nan)
         self._force = None
+        b = self.bonds
+        bi, bj = np.minimum(b.all_i, b.all_j), np.maximum(b.all_i, b.all_j)
+        keys = bi * self.n + bj
+        order = np.argsort(keys)
+        self._glued_keys = keys[order]
+        self._glued_overlap = np.maximum(self.radius[bi] + self.radius[bj] - b.all_L0, 0.0)[order]
 
     # -- geometry --------------------------------------------------------
     @property
@@ -178,25 +190,20 @@ class Simulation:
         return float(1.0 - self.bonds.intact.mean()) if self.bonds.n_bonds else 0.0
 
     def _contact_candidates(self) -> np.ndarray:
+        """Every neighbour pair is a potential Hertz contact; a glued pair (bonded now or once)
+        touches from the overlap it was glued at, so the sample starts stress-free, and in
+        compression the contact carries load in parallel with the glue (a glued contact is a
+        contact plus a cylinder of glue)."""
         builds = self.neighbors.builds
         pairs = self.neighbors.pairs(self.x, self.box)
         if self.neighbors.builds != builds or self._pair_key is None:
-            keys = pairs[:, 0] * self.n + pairs[:, 1]
-            b = self.bonds
-            bi, bj = np.minimum(b.all_i, b.all_j), np.maximum(b.all_i, b.all_j)
-            allkeys = bi * self.n + bj
-            free = ~np.isin(keys, allkeys[b.intact])
-            self._contact_pairs = pairs[free]
-            # broken bonds keep the overlap they were glued at as their contact's rest state
-            bro = ~b.intact
-            self._overlap0 = np.zeros(len(self._contact_pairs))
-            if np.any(bro):
-                bk = allkeys[bro]
-                order = np.argsort(bk)
-                pos = np.minimum(np.searchsorted(bk[order], keys[free]), bk.size - 1)
-                hit = bk[order][pos] == keys[free]
-                glued = np.maximum(self.radius[bi] + self.radius[bj] - b.all_L0, 0.0)[bro][order]
-                self._overlap0[hit] = glued[pos[hit]]
+            self._contact_pairs = pairs
+            self._overlap0 = np.zeros(len(pairs))
+            if self._glued_keys.size and len(pairs):
+                keys = pairs[:, 0] * self.n + pairs[:, 1]
+                pos = np.minimum(np.searchsorted(self._glued_keys, keys), self._glued_keys.size - 1)
+                hit = self._glued_keys[pos] == keys
+                self._overlap0[hit] = self._glued_overlap[pos[hit]]
             self._pair_key = builds
         return self._contact_pairs
 
@@ -214,14 +221,8 @@ class Simulation:
         self._n_contacts = k
         breaking = tres > self.bonds.model.tresca
         if np.any(breaking):
-            b = self.bonds
-            ii, jj = np.minimum(b.i[breaking], b.j[breaking]), np.maximum(b.i[breaking], b.j[breaking])
-            glued = np.maximum(self.radius[ii] + self.radius[jj] - b.L0[breaking], 0.0)
-            ids = b.break_bonds(breaking)
+            ids = self.bonds.break_bonds(breaking)
             self.break_time[ids] = self.t
-            # the broken pairs join the contact candidates now (a bonded pair is always in range)
-            self._contact_pairs = np.concatenate([self._contact_pairs, np.stack([ii, jj], 1)])
-            self._overlap0 = np.concatenate([self._overlap0, glued])
         return fb + fc, tb + tc
 
     def stress(self) -> np.ndarray:
@@ -231,11 +232,14 @@ class Simulation:
         return self._virial / self.volume
 
     def energy(self) -> dict:
-        """Kinetic (translational, rotational) and bond energy (peculiar velocities)."""
+        """Kinetic (translational, rotational), bond and contact energy (peculiar velocities)."""
         kt = 0.5 * float(np.sum(self.mass[:, None] * self.v**2))
         w2 = self.w**2 if self.w.ndim == 1 else np.sum(self.w**2, axis=1)
         kr = 0.5 * float(np.sum(self.inertia * w2))
-        return {"kinetic": kt, "rotational": kr, "bond": bond_energy(self.bonds, self.x, self.box)}
+        pairs = self._contact_candidates()
+        ec = contact_energy(pairs, self.x, self.radius, self.box, self.contact, overlap0=self._overlap0)
+        return {"kinetic": kt, "rotational": kr, "bond": bond_energy(self.bonds, self.x, self.box),
+                "contact": ec}
 
     # -- time stepping ---------------------------------------------------
     def step(self) -> None:

@@ -1,0 +1,156 @@
+"""One DEM run end to end: sample → strain → fragments → crack mosaic / sections → report.
+
+:func:`run_dem` is the single-run function the CLI and the pattern generator call.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from globalchart import __version__
+from globalchart.errors import MosaicValueError
+from globalchart.report import Report
+
+from .fragments import DEFAULT_PIXEL, fragment_labels, fragment_sizes
+from .pattern import MIN_FRAGMENT, Y_SHARE, decide_pattern, section_survey, survey_2d
+from .sample import Sample, prepare_sample
+from .simulation import DEMConfig, Simulation, check_strain
+
+__all__ = ["DEMResult", "run_dem", "steps_for"]
+
+
+@dataclass
+class DEMResult:
+    """The finished simulation, fragment labels, the report and the pictures' raw material."""
+
+    sim: Simulation
+    labels: np.ndarray
+    report: Report
+    mosaic: object = None
+    image: np.ndarray | None = None
+    geom: dict | None = None
+    sections: dict = field(default_factory=dict)
+
+
+def steps_for(strain, steps: int, until_strain: float | None) -> int:
+    """Steps to run: ``steps`` (the strain is reached at the end), or until the largest |strain| is E.
+
+    >>> steps_for([0.01, 0.01], 8000, None), steps_for([0.01, -0.005], 8000, 0.005)
+    (8000, 4000)
+    """
+    if until_strain is None:
+        return int(steps)
+    big = float(np.max(np.abs(strain)))
+    if not (until_strain > 0 and big > 0):
+        raise MosaicValueError(f"--until-strain needs a positive strain and a nonzero --strain; got {until_strain}")
+    return max(int(round(steps * until_strain / big)), 1)
+
+
+def _history(sim: Simulation) -> dict:
+    h = sim.history.as_arrays()
+    d = sim.dim
+    return {"t": h["t"].round(8).tolist(),
+            "strain": h["strain"].round(8).tolist(),
+            "stress": [s.diagonal().round(6).tolist() for s in h["stress"].reshape(-1, d, d)],
+            "broken_fraction": h["broken"].round(6).tolist(),
+            "contacts": h["contacts"].astype(int).tolist()}
+
+
+def run_dem(sample: Sample | int, *, dim: int = 2, strain=(0.005, 0.005), steps: int = 8000,
+            until_strain: float | None = None, config: DEMConfig | None = None, rng=None,
+            sections: int = 3, pixel: float = DEFAULT_PIXEL, min_fragment: int = MIN_FRAGMENT,
+            y_share: float = Y_SHARE, straight_tol: float = 15.0, label: str = "", progress=None,
+            bootstrap: int = 200) -> DEMResult:
+    """Prepare (or take) a sample, strain it, and measure the fragments it broke into.
+
+    Parameters
+    ----------
+    sample : Sample or int
+        A prepared sample, or the number of particles to prepare one with ``rng``.
+    dim : {2, 3}
+    strain : (dim,) array_like of float
+        Principal strains reached after ``steps`` steps (constant rate).
+    steps : int
+    until_strain : float, optional
+        Run at the same rate until the largest |applied strain| is this (instead of ``steps``).
+    config : DEMConfig, optional
+    rng : int or numpy.random.Generator, optional
+        Seed of the sample (and of the bootstrap intervals).
+    sections : int
+        3D: parallel sections per orientation.
+    progress : callable, optional
+        Called with the number of steps done since the last call.
+
+    Returns
+    -------
+    DEMResult
+        ``report`` is a planar report (2D, n̄ v̄ p of the crack pattern) or a
+        polyhedral one (3D: the per-section statistics), both with ``pattern``.
+
+    Examples
+    --------
+    >>> res = run_dem(300, dim=2, strain=(0.004, 0.004), steps=1500, rng=0)
+    >>> res.report.pattern in ("primitive", "voronoi"), res.report.extra["broken_fraction"] > 0
+    (True, True)
+    """
+    timings = {}
+    t0 = time.perf_counter()
+    config = config or DEMConfig()
+    seed = rng if isinstance(rng, (int, np.integer)) or rng is None else None
+    gen = np.random.default_rng(rng)
+    if isinstance(sample, Sample):
+        dim = sample.dim
+    else:
+        if int(sample) != sample or sample < 2:
+            raise MosaicValueError(f"a DEM run needs at least 2 particles; got {sample}")
+    e = check_strain(strain, dim)
+    if int(steps) != steps or steps < 1:
+        raise MosaicValueError(f"steps must be a positive integer; got {steps}")
+    n_steps = steps_for(e, steps, until_strain)
+    if not isinstance(sample, Sample):
+        sample = prepare_sample(int(sample), dim=dim, rng=gen, kn=config.kn, density=config.density)
+    timings["sample"] = time.perf_counter() - t0
+    t0 = time.perf_counter()
+    sim = Simulation(sample, config, strain=e, steps=int(steps))
+    sim.run(n_steps, callback=progress)
+    timings["simulate"] = time.perf_counter() - t0
+    t0 = time.perf_counter()
+    b = sim.bonds
+    labels = fragment_labels(sim.n, b.i, b.j)
+    sizes = fragment_sizes(labels)
+    params = {"dim": dim, "particles": sim.n, "strain": e.tolist(), "steps": int(steps),
+              "steps_run": n_steps, "until_strain": until_strain, "seed": seed, **config.to_dict(),
+              "sections": sections, "pixel": pixel, "min_fragment": min_fragment, "y_share": y_share,
+              "version": __version__}
+    extra = {"broken_fraction": sim.broken_fraction, "n_bonds": int(b.n_bonds),
+             "contacts_per_particle": sample.contacts_per_particle,
+             "fragments_total": int(sizes.size), "fragments": int(np.sum(sizes >= min_fragment)),
+             "fragment_size_mean": float(sizes[sizes >= min_fragment].mean()) if np.any(sizes >= min_fragment)
+             else 0.0,
+             "dt_limit": sim.dt_limit, "strain_final": sim.strain.tolist(),
+             "stress_final": sim.stress().round(8).tolist(), "history": _history(sim)}
+    res = DEMResult(sim=sim, labels=labels, report=None)
+    if dim == 2:
+        mos, img, stats, geom = survey_2d(sim.x, sim.box, labels, pixel=pixel, min_fragment=min_fragment,
+                                          straight_tol=straight_tol)
+        pattern, evidence = decide_pattern({"plane": [stats]}, y_share=y_share)
+        timings["analyze"] = time.perf_counter() - t0
+        rep = mos.report(bootstrap=bootstrap, rng=gen, label=label, params=params, timings=timings,
+                         extra={**extra, "junctions": stats["junctions"], "pattern_evidence": evidence})
+        res.report = rep.replace(pattern=pattern)
+        res.mosaic, res.image, res.geom = mos, img, geom
+    else:
+        survey = section_survey(sim.x, sim.box, labels, sections=sections, pixel=pixel,
+                                min_fragment=min_fragment, straight_tol=straight_tol)
+        pattern, evidence = decide_pattern(survey, y_share=y_share)
+        timings["analyze"] = time.perf_counter() - t0
+        warnings = [] if any(r["n_junctions"] for rows in survey.values() for r in rows) else \
+            ["no junction found on any section: the sample barely fractured; strain it further"]
+        res.report = Report(kind="polyhedral", label=label, n_fragments=extra["fragments"], pattern=pattern,
+                            params=params, timings=timings, warnings=tuple(warnings),
+                            extra={**extra, "sections": survey, "pattern_evidence": evidence})
+        res.sections = survey
+    return res
