@@ -26,7 +26,11 @@ __all__ = ["DEMConfig", "Simulation"]
 
 @dataclass(frozen=True)
 class DEMConfig:
-    """Every parameter of a run (SI defaults: kn 1e5, ρ 1, μ 0.5, dt 1e-4, E 1e4, ν 0.3).
+    """Every parameter of a run (after the SI: kn 1e5, ρ 1, μ 0.5, E 1e3 (its soft material), ν 0.3).
+
+    The time step default is 1e-3, not the SI's 1e-4: with E = 1e3 the
+    stability limit of the stiffest bond is ≈ 0.016, so 1e-3 is still 16 times
+    below it and the runs cost 10 times less; pass ``dt=1e-4`` for the SI's value.
 
     The drag default is η = 3, not the SI's 1000: the fragment size is set by
     η·ė against the glue strength, and our runs strain ~10³ times faster than
@@ -40,16 +44,16 @@ class DEMConfig:
     (0 for energy-conserving runs); ``record_every`` the spacing of the history in steps.
     """
 
-    young: float = 1.0e4
+    young: float = 1.0e3
     poisson: float = 0.3
-    tresca: float = 15.0
+    tresca: float = 1.5
     radius_ratio: float = 1.0
     kn: float = 1.0e5
     friction: float = 0.5
     contact_damping: float = 1.0e3
     bond_damping: float = 0.1
     density: float = 1.0
-    dt: float = 1.0e-4
+    dt: float = 1.0e-3
     drag: float = 3.0
     skin: float = 0.3
     record_every: int = 100

@@ -1,0 +1,154 @@
+"""``mosaic dem``: one bonded-particle DEM run, its fragments measured as a mosaic."""
+
+from __future__ import annotations
+
+NAME = "dem"
+HELP = "one bonded-particle DEM run under principal strains: fragments, crack mosaic, pattern"
+EXAMPLE = "mosaic dem --dim 2 --particles 5000 --strain 0.005 0.005 --seed 1 --json dem.json --overlay dem.png"
+DEMO_ORDER = 40
+
+
+def add_arguments(parser) -> None:
+    from .._common import add_json_option, add_seed_option, positive_int
+
+    parser.add_argument("--dim", type=int, choices=(2, 3), default=2, help="2 (discs) or 3 (spheres); default 2")
+    parser.add_argument("--particles", type=positive_int, default=2000, metavar="N",
+                        help="particles in the sample (default 2000)")
+    parser.add_argument("--sample", metavar="NPZ", help="use a sample saved with --save-sample instead of a new one")
+    parser.add_argument("--save-sample", metavar="NPZ", help="save the prepared sample (positions, radii, box, bonds)")
+    parser.add_argument("--strain", type=float, nargs="+", metavar="E", default=None,
+                        help="principal strains e1 e2 [e3] reached at the end (default hydrostatic 0.005)")
+    grp = parser.add_mutually_exclusive_group()
+    grp.add_argument("--steps", type=positive_int, default=8000, metavar="K",
+                     help="time steps over which --strain is applied (default 8000)")
+    grp.add_argument("--until-strain", type=float, metavar="E",
+                     help="run at the rate of --strain over 8000 steps until the largest |strain| is E")
+    g = parser.add_argument_group("model (defaults: see docs/dem.md)")
+    for flag, default, text in (("--young", None, "Young's modulus E of the glue"),
+                                ("--poisson", None, "Poisson ratio of the glue"),
+                                ("--tresca", None, "Tresca limit: largest shear stress a bond carries"),
+                                ("--radius-ratio", None, "bond radius / smaller particle radius"),
+                                ("--kn", None, "Hertz contact stiffness"),
+                                ("--friction", None, "Coulomb friction coefficient"),
+                                ("--density", None, "particle density"),
+                                ("--dt", None, "time step"),
+                                ("--drag", None, "viscous drag η towards the affine flow"),
+                                ("--bond-damping", None, "bond dashpot, fraction of critical")):
+        g.add_argument(flag, type=float, default=default, help=text)
+    a = parser.add_argument_group("analysis")
+    a.add_argument("--sections", type=positive_int, default=3, help="3D: parallel sections per axis (default 3)")
+    a.add_argument("--pixel", type=float, default=0.25, help="pixel size of the label images, diameters")
+    a.add_argument("--min-fragment", type=positive_int, default=8,
+                   help="fragments of fewer particles count as debris (default 8)")
+    a.add_argument("--straight-tol", type=float, default=15.0, help="θ_straight in degrees (default 15)")
+    add_seed_option(parser)
+    add_json_option(parser)
+    parser.add_argument("--overlay", metavar="PNG", help="snapshot: particles coloured by fragment (3D: sections)")
+    parser.add_argument("--tables", metavar="DIR", help="2D: write nodes.csv and cells.csv of the crack mosaic")
+    parser.add_argument("--lammps", metavar="DIR", help="also write the sample as a LAMMPS BPM data file + input")
+    parser.add_argument("--label", default="", help="label of the report")
+
+
+_CONFIG_FLAGS = ("young", "poisson", "tresca", "radius_ratio", "kn", "friction", "density", "dt", "drag",
+                 "bond_damping")
+
+
+def config_from_args(args):
+    from dem.simulation import DEMConfig
+
+    given = {k: getattr(args, k) for k in _CONFIG_FLAGS if getattr(args, k, None) is not None}
+    return DEMConfig(**given)
+
+
+def run(args) -> int:
+    from pathlib import Path
+
+    from globalchart._io import check_writable
+    from globalchart.errors import MosaicValueError
+
+    from .._common import emit_report, progress
+
+    for path in (args.json, args.overlay, args.save_sample):
+        if path and path != "-":
+            check_writable(path)
+    if args.overlay and Path(args.overlay).suffix.lower() not in (".png", ".svg"):
+        raise MosaicValueError(f"--overlay must end in .png or .svg; got {Path(args.overlay).name!r}")
+    config = config_from_args(args)
+    strain = args.strain if args.strain is not None else [0.005] * args.dim
+    if len(strain) != args.dim:
+        raise MosaicValueError(f"--strain needs {args.dim} values for --dim {args.dim}; got {len(strain)}")
+    if not 0 < args.pixel <= 1:
+        raise MosaicValueError(f"--pixel must lie in (0, 1] particle diameters; got {args.pixel}")
+
+    from dem.run import run_dem, steps_for
+    from dem.sample import Sample, prepare_sample
+
+    if args.sample:
+        sample = Sample.load(args.sample)
+        if sample.dim != args.dim:
+            raise MosaicValueError(f"--sample {args.sample} is {sample.dim}D but --dim is {args.dim}")
+    else:
+        sample = prepare_sample(args.particles, dim=args.dim, rng=args.seed, kn=config.kn, density=config.density)
+    if args.save_sample:
+        sample.save(args.save_sample)
+    if args.lammps:
+        from dem.lammps import write_lammps
+
+        write_lammps(sample, args.lammps, config=config, strain=strain, steps=args.steps)
+    total = steps_for(strain, args.steps, args.until_strain)
+    bar = progress(total=total, desc="dem", unit="step")
+    try:
+        res = run_dem(sample, dim=args.dim, strain=strain, steps=args.steps, until_strain=args.until_strain,
+                      config=config, rng=args.seed, sections=args.sections, pixel=args.pixel,
+                      min_fragment=args.min_fragment, straight_tol=args.straight_tol, label=args.label,
+                      progress=bar.update)
+    finally:
+        bar.close()
+    report = res.report
+    if args.tables and res.mosaic is not None:
+        res.mosaic.write_tables(args.tables)
+    if args.overlay:
+        write_overlay(res, args.overlay)
+    emit_report(report, args.json)
+    if args.json != "-":
+        print(f"pattern: {report.pattern}; fragments: {report.extra['fragments']}; "
+              f"broken bonds: {100 * report.extra['broken_fraction']:.1f} %")
+    return 0
+
+
+def write_overlay(res, path) -> None:
+    import numpy as np
+
+    from dem.fragments import section_image
+    from dem.overlay import save_snapshot, snapshot_figure
+    from dem.pattern import to_sample_xy
+
+    sim = res.sim
+    r = res.report
+    if sim.dim == 2:
+        mos = res.mosaic
+        nx, ny = to_sample_xy(mos.nodes["x"], mos.nodes["y"], res.geom)
+        inner = mos.nodes["is_node"] & ~mos.nodes["frame"]
+        nodes = {"x": nx, "y": ny, "kind": np.where(inner, mos.nodes["kind"], "-")}
+        title = f"{r.pattern}: n̄ = {r.n_mean:.2f}, v̄ = {r.v_mean:.2f}, p = {r.p:.2f}"
+        fig = snapshot_figure(sim.x, sim.box, sim.radius, res.labels, nodes=nodes, title=title)
+    else:
+        mf = r.params["min_fragment"]
+        images = [(f"section ⟂ {n} (Y share {r.extra['pattern_evidence']['y_share'][n]:.2f})",
+                   section_image(sim.x, sim.box, res.labels, axis=k, offset=0.5 * sim.box[k],
+                                 min_fragment=mf)) for k, n in enumerate("xyz")]
+        fig = snapshot_figure(sim.x, sim.box, sim.radius, res.labels, images=images, title=f"pattern: {r.pattern}")
+    save_snapshot(fig, path)
+
+
+def demo(out_dir):
+    """Demo step: a small 2D sample under hydrostatic tension, its crack mosaic on the chart."""
+    import argparse
+
+    ns = argparse.Namespace(dim=2, particles=700, sample=None, save_sample=None, strain=[0.005, 0.005], steps=4000,
+                            until_strain=None, sections=3, pixel=0.25, min_fragment=8, straight_tol=15.0, seed=1,
+                            json=str(out_dir / "dem_2d.json"), overlay=str(out_dir / "dem_2d.png"), tables=None,
+                            lammps=None, label="DEM 2D hydrostatic tension",
+                            **{k: None for k in _CONFIG_FLAGS})
+    run(ns)
+    return [out_dir / "dem_2d.json"], [out_dir / "dem_2d.png"]
