@@ -34,10 +34,10 @@ Y_SHARE = 0.5
 
 
 #: Periodic margin of the pictures (fraction of the box) and the branch-direction fit length
-#: (crack widths = pixels): directions are fitted over ~2 particle diameters, so the zig-zag of a
+#: (crack widths = pixels): directions are fitted over ~3 particle diameters, so the zig-zag of a
 #: crack around single particles does not turn Y junctions into T ones.
 MARGIN = 0.25
-FIT_LEN = 6.0
+FIT_LEN = 12.0
 #: Fragments of fewer particles are debris: drawn as part of their nearest real fragment.
 MIN_FRAGMENT = 8
 

@@ -1,0 +1,97 @@
+"""Fragments, label images, the pattern decision and one small run end to end."""
+
+import json
+
+import numpy as np
+import pytest
+
+from dem.fragments import fragment_labels, label_image, section_image
+from dem.pattern import decide_pattern, junction_stats, survey_2d
+from dem.run import run_dem
+from globalchart.errors import MosaicValueError
+
+
+def test_fragment_labels_are_components_by_size():
+    lab = fragment_labels(7, [0, 1, 3, 4, 5], [1, 2, 4, 5, 6])
+    assert lab.tolist() == [1, 1, 1, 0, 0, 0, 0]
+
+
+def _grid_sample(nx, ny, cut_x=None, cut_y=None):
+    """Particles on a square grid; labels from straight cuts (an exact primitive or Y mosaic)."""
+    ix, iy = np.meshgrid(np.arange(nx), np.arange(ny), indexing="ij")
+    x = np.stack([ix.ravel() + 0.5, iy.ravel() + 0.5], 1).astype(float)
+    return x, np.array([nx, ny], float)
+
+
+def test_label_image_of_four_quadrants_is_an_x_mosaic():
+    """Cuts at x = 20, 40 and y = 20, 40 in a 40×40 periodic box: four squares meeting at X junctions."""
+    x, box = _grid_sample(40, 40)
+    lab = (x[:, 0] > 20).astype(int) + 2 * (x[:, 1] > 20).astype(int)
+    mos, img, stats, geom = survey_2d(x, box, lab, min_fragment=1)
+    assert stats["junctions"]["X"] >= 1 and stats["junctions"]["Y"] == 0
+    assert stats["y_share"] == 0.0
+    assert decide_pattern({"plane": [stats]})[0] == "primitive"
+
+
+def test_label_image_of_hexagonal_cells_is_voronoi():
+    """Fragments = Voronoi cells of a triangular lattice of seeds: a honeycomb, only Y junctions, v = 6."""
+    x, box = _grid_sample(60, 52)
+    a = 15.0
+    seeds = np.array([[(i + 0.5 * (j % 2)) * a, j * a * np.sqrt(3) / 2] for i in range(4) for j in range(4)])
+    box = np.array([4 * a, 4 * a * np.sqrt(3) / 2])
+    g = np.random.default_rng(0)
+    pts = g.random((3500, 2)) * box  # about one point per unit area, like DEM particles
+    d = pts[:, None, :] - seeds[None]
+    d -= box * np.round(d / box)
+    lab = np.argmin((d**2).sum(-1), axis=1)
+    mos, img, stats, geom = survey_2d(pts, box, lab, min_fragment=1)
+    assert stats["y_share"] > 0.8
+    assert stats["v_mean"] == pytest.approx(6.0, abs=0.6)
+    assert decide_pattern({"plane": [stats]})[0] == "voronoi"
+
+
+def test_section_image_cuts_the_right_plane():
+    g = np.random.default_rng(1)
+    x = g.random((3000, 3)) * 10
+    lab = (x[:, 2] > 5).astype(int)  # two slabs stacked in z
+    box = np.full(3, 10.0)
+    img_z = section_image(x, box, lab, axis=2, offset=2.0, min_fragment=1)
+    img_x = section_image(x, box, lab, axis=0, offset=2.0, min_fragment=1)
+    assert np.unique(img_z).tolist() == [1]            # a z-section lies in one slab
+    assert np.unique(img_x).tolist() == [1, 2]         # an x-section crosses both
+
+
+def test_decide_pattern_rules():
+    y = {"junctions": {"Y": 9, "T": 1, "X": 0, "R": 0}, "n_junctions": 10}
+    t = {"junctions": {"Y": 0, "T": 6, "X": 4, "R": 0}, "n_junctions": 10}
+    assert decide_pattern({"x": [y], "y": [y], "z": [y]})[0] == "voronoi"
+    pat, ev = decide_pattern({"x": [t], "y": [t], "z": [y]})
+    assert pat == "columnar" and ev["columnar_axis"] == "z"
+    assert decide_pattern({"x": [t], "y": [t], "z": [t]})[0] == "primitive"
+
+
+def test_small_run_reports_planar_mosaic(tmp_path):
+    res = run_dem(400, dim=2, strain=(0.005, 0.005), steps=2500, rng=3, bootstrap=50)
+    r = res.report
+    assert r.kind == "planar" and r.pattern in ("primitive", "voronoi")
+    assert 0 < r.extra["broken_fraction"] < 1
+    assert r.n_cells > 0 and r.v_mean > 0
+    assert r.params["seed"] == 3 and "version" in r.params
+    h = r.extra["history"]
+    assert len(h["t"]) == len(h["broken_fraction"])
+    assert h["broken_fraction"][-1] == pytest.approx(r.extra["broken_fraction"], abs=1e-6)
+    json.loads(r.to_json())
+
+
+def test_same_seed_same_report():
+    a = run_dem(150, dim=2, strain=(0.006, 0.006), steps=800, rng=5, bootstrap=20).report.to_dict()
+    b = run_dem(150, dim=2, strain=(0.006, 0.006), steps=800, rng=5, bootstrap=20).report.to_dict()
+    a.pop("timings"), b.pop("timings")
+    assert a == b
+
+
+def test_bad_strain_and_particles():
+    with pytest.raises(MosaicValueError, match="invert the box"):
+        run_dem(50, dim=2, strain=(-1.2, 0.0), steps=10)
+    with pytest.raises(MosaicValueError, match="at least 2 particles"):
+        run_dem(0, dim=2)
