@@ -94,15 +94,21 @@ def run_point(params: dict, seed) -> dict:
     cfg = DEMConfig(**params.get("config", {}))
     eps = strain_for_stress(params["mu1"], params["mu2"], params["leaf"], dim=dim,
                             magnitude=params.get("magnitude", 0.005), poisson=cfg.poisson)
-    res = run_dem(int(params["particles"]), dim=dim, strain=eps, steps=int(params.get("steps", 8000)),
-                  config=cfg, rng=seed, sections=int(params.get("sections", 2)), bootstrap=0,
-                  label=f"mu=({params['mu1']}, {params['mu2']}), i={params['leaf']}")
+    from globalchart.errors import MosaicError
+
+    sv, sd = stress_coordinates(params["mu1"], params["mu2"], params["leaf"])
+    base = {"params": dict(params), "seed": seed, "strain": eps.tolist(), "sigma_v": sv, "sigma_d1": sd,
+            "flinn": flinn_coordinates(eps)}
+    try:
+        res = run_dem(int(params["particles"]), dim=dim, strain=eps, steps=int(params.get("steps", 8000)),
+                      config=cfg, rng=seed, sections=int(params.get("sections", 2)), bootstrap=0,
+                      label=f"mu=({params['mu1']}, {params['mu2']}), i={params['leaf']}")
+    except MosaicError as exc:  # e.g. a 2D sample that never fractured: recorded, the sweep goes on
+        return {**base, "pattern": "unfractured", "error": str(exc)}
     rep = res.report
     stress = np.asarray(res.sim.history.as_arrays()["stress"])
     peak = stress[np.argmax(np.abs(np.einsum("kii->k", stress)))] if stress.size else np.zeros((dim, dim))
-    sv, sd = stress_coordinates(params["mu1"], params["mu2"], params["leaf"])
-    out = {"params": dict(params), "seed": seed, "strain": eps.tolist(), "pattern": rep.pattern,
-           "sigma_v": sv, "sigma_d1": sd, "flinn": flinn_coordinates(eps),
+    out = {**base, "pattern": rep.pattern,
            "stress_peak": np.diagonal(peak).tolist(), "broken_fraction": rep.extra["broken_fraction"],
            "fragments": rep.extra["fragments"], "evidence": rep.extra["pattern_evidence"]}
     if dim == 2:
@@ -121,6 +127,7 @@ def generator_figure(results: list[dict], *, title: str = ""):
     fig = Figure(figsize=(16, 4.2))
     axes = [fig.add_subplot(1, 4, k + 1) for k in range(4)]
     codes = {"primitive": 0, "columnar": 1, "voronoi": 2}
+    results = [r for r in results if r["pattern"] in codes]
     for ax, leaf in zip(axes[:2], (1, -1)):
         pts = [r for r in results if r["params"]["leaf"] == leaf]
         if len(pts) >= 3 and pts[0]["params"]["dim"] == 3:

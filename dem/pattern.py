@@ -22,7 +22,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from globalchart.errors import MosaicValueError
+from globalchart.errors import MosaicInputError, MosaicValueError
 
 from .fragments import DEFAULT_PIXEL, label_image, section_image
 
@@ -114,12 +114,16 @@ def section_survey(x, box, labels, *, sections: int = 3, pixel: float = DEFAULT_
             a, b = (axis + 1) % 3, (axis + 2) % 3
             mpx = (int(round(margin * round(box[a] / pixel))), int(round(margin * round(box[b] / pixel))))
             stats = {"offset": float(offset)}
+            empty = {"junctions": {"Y": 0, "T": 0, "X": 0, "R": 0}, "n_junctions": 0, "y_share": 0.0,
+                     "n_mean": 0.0, "v_mean": 0.0, "p": 0.0, "n_cells": 0}
             if np.unique(img).size < 2:
-                stats.update({"junctions": {"Y": 0, "T": 0, "X": 0, "R": 0}, "n_junctions": 0, "y_share": 0.0,
-                              "n_mean": 0.0, "v_mean": 0.0, "p": 0.0, "n_cells": 0})
+                stats.update(empty, note="one fragment fills the section")
             else:
-                stats.update(junction_stats(crack_mosaic(img, straight_tol=straight_tol, margin_px=mpx,
-                                                         fit_len=fit_len)))
+                try:
+                    stats.update(junction_stats(crack_mosaic(img, straight_tol=straight_tol, margin_px=mpx,
+                                                             fit_len=fit_len)))
+                except MosaicInputError as exc:  # cracks that never meet: no junction on this section
+                    stats.update(empty, note=str(exc))
             rows.append(stats)
         out[name] = rows
     return out
