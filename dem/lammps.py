@@ -1,0 +1,232 @@
+"""LAMMPS interop for runs that outgrow one machine: BPM data + input out, dumps back in.
+
+:func:`write_lammps` writes a prepared :class:`~dem.sample.Sample` as a LAMMPS
+data file (``atom_style bpm/sphere``, every glued pair a bond) and an input
+script for the BPM package: ``bond_style bpm/rotational``, ``fix
+nve/bpm/sphere``, ``fix deform`` at the same constant engineering strain rates
+(``remap x``), ``fix viscous`` (the drag η), granular Hertz contacts with
+Coulomb friction between unbonded particles, and dumps of the atoms and the
+surviving bonds. :func:`read_lammps_dump` reads those dumps back, and
+:func:`fragments_from_dump` hands them to the same fragment / section analysis
+as a native run.
+
+The BPM model is equivalent, not identical, to :mod:`dem.bonds`: bpm/rotational
+takes one set of coefficients per bond type (we write the mean stiffnesses of
+the sample's beams: Kr = E A / L0, Ks = 12 E I / L0³, Kb = E I / L0,
+Kt = G J / L0) and breaks a bond when Fr/Fcr + Fs/Fcs + Tb/Tcb + Tt/Tct > 1;
+the critical values are those at which a beam alone in pure tension, shear,
+bending or twist reaches the Tresca limit. Broken and new contacts use
+``pair granular`` (hertz, linear_nohistory friction); bonded pairs do not
+touch (``special_bonds lj 0 1 1``).
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from globalchart.errors import MosaicInputError, MosaicValueError
+
+from .sample import Sample
+
+__all__ = ["write_lammps", "read_lammps_dump", "fragments_from_dump", "load_lammps", "DATA_NAME", "INPUT_NAME"]
+
+DATA_NAME = "data.bpm"
+INPUT_NAME = "in.bpm"
+ATOM_DUMP = "atoms.dump"
+BOND_DUMP = "bonds.dump"
+
+
+def _coefficients(sample: Sample, config):
+    from .bonds import Bonds
+
+    b = Bonds(sample.bonds[:, 0], sample.bonds[:, 1], sample.x, sample.radius, sample.box, config.bond_model())
+    tc = config.tresca
+    L = b.L0.mean()
+    E, G = config.young, config.bond_model().shear_modulus
+    A, I, J, rb = b.area.mean(), b.inertia.mean(), max(b.polar.mean(), 1e-300), b.rb.mean()
+    if sample.dim == 2:
+        J = 2 * I
+    return {"Kr": E * A / L, "Ks": 12 * E * I / L**3, "Kt": G * J / L, "Kb": E * I / L,
+            "Fcr": 2 * tc * A, "Fcs": tc * A, "Tct": tc * J / rb, "Tcb": 2 * tc * I / rb}
+
+
+def write_lammps(sample: Sample, folder, *, config=None, strain=None, steps: int = 8000,
+                 dump_every: int | None = None) -> list[Path]:
+    """Write ``data.bpm`` and ``in.bpm`` for LAMMPS' BPM package into ``folder``.
+
+    Run with ``lmp -in in.bpm`` (or ``mpirun -np 64 lmp -in in.bpm``) inside
+    that folder; read the result back with :func:`fragments_from_dump`.
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> from dem.sample import lattice_sample
+    >>> d = tempfile.mkdtemp()
+    >>> [p.name for p in write_lammps(lattice_sample("fcc", (2, 2, 2)), d, strain=[0.01] * 3, steps=100)]
+    ['data.bpm', 'in.bpm']
+    """
+    from globalchart._io import atomic_write_text
+
+    from .simulation import DEMConfig, check_strain
+
+    config = config or DEMConfig()
+    dim = sample.dim
+    e = check_strain(np.zeros(dim) if strain is None else strain, dim)
+    if int(steps) != steps or steps < 1:
+        raise MosaicValueError(f"steps must be a positive integer; got {steps}")
+    folder = Path(folder)
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise MosaicInputError(f"cannot create {folder}: {exc.strerror or exc}") from None
+    x = np.mod(sample.x, sample.box)
+    n, nb = sample.n, len(sample.bonds)
+    box = np.append(sample.box, 1.0) if dim == 2 else sample.box
+    z = np.zeros(n) if dim == 2 else x[:, 2]
+    lines = ["LAMMPS data file: bonded-particle sample from dem.sample (convex-mosaics)", "",
+             f"{n} atoms", f"{nb} bonds", "1 atom types", "1 bond types", "",
+             f"0.0 {float(box[0])!r} xlo xhi", f"0.0 {float(box[1])!r} ylo yhi",
+             (f"-0.5 0.5 zlo zhi" if dim == 2 else f"0.0 {float(box[2])!r} zlo zhi"), "",
+             "Atoms # bpm/sphere", ""]
+    dens = config.density
+    lines += [f"{k + 1} 1 1 {float(2 * sample.radius[k])!r} {float(dens)!r} {float(x[k, 0])!r} {float(x[k, 1])!r} {float(z[k])!r}" for k in range(n)]
+    lines += ["", "Bonds", ""]
+    lines += [f"{k + 1} 1 {a + 1} {b + 1}" for k, (a, b) in enumerate(sample.bonds)]
+    data = "\n".join(lines) + "\n"
+    c = _coefficients(sample, config)
+    rate = e / (int(steps) * config.dt)
+    every = int(dump_every or steps)
+    axes = "xyz"[:dim]
+    deform = " ".join(f"{a} erate {float(r)!r}" for a, r in zip(axes, rate))
+    gam = config.bond_damping
+    script = f"""# LAMMPS input (BPM package) written by dem.lammps for a convex-mosaics DEM run
+# strains {e.tolist()} over {steps} steps of dt {config.dt}; drag eta {config.drag}
+units           lj
+dimension       {dim}
+boundary        p p p
+atom_style      bpm/sphere
+special_bonds   lj 0.0 1.0 1.0 coul 1.0 1.0 1.0
+newton          on off
+comm_modify     vel yes cutoff {2.5 * float(sample.radius.max()) * 2:.4g}
+read_data       {DATA_NAME}
+neighbor        {config.skin} bin
+neigh_modify    every 1 delay 0 check yes
+
+pair_style      granular
+pair_coeff      * * hertz {float(config.kn)!r} 0.0 tangential linear_nohistory 0.0 {float(config.friction)!r} damping mass_velocity
+
+bond_style      bpm/rotational
+bond_coeff      1 {float(c['Kr'])!r} {float(c['Ks'])!r} {float(c['Kt'])!r} {float(c['Kb'])!r} {float(c['Fcr'])!r} {float(c['Fcs'])!r} {float(c['Tct'])!r} {float(c['Tcb'])!r} {float(gam)!r} {float(gam)!r} 0.0 0.0
+
+fix             integrate all nve/bpm/sphere
+fix             drag all viscous {float(config.drag)!r}
+fix             strain all deform 1 {deform} remap x
+{"fix             flat all enforce2d" if dim == 2 else ""}
+timestep        {float(config.dt)!r}
+thermo          {max(every // 10, 1)}
+compute         nbond all nbond/atom
+compute         bonds all property/local batom1 batom2 btype
+dump            atoms all custom {every} {ATOM_DUMP} id type radius x y z
+dump_modify     atoms sort id
+dump            bonds all local {every} {BOND_DUMP} c_bonds[1] c_bonds[2] c_bonds[3]
+run             {int(steps)}
+"""
+    paths = [folder / DATA_NAME, folder / INPUT_NAME]
+    atomic_write_text(paths[0], data)
+    atomic_write_text(paths[1], script)
+    return paths
+
+
+def _blocks(path):
+    try:
+        text = Path(path).read_text()
+    except OSError as exc:
+        raise MosaicInputError(f"cannot read LAMMPS dump {path}: {exc.strerror or exc}") from None
+    chunks = text.split("ITEM: TIMESTEP")
+    if len(chunks) < 2:
+        raise MosaicInputError(f"{path} is not a LAMMPS dump (no 'ITEM: TIMESTEP')")
+    return chunks[1:]
+
+
+def _parse(chunk, what):
+    lines = chunk.strip().splitlines()
+    step = int(lines[0])
+    k = next(i for i, l in enumerate(lines) if l.startswith("ITEM: NUMBER OF"))
+    count = int(lines[k + 1])
+    kb = next(i for i, l in enumerate(lines) if l.startswith("ITEM: BOX BOUNDS"))
+    bounds = np.array([[float(v) for v in lines[kb + 1 + a].split()[:2]] for a in range(3)])
+    kh = next(i for i, l in enumerate(lines) if l.startswith(f"ITEM: {what}"))
+    cols = lines[kh].split()[2:]
+    rows = lines[kh + 1: kh + 1 + count]
+    table = np.array([r.split() for r in rows], dtype=float).reshape(count, len(cols))
+    return step, bounds, cols, table
+
+
+def read_lammps_dump(atoms_path, bonds_path, *, dim: int = 3, frame: int = -1) -> dict:
+    """Positions, radii, box and surviving bonds of one frame of the dumps :func:`write_lammps` asked for.
+
+    Returns a dict with ``x`` (N, dim), ``radius``, ``box`` (dim,), ``bonds`` (B, 2, 0-based) and ``step``.
+    """
+    step, bounds, cols, table = _parse(_blocks(atoms_path)[frame], "ATOMS")
+    try:
+        ids = table[:, cols.index("id")].astype(np.int64)
+        pos = table[:, [cols.index(c) for c in "xyz"[:dim]]]
+        rad = table[:, cols.index("radius")]
+    except ValueError:
+        raise MosaicInputError(f"{atoms_path} lacks id/radius/x/y/z columns (got {cols})") from None
+    order = np.argsort(ids)
+    ids, pos, rad = ids[order], pos[order], rad[order]
+    lo, hi = bounds[:dim, 0], bounds[:dim, 1]
+    index = np.full(ids.max() + 1, -1)
+    index[ids] = np.arange(ids.size)
+    bsteps = [_parse(ch, "ENTRIES") for ch in _blocks(bonds_path)]
+    match = [b for b in bsteps if b[0] == step]
+    if not match:
+        raise MosaicInputError(f"{bonds_path} has no frame at step {step} of {atoms_path}")
+    _, _, _, bt = match[-1]
+    if bt.size:
+        alive = bt[:, 2] > 0
+        bonds = np.sort(index[bt[alive, :2].astype(np.int64)], axis=1)
+    else:
+        bonds = np.zeros((0, 2), np.int64)
+    return {"x": np.mod(pos - lo, hi - lo), "radius": rad, "box": hi - lo, "bonds": bonds, "step": step,
+            "ids": ids}
+
+
+def fragments_from_dump(folder, *, dim: int = 3, frame: int = -1):
+    """Fragment labels of a finished LAMMPS run in ``folder`` plus the frame read (for sections, images)."""
+    from .fragments import fragment_labels
+
+    folder = Path(folder)
+    fr = read_lammps_dump(folder / ATOM_DUMP, folder / BOND_DUMP, dim=dim, frame=frame)
+    labels = fragment_labels(len(fr["x"]), fr["bonds"][:, 0], fr["bonds"][:, 1])
+    return labels, fr
+
+
+def load_lammps():
+    """Import the ``lammps`` Python module (pip wheel), loading the MPI library it needs; None if absent."""
+    import ctypes
+    import sys
+
+    try:
+        import lammps  # noqa: F401
+    except ImportError:
+        return None
+    for cand in (Path(sys.prefix) / "lib" / "libmpi.so.12", Path(sys.prefix) / "lib" / "libmpi.so"):
+        if cand.exists():
+            try:
+                ctypes.CDLL(str(cand), mode=ctypes.RTLD_GLOBAL)
+                break
+            except OSError:
+                pass
+    try:
+        from lammps import lammps as _lmp
+
+        _lmp(cmdargs=["-log", "none", "-screen", "none", "-nocite"]).close()
+    except OSError:
+        return None
+    import lammps
+
+    return lammps

@@ -1,0 +1,57 @@
+"""LAMMPS interop: files written for the BPM package, a round trip through the pip wheel when present."""
+
+import os
+
+import numpy as np
+import pytest
+
+from dem.lammps import fragments_from_dump, load_lammps, read_lammps_dump, write_lammps
+from dem.sample import lattice_sample, prepare_sample
+from dem.simulation import DEMConfig
+
+
+def test_data_file_lists_every_particle_and_bond(tmp_path):
+    s = lattice_sample("fcc", (2, 2, 2))
+    data, script = write_lammps(s, tmp_path, strain=[0.01, 0.0, -0.01], steps=100)
+    text = data.read_text()
+    assert f"{s.n} atoms" in text and f"{len(s.bonds)} bonds" in text
+    atoms = text.split("Atoms # bpm/sphere")[1].split("Bonds")[0].split()
+    assert len(atoms) == 8 * s.n
+    inp = script.read_text()
+    for needle in ("bond_style      bpm/rotational", "nve/bpm/sphere", "fix             strain all deform",
+                   "fix             drag all viscous", "read_data       data.bpm"):
+        assert needle in inp
+    rate = 0.01 / (100 * DEMConfig().dt)
+    assert f"x erate {rate!r}" in inp
+
+
+def test_bad_strain_refused(tmp_path):
+    from globalchart.errors import MosaicValueError
+
+    with pytest.raises(MosaicValueError, match="invert"):
+        write_lammps(lattice_sample("fcc", (2, 2, 2)), tmp_path, strain=[-1.0, 0, 0])
+
+
+def test_round_trip_through_lammps(tmp_path):
+    lmp = load_lammps()
+    if lmp is None:
+        pytest.skip("the lammps pip wheel is not importable (pip install -e '.[lammps]')")
+    s = prepare_sample(120, dim=3, rng=2)
+    write_lammps(s, tmp_path, strain=[0.0005, 0.0005, 0.0005], steps=200, dump_every=100)
+    cwd = os.getcwd()
+    os.chdir(tmp_path)
+    try:
+        L = lmp.lammps(cmdargs=["-log", "none", "-screen", "none", "-nocite"])
+        L.file("in.bpm")
+        L.close()
+    finally:
+        os.chdir(cwd)
+    fr = read_lammps_dump(tmp_path / "atoms.dump", tmp_path / "bonds.dump", dim=3, frame=0)
+    np.testing.assert_allclose(fr["box"], s.box)
+    np.testing.assert_allclose(np.sort(fr["radius"]), np.sort(s.radius), atol=1e-5)  # dumps keep 6 digits
+    assert len(fr["bonds"]) == len(s.bonds)
+    labels, last = fragments_from_dump(tmp_path, dim=3)
+    np.testing.assert_allclose(last["box"], s.box * (1 + 0.0005), rtol=1e-9)
+    assert last["step"] == 200
+    # well below the breaking strain: every bond survives and the sample is one fragment
+    assert len(last["bonds"]) == len(s.bonds) and labels.max() == 0
