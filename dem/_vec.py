@@ -17,13 +17,14 @@ def norm(a):
     return np.sqrt(np.einsum("ij,ij->i", a, a))
 
 
+_P1, _P2 = np.array([1, 2, 0]), np.array([2, 0, 1])
+
+
 def cross_vv(a, b):
     """a × b for two vectors: a pseudo-scalar in 2D, a vector in 3D."""
     if a.shape[-1] == 2:
         return a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0]
-    return np.stack([a[:, 1] * b[:, 2] - a[:, 2] * b[:, 1],
-                     a[:, 2] * b[:, 0] - a[:, 0] * b[:, 2],
-                     a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0]], axis=1)
+    return a[:, _P1] * b[:, _P2] - a[:, _P2] * b[:, _P1]
 
 
 def cross_vp(a, p):
@@ -78,3 +79,18 @@ def rotate(u, w, dt):
     k = phi / safe[:, None]
     c, s = np.cos(ang)[:, None], np.sin(ang)[:, None]
     return u * c + cross_vv(k, u) * s + k * (dot(k, u)[:, None] * (1 - c))
+
+
+def rotation_matrices(w, dt):
+    """Per-particle rotation matrices (N, 3, 3) for angular velocities ``w`` over ``dt`` (Rodrigues)."""
+    phi = w * dt
+    ang = norm(phi)
+    safe = np.where(ang > 0, ang, 1.0)
+    k = phi / safe[:, None]
+    c, s = np.cos(ang), np.sin(ang)
+    K = np.zeros((len(w), 3, 3))
+    K[:, 0, 1], K[:, 0, 2], K[:, 1, 2] = -k[:, 2], k[:, 1], -k[:, 0]
+    K[:, 1, 0], K[:, 2, 0], K[:, 2, 1] = k[:, 2], -k[:, 1], k[:, 0]
+    R = np.einsum("n,ij->nij", c, np.eye(3)) + s[:, None, None] * K
+    R += (1 - c)[:, None, None] * np.einsum("ni,nj->nij", k, k)
+    return R

@@ -31,7 +31,8 @@ import numpy as np
 
 from globalchart.errors import MosaicValueError
 
-from ._vec import cross_pv, cross_vp, cross_vv, dot, minimum_image, norm, pnorm, rotate, scatter_pair
+from ._vec import (cross_pv, cross_vp, cross_vv, dot, minimum_image, norm, pnorm, rotate, rotation_matrices,
+                   scatter_pair)
 
 __all__ = ["BondModel", "Bonds", "bond_forces", "bond_energy", "bond_damping"]
 
@@ -126,12 +127,17 @@ class Bonds:
 
     def rotate(self, w, dt) -> None:
         """Turn the attached frames with the particles' angular velocities ``w`` over ``dt``."""
-        wi, wj = w[self.i], w[self.j]
-        self.ui = rotate(self.ui, wi, dt)
-        self.uj = rotate(self.uj, wj, dt)
-        if self.dim == 3:
-            self.pi = rotate(self.pi, wi, dt)
-            self.pj = rotate(self.pj, wj, dt)
+        if self.dim == 2:
+            self.ui = rotate(self.ui, w[self.i], dt)
+            self.uj = rotate(self.uj, w[self.j], dt)
+            return
+        # one rotation matrix per particle, applied to both attached vectors of each bond end
+        R = rotation_matrices(w, dt)
+        Ri, Rj = R[self.i], R[self.j]
+        self.ui = np.einsum("bij,bj->bi", Ri, self.ui)
+        self.pi = np.einsum("bij,bj->bi", Ri, self.pi)
+        self.uj = np.einsum("bij,bj->bi", Rj, self.uj)
+        self.pj = np.einsum("bij,bj->bi", Rj, self.pj)
 
 
 

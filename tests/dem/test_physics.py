@@ -41,7 +41,8 @@ def test_momentum_conserved_without_drag(which, request):
 @pytest.mark.parametrize("which", ["small2d", "small3d"])
 def test_energy_conserved_without_damping(which, request):
     sample = request.getfixturevalue(which)
-    sim = Simulation(sample, DEMConfig(drag=0.0, tresca=1e12, young=1e3, friction=0.0, bond_damping=0.0, record_every=1000))
+    sim = Simulation(sample, DEMConfig(drag=0.0, tresca=1e12, young=1e3, friction=0.0, bond_damping=0.0, dt=1e-4,
+                                   record_every=1000))
     _kick(sim, 2, scale=0.02)
     e = sim.energy()
     e0 = sum(e.values())
