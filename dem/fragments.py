@@ -67,7 +67,7 @@ def _keep(labels, min_fragment):
     return keep
 
 
-def _raster(x, box, labels, axes, fixed, *, pixel, min_fragment, margin):
+def _raster(x, box, labels, axes, fixed, *, pixel, min_fragment, margin, smooth=0):
     """Label image over the plane spanned by ``axes`` (a, b), the other coordinate ``fixed``.
 
     The image covers [−m, L + m] along each axis (m = ``margin`` × L) through the
@@ -90,14 +90,31 @@ def _raster(x, box, labels, axes, fixed, *, pixel, min_fragment, margin):
     wrapped = np.minimum(np.mod(x[keep], box), np.nextafter(box, 0))
     _, nearest = cKDTree(wrapped, boxsize=box).query(pts)
     img = (labels[keep][nearest] + 1).reshape(shape).astype(np.int64)
+    if smooth > 0:
+        img = _majority(img, smooth)
     return img, (ha, hb), (ma, mb)
 
 
+def _majority(img, radius_px: int):
+    """Majority (mode) filter over a disc: smooths the particle-scale zig-zag of the fragment borders."""
+    from skimage.filters.rank import majority
+    from skimage.morphology import disk
+
+    uniq, inv = np.unique(img, return_inverse=True)
+    if uniq.size < 2 or uniq.size > 65535:
+        return img
+    small = inv.reshape(img.shape).astype(np.uint16)
+    out = majority(small, disk(int(radius_px)))
+    return uniq[out.astype(np.int64)]
+
+
 def label_image(x, box, labels, *, pixel: float = DEFAULT_PIXEL, min_fragment: int = 3,
-                margin: float = 0.0) -> np.ndarray:
+                margin: float = 0.0, smooth: float = 0.0) -> np.ndarray:
     """Fragment-label image (labels + 1, so 0 is free for cracks) of a 2D periodic sample.
 
-    ``margin`` (a fraction of the box) extends the picture periodically on every side.
+    ``margin`` (a fraction of the box) extends the picture periodically on every side;
+    ``smooth`` (diameters) is the radius of a majority filter that evens out the
+    zig-zag of fragment borders around single particles.
 
     Examples
     --------
@@ -112,11 +129,12 @@ def label_image(x, box, labels, *, pixel: float = DEFAULT_PIXEL, min_fragment: i
     box = np.asarray(box, dtype=float)
     if x.shape[1] != 2:
         raise MosaicValueError("label_image draws 2D samples; use section_image for 3D")
-    return _raster(x, box, labels, (0, 1), {}, pixel=pixel, min_fragment=min_fragment, margin=margin)[0]
+    return _raster(x, box, labels, (0, 1), {}, pixel=pixel, min_fragment=min_fragment, margin=margin,
+                   smooth=int(round(smooth / pixel)))[0]
 
 
 def section_image(x, box, labels, *, axis: int, offset: float, pixel: float = DEFAULT_PIXEL,
-                  min_fragment: int = 3, margin: float = 0.0) -> np.ndarray:
+                  min_fragment: int = 3, margin: float = 0.0, smooth: float = 0.0) -> np.ndarray:
     """Fragment-label image of the plane ``x[axis] = offset`` through a 3D periodic sample.
 
     The image axes are the two other coordinates in cyclic order (axis 2 → (x, y),
@@ -127,4 +145,4 @@ def section_image(x, box, labels, *, axis: int, offset: float, pixel: float = DE
         raise MosaicValueError("section_image cuts 3D samples")
     axes = ((axis + 1) % 3, (axis + 2) % 3)
     return _raster(x, box, labels, axes, {axis: offset}, pixel=pixel, min_fragment=min_fragment,
-                   margin=margin)[0]
+                   margin=margin, smooth=int(round(smooth / pixel)))[0]

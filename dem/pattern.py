@@ -12,9 +12,12 @@ straight through, or four cells):
 - Y on one orientation only (or two: the closest, flagged) → ``"columnar"``;
 - Y on none → ``"primitive"``.
 
-An orientation "has Y junctions" when their share reaches ``y_share`` (default
-0.5: a planar section of a Poisson–Voronoi mosaic has only Y junctions, one of a
-primitive mosaic none). In 2D the sample itself is the one section: ``"voronoi"``
+An orientation "has Y junctions" when their share reaches ``y_share``. Exactly,
+a planar section of a Poisson–Voronoi mosaic has only Y junctions and one of a
+primitive mosaic none; through our rasters (particles of unit diameter, pixels
+of 0.25, borders smoothed over 1.5 diameters) exact Poisson–Voronoi cells of
+~60 particles read 0.58–0.68 and exact primitive (plane-cut) cells 0.03–0.29
+(tests/dem/test_analysis.py), so the default threshold is 0.4. In 2D the sample itself is the one section: ``"voronoi"``
 when Y junctions dominate, ``"primitive"`` otherwise.
 """
 
@@ -29,8 +32,8 @@ from .fragments import DEFAULT_PIXEL, label_image, section_image
 __all__ = ["PATTERNS", "Y_SHARE", "crack_mosaic", "junction_stats", "section_survey", "decide_pattern"]
 
 PATTERNS = ("primitive", "columnar", "voronoi")
-#: Share of Y among interior junctions from which a section counts as "Y" (see module doc).
-Y_SHARE = 0.5
+#: Share of Y among interior junctions from which a section counts as "Y" (calibrated, see module doc).
+Y_SHARE = 0.4
 
 
 #: Periodic margin of the pictures (fraction of the box) and the branch-direction fit length
@@ -38,6 +41,8 @@ Y_SHARE = 0.5
 #: crack around single particles does not turn Y junctions into T ones.
 MARGIN = 0.25
 FIT_LEN = 12.0
+#: Radius (diameters) of the majority filter smoothing fragment borders before the junctions are read.
+SMOOTH = 1.5
 #: Fragments of fewer particles are debris: drawn as part of their nearest real fragment.
 MIN_FRAGMENT = 8
 
@@ -97,7 +102,7 @@ def junction_stats(mosaic) -> dict:
 
 def section_survey(x, box, labels, *, sections: int = 3, pixel: float = DEFAULT_PIXEL,
                    min_fragment: int = MIN_FRAGMENT, straight_tol: float = 15.0, margin: float = MARGIN,
-                   fit_len: float = FIT_LEN) -> dict:
+                   fit_len: float = FIT_LEN, smooth: float = SMOOTH) -> dict:
     """Junction statistics of ``sections`` parallel planes normal to each axis of a 3D sample.
 
     Returns ``{"x": [stats, ...], "y": [...], "z": [...]}`` (the axis the planes are normal to).
@@ -110,7 +115,7 @@ def section_survey(x, box, labels, *, sections: int = 3, pixel: float = DEFAULT_
         for k in range(int(sections)):
             offset = (k + 0.5) / sections * box[axis]
             img = section_image(x, box, labels, axis=axis, offset=offset, pixel=pixel, min_fragment=min_fragment,
-                                margin=margin)
+                                margin=margin, smooth=smooth)
             a, b = (axis + 1) % 3, (axis + 2) % 3
             mpx = (int(round(margin * round(box[a] / pixel))), int(round(margin * round(box[b] / pixel))))
             stats = {"offset": float(offset)}
@@ -162,14 +167,15 @@ def decide_pattern(survey: dict, *, y_share: float = Y_SHARE) -> tuple[str, dict
 
 
 def survey_2d(x, box, labels, *, pixel: float = DEFAULT_PIXEL, min_fragment: int = MIN_FRAGMENT,
-              straight_tol: float = 15.0, margin: float = MARGIN, fit_len: float = FIT_LEN):
+              straight_tol: float = 15.0, margin: float = MARGIN, fit_len: float = FIT_LEN,
+              smooth: float = SMOOTH):
     """The 2D crack mosaic, its (periodically extended) label image, junction statistics and geometry.
 
     Node and cell coordinates of the mosaic are in pixels of that image (y up);
     ``to_sample_xy(px, py, geom)`` converts them to sample coordinates.
     """
     box = np.asarray(box, dtype=float)
-    img = label_image(x, box, labels, pixel=pixel, min_fragment=min_fragment, margin=margin)
+    img = label_image(x, box, labels, pixel=pixel, min_fragment=min_fragment, margin=margin, smooth=smooth)
     if np.unique(img).size < 2:
         raise MosaicValueError("the sample has not fractured (one fragment); strain it further "
                                "(--strain, --steps) or lower --tresca")

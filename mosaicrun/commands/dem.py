@@ -109,7 +109,16 @@ def run(args) -> int:
         res.mosaic.write_tables(args.tables)
     if args.overlay:
         write_overlay(res, args.overlay)
-    emit_report(report, args.json)
+    if report.kind == "polyhedral":  # 3D: no f̄ of the fragments, the sections are the result
+        from globalchart.report import write_report
+
+        if args.json:
+            write_report(report, args.json)
+        if args.json != "-":
+            shares = report.extra["pattern_evidence"]["y_share"]
+            print("Y share of section junctions: " + ", ".join(f"normal to {a}: {v:.2f}" for a, v in shares.items()))
+    else:
+        emit_report(report, args.json)
     if args.json != "-":
         print(f"pattern: {report.pattern}; fragments: {report.extra['fragments']}; "
               f"broken bonds: {100 * report.extra['broken_fraction']:.1f} %")
@@ -134,7 +143,7 @@ def write_overlay(res, path) -> None:
         fig = snapshot_figure(sim.x, sim.box, sim.radius, res.labels, nodes=nodes, title=title)
     else:
         mf = r.params["min_fragment"]
-        images = [(f"section ⟂ {n} (Y share {r.extra['pattern_evidence']['y_share'][n]:.2f})",
+        images = [(f"section normal to {n} (Y share {r.extra['pattern_evidence']['y_share'][n]:.2f})",
                    section_image(sim.x, sim.box, res.labels, axis=k, offset=0.5 * sim.box[k],
                                  min_fragment=mf)) for k, n in enumerate("xyz")]
         fig = snapshot_figure(sim.x, sim.box, sim.radius, res.labels, images=images, title=f"pattern: {r.pattern}")
