@@ -82,6 +82,9 @@ def run(args) -> int:
 
     from dem.run import run_dem, steps_for
     from dem.sample import Sample, prepare_sample
+    from dem.simulation import check_strain
+
+    check_strain(strain, args.dim)  # before the (possibly long) sample preparation
 
     if args.sample:
         sample = Sample.load(args.sample)
