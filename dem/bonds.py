@@ -158,8 +158,11 @@ def _deformation(bonds: Bonds, x, box):
     return i, j, d, L, n, psi_i, psi_j
 
 
-def bond_forces(bonds: Bonds, x, box, n_particles: int):
+def bond_forces(bonds: Bonds, x, box, n_particles: int, *, damping=None):
     """Forces, torques and cross-section stress of the intact bonds.
+
+    ``damping`` = (v, w, radius, mass, zeta, rate) adds the bonds' dashpots
+    (see :func:`bond_damping`) in the same pass.
 
     Returns
     -------
@@ -211,9 +214,13 @@ def bond_forces(bonds: Bonds, x, box, n_particles: int):
     g_perp = g_n - dot(g_n, n)[:, None] * n
     f_shear = -g_perp / L[:, None]
     f_j = -fn[:, None] * n + f_shear
+    virial = -np.einsum("bi,bj->ij", d, f_j)
+    if damping is not None and damping[4] > 0:
+        f_d, td_i, td_j = _dashpot(bonds, d, n, *damping)
+        f_j = f_j + f_d
+        t_i, t_j = t_i + td_i, t_j + td_j
     force = scatter_pair(i, j, -f_j, f_j, n_particles)
     torque = scatter_pair(i, j, t_i, t_j, n_particles)
-    virial = -np.einsum("bi,bj->ij", d, f_j)
     area, inertia, rb = bonds.area, bonds.inertia, bonds.rb
     m_b = np.maximum(pnorm(m_i), pnorm(m_j))
     sigma = np.abs(fn) / area + m_b * rb / inertia
@@ -237,6 +244,17 @@ def bond_energy(bonds: Bonds, x, box) -> float:
     return float(u.sum())
 
 
+def _dashpot(bonds, d, n, v, w, radius, mass, zeta, rate):
+    i, j = bonds.i, bonds.j
+    ri, rj = radius[i][:, None], radius[j][:, None]
+    vrel = v[j] - v[i] - cross_pv(w[j], rj * n) - cross_pv(w[i], ri * n)
+    if rate is not None:
+        vrel = vrel + np.asarray(rate) * d
+    mstar = mass[i] * mass[j] / (mass[i] + mass[j])
+    f_j = -(2.0 * zeta * np.sqrt(bonds.kn * mstar))[:, None] * vrel
+    return f_j, cross_vv(ri * n, -f_j), cross_vv(-rj * n, f_j)
+
+
 def bond_damping(bonds: Bonds, x, v, w, radius, box, zeta: float, mass, *, rate=None):
     """Dashpot forces on the intact bonds: a fraction ``zeta`` of critical damping of each bond.
 
@@ -251,17 +269,8 @@ def bond_damping(bonds: Bonds, x, v, w, radius, box, zeta: float, mass, *, rate=
     if bonds.n_intact == 0 or zeta == 0:
         zt = np.zeros(n_part) if dim == 2 else np.zeros((n_part, 3))
         return np.zeros((n_part, dim)), zt
-    i, j = bonds.i, bonds.j
-    d = minimum_image(x[j] - x[i], box)
-    L = norm(d)
-    n = d / L[:, None]
-    ri, rj = radius[i][:, None], radius[j][:, None]
-    vrel = v[j] - v[i] - cross_pv(w[j], rj * n) - cross_pv(w[i], ri * n)
-    if rate is not None:
-        vrel = vrel + np.asarray(rate) * d
-    mstar = mass[i] * mass[j] / (mass[i] + mass[j])
-    gamma = 2.0 * zeta * np.sqrt(bonds.kn * mstar)
-    f_j = -gamma[:, None] * vrel
-    force = scatter_pair(i, j, -f_j, f_j, n_part)
-    torque = scatter_pair(i, j, cross_vv(ri * n, -f_j), cross_vv(-rj * n, f_j), n_part)
-    return force, torque
+    d = minimum_image(x[bonds.j] - x[bonds.i], box)
+    n = d / norm(d)[:, None]
+    f_j, t_i, t_j = _dashpot(bonds, d, n, v, w, radius, mass, zeta, rate)
+    return (scatter_pair(bonds.i, bonds.j, -f_j, f_j, n_part),
+            scatter_pair(bonds.i, bonds.j, t_i, t_j, n_part))

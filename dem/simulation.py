@@ -15,7 +15,7 @@ import numpy as np
 
 from globalchart.errors import MosaicValueError
 
-from .bonds import BondModel, Bonds, bond_damping, bond_energy, bond_forces
+from .bonds import BondModel, Bonds, bond_energy, bond_forces
 from .contacts import ContactModel, contact_energy, contact_forces
 from .integrate import check_finite, kick, mass_inertia, stable_dt
 from .neighbors import NeighborList
@@ -213,11 +213,8 @@ class Simulation:
 
     # -- forces ----------------------------------------------------------
     def forces(self):
-        fb, tb, vir_b, tres = bond_forces(self.bonds, self.x, self.box, self.n)
-        if self.config.bond_damping > 0:
-            fd, td = bond_damping(self.bonds, self.x, self.v, self.w, self.radius, self.box,
-                                  self.config.bond_damping, self.mass, rate=self.rate)
-            fb, tb = fb + fd, tb + td
+        damp = (self.v, self.w, self.radius, self.mass, self.config.bond_damping, self.rate)
+        fb, tb, vir_b, tres = bond_forces(self.bonds, self.x, self.box, self.n, damping=damp)
         pairs = self._contact_candidates()
         fc, tc, vir_c, k = contact_forces(pairs, self.x, self.v, self.w, self.radius, self.box, self.contact,
                                           rate=self.rate, overlap0=self._overlap0)

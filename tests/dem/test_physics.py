@@ -150,3 +150,18 @@ def test_chain_breaks_when_strain_reaches_tresca_limit():
     first = np.nanmin(sim.break_time)
     strain_at_break = sim.erate[0] * first
     assert strain_at_break == pytest.approx(crit, abs=2 * sim.erate[0] * cfg.dt)
+
+
+def test_bond_dashpot_dissipates_and_keeps_momentum(small2d):
+    from dem.bonds import bond_damping
+
+    sim = Simulation(small2d, DEMConfig(drag=0.0, tresca=1e12, bond_damping=0.5))
+    _kick(sim, 4, scale=0.05)
+    f, t = bond_damping(sim.bonds, sim.x, sim.v, sim.w, sim.radius, sim.box, 0.5, sim.mass)
+    np.testing.assert_allclose(f.sum(axis=0), 0.0, atol=1e-12)
+    # power of the dashpots on the particles is never positive
+    power = np.sum(f * sim.v) + np.sum(t * sim.w)
+    assert power < 0
+    e0 = sum(sim.energy().values())
+    sim.run(300)
+    assert sum(sim.energy().values()) < e0
