@@ -162,12 +162,13 @@ def prepare_sample(n: int, *, dim: int = 2, rng=None, contacts: float | None = N
         cycles += 1
         if cycles > 2000:
             raise MosaicValueError(f"compaction stopped at {z:.2f} contacts per particle")
-        shrink = 0.01 if z < 1.0 else 0.002
+        # big steps while the particles barely touch, small ones near the target
+        shrink = 0.01 if z < 1.0 else (0.004 if z < 0.75 * target else 0.0015)
         x *= 1.0 - shrink
         box = box * (1.0 - shrink)
         v[:] = 0.0
         force = None
-        for _ in range(60 if z >= 1.0 else 10):
+        for _ in range(40 if z >= 1.0 else 10):
             pairs = nl.pairs(x, box)
             if force is not None:
                 kick(v, w, force, torque, mass, inertia, 0.5 * dt, decay)
