@@ -17,14 +17,17 @@ def norm(a):
     return np.sqrt(np.einsum("ij,ij->i", a, a))
 
 
-_P1, _P2 = np.array([1, 2, 0]), np.array([2, 0, 1])
-
-
 def cross_vv(a, b):
-    """a × b for two vectors: a pseudo-scalar in 2D, a vector in 3D."""
+    """a × b for two vectors: a pseudo-scalar in 2D, a vector in 3D (column-wise, ~2× np.cross)."""
     if a.shape[-1] == 2:
         return a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0]
-    return a[:, _P1] * b[:, _P2] - a[:, _P2] * b[:, _P1]
+    out = np.empty(np.broadcast_shapes(a.shape, b.shape))
+    a0, a1, a2 = a[:, 0], a[:, 1], a[:, 2]
+    b0, b1, b2 = b[:, 0], b[:, 1], b[:, 2]
+    np.subtract(a1 * b2, a2 * b1, out=out[:, 0])
+    np.subtract(a2 * b0, a0 * b2, out=out[:, 1])
+    np.subtract(a0 * b1, a1 * b0, out=out[:, 2])
+    return out
 
 
 def cross_vp(a, p):
