@@ -6,6 +6,8 @@ NAME = "dem"
 HELP = "one bonded-particle DEM run under principal strains: fragments, crack mosaic, pattern"
 EXAMPLE = "mosaic dem --dim 2 --particles 5000 --strain 0.005 0.005 --seed 1 --json dem.json --overlay dem.png"
 DEMO_ORDER = 40
+#: Loading presets: steps over which --strain is applied, and the drag η (η·ė is what sets the fragment size).
+LOADING = {"quasistatic": {"steps": 80000, "drag": 0.3}, "fast": {"steps": 8000, "drag": 3.0}}
 
 
 def add_arguments(parser) -> None:
@@ -18,11 +20,15 @@ def add_arguments(parser) -> None:
     parser.add_argument("--save-sample", metavar="NPZ", help="save the prepared sample (positions, radii, box, bonds)")
     parser.add_argument("--strain", type=float, nargs="+", metavar="E", default=None,
                         help="principal strains e1 e2 [e3] reached at the end (default hydrostatic 0.005)")
+    parser.add_argument("--loading", choices=tuple(LOADING), default="quasistatic",
+                        help="quasistatic (default: 80000 steps, drag 0.3; cracks localize, shear gives "
+                             "primitive mosaics) or fast (8000 steps, drag 3; 10x cheaper, fragmentation "
+                             "is dynamic and isotropic); --steps / --drag override")
     grp = parser.add_mutually_exclusive_group()
-    grp.add_argument("--steps", type=positive_int, default=8000, metavar="K",
-                     help="time steps over which --strain is applied (default 8000)")
+    grp.add_argument("--steps", type=positive_int, default=None, metavar="K",
+                     help="time steps over which --strain is applied (default from --loading)")
     grp.add_argument("--until-strain", type=float, metavar="E",
-                     help="run at the rate of --strain over 8000 steps until the largest |strain| is E")
+                     help="run at the rate of --strain over the --loading steps until the largest |strain| is E")
     g = parser.add_argument_group("model (defaults: see docs/dem.md)")
     for flag, default, text in (("--young", None, "Young's modulus E of the glue"),
                                 ("--poisson", None, "Poisson ratio of the glue"),
@@ -57,6 +63,7 @@ def config_from_args(args):
     from dem.simulation import DEMConfig
 
     given = {k: getattr(args, k) for k in _CONFIG_FLAGS if getattr(args, k, None) is not None}
+    given.setdefault("drag", LOADING[getattr(args, "loading", "fast")]["drag"])
     return DEMConfig(**given)
 
 
@@ -74,6 +81,8 @@ def run(args) -> int:
     if args.overlay and Path(args.overlay).suffix.lower() not in (".png", ".svg"):
         raise MosaicValueError(f"--overlay must end in .png or .svg; got {Path(args.overlay).name!r}")
     config = config_from_args(args)
+    if args.steps is None:
+        args.steps = LOADING[args.loading]["steps"]
     strain = args.strain if args.strain is not None else [0.005] * args.dim
     if len(strain) != args.dim:
         raise MosaicValueError(f"--strain needs {args.dim} values for --dim {args.dim}; got {len(strain)}")
@@ -158,6 +167,7 @@ def demo(out_dir):
     import argparse
 
     ns = argparse.Namespace(dim=2, particles=700, sample=None, save_sample=None, strain=[0.005, 0.005], steps=4000,
+                            loading="fast",
                             until_strain=None, sections=3, pixel=0.25, min_fragment=8, straight_tol=15.0, seed=1,
                             json=str(out_dir / "dem_2d.json"), overlay=str(out_dir / "dem_2d.png"), tables=None,
                             lammps=None, label="DEM 2D hydrostatic tension",

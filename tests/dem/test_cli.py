@@ -9,12 +9,14 @@ from mosaicrun.cli import main
 
 def test_dem_command_writes_report_and_overlay(tmp_path, capsys):
     out, pic = tmp_path / "d.json", tmp_path / "d.png"
-    rc = main(["dem", "--particles", "300", "--strain", "0.005", "0.005", "--steps", "2000", "--seed", "1",
+    rc = main(["dem", "--particles", "300", "--strain", "0.005", "0.005", "--loading", "fast", "--steps", "2000",
+               "--seed", "1",
                "--json", str(out), "--overlay", str(pic)])
     assert rc == 0
     rep = json.loads(out.read_text())
     assert rep["kind"] == "planar" and rep["pattern"] in ("primitive", "voronoi")
     assert rep["params"]["particles"] == 300 and rep["params"]["seed"] == 1
+    assert rep["params"]["drag"] == 3.0 and rep["params"]["steps"] == 2000
     assert pic.stat().st_size > 1000
 
 
