@@ -28,7 +28,8 @@ def one(n, strain, seed, steps, drag):
 
     t = time.perf_counter()
     try:
-        r = run_dem(n, dim=2, strain=strain, steps=steps, rng=seed, bootstrap=500, config=DEMConfig(drag=drag))
+        r = run_dem(n, dim=2, strain=strain, steps=steps, rng=seed, bootstrap=500,
+                    config=DEMConfig(drag=drag)).report
     except Exception as exc:  # an unfractured small sample is a result here
         return None, f"{type(exc).__name__}: {exc}", time.perf_counter() - t
     d = r.to_dict()
@@ -40,7 +41,7 @@ def main(argv=None) -> int:
     ap.add_argument("--n", type=int, default=5000)
     ap.add_argument("--steps", type=int, default=80000)
     ap.add_argument("--drag", type=float, default=0.3)
-    ap.add_argument("--sizes", default="1000")
+    ap.add_argument("--sizes", default="1000", help="comma-separated; empty for none")
     ap.add_argument("--seeds", type=int, default=2)
     args = ap.parse_args(argv)
     rows = []
@@ -62,6 +63,7 @@ def main(argv=None) -> int:
                 "Target: hydrostatic v̄ ≥ 5.3, pure shear v̄ ≤ 4.6.\n\n")
         body += table(["state", "particles", "cells", "n̄", "v̄ [95 %]", "p", "Y share", "pattern", "broken %",
                        "s"], rows)
+        update_section("dem_patterns", body)  # the main table survives an interrupted sweep
         srows = []
         for n in [int(v) for v in args.sizes.split(",") if v]:
             for name, strain in STATES.items():
@@ -71,9 +73,10 @@ def main(argv=None) -> int:
                 vs = [f"{r['v_mean']:.2f}" for r, _, _ in out if r]
                 srows.append([n, name, ", ".join(pats), ", ".join(vs), f"{sum(s for _, _, s in out) / len(out):.0f}"])
                 print(srows[-1], flush=True)
-    body += "\n\nParticle count vs the classified pattern (seeds 10, 11, ...; same protocol):\n\n"
-    body += table(["particles", "state", "patterns", "v̄", "s per run"], srows)
-    update_section("dem_patterns", body)
+    if srows:
+        body += "\n\nParticle count vs the classified pattern (seeds 10, 11, ...; same protocol):\n\n"
+        body += table(["particles", "state", "patterns", "v̄", "s per run"], srows)
+        update_section("dem_patterns", body)
     return 0
 
 
