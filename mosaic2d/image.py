@@ -21,14 +21,15 @@ import numpy as np
 from globalchart._checks import check_choice
 from globalchart.errors import MosaicInputError, MosaicTypeError
 
-from .cells_raster import cell_labels, cell_polygons, cell_table, wedge_cells
+from .cells_raster import cell_labels_stats, cell_polygons, cell_table, wedge_cells
 from .corners import DEFAULT_STRAIGHT_TOL, MODES
 from .image_io import MAX_PIXELS, read_image, read_mask, to_gray
 from .mosaic import PlanarMosaic, from_wedges
 from .segment import clean_mask, crack_width, segment
 from .skeleton import GRAPH_TOL, crack_graph, skeletonize_mask
 
-__all__ = ["analyze_image", "analyze_mask", "analyze_labels", "ImageAnalysis", "PRESETS", "MIN_SIDE"]
+__all__ = ["analyze_image", "analyze_mask", "analyze_labels", "ImageAnalysis", "PRESETS", "MIN_SIDE",
+           "bootstrap_counts"]
 
 #: Presets: working resolution (megapixels, None = as given), direction-fit length (crack widths),
 #: upsampling of thin cracks, and bootstrap resamples.
@@ -39,6 +40,9 @@ PRESETS = {
 }
 #: Images with a side shorter than this (pixels) hold no measurable mosaic.
 MIN_SIDE = 16
+#: Regions with fewer than 3 corners and an area below (SMALL_CELL · crack width)² are dropped
+#: (stain or texture loops, not mosaic cells); they are flagged ``dropped`` (and ``frame``: excluded).
+SMALL_CELL = 5.0
 
 
 @dataclass
@@ -64,8 +68,12 @@ class ImageAnalysis:
         nb = self.params.get("bootstrap", 0) if bootstrap is None else int(bootstrap)
         p = {**self.params, "bootstrap": nb, "seed": rng if isinstance(rng, (int, type(None))) else "generator",
              "version": __version__, **(params or {})}
-        r = self.mosaic.report(bootstrap=nb, rng=rng, label=label, params=p, timings=dict(self.timings),
-                               extra={"image": self.info}, warnings=list(self.warnings))
+        m = self.mosaic
+        inn, inc = m.interior_nodes, m.interior_cells
+        iv = bootstrap_counts(m.nodes["n"][inn], m.nodes["regular"][inn], m.cells["v"][inc], n_boot=nb,
+                              rng=rng) if nb else {}
+        r = m.report(bootstrap=0, label=label, params=p, timings=dict(self.timings), intervals=iv,
+                     extra={"image": self.info}, warnings=list(self.warnings))
         extra = dict(r.extra)
         extra["v_difference"] = abs(r.v_mean - r.v_formula)
         timings = dict(r.timings)
@@ -75,6 +83,37 @@ class ImageAnalysis:
     def polygons(self, ids=None):
         """Shapely polygons of the cells (geometry coordinates of the working resolution)."""
         return cell_polygons(self.labels, ids)
+
+
+def bootstrap_counts(node_degrees, node_regular, cell_degrees, *, n_boot: int = 1000, rng=None,
+                     level: float = 0.95) -> dict:
+    """Percentile bootstrap intervals of n̄, v̄ and p, drawn as multinomial counts of the distinct values.
+
+    Resampling N values with replacement is the same, in distribution, as drawing
+    how many times each distinct value comes up from a multinomial; degrees take a
+    handful of values, so this costs O(n_boot · K) instead of O(n_boot · N)
+    (a 12-megapixel photo has ten thousand cells).
+
+    >>> iv = bootstrap_counts([3, 3, 3, 2], [1, 1, 1, 0], [6, 5, 7], n_boot=200, rng=0)
+    >>> iv["n_mean"][0] <= 2.75 <= iv["n_mean"][1] and iv["p"][0] <= 0.75 <= iv["p"][1]
+    True
+    """
+    gen = np.random.default_rng(rng)
+    lo, hi = 100 * (1 - level) / 2, 100 * (1 + level) / 2
+    out = {}
+    nd = np.asarray(node_degrees, dtype=np.int64)
+    reg = np.asarray(node_regular, dtype=np.int64)
+    cd = np.asarray(cell_degrees, dtype=np.int64)
+    if nd.size:
+        keys, cnt = np.unique(np.column_stack([nd, reg]), axis=0, return_counts=True)
+        draws = gen.multinomial(nd.size, cnt / nd.size, size=n_boot)
+        out["n_mean"] = np.percentile(draws @ keys[:, 0] / nd.size, [lo, hi]).tolist()
+        out["p"] = np.percentile(draws @ keys[:, 1] / nd.size, [lo, hi]).tolist()
+    if cd.size:
+        vals, cnt = np.unique(cd, return_counts=True)
+        draws = gen.multinomial(cd.size, cnt / cd.size, size=n_boot)
+        out["v_mean"] = np.percentile(draws @ vals / cd.size, [lo, hi]).tolist()
+    return out
 
 
 def _preset(preset: str) -> dict:
@@ -223,34 +262,50 @@ def analyze_mask(mask, *, straight_tol: float = DEFAULT_STRAIGHT_TOL, mode: str 
     t = time.perf_counter()
     dt = cv2.distanceTransform(np.pad(m.astype(np.uint8), 1, mode="edge"), cv2.DIST_L2, 5)[1:-1, 1:-1]
     tol = {"fit_len": float(fit_len)}
-    g = crack_graph(skel, wid, dt=dt, tol=tol)
+    g = crack_graph(skel, wid, dt=dt, tol=tol, straight_tol=straight_tol)
     timings["graph"] = time.perf_counter() - t
     t = time.perf_counter()
-    labels, n_cells = cell_labels(g.skel)
-    cells = cell_table(labels, n_cells)
+    labels, n_cells, c_area, c_cent = cell_labels_stats(g.skel)
+    cells = cell_table(labels, n_cells, g.skel, area=c_area, centroid=c_cent)
     node_frame = g.node_frame.copy()
     if outside is not None:
         out = np.asarray(outside, dtype=bool)
         if out.shape != m.shape:
             raise MosaicTypeError(f"outside has shape {out.shape}, the mask {m.shape}")
-        r, c = np.nonzero(labels)
-        hit = np.unique(labels[r, c][out[r, c]]) - 1
-        cells["frame"][hit] = True
         near = cv2.dilate(out.astype(np.uint8), np.ones((3, 3), np.uint8), iterations=int(np.ceil(wid)) + 1) > 0
+        # cells reaching into the outside, or lying against it across a crack, are frame cells
+        r, c = np.nonzero(labels)
+        hit = np.unique(labels[r, c][near[r, c]]) - 1
+        cells["frame"][hit] = True
         nr = np.clip(np.round(g.node_rc[:, 0]).astype(int), 0, m.shape[0] - 1)
         nc = np.clip(np.round(g.node_rc[:, 1]).astype(int), 0, m.shape[1] - 1)
         node_frame |= near[nr, nc]
     timings["cells"] = time.perf_counter() - t
     t = time.perf_counter()
     probe = (GRAPH_TOL["fit_inner"] + fit_len) * wid + 2 * wid + 3
-    bcell = wedge_cells(labels, g.node_rc, g.branch_node, g.branch_angle, max_dist=probe)
+    # vote on circles a little beyond the junction's own pixels
+    vote_r = np.clip(g.node_rad + 0.75 * wid + 1, 2.0, 4 * wid + 2)
+    bcell = wedge_cells(labels, g.node_px, g.branch_node, g.branch_angle, max_dist=probe, radius=vote_r)
+    bnode, bangle, bcell, n_dangling = _drop_dangling(g.branch_node, g.branch_angle, bcell, len(g.node_rc))
+    g.stats["dangling_branches"] = n_dangling
     H = m.shape[0]
     xy = np.column_stack([g.node_rc[:, 1], (H - 1) - g.node_rc[:, 0]])
     params = {"crack_width_measured": round(wid, 3), "graph_tol": {**GRAPH_TOL, **tol},
               "merge_len_px": g.stats["merge_len_px"], "fit_radius_px": g.stats["fit_radius_px"]}
-    mos = from_wedges(xy, g.branch_node, g.branch_angle, bcell, n_cells=n_cells, node_frame=node_frame,
+    mos = from_wedges(xy, bnode, bangle, bcell, n_cells=n_cells, node_frame=node_frame,
                       cell_frame=cells.pop("frame"), cell_columns=cells, mode=mode,
                       straight_tol=straight_tol, params=params)
+    # regions with fewer than three corners and smaller than a few crack widths across are loops
+    # of stains or texture, not cells of a convex mosaic: excluded from the means (and counted)
+    small = (mos.cells["v"] < 3) & (mos.cells["area"] < (SMALL_CELL * wid) ** 2) & ~mos.cells["frame"]
+    if mode == "geometric" and small.any():
+        cells2 = dict(mos.cells)
+        cells2["dropped"] = small
+        cells2["frame"] = mos.cells["frame"] | small
+        mos = PlanarMosaic(nodes=mos.nodes, cells=cells2, mode=mos.mode, straight_tol=mos.straight_tol,
+                           params=mos.params)
+    g.stats["small_cells_dropped"] = int(small.sum()) if mode == "geometric" else 0
+    g.stats["small_cell_px"] = round(float((SMALL_CELL * wid) ** 2), 1)
     timings["corners"] = time.perf_counter() - t
     inner_nodes = mos.interior_nodes
     if not inner_nodes.any() and not mos.interior_cells.any():
@@ -270,6 +325,48 @@ def analyze_mask(mask, *, straight_tol: float = DEFAULT_STRAIGHT_TOL, mode: str 
                          timings={k: round(v, 4) for k, v in timings.items()}, warnings=warnings)
 
 
+def _drop_dangling(bnode, bangle, bcell, n_nodes):
+    """Leave out, at junctions, branches with the same cell on both sides.
+
+    Such a branch is a crack that ends inside a cell (or a stain's scribble): it
+    separates nothing, so cells do not meet there and its wedges are no corners.
+    A junction left with two branches becomes a kink, with none it disappears.
+    Free tips keep their one branch (they are reported).
+    """
+    from .corners import wedges
+
+    first, second, _, wnode = wedges(bnode, bangle, n_nodes)
+    cw_cell = np.empty_like(bcell)
+    cw_cell[second] = bcell[first]  # the wedge before a branch (clockwise side) is its predecessor's
+    deg = np.bincount(bnode, minlength=n_nodes)
+    drop = (bcell >= 0) & (cw_cell == bcell) & (deg[bnode] >= 3)
+    keep = ~drop
+    return bnode[keep], bangle[keep], bcell[keep], int(drop.sum())
+
+
+def _outside_of_labels(zero: np.ndarray) -> np.ndarray:
+    """Background of a label image: zero regions touching the border that are wide, not cracks.
+
+    A crack is a few pixels wide; a zero region reaching the border whose inscribed
+    radius exceeds 5 px and 2% of the image's shorter side is empty space around the sample.
+    """
+    import cv2
+
+    if not zero.any():
+        return np.zeros_like(zero)
+    n, lab = cv2.connectedComponents(zero.view(np.uint8), connectivity=8)
+    dt = cv2.distanceTransform(zero.view(np.uint8), cv2.DIST_L2, 3)
+    border = np.unique(np.concatenate([lab[0], lab[-1], lab[:, 0], lab[:, -1]]))
+    border = border[border > 0]
+    out = np.zeros(n, bool)
+    if border.size:
+        from scipy import ndimage
+
+        wide = np.asarray(ndimage.maximum(dt, lab, border)) > max(5.0, 0.02 * min(zero.shape))
+        out[border[wide]] = True
+    return out[lab]
+
+
 def analyze_labels(labels, *, straight_tol: float = DEFAULT_STRAIGHT_TOL, mode: str = "geometric",
                    outside=None, fit_len: float = GRAPH_TOL["fit_len"]) -> PlanarMosaic:
     """Planar mosaic of a fragment-label image (integer labels, 0 = crack or background).
@@ -278,7 +375,8 @@ def analyze_labels(labels, *, straight_tol: float = DEFAULT_STRAIGHT_TOL, mode: 
     labels that touch; from there the image pipeline runs as for a crack mask.
     Each cell gets the fragment ``label`` it overlaps most. ``outside`` (bool)
     marks pixels beyond the mapped area (e.g. empty space around a DEM sample):
-    cells touching it are frame cells.
+    cells touching it are frame cells. By default, zero regions that reach the
+    image border and are much wider than the cracks are taken as outside.
 
     Parameters
     ----------
@@ -306,8 +404,18 @@ def analyze_labels(labels, *, straight_tol: float = DEFAULT_STRAIGHT_TOL, mode: 
         raise MosaicTypeError(f"labels must be a 2D integer array; got {lab.dtype} of shape {lab.shape}")
     _check_size(lab.shape)
     crack = lab == 0
-    crack[:, 1:] |= lab[:, 1:] != lab[:, :-1]
-    crack[1:, :] |= lab[1:, :] != lab[:-1, :]
+    if outside is None:
+        outside = _outside_of_labels(crack)
+    else:
+        outside = np.asarray(outside, dtype=bool)
+    dx = lab[:, 1:] != lab[:, :-1]
+    dy = lab[1:, :] != lab[:-1, :]
+    crack[:, 1:] |= dx
+    crack[1:, :] |= dy
+    # against the outside the boundary pixel must lie on the fragment's side
+    crack[:, :-1] |= dx & outside[:, 1:]
+    crack[:-1, :] |= dy & outside[1:, :]
+    crack &= ~outside
     if not crack.any():
         raise MosaicInputError("the label image has a single fragment and no cracks")
     res = analyze_mask(crack, straight_tol=straight_tol, mode=mode, outside=outside, fit_len=fit_len)

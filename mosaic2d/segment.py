@@ -25,8 +25,11 @@ SEG_TOL = {
     "min_contrast": 0.04,     # top-hat 99.5th percentile below this (of the gray range): no cracks
     "max_crack_fraction": 0.6,  # more crack than this: not a crack image
     "local_spread": 0.35,     # tile thresholds varying more than this (relative): local threshold
-    "speck_area": 2.0,        # crack specks smaller than this × w² are noise
-    "hole_area": 0.5,         # holes in the crack mask smaller than this × w² are merged into the crack
+    "speck_area": 2.0,        # crack specks smaller than this × w² are noise ...
+    "speck_len": 10.0,        # ... and so are isolated blobs no longer than this × w (stains, dust)
+    "hysteresis": 0.75,       # faint crack pixels above this × threshold are kept where they join
+                              # strong ones (hysteresis: bridges the faint stretches of thin cracks)
+    "hole_area": 1.5,         # holes in the crack mask smaller than this × w² are merged into the crack
 }
 
 
@@ -46,8 +49,11 @@ def _otsu(values: np.ndarray) -> float:
     return float(centres[int(np.argmax(between[:-1]))])
 
 
-def crack_width(mask: np.ndarray) -> float:
+def crack_width(mask: np.ndarray, *, cc=None) -> float:
     """Typical crack width in pixels: twice the distance-transform value along crack ridges, minus 1.
+
+    Only the largest crack pieces (together half of the crack area) are measured, so
+    that specks and stains do not pull the width down.
 
     >>> m = np.zeros((20, 20), bool); m[:, 8:11] = True
     >>> crack_width(m)
@@ -58,8 +64,14 @@ def crack_width(mask: np.ndarray) -> float:
     m = np.ascontiguousarray(mask, dtype=np.uint8)
     if not m.any():
         return 0.0
+    n, lab, stats = cc if cc is not None else cv2.connectedComponentsWithStats(m, connectivity=8)[:3]
+    area = stats[1:, cv2.CC_STAT_AREA]
+    order = np.argsort(area)[::-1]
+    upto = int(np.searchsorted(np.cumsum(area[order]), 0.5 * area.sum())) + 1
+    big = np.zeros(n, bool)
+    big[order[:upto] + 1] = True
     dt = cv2.distanceTransform(np.pad(m, 1, constant_values=0), cv2.DIST_L2, 5)[1:-1, 1:-1]
-    ridge = (dt >= cv2.dilate(dt, np.ones((3, 3), np.uint8))) & (m > 0)
+    ridge = (dt >= cv2.dilate(dt, np.ones((3, 3), np.uint8))) & big[lab]
     vals = dt[ridge]
     if vals.size == 0:
         vals = dt[m > 0]
@@ -67,11 +79,19 @@ def crack_width(mask: np.ndarray) -> float:
 
 
 def _tophat(gray: np.ndarray, polarity: str, size: int) -> np.ndarray:
+    """Black (dark cracks) or white top-hat, on 8 bits (OpenCV's fast path), as float32 in [0, 1]."""
     import cv2
 
+    g8 = gray if gray.dtype == np.uint8 else np.clip(gray * 255 + 0.5, 0, 255).astype(np.uint8)
     k = cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (size, size))
     op = cv2.MORPH_BLACKHAT if polarity == "dark" else cv2.MORPH_TOPHAT
-    return cv2.morphologyEx(gray, op, k, borderType=cv2.BORDER_REPLICATE)
+    return cv2.morphologyEx(g8, op, k, borderType=cv2.BORDER_REPLICATE).astype(np.float32) / np.float32(255)
+
+
+def _sample(a: np.ndarray, n: int = 1_000_000) -> np.ndarray:
+    """A regular subsample of about n values (quantiles and Otsu need no more)."""
+    flat = a.ravel()
+    return flat[:: max(1, flat.size // n)]
 
 
 def _polarity(gray: np.ndarray) -> str:
@@ -82,9 +102,11 @@ def _polarity(gray: np.ndarray) -> str:
                                                            interpolation=cv2.INTER_AREA)
     dark = _tophat(small, "dark", 15)
     light = _tophat(small, "light", 15)
-    # the crack phase has strong, spatially coherent contrast: compare upper tails
-    d, l_ = np.percentile(dark, 99), np.percentile(light, 99)
-    return "dark" if d >= l_ else "light"
+    # the crack phase is a tail of the gray histogram on its side of the ground level, and it
+    # carries most of the top-hat response (the other top-hat only sees narrow cell corners)
+    q1, med, q99 = np.percentile(_sample(small), [1, 50, 99]) / 255.0
+    tail = (med - q1) - (q99 - med)
+    return "dark" if tail + float(dark.mean() - light.mean()) >= 0 else "light"
 
 
 def _local_threshold(t: np.ndarray, tiles: int) -> tuple[np.ndarray, float]:
@@ -98,7 +120,7 @@ def _local_threshold(t: np.ndarray, tiles: int) -> tuple[np.ndarray, float]:
     xs = np.linspace(0, w, tx + 1).astype(int)
     for i in range(ty):
         for j in range(tx):
-            thr[i, j] = _otsu(t[ys[i]:ys[i + 1], xs[j]:xs[j + 1]].ravel())
+            thr[i, j] = _otsu(_sample(t[ys[i]:ys[i + 1], xs[j]:xs[j + 1]], 20_000))
     spread = float(thr.std() / max(thr.mean(), 1e-9))
     return cv2.resize(thr, (w, h), interpolation=cv2.INTER_LINEAR), spread
 
@@ -135,38 +157,50 @@ def segment(gray, *, cracks: str = "auto", threshold: str = "auto", width_hint: 
     check_choice(cracks, POLARITIES, "cracks")
     check_choice(threshold, THRESHOLDS, "threshold")
     g = np.ascontiguousarray(gray, dtype=np.float32)
-    rng_ = float(np.percentile(g, 99.5) - np.percentile(g, 0.5))
+    lo, hi = np.percentile(_sample(g), [0.5, 99.5])
+    rng_ = float(hi - lo)
     if rng_ <= 1e-6:
         raise MosaicInputError("the image is uniform: no cracks to find")
-    g = (g - float(np.percentile(g, 0.5))) / np.float32(rng_)
-    polarity = _polarity(g) if cracks == "auto" else cracks
-    # window wider than the widest cracks: first a rough mask, then the top-hat sized by its width
+    # stretch to 8 bits with saturation (addWeighted saturates; convertScaleAbs would fold negatives)
+    g8 = cv2.addWeighted(g, 255.0 / rng_, g, 0.0, -255.0 * float(lo) / rng_, dtype=cv2.CV_8U)
+    polarity = _polarity(g8) if cracks == "auto" else cracks
+    # window wider than the widest cracks: a first top-hat gives a rough mask, whose widest
+    # cracks size the final window
     size = 15 if width_hint is None else int(2 * round(2 * width_hint + 2) + 1)
-    for _ in range(2):
-        t = _tophat(g, polarity, size)
-        if float(np.percentile(t, 99.5)) < SEG_TOL["min_contrast"]:
+    if width_hint is None:
+        # the rough mask needs no full resolution on large images: half size, widths doubled
+        half = g8.size > 2_000_000
+        small = cv2.resize(g8, None, fx=0.5, fy=0.5, interpolation=cv2.INTER_AREA) if half else g8
+        t = _tophat(small, polarity, 9 if half else size)
+        ts = _sample(t)
+        if float(np.percentile(ts, 99.5)) < SEG_TOL["min_contrast"]:
             raise MosaicInputError("no cracks found: the image has no thin dark or light lines "
                                    "(a uniform or smooth image?)")
-        rough = t > _otsu(t.ravel())
-        w95 = _width_quantile(rough, 0.95)
-        new = int(2 * round(1.5 * w95 + 2) + 1)
-        if width_hint is not None or new <= size:
-            break
-        size = min(new, 2 * (min(g.shape) // 4) + 1)
-    thr_g = _otsu(t.ravel())
+        w95 = _width_quantile(t > _otsu(ts), 0.95) * (2.0 if half else 1.0)
+        size = max(size, min(int(2 * round(1.5 * w95 + 2) + 1), 2 * (min(g.shape) // 4) + 1))
+        if half or size > 15:
+            t = _tophat(g8, polarity, size)
+    else:
+        t = _tophat(g8, polarity, size)
+    if float(np.percentile(_sample(t), 99.5)) < SEG_TOL["min_contrast"]:
+        raise MosaicInputError("no cracks found: the image has no thin dark or light lines "
+                               "(a uniform or smooth image?)")
+    thr_g = _otsu(_sample(t))
     thr_map, spread = _local_threshold(t, 8)
     method = threshold
     if threshold == "auto":
         method = "local" if spread > SEG_TOL["local_spread"] else "global"
-    mask = t > (thr_map if method == "local" else thr_g)
+    thr = thr_map if method == "local" else thr_g
+    strong = t > thr
+    mask, cc = _hysteresis(strong, t > SEG_TOL["hysteresis"] * thr)
     frac = float(mask.mean())
     if frac > SEG_TOL["max_crack_fraction"]:
         raise MosaicInputError(f"{100 * frac:.0f}% of the image segments as crack: not a crack image "
                                "(or the wrong --cracks polarity)")
     if not mask.any():
         raise MosaicInputError("no cracks found after thresholding")
-    w = crack_width(mask) if width_hint is None else float(width_hint)
-    mask, specks, holes, hole_px = clean_mask(mask, w)
+    w = crack_width(mask, cc=cc) if width_hint is None else float(width_hint)
+    mask, specks, holes, hole_px = clean_mask(mask, w, cc=cc)
     if not mask.any():
         raise MosaicInputError("no cracks left after removing specks smaller than the crack width")
     info = {"polarity": polarity, "threshold": method, "threshold_spread": round(spread, 4),
@@ -174,6 +208,20 @@ def segment(gray, *, cracks: str = "auto", threshold: str = "auto", width_hint: 
             "specks_removed": specks, "holes_filled": holes, "hole_area_px": hole_px,
             "crack_fraction": round(float(mask.mean()), 5)}
     return mask, info
+
+
+def _hysteresis(strong: np.ndarray, weak: np.ndarray):
+    """Weak pixels connected (8-neighbours) to a strong one; also the kept pieces' labels and stats."""
+    import cv2
+
+    n, lab, stats, _ = cv2.connectedComponentsWithStats((weak | strong).view(np.uint8), connectivity=8)
+    keep = np.bincount(lab[strong], minlength=n) > 0
+    keep[0] = False
+    stats = stats.copy()
+    stats[~keep, cv2.CC_STAT_AREA] = 0  # pieces left out count as nothing
+    mask = keep[lab]
+    lab[~mask] = 0
+    return mask, (n, lab, stats)
 
 
 def _width_quantile(mask: np.ndarray, q: float) -> float:
@@ -188,8 +236,9 @@ def _width_quantile(mask: np.ndarray, q: float) -> float:
     return float(max(1.0, 2 * np.quantile(vals, q) - 1)) if vals.size else 1.0
 
 
-def clean_mask(mask: np.ndarray, width: float):
-    """Remove crack specks (< SEG_TOL['speck_area'] w²) and fill holes (< SEG_TOL['hole_area'] w²).
+def clean_mask(mask: np.ndarray, width: float, *, cc=None):
+    """Remove crack specks (< SEG_TOL['speck_area'] w², or shorter than SEG_TOL['speck_len'] w)
+    and fill holes (< SEG_TOL['hole_area'] w²).
 
     Filled holes are cells too small to be real at this crack width: they are merged
     into the crack network, and counted.
@@ -203,8 +252,10 @@ def clean_mask(mask: np.ndarray, width: float):
     m = np.ascontiguousarray(mask, dtype=np.uint8)
     speck_px = max(3, int(SEG_TOL["speck_area"] * width * width))
     hole_px = max(2, int(SEG_TOL["hole_area"] * width * width))
-    n, lab, stats, _ = cv2.connectedComponentsWithStats(m, connectivity=8)
-    small = np.flatnonzero(stats[1:, cv2.CC_STAT_AREA] < speck_px) + 1
+    n, lab, stats = cc if cc is not None else cv2.connectedComponentsWithStats(m, connectivity=8)[:3]
+    extent = np.maximum(stats[1:, cv2.CC_STAT_WIDTH], stats[1:, cv2.CC_STAT_HEIGHT])
+    area = stats[1:, cv2.CC_STAT_AREA]
+    small = np.flatnonzero((area > 0) & ((area < speck_px) | (extent < SEG_TOL["speck_len"] * width))) + 1
     keep = np.ones(n, bool)
     keep[small] = False
     keep[0] = False
