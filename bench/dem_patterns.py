@@ -19,6 +19,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 from _results import table, update_section  # noqa: E402
 
+STATE_DIR = None
 STATES = {"hydrostatic tension": (0.005, 0.005), "pure shear": (0.005, -0.005)}
 
 
@@ -28,8 +29,13 @@ def one(n, strain, seed, steps, drag):
 
     t = time.perf_counter()
     try:
-        r = run_dem(n, dim=2, strain=strain, steps=steps, rng=seed, bootstrap=500,
-                    config=DEMConfig(drag=drag)).report
+        res = run_dem(n, dim=2, strain=strain, steps=steps, rng=seed, bootstrap=500, config=DEMConfig(drag=drag))
+        r = res.report
+        if STATE_DIR:  # keep the final state: the analysis can be redone without the simulation
+            import numpy as np
+
+            np.savez(Path(STATE_DIR) / f"dem2d_{n}_{strain[0]}_{strain[1]}_{seed}.npz", x=res.sim.x,
+                     box=res.sim.box, labels=res.labels, radius=res.sim.radius)
     except Exception as exc:  # an unfractured small sample is a result here
         return None, f"{type(exc).__name__}: {exc}", time.perf_counter() - t
     d = r.to_dict()
@@ -43,7 +49,10 @@ def main(argv=None) -> int:
     ap.add_argument("--drag", type=float, default=0.3)
     ap.add_argument("--sizes", default="1000", help="comma-separated; empty for none")
     ap.add_argument("--seeds", type=int, default=2)
+    ap.add_argument("--states-dir", help="save each run's final state (.npz) here")
     args = ap.parse_args(argv)
+    global STATE_DIR
+    STATE_DIR = args.states_dir
     rows = []
     with ProcessPoolExecutor(max_workers=2) as pool:
         futs = {name: pool.submit(one, args.n, strain, 1, args.steps, args.drag) for name, strain in STATES.items()}

@@ -15,10 +15,11 @@ straight through, or four cells):
 An orientation "has Y junctions" when their share reaches ``y_share``. Exactly,
 a planar section of a Poisson–Voronoi mosaic has only Y junctions and one of a
 primitive mosaic none; through our rasters (particles of unit diameter, pixels
-of 0.25, borders smoothed over 1.5 diameters) exact Poisson–Voronoi cells of
-~60 particles read 0.58–0.68 and exact primitive (plane-cut) cells 0.03–0.29
-(tests/dem/test_analysis.py), so the default threshold is 0.4. In 2D the sample itself is the one section: ``"voronoi"``
-when Y junctions dominate, ``"primitive"`` otherwise.
+of 0.25, borders smoothed over 1.5 diameters, two Y's closer than 1.5 diameters
+counted as one X) exact Poisson–Voronoi cells of ~60 particles read 0.51–0.67
+and exact primitive (plane-cut) cells 0.05–0.36 (tests/dem/test_analysis.py),
+so the default threshold is 0.44. The margin is narrow at these fragment sizes:
+the decision firms up with larger samples (more particles per fragment).
 """
 
 from __future__ import annotations
@@ -33,7 +34,7 @@ __all__ = ["PATTERNS", "Y_SHARE", "crack_mosaic", "junction_stats", "section_sur
 
 PATTERNS = ("primitive", "columnar", "voronoi")
 #: Share of Y among interior junctions from which a section counts as "Y" (calibrated, see module doc).
-Y_SHARE = 0.4
+Y_SHARE = 0.44
 
 
 #: Periodic margin of the pictures (fraction of the box) and the branch-direction fit length
@@ -43,6 +44,8 @@ MARGIN = 0.25
 FIT_LEN = 12.0
 #: Radius (diameters) of the majority filter smoothing fragment borders before the junctions are read.
 SMOOTH = 1.5
+#: Two Y junctions closer than this (diameters) count as one X junction (see junction_stats).
+Y_MERGE = 1.5
 #: Fragments of fewer particles are debris: drawn as part of their nearest real fragment.
 MIN_FRAGMENT = 8
 
@@ -76,8 +79,31 @@ def crack_mosaic(image, *, straight_tol: float = 15.0, mode: str = "geometric", 
                         params={**mos.params, "periodic_margin_px": [int(mc), int(mr)]})
 
 
-def junction_stats(mosaic) -> dict:
+def _close_y_pairs(xy, radius) -> int:
+    """How many disjoint pairs of junctions lie closer than ``radius`` (greedy, nearest first)."""
+    if len(xy) < 2 or radius <= 0:
+        return 0
+    from scipy.spatial import cKDTree
+
+    pairs = cKDTree(xy).query_pairs(radius, output_type="ndarray")
+    if len(pairs) == 0:
+        return 0
+    d = np.linalg.norm(xy[pairs[:, 0]] - xy[pairs[:, 1]], axis=1)
+    used = np.zeros(len(xy), bool)
+    count = 0
+    for a, b in pairs[np.argsort(d)]:  # few pairs: a short loop over candidate pairs only
+        if not (used[a] or used[b]):
+            used[a] = used[b] = True
+            count += 1
+    return count
+
+
+def junction_stats(mosaic, *, merge_px: float = 0.0) -> dict:
     """Interior junction counts by kind, the Y share, and n̄, v̄, p of one planar mosaic.
+
+    ``merge_px``: two Y junctions closer than this (pixels) are one X junction seen
+    through a particle-scale raster (a crossing of two cracks splits into two Y's a
+    few pixels apart); they are counted as one X.
 
     >>> from mosaic2d import from_wedges
     >>> m = from_wedges([(0, 0)], [0, 0, 0], np.radians([0, 120, 240]), [0, 1, 2], n_cells=3)
@@ -88,11 +114,15 @@ def junction_stats(mosaic) -> dict:
     inner = nodes["is_node"] & ~nodes["frame"]
     kinds = nodes["kind"][inner]
     counts = {k: int(np.sum(kinds == k)) for k in ("Y", "T", "X", "R")}
+    ys = inner & (nodes["kind"] == "Y")
+    merged = _close_y_pairs(np.column_stack([nodes["x"][ys], nodes["y"][ys]]), merge_px)
+    counts["Y"] -= 2 * merged
+    counts["X"] += merged
     total = sum(counts.values())
     cells = ~mosaic.cells["frame"]
     v = mosaic.cells["v"][cells]
     n = nodes["n"][inner]
-    return {"junctions": counts, "n_junctions": total,
+    return {"junctions": counts, "n_junctions": total, "y_pairs_as_x": merged,
             "y_share": counts["Y"] / total if total else 0.0,
             "n_mean": float(n.mean()) if n.size else 0.0,
             "v_mean": float(v.mean()) if v.size else 0.0,
@@ -102,7 +132,7 @@ def junction_stats(mosaic) -> dict:
 
 def section_survey(x, box, labels, *, sections: int = 3, pixel: float = DEFAULT_PIXEL,
                    min_fragment: int = MIN_FRAGMENT, straight_tol: float = 15.0, margin: float = MARGIN,
-                   fit_len: float = FIT_LEN, smooth: float = SMOOTH) -> dict:
+                   fit_len: float = FIT_LEN, smooth: float = SMOOTH, y_merge: float = Y_MERGE) -> dict:
     """Junction statistics of ``sections`` parallel planes normal to each axis of a 3D sample.
 
     Returns ``{"x": [stats, ...], "y": [...], "z": [...]}`` (the axis the planes are normal to).
@@ -126,7 +156,7 @@ def section_survey(x, box, labels, *, sections: int = 3, pixel: float = DEFAULT_
             else:
                 try:
                     stats.update(junction_stats(crack_mosaic(img, straight_tol=straight_tol, margin_px=mpx,
-                                                             fit_len=fit_len)))
+                                                             fit_len=fit_len), merge_px=y_merge / pixel))
                 except MosaicInputError as exc:  # cracks that never meet: no junction on this section
                     stats.update(empty, note=str(exc))
             rows.append(stats)
@@ -168,7 +198,7 @@ def decide_pattern(survey: dict, *, y_share: float = Y_SHARE) -> tuple[str, dict
 
 def survey_2d(x, box, labels, *, pixel: float = DEFAULT_PIXEL, min_fragment: int = MIN_FRAGMENT,
               straight_tol: float = 15.0, margin: float = MARGIN, fit_len: float = FIT_LEN,
-              smooth: float = SMOOTH):
+              smooth: float = SMOOTH, y_merge: float = Y_MERGE):
     """The 2D crack mosaic, its (periodically extended) label image, junction statistics and geometry.
 
     Node and cell coordinates of the mosaic are in pixels of that image (y up);
@@ -183,7 +213,7 @@ def survey_2d(x, box, labels, *, pixel: float = DEFAULT_PIXEL, min_fragment: int
     mpx = tuple(int(round(margin * n)) for n in n_px)
     geom = {"pixel": [float(box[0] / n_px[0]), float(box[1] / n_px[1])], "margin_px": list(mpx)}
     mos = crack_mosaic(img, straight_tol=straight_tol, margin_px=mpx, fit_len=fit_len)
-    return mos, img, junction_stats(mos), geom
+    return mos, img, junction_stats(mos, merge_px=y_merge / pixel), geom
 
 
 def to_sample_xy(px, py, geom):

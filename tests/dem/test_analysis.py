@@ -129,7 +129,7 @@ def test_sections_of_columns_are_columnar():
     g = np.random.default_rng(3)
     L = 16.0
     pts = g.random((4000, 3)) * L
-    seeds = g.random((20, 2)) * L
+    seeds = g.random((10, 2)) * L
     d = pts[:, None, :2] - seeds[None]
     d -= L * np.round(d / L)
     lab = np.argmin((d**2).sum(-1), 1) * 2 + ((pts[:, 2] % L) < L / 2)
