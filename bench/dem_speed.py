@@ -74,8 +74,8 @@ def main(argv=None) -> int:
         rows.append([f"{dim}D", n, len(s.bonds), f"{prep:.1f}", f"{ours:.3g}",
                      f"{theirs:.3g}" if theirs else "n/a", f"{ours / theirs:.2f}" if theirs else "n/a"])
         print(rows[-1], flush=True)
-    body = ("Bonded sample, elastic loading, one process (`OMP_NUM_THREADS=1`). Particle-steps per second "
-            "per core; LAMMPS = pip wheel, bond_style bpm/rotational + pair granular on the same sample "
+    body = ("Bonded sample, elastic loading, one process, one thread each. Particle-steps per second "
+            "per core (the machine is shared: absolute rates vary with its load, the ratio is measured side by side); LAMMPS = pip wheel, bond_style bpm/rotational + pair granular on the same sample "
             "(its own loop time, 10× the steps).\n\n")
     body += table(["dim", "particles", "bonds", "prep s", "numpy p-steps/s", "LAMMPS p-steps/s", "numpy/LAMMPS"],
                   rows)
