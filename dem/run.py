@@ -63,7 +63,7 @@ def run_dem(sample: Sample | int, *, dim: int = 2, strain=(0.005, 0.005), steps:
             until_strain: float | None = None, config: DEMConfig | None = None, rng=None,
             sections: int = 3, pixel: float = DEFAULT_PIXEL, min_fragment: int = MIN_FRAGMENT,
             y_share: float = Y_SHARE, straight_tol: float = 15.0, label: str = "", progress=None,
-            bootstrap: int = 200) -> DEMResult:
+            bootstrap: int = 200, timings: dict | None = None) -> DEMResult:
     """Prepare (or take) a sample, strain it, and measure the fragments it broke into.
 
     Parameters
@@ -83,6 +83,8 @@ def run_dem(sample: Sample | int, *, dim: int = 2, strain=(0.005, 0.005), steps:
         3D: parallel sections per orientation.
     progress : callable, optional
         Called with the number of steps done since the last call.
+    timings : dict, optional
+        Timings measured before (e.g. ``{"sample": seconds}`` when the caller prepared the sample).
 
     Returns
     -------
@@ -96,7 +98,7 @@ def run_dem(sample: Sample | int, *, dim: int = 2, strain=(0.005, 0.005), steps:
     >>> res.report.pattern in ("primitive", "voronoi"), res.report.extra["broken_fraction"] > 0
     (True, True)
     """
-    timings = {}
+    timings = dict(timings or {})
     t0 = time.perf_counter()
     config = config or DEMConfig()
     seed = rng if isinstance(rng, (int, np.integer)) or rng is None else None
@@ -112,7 +114,7 @@ def run_dem(sample: Sample | int, *, dim: int = 2, strain=(0.005, 0.005), steps:
     n_steps = steps_for(e, steps, until_strain)
     if not isinstance(sample, Sample):
         sample = prepare_sample(int(sample), dim=dim, rng=gen, kn=config.kn, density=config.density)
-    timings["sample"] = time.perf_counter() - t0
+    timings["sample"] = timings.get("sample", 0.0) + time.perf_counter() - t0
     t0 = time.perf_counter()
     sim = Simulation(sample, config, strain=e, steps=int(steps))
     sim.run(n_steps, callback=progress)

@@ -95,12 +95,16 @@ def run(args) -> int:
 
     check_strain(strain, args.dim)  # before the (possibly long) sample preparation
 
+    import time
+
+    t0 = time.perf_counter()
     if args.sample:
         sample = Sample.load(args.sample)
         if sample.dim != args.dim:
             raise MosaicValueError(f"--sample {args.sample} is {sample.dim}D but --dim is {args.dim}")
     else:
         sample = prepare_sample(args.particles, dim=args.dim, rng=args.seed, kn=config.kn, density=config.density)
+    prep = time.perf_counter() - t0
     if args.save_sample:
         sample.save(args.save_sample)
     if args.lammps:
@@ -113,7 +117,7 @@ def run(args) -> int:
         res = run_dem(sample, dim=args.dim, strain=strain, steps=args.steps, until_strain=args.until_strain,
                       config=config, rng=args.seed, sections=args.sections, pixel=args.pixel,
                       min_fragment=args.min_fragment, straight_tol=args.straight_tol, label=args.label,
-                      progress=bar.update)
+                      progress=bar.update, timings={"sample": prep})
     finally:
         bar.close()
     report = res.report
