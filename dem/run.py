@@ -19,7 +19,10 @@ from .pattern import MIN_FRAGMENT, Y_SHARE, decide_pattern, section_survey, surv
 from .sample import Sample, prepare_sample
 from .simulation import DEMConfig, Simulation, check_strain
 
-__all__ = ["DEMResult", "run_dem", "steps_for"]
+__all__ = ["DEMResult", "run_dem", "steps_for", "V_SPLIT_2D"]
+
+#: 2D pattern by v̄ of the crack mosaic: primitive (v̄ = 4) below, Voronoi (v̄ = 6) above the midpoint.
+V_SPLIT_2D = 5.0
 
 
 @dataclass
@@ -138,7 +141,10 @@ def run_dem(sample: Sample | int, *, dim: int = 2, strain=(0.005, 0.005), steps:
     if dim == 2:
         mos, img, stats, geom = survey_2d(sim.x, sim.box, labels, pixel=pixel, min_fragment=min_fragment,
                                           straight_tol=straight_tol)
-        pattern, evidence = decide_pattern({"plane": [stats]}, y_share=y_share)
+        _, evidence = decide_pattern({"plane": [stats]}, y_share=y_share)
+        # 2D: the paper places the crack pattern by v̄ (primitive ≈ 4, Voronoi ≈ 6); the Y share is evidence
+        pattern = "voronoi" if stats["v_mean"] >= V_SPLIT_2D else "primitive"
+        evidence["v_mean"], evidence["v_split"] = stats["v_mean"], V_SPLIT_2D
         timings["analyze"] = time.perf_counter() - t0
         rep = mos.report(bootstrap=bootstrap, rng=gen, label=label, params=params, timings=timings,
                          extra={**extra, "junctions": stats["junctions"], "pattern_evidence": evidence})
