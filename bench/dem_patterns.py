@@ -50,7 +50,10 @@ def main(argv=None) -> int:
     ap.add_argument("--sizes", default="1000", help="comma-separated; empty for none")
     ap.add_argument("--seeds", type=int, default=2)
     ap.add_argument("--states-dir", help="save each run's final state (.npz) here")
+    ap.add_argument("--from-states", metavar="DIR", help="only re-analyse the states saved in DIR (no simulation)")
     args = ap.parse_args(argv)
+    if args.from_states:
+        return reanalyse(args.from_states, args)
     global STATE_DIR
     STATE_DIR = args.states_dir
     rows = []
@@ -67,7 +70,7 @@ def main(argv=None) -> int:
                          f"{r['pattern_evidence']['y_share']['plane']:.2f}", r["pattern"],
                          f"{100 * r['broken_fraction']:.0f}", f"{sec:.0f}"])
             print(rows[-1], flush=True)
-        body = (f"2D, default model (docs/dem.md) but quasi-static loading: strains ±0.5 % over {args.steps} "
+        body = (f"2D, default model (docs/dem.md), strains ±0.5 % over {args.steps} "
                 f"steps, drag η = {args.drag}; seed 1; v̄ with its bootstrap 95 % interval. "
                 "Target: hydrostatic v̄ ≥ 5.3, pure shear v̄ ≤ 4.6.\n\n")
         body += table(["state", "particles", "cells", "n̄", "v̄ [95 %]", "p", "Y share", "pattern", "broken %",
@@ -86,6 +89,40 @@ def main(argv=None) -> int:
         body += "\n\nParticle count vs the classified pattern (seeds 10, 11, ...; same protocol):\n\n"
         body += table(["particles", "state", "patterns", "v̄", "s per run"], srows)
         update_section("dem_patterns", body)
+    return 0
+
+
+def reanalyse(folder: str, args) -> int:
+    """Measure saved final states with the current analysis (same table, without the run times)."""
+    import numpy as np
+
+    from dem.pattern import survey_2d
+    from dem.run import V_SPLIT_2D
+
+    rows = []
+    files = []
+    for spec in str(folder).split(","):  # DIR[:label], e.g. states-slow:slow,states-fast:fast
+        d, _, lab = spec.partition(":")
+        files += [(lab or Path(d).name, f) for f in sorted(Path(d).glob("dem2d_*.npz"))]
+    for protocol, f in files:
+        _, n, e1, e2, seed = f.stem.split("_")
+        name = "hydrostatic tension" if float(e2) > 0 else "pure shear"
+        z = np.load(f)
+        mos, _, st, _ = survey_2d(z["x"], z["box"], z["labels"])
+        r = mos.report(bootstrap=500, rng=1)
+        iv = r.intervals.get("v_mean", [float("nan")] * 2)
+        rows.append([protocol, name, int(n), int(seed), r.n_cells, f"{r.n_mean:.2f}", f"{r.v_mean:.2f} [{iv[0]:.2f}, {iv[1]:.2f}]",
+                     f"{r.p:.2f}", f"{st['y_share']:.2f}", "voronoi" if r.v_mean >= V_SPLIT_2D else "primitive"])
+        print(rows[-1], flush=True)
+    body = ("2D, default model (docs/dem.md), strains ±0.5 %: slow = 80,000 steps, drag η = 0.3; "
+            "fast = 8,000 steps, η = 3. Final states re-analysed with the current crack-mosaic analysis "
+            "(`--from-states`); pattern by v̄ (≥ 5: voronoi). v̄ with its bootstrap 95 % interval. "
+            "Target: hydrostatic v̄ ≥ 5.3, pure shear v̄ ≤ 4.6 with ≥ 5,000 particles.\n\n")
+    body += table(["loading", "state", "particles", "seed", "cells", "n̄", "v̄ [95 %]", "p", "Y share", "pattern"],
+                  rows)
+    body += ("\n\nSimulation time per run on the shared machine (load ≈ 4 on 2 cores): 5,000 particles × "
+             "80,000 steps ≈ 930–980 s, × 8,000 steps ≈ 100–150 s; 1,000 particles × 80,000 steps ≈ 100–140 s.")
+    update_section("dem_patterns", body)
     return 0
 
 

@@ -7,7 +7,7 @@ HELP = "one bonded-particle DEM run under principal strains: fragments, crack mo
 EXAMPLE = "mosaic dem --dim 2 --particles 5000 --strain 0.005 0.005 --seed 1 --json dem.json --overlay dem.png"
 DEMO_ORDER = 40
 #: Loading presets: steps over which --strain is applied, and the drag η (η·ė is what sets the fragment size).
-LOADING = {"quasistatic": {"steps": 80000, "drag": 0.3}, "fast": {"steps": 8000, "drag": 3.0}}
+LOADING = {"fast": {"steps": 8000, "drag": 3.0}, "slow": {"steps": 80000, "drag": 0.3}}
 
 
 def add_arguments(parser) -> None:
@@ -20,10 +20,11 @@ def add_arguments(parser) -> None:
     parser.add_argument("--save-sample", metavar="NPZ", help="save the prepared sample (positions, radii, box, bonds)")
     parser.add_argument("--strain", type=float, nargs="+", metavar="E", default=None,
                         help="principal strains e1 e2 [e3] reached at the end (default hydrostatic 0.005)")
-    parser.add_argument("--loading", choices=tuple(LOADING), default="quasistatic",
-                        help="quasistatic (default: 80000 steps, drag 0.3; cracks localize, shear gives "
-                             "primitive mosaics) or fast (8000 steps, drag 3; 10x cheaper, fragmentation "
-                             "is dynamic and isotropic); --steps / --drag override")
+    parser.add_argument("--loading", choices=tuple(LOADING), default="fast",
+                        help="fast (default: 8000 steps, drag 3: fragments of ~50-150 particles, "
+                             "Voronoi-like under tension) or slow (80000 steps, drag 0.3: 100x less drag per "
+                             "strain, cracks localize: shear bands under pure shear, few cracks under "
+                             "tension); --steps / --drag override")
     grp = parser.add_mutually_exclusive_group()
     grp.add_argument("--steps", type=positive_int, default=None, metavar="K",
                      help="time steps over which --strain is applied (default from --loading)")
