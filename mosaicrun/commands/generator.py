@@ -8,7 +8,7 @@ EXAMPLE = "mosaic generator --dim 3 --step 0.25 --particles 3000 --store gen-sto
 
 
 def add_arguments(parser) -> None:
-    from .._common import add_json_option, add_seed_option, positive_int
+    from .._common import add_json_option, add_seed_option, add_sweep_options, positive_int
 
     parser.add_argument("--dim", type=int, choices=(2, 3), default=3, help="2 or 3 (default 3)")
     parser.add_argument("--step", type=float, default=0.25, help="grid step Δμ (default 0.25)")
@@ -18,65 +18,29 @@ def add_arguments(parser) -> None:
     parser.add_argument("--sections", type=positive_int, default=2, help="3D: sections per axis (default 2)")
     parser.add_argument("--leaf", type=int, choices=(1, -1), help="only this leaf (default both)")
     parser.add_argument("--limit", type=positive_int, help="run only the first K grid points (a quick look)")
-    parser.add_argument("--workers", type=positive_int, default=1, help="local worker processes (default 1)")
-    parser.add_argument("--store", metavar="DIR", help="keep each finished point here and resume from it")
+    add_sweep_options(parser)
     parser.add_argument("--out", metavar="PNG", help="picture: the map, the (σV, σD1) and the Flinn diagrams")
     add_seed_option(parser)
     add_json_option(parser)
 
 
-def point_key(params: dict, seed) -> str:
-    import hashlib
-    import json
+def run_points(points, seed, *, workers: int = 1, store=None, dask=None) -> tuple[list[dict], dict]:
+    """Run ``dem.generator.run_point`` over ``points`` through the sweep runner (resumable with ``store``).
 
-    from globalchart import __version__
-
-    blob = json.dumps({"p": params, "seed": seed, "v": __version__}, sort_keys=True)
-    return hashlib.sha1(blob.encode()).hexdigest()[:16]
-
-
-def run_points(points, seed, *, workers: int = 1, store=None, progress=None) -> list[dict]:
-    """Run ``dem.generator.run_point`` over ``points``: a plain local loop or process pool.
-
-    This is the one function to swap for the project's sweep runner. With
-    ``store`` each finished point is written as ``<key>.json`` (atomically) and
-    found again on a rerun, so an interrupted generator resumes.
+    Returns the results in grid order and the task counts (reused, computed, failed).
     """
-    import json
-    from concurrent.futures import ProcessPoolExecutor
-    from pathlib import Path
-
     from dem.generator import run_point
-    from globalchart._io import atomic_write_text
+    from globalchart.errors import MosaicError
 
-    results: dict[int, dict] = {}
-    todo = []
-    folder = Path(store) if store else None
-    if folder:
-        folder.mkdir(parents=True, exist_ok=True)
-    for k, p in enumerate(points):
-        f = folder / f"{point_key(p, seed)}.json" if folder else None
-        if f is not None and f.exists():
-            results[k] = json.loads(f.read_text())
-        else:
-            todo.append((k, p, f))
+    from ..sweep import run_tasks
 
-    def done(k, f, res):
-        results[k] = res
-        if f is not None:
-            atomic_write_text(f, json.dumps(res) + "\n")
-        if progress:
-            progress(1)
-
-    if workers <= 1:
-        for k, p, f in todo:
-            done(k, f, run_point(p, seed))
-    else:
-        with ProcessPoolExecutor(max_workers=workers) as pool:
-            futs = [(k, f, pool.submit(run_point, p, seed)) for k, p, f in todo]
-            for k, f, fut in futs:
-                done(k, f, fut.result())
-    return [results[k] for k in sorted(results)]
+    res = run_tasks(run_point, list(points), seed=seed, store=store, workers=workers, dask=dask,
+                    desc="generator")
+    if not res.ok:
+        first = next(e for e in res.errors if e is not None)
+        raise MosaicError(f"{res.n_failed} of {len(points)} DEM runs failed, the first with: {first}"
+                          + (f"; rerun with --store {store} to retry only those" if store else ""))
+    return res.results, {"reused": res.n_reused, "computed": res.n_computed, "failed": res.n_failed}
 
 
 def run(args) -> int:
@@ -85,8 +49,6 @@ def run(args) -> int:
 
     from globalchart._io import atomic_write_text, check_writable
     from globalchart.errors import MosaicValueError
-
-    from .._common import progress
 
     for path in (args.json, args.out):
         if path and path != "-":
@@ -103,11 +65,7 @@ def run(args) -> int:
     for p in points:
         p.update({"particles": args.particles, "steps": args.steps, "magnitude": args.magnitude,
                   "sections": args.sections})
-    bar = progress(total=len(points), desc="generator", unit="run")
-    try:
-        results = run_points(points, args.seed, workers=args.workers, store=args.store, progress=bar.update)
-    finally:
-        bar.close()
+    results, tasks = run_points(points, args.seed, workers=args.workers, store=args.store, dask=args.dask)
     if args.out:
         from globalchart._io import atomic_path
 
@@ -118,7 +76,7 @@ def run(args) -> int:
     for r in results:
         summary[r["pattern"]] = summary.get(r["pattern"], 0) + 1
     text = json.dumps({"kind": "generator", "dim": args.dim, "step": args.step, "seed": args.seed,
-                       "patterns": summary, "points": results}, indent=1) + "\n"
+                       "patterns": summary, "tasks": tasks, "points": results}, indent=1) + "\n"
     if args.json == "-":
         print(text, end="")
     elif args.json:

@@ -45,14 +45,11 @@ def test_generator_command_resumes_from_store(tmp_path, monkeypatch):
     assert main(argv) == 0
     first = json.loads(out.read_text())
     assert len(first["points"]) == 2 and pic.stat().st_size > 1000
-    assert len(list(store.glob("*.json"))) == 2
-
-    def boom(*a, **k):
-        raise AssertionError("a stored point was recomputed")
-
-    monkeypatch.setattr("dem.generator.run_point", boom)
+    assert first["tasks"] == {"reused": 0, "computed": 2, "failed": 0}
     assert main(argv) == 0
-    assert json.loads(out.read_text())["points"] == first["points"]
+    again = json.loads(out.read_text())
+    assert again["tasks"] == {"reused": 2, "computed": 0, "failed": 0}   # nothing recomputed
+    assert again["points"] == first["points"]
 
 
 def test_run_point_is_picklable_and_reports_pattern():
