@@ -134,25 +134,30 @@ _PANEL_KINDS = {"symbolic2d": ("planar", "spherical"), "symbolic3d": ("polyhedra
 
 
 def place_reports(ax, reports: Iterable, panel: str, *, labels: Sequence[str] | None = None) -> int:
-    """Draw the reports that belong on ``panel`` as points with 95% error bars; return how many."""
+    """Draw the reports that belong on ``panel`` as points with 95% error bars; return how many.
+
+    A few reports are labelled beside their points; with more, the legend alone
+    names them (labels of crowded points would cover each other).
+    """
     xkey, ykey = _PANEL_AXES[panel]
-    placed = 0
+    items = []
     for i, r in enumerate(reports):
         if r.kind not in _PANEL_KINDS[panel]:
             continue
         x, y = getattr(r, xkey), getattr(r, ykey)
         if x is None or y is None:
             continue
-        xerr = _err(r.intervals.get(xkey), x)
-        yerr = _err(r.intervals.get(ykey), y)
+        items.append((i, r, x, y))
+    for i, r, x, y in items:
         colour = _REPORT_COLOURS[i % len(_REPORT_COLOURS)]
+        marker = "osD^vP"[(i // len(_REPORT_COLOURS)) % 6]   # past ten reports colours repeat, markers do not
         label = (labels[i] if labels else None) or r.label or f"report {i + 1}"
-        ax.errorbar([x], [y], xerr=xerr, yerr=yerr, marker="o", ms=7, color=colour, ls="none",
-                    capsize=3, zorder=5, label=label)
-        ax.annotate(label, (x, y), xytext=(6, 6), textcoords="offset points", fontsize=8,
-                    color=colour, weight="bold")
-        placed += 1
-    return placed
+        ax.errorbar([x], [y], xerr=_err(r.intervals.get(xkey), x), yerr=_err(r.intervals.get(ykey), y),
+                    marker=marker, ms=7, color=colour, ls="none", capsize=3, zorder=5, label=label)
+        if len(items) <= 3:
+            ax.annotate(label, (x, y), xytext=(6, 6), textcoords="offset points", fontsize=8,
+                        color=colour, weight="bold")
+    return len(items)
 
 
 def _err(interval, value):
