@@ -167,7 +167,7 @@ def prepare_sample(n: int, *, dim: int = 2, rng=None, contacts: float | None = N
         x *= 1.0 - shrink
         box = box * (1.0 - shrink)
         v[:] = 0.0
-        force = None
+        force = torque = None
         for _ in range(40 if z >= 1.0 else 10):
             pairs = nl.pairs(x, box)
             if force is not None:

@@ -19,7 +19,7 @@ import shapely
 from scipy.sparse import coo_matrix
 from scipy.sparse.csgraph import connected_components
 
-from .mosaic import PlanarMosaic, from_wedges
+from .mosaic import from_wedges
 
 __all__ = ["TOL", "network_mosaic", "bbox_diagonal"]
 

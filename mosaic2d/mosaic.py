@@ -73,16 +73,21 @@ class PlanarMosaic:
 
     def write_tables(self, folder) -> list[Path]:
         """Write ``nodes.csv`` and ``cells.csv`` into ``folder`` (created if missing), atomically."""
-        from globalchart._io import atomic_write_text
+        return write_tables(folder, {"nodes": self.nodes, "cells": self.cells})
 
-        folder = Path(folder)
-        folder.mkdir(parents=True, exist_ok=True)
-        paths = []
-        for name, table in (("nodes", self.nodes), ("cells", self.cells)):
-            path = folder / f"{name}.csv"
-            atomic_write_text(path, _csv(table))
-            paths.append(path)
-        return paths
+
+def write_tables(folder, tables: dict) -> list[Path]:
+    """Write each ``{name: table}`` as ``folder/name.csv`` (folder created if missing), atomically."""
+    from globalchart._io import atomic_write_text
+
+    folder = Path(folder)
+    folder.mkdir(parents=True, exist_ok=True)
+    paths = []
+    for name, table in tables.items():
+        path = folder / f"{name}.csv"
+        atomic_write_text(path, _csv(table))
+        paths.append(path)
+    return paths
 
 
 def _csv(table: dict) -> str:

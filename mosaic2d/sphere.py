@@ -105,18 +105,9 @@ class SphericalMosaic:
 
     def write_tables(self, folder) -> list[Path]:
         """``nodes.csv`` (lon, lat, n) and ``cells.csv`` (name, v, area_sr, lon, lat), atomically."""
-        from globalchart._io import atomic_write_text
+        from .mosaic import write_tables
 
-        from .mosaic import _csv
-
-        folder = Path(folder)
-        folder.mkdir(parents=True, exist_ok=True)
-        paths = []
-        for name, table in (("nodes", self.nodes), ("cells", self.cells)):
-            path = folder / f"{name}.csv"
-            atomic_write_text(path, _csv(table))
-            paths.append(path)
-        return paths
+        return write_tables(folder, {"nodes": self.nodes, "cells": self.cells})
 
 
 def spherical_mosaic(cells, *, snap_km: float = DEFAULT_SNAP_KM, radius_km: float = EARTH_RADIUS_KM,

@@ -21,7 +21,7 @@ from globalchart.errors import MosaicTypeError, MosaicValueError
 
 from ._extents import principal_extents
 from .cells import Cells
-from .cut import KEEP, _count, check_keep, cut_cube, random_planes
+from .cut import _count, check_keep, cut_cube, random_planes
 from .polytope import box, split_each
 
 __all__ = ["break_cells", "break_model", "break_probability"]

@@ -9,29 +9,8 @@ DEMO_ORDER = 31
 
 
 def add_arguments(parser) -> None:
-    from .._common import add_json_option, add_seed_option
+    from .._common import add_json_option, add_seed_option, nonneg_float, nonneg_int
     from ._solid import add_output_options
-
-    def nonneg_int(text):
-        import argparse
-        try:
-            value = int(text)
-        except ValueError:
-            raise argparse.ArgumentTypeError(f"expected an integer ≥ 0, got {text!r}") from None
-        if value < 0:
-            raise argparse.ArgumentTypeError(f"expected an integer ≥ 0, got {value}")
-        return value
-
-    def nonneg_float(text):
-        import argparse
-        import math
-        try:
-            value = float(text)
-        except ValueError:
-            raise argparse.ArgumentTypeError(f"expected a number ≥ 0, got {text!r}") from None
-        if not (value >= 0 and math.isfinite(value)):
-            raise argparse.ArgumentTypeError(f"expected a finite number ≥ 0, got {text}")
-        return value
 
     parser.add_argument("--planes", type=nonneg_int, default=20, metavar="N",
                         help="start from the cut model with N planes (default 20; 0: the unit cube)")

@@ -45,7 +45,6 @@ def run_points(points, seed, *, workers: int = 1, store=None, dask=None) -> tupl
 
 def run(args) -> int:
     import json
-    from pathlib import Path
 
     from globalchart._io import atomic_write_text, check_writable
     from globalchart.errors import MosaicValueError
