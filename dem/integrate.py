@@ -1,4 +1,4 @@
-"""Particle masses, the stability limit of the stiffest bond, velocity-Verlet with rotations.
+"""Particle masses, the stability limit of the bonded network, velocity-Verlet with rotations.
 
 Particles are discs of unit thickness in 2D (m = ρπr², I = m r²/2) and
 spheres in 3D (m = ρ 4/3 π r³, I = 2/5 m r²). Velocities are *peculiar*:
@@ -34,12 +34,16 @@ def mass_inertia(radius, dim: int, density: float = 1.0):
 
 
 def stable_dt(bonds, mass, inertia) -> float:
-    """Stability limit 2/ω_max of velocity-Verlet for the stiffest bond alone.
+    """Stability limit 2/ω_max of velocity-Verlet for the bonded network (a Gershgorin bound).
 
-    ω² of a bond is taken as the largest of its axial mode kN (1/m_i + 1/m_j),
-    its shear-bending mode 12c/L0² (1/m_i + 1/m_j) + 6c (1/I_i + 1/I_j) and its
-    twisting mode 2 kT (1/I_i + 1/I_j). In a network a particle has several
-    bonds, so run well below this (the default dt is ~100 times smaller).
+    ω² of a bond alone is the largest of its axial mode kN (1/m_i + 1/m_j), its
+    shear-bending mode 12c/L0² (1/m_i + 1/m_j) + 6c (1/I_i + 1/I_j) and its
+    twisting mode 2 kT (1/I_i + 1/I_j). A particle held by several bonds
+    vibrates faster than any one of them: by Gershgorin's theorem ω²_max is at
+    most the largest sum of the bond ω² over the bonds of one particle, which
+    for equal masses is the exact row-sum bound 2 Σ k / m. A single bond is the
+    special case; in a 2D network of four bonds per particle the limit is about
+    half the single-bond one, where an undamped run first goes unstable.
     """
     if bonds is None or bonds.n_bonds == 0:
         return np.inf
@@ -48,7 +52,9 @@ def stable_dt(bonds, mass, inertia) -> float:
     ii = 1.0 / inertia[i] + 1.0 / inertia[j]
     w2 = np.maximum(bonds.kn * im, 12.0 * bonds.kb / bonds.L0**2 * im + 6.0 * bonds.kb * ii)
     w2 = np.maximum(w2, 2.0 * bonds.kt * ii)
-    return float(2.0 / np.sqrt(w2.max()))
+    n = mass.shape[0]
+    per_particle = np.bincount(i, weights=w2, minlength=n) + np.bincount(j, weights=w2, minlength=n)
+    return float(2.0 / np.sqrt(per_particle.max()))
 
 
 def kick(v, w, force, torque, mass, inertia, half_dt, decay=None):

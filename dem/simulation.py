@@ -29,8 +29,8 @@ class DEMConfig:
     """Every parameter of a run (after the SI: kn 1e5, ρ 1, μ 0.5, E 1e3 (its soft material), ν 0.3).
 
     The time step default is 1e-3, not the SI's 1e-4: with E = 1e3 the
-    stability limit of the stiffest bond is ≈ 0.016, so 1e-3 is still 16 times
-    below it and the runs cost 10 times less; pass ``dt=1e-4`` for the SI's value.
+    stability limit of the bonded network (a Gershgorin bound over each particle's
+    bonds) is ≈ 0.007, so 1e-3 is still 7 times below it and the runs cost 10 times less; pass ``dt=1e-4`` for the SI's value.
 
     The drag default is η = 3, not the SI's 1000: the fragment size is set by
     η·ė against the glue strength, and our runs strain ~10³ times faster than
@@ -150,7 +150,7 @@ class Simulation:
         self.dt_limit = stable_dt(self.bonds, self.mass, self.inertia)
         if config.dt >= self.dt_limit:
             raise MosaicValueError(f"dt = {config.dt:g} is above the stability limit {self.dt_limit:.3g} of "
-                                   f"the stiffest bond; use dt well below it (e.g. {self.dt_limit / 20:.2g})")
+                                   f"the bonded network; use dt well below it (e.g. {self.dt_limit / 20:.2g})")
         self.contact = config.contact_model()
         self.strain_target = check_strain(np.zeros(dim) if strain is None else strain, dim)
         if int(steps) != steps or steps < 1:

@@ -165,3 +165,28 @@ def test_bond_dashpot_dissipates_and_keeps_momentum(small2d):
     e0 = sum(sim.energy().values())
     sim.run(300)
     assert sum(sim.energy().values()) < e0
+
+
+def test_largest_stable_time_step_is_stable(small2d):
+    # dt just below the network's limit: an undamped run stays bounded; above it it is refused
+    probe = Simulation(small2d, DEMConfig(drag=0.0, tresca=1e12, friction=0.0, bond_damping=0.0, dt=1e-5))
+    limit = probe.dt_limit
+    with pytest.raises(ValueError, match="stability limit"):
+        Simulation(small2d, DEMConfig(dt=limit * 1.0001))
+    sim = Simulation(small2d, DEMConfig(drag=0.0, tresca=1e12, friction=0.0, bond_damping=0.0, dt=0.95 * limit,
+                                        record_every=10**6))
+    _kick(sim, 5, scale=0.02)
+    e0 = sum(sim.energy().values())
+    sim.run(2000)
+    e1 = sum(sim.energy().values())
+    assert np.all(np.isfinite(sim.x)) and abs(e1 - e0) < 0.1 * e0
+
+
+def test_strains_up_to_where_the_box_would_invert():
+    from dem.simulation import check_strain
+
+    assert check_strain([-0.999, 0.5], 2).tolist() == [-0.999, 0.5]
+    with pytest.raises(ValueError, match="invert the box"):
+        check_strain([-1.0, 0.0], 2)
+    with pytest.raises(ValueError, match="finite"):
+        check_strain([np.nan, 0.0], 2)
