@@ -30,7 +30,8 @@ class DEMConfig:
 
     The time step default is 1e-3, not the SI's 1e-4: with E = 1e3 the
     stability limit of the bonded network (a Gershgorin bound over each particle's
-    bonds) is ≈ 0.007, so 1e-3 is still 7 times below it and the runs cost 10 times less; pass ``dt=1e-4`` for the SI's value.
+    bonds) is ≈ 0.007, so 1e-3 is still 7 times below it and the runs cost 10
+    times less; pass ``dt=1e-4`` for the SI's value.
 
     The drag default is η = 3, not the SI's 1000: the fragment size is set by
     η·ė against the glue strength, and our runs strain ~10³ times faster than
