@@ -42,6 +42,16 @@ def add_output_options(parser) -> None:
                         help=f"refuse runs estimated above B cells in all (default {DEFAULT_MAX_CELLS:.0e})")
 
 
+def realization_result(cells, params: dict, *, seconds: float) -> dict:
+    """What one cut/break realization hands back: the kept cells' f, v, volumes (and cells if asked)."""
+    kept = cells.take(cells.interior) if params["keep"] == "interior" else cells
+    out = {"f": kept.f, "v": kept.v, "volume": kept.volume, "n_all": cells.n_cells,
+           "n_interior": int(cells.interior.sum()), "seconds": seconds}
+    if params.get("with_cells"):
+        out["cells"] = pack(kept)
+    return out
+
+
 def check_outputs(args) -> None:
     """Fail before any work when an output cannot be written."""
     from pathlib import Path

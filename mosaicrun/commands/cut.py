@@ -34,16 +34,11 @@ def realization(params: dict, seed) -> dict:
 
     from mosaic3d.cut import cut_model
 
+    from ._solid import realization_result
+
     t0 = time.perf_counter()
     cells = cut_model(params["n_planes"], rng=np.random.default_rng(seed), keep="all")
-    kept = cells.take(cells.interior) if params["keep"] == "interior" else cells
-    out = {"f": kept.f, "v": kept.v, "volume": kept.volume, "n_all": cells.n_cells,
-           "n_interior": int(cells.interior.sum()), "seconds": time.perf_counter() - t0}
-    if params.get("with_cells"):
-        from ._solid import pack
-
-        out["cells"] = pack(kept)
-    return out
+    return realization_result(cells, params, seconds=time.perf_counter() - t0)
 
 
 def _params(args) -> dict:
