@@ -23,6 +23,8 @@ from __future__ import annotations
 import numpy as np
 
 from ._beam import bond_pass, dot, pair_pass
+from ._beam3 import bond_pass3
+from ._frames import Frames3, rotation_rows, turn_into
 
 __all__ = ["ForceKernel"]
 
@@ -115,6 +117,8 @@ class ForceKernel:
         self.p_i = self.p_j = np.zeros(0, np.int64)
         self.p_rs0 = self.p_kh = np.zeros(0)
         self._shift_p = None
+        self._frames = Frames3(bonds) if self.dim == 3 else None
+        self._tables = {}  # 3D gather tables by width
 
     def _derive(self):
         b, r = self.bonds, self.radius
@@ -185,11 +189,14 @@ class ForceKernel:
         virial = np.zeros((dim, dim))
         tres, contacts = np.zeros(0), 0
         nb, rows = b.n_intact, dim + (1 if dim == 2 else 3)
-        if nb:
+        if nb and dim == 3:
+            acc, vir, tres, contacts = self._bonds3(X, V, RW, box, rate)
+            virial += vir
+        elif nb:
             # per-end weights [−f_j | f_j] and [t_i | t_j] side by side: one bincount per component
             ends = np.empty((rows, 2 * nb))
             f_i, f_j = ends[:dim, :nb], ends[:dim, nb:]
-            t_i, t_j = (ends[dim, :nb], ends[dim, nb:]) if dim == 2 else (ends[dim:, :nb], ends[dim:, nb:])
+            t_i, t_j = ends[dim, :nb], ends[dim, nb:]
             tres = np.empty(nb)
             rate_col = None if rate is None else np.asarray(rate, dtype=float)[:, None]
             turn, self._turn = self._turn, None
@@ -202,12 +209,7 @@ class ForceKernel:
                 i, j = b.i[sl], b.j[sl]
                 d = X.take(j, axis=1)
                 d -= X.take(i, axis=1)
-                if self._kb_exact:
-                    sub = self._kb_where[start // CHUNK]
-                    if sub.size:
-                        d[:, sub] -= box[:, None] * self._kb[:, start + sub]
-                else:
-                    d -= box[:, None] * np.round(d / box[:, None])
+                self._shift_bonds(d, start, box)
                 L = np.sqrt(dot(d, d))
                 vrel = V.take(j, axis=1)
                 vrel -= V.take(i, axis=1)
@@ -220,9 +222,7 @@ class ForceKernel:
                 np.negative(f_j[:, sl], out=f_i[:, sl])
                 virial += vir
                 contacts += touching
-            if self._ends is None:
-                self._ends = np.concatenate([b.i, b.j])
-            acc = np.stack([np.bincount(self._ends, weights=ends[r], minlength=n) for r in range(rows)])
+            acc = self._scatter_ends(ends)
         else:
             acc = np.zeros((rows, n))
         force, torque = acc[:dim], (acc[dim] if dim == 2 else acc[dim:])
@@ -239,6 +239,65 @@ class ForceKernel:
                 _scatter(force, torque, i, j, f_j, t_i, t_j)
                 virial -= dc @ f_j.T
         return force.T, (torque if dim == 2 else torque.T), virial, tres, contacts
+
+    def _shift_bonds(self, d, start, box):
+        """Minimum images of the bond vectors ``d`` of the slice from ``start`` (fixed shifts or rounding)."""
+        if self._kb_exact:
+            sub = self._kb_where[start // CHUNK]
+            if sub.size:
+                d[:, sub] -= box[:, None] * self._kb[:, start + sub]
+        else:
+            d -= box[:, None] * np.round(d / box[:, None])
+
+    def _scatter_ends(self, ends):
+        """Per-particle sums (rows, N) of the per-end weights ``ends`` (rows, 2B): i ends, then j ends."""
+        if self._ends is None:
+            self._ends = np.concatenate([self.bonds.i, self.bonds.j])
+        return np.stack([np.bincount(self._ends, weights=ends[r], minlength=self.n) for r in range(len(ends))])
+
+    def _table(self, width):
+        """The (width, N) gather table: rows x, v, r ω (9), then the pending rotations (9)."""
+        t = self._tables.get(width)
+        if t is None:
+            t = self._tables[width] = np.empty((width, self.n))
+        return t
+
+    def _bonds3(self, X, V, RW, box, rate):
+        """The 3D bond pass: per-particle force and torque rows (6, N), virial, Tresca stresses, contacts."""
+        b, nb = self.bonds, self.bonds.n_intact
+        turn, self._turn = self._turn, None
+        H = self._table(18 if turn is not None else 9)  # the rotations are in rows 9–17 already
+        H[0:3], H[3:6], H[6:9] = X, V, RW
+        old = self._frames.current()
+        new = self._frames.target() if turn is not None else old
+        ends = np.empty((6, 2 * nb))  # [−f_j | f_j] and [t_i | t_j] side by side
+        f_i, f_j = ends[:3, :nb], ends[:3, nb:]
+        t_ij = ends[3:].reshape(3, 2, nb).transpose(1, 0, 2)  # (2, 3, B): torques on i, on j
+        tres = np.empty(nb)
+        rate_col = None if rate is None else np.asarray(rate, dtype=float)[:, None]
+        virial, contacts = np.zeros((3, 3)), 0
+        # in slices that keep the pass's temporaries in cache
+        for start in range(0, nb, CHUNK):
+            sl = slice(start, start + CHUNK)
+            Gi = H.take(b.i[sl], axis=1)
+            Gj = H.take(b.j[sl], axis=1)
+            D = Gj[:6]
+            D -= Gi[:6]  # d and v_j − v_i
+            S = Gj[6:9]
+            S += Gi[6:9]
+            if turn is not None:
+                m = Gi.shape[1]
+                turn_into(Gi[9:].reshape(3, 3, m), Gj[9:].reshape(3, 3, m), old[:, :, sl], new[:, :, sl])
+            self._shift_bonds(D[:3], start, box)
+            if rate_col is not None:
+                D[3:] += rate_col * D[:3]
+            vir, touching = bond_pass3(self, sl, D, S, new[:, :, sl], f_j[:, sl], t_ij[:, :, sl], tres[sl])
+            np.negative(f_j[:, sl], out=f_i[:, sl])
+            virial += vir
+            contacts += touching
+        if turn is not None:
+            self._frames.swap()
+        return self._scatter_ends(ends), virial, tres, contacts
 
     def break_bonds(self, which):
         """Break the intact bonds selected by the mask ``which``; their pairs become contacts. Returns ids."""
@@ -275,8 +334,8 @@ class ForceKernel:
         if self.dim == 2:
             a = w * dt
             self._turn = np.stack([np.cos(a), np.sin(a)])
-        else:
-            self._turn = _rotation_rows(_rows(w), dt)
+        else:  # into the gather table's rotation rows, read by the bond pass
+            self._turn = rotation_rows(_rows(w), dt, out=self._table(18)[9:])
         if not lazy:
             self.flush()
 
@@ -285,64 +344,40 @@ class ForceKernel:
         if self._turn is None:
             return
         turn, self._turn = self._turn, None
-        new = _new_frames(self.bonds)
-        for start in range(0, self.bonds.n_intact, CHUNK):
-            _turn_frames(self.bonds, slice(start, start + CHUNK), turn, new)
+        b = self.bonds
+        if self.dim == 3:
+            old, new = self._frames.current(), self._frames.target()
+            for start in range(0, b.n_intact, CHUNK):
+                sl = slice(start, start + CHUNK)
+                R_i, R_j = (turn.take(idx, axis=1).reshape(3, 3, -1) for idx in (b.i[sl], b.j[sl]))
+                turn_into(R_i, R_j, old[:, :, sl], new[:, :, sl])
+            self._frames.swap()
+            return
+        new = _new_frames(b)
+        for start in range(0, b.n_intact, CHUNK):
+            _turn_frames(b, slice(start, start + CHUNK), turn, new)
 
 
 def _new_frames(b):
-    """Empty (d, B) rows for the turned frames; each is installed (as its (B, d) Fortran view) at once,
+    """2D: empty (d, B) rows for the turned frames; each is installed (as its (B, d) Fortran view) at once,
     and :func:`_turn_frames` fills it slice by slice from the old frames."""
     out = {}
-    for name in (("ui", "uj") if b.dim == 2 else ("ui", "pi", "uj", "pj")):
+    for name in ("ui", "uj"):
         out[name] = (getattr(b, name).T, np.empty((b.dim, b.n_intact)))
         setattr(b, name, out[name][1].T)
     return out
 
 
 def _turn_frames(b, sl, R, new):
-    """Turn the frames of the bonds ``sl`` by the particle rotations ``R`` ((2, N) cos, sin in 2D; (9, N)
-    matrices in 3D): ``new[name] = (old rows, new rows)``, read from the old, written into the new."""
-    if R.shape[0] == 2:
-        for name, idx in (("ui", b.i[sl]), ("uj", b.j[sl])):
-            u, out = new[name][0][:, sl], new[name][1][:, sl]
-            ce, se = R[0].take(idx), R[1].take(idx)
-            np.multiply(ce, u[0], out=out[0])
-            out[0] -= se * u[1]
-            np.multiply(se, u[0], out=out[1])
-            out[1] += ce * u[1]
-        return
-    for idx, names in ((b.i[sl], ("ui", "pi")), (b.j[sl], ("uj", "pj"))):
-        Rg = R.take(idx, axis=1)
-        for name in names:
-            u, out = new[name][0][:, sl], new[name][1][:, sl]
-            for r in range(3):
-                np.multiply(Rg[3 * r], u[0], out=out[r])
-                out[r] += Rg[3 * r + 1] * u[1]
-                out[r] += Rg[3 * r + 2] * u[2]
-
-
-def _rotation_rows(W, dt):
-    """Rodrigues rotation matrices of angular velocities ``W`` (3, N) over ``dt`` as rows (9, N), row-major."""
-    phi = W * dt
-    ang = np.sqrt(np.einsum("kn,kn->n", phi, phi))
-    k = phi / np.where(ang > 0, ang, 1.0)
-    c, s = np.cos(ang), np.sin(ang)
-    oc = 1.0 - c
-    k0, k1, k2 = k
-    a0, a1, a2 = oc * k0, oc * k1, oc * k2
-    s0, s1, s2 = s * k0, s * k1, s * k2
-    R = np.empty((9, W.shape[1]))
-    R[0] = c + a0 * k0
-    R[1] = a0 * k1 - s2
-    R[2] = a0 * k2 + s1
-    R[3] = a1 * k0 + s2
-    R[4] = c + a1 * k1
-    R[5] = a1 * k2 - s0
-    R[6] = a2 * k0 - s1
-    R[7] = a2 * k1 + s0
-    R[8] = c + a2 * k2
-    return R
+    """Turn the 2D frames of the bonds ``sl`` by the particle rotations ``R`` ((2, N) cos, sin):
+    ``new[name] = (old rows, new rows)``, read from the old, written into the new (3D: dem._frames)."""
+    for name, idx in (("ui", b.i[sl]), ("uj", b.j[sl])):
+        u, out = new[name][0][:, sl], new[name][1][:, sl]
+        ce, se = R[0].take(idx), R[1].take(idx)
+        np.multiply(ce, u[0], out=out[0])
+        out[0] -= se * u[1]
+        np.multiply(se, u[0], out=out[1])
+        out[1] += ce * u[1]
 
 
 def _scatter(force, torque, i, j, f_j, t_i, t_j):
