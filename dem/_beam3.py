@@ -30,14 +30,13 @@ def cross(a, b, out=None):
     """a × b over the component axis −2 of broadcastable (..., 3, B) arrays."""
     if out is None:
         out = np.empty(a.shape if a.ndim >= b.ndim else b.shape)  # (np.broadcast_shapes is slow)
-    a0, a1, a2 = a[..., 0, :], a[..., 1, :], a[..., 2, :]
-    b0, b1, b2 = b[..., 0, :], b[..., 1, :], b[..., 2, :]
-    np.multiply(a1, b2, out=out[..., 0, :])
-    out[..., 0, :] -= a2 * b1
-    np.multiply(a2, b0, out=out[..., 1, :])
-    out[..., 1, :] -= a0 * b2
-    np.multiply(a0, b1, out=out[..., 2, :])
-    out[..., 2, :] -= a1 * b0
+    tmp = np.empty(out.shape[:-2] + out.shape[-1:])
+    for k in range(3):
+        p, q = (k + 1) % 3, (k + 2) % 3
+        o = out[..., k, :]
+        np.multiply(a[..., p, :], b[..., q, :], out=o)
+        np.multiply(a[..., q, :], b[..., p, :], out=tmp)
+        o -= tmp
     return out
 
 
@@ -54,7 +53,7 @@ def bond_pass3(k, sl, D, S, F, f_out, t_out, tres_out):
     Returns the virial (3, 3) and the number of glued pairs in contact.
     """
     b, cm = k.bonds, k.contact
-    c = {key: value[sl] for key, value in k.c.items()}
+    c = {key: value[..., sl] for key, value in k.c.items()}
     d, vrel = D[:3], D[3:]
     L = np.sqrt(_dot(d, d))
     inv_l = 1.0 / L
@@ -78,13 +77,13 @@ def bond_pass3(k, sl, D, S, F, f_out, t_out, tres_out):
     # torques: ti = −ai mi + h n − s (pi·n) pj, tj = −aj mj − h n + s (pj·n) pi, h = s pi·pj − P uj·ψi
     h = s * _dot(F[2], F[3])
     h -= P * _dot(F[1], psi[0])
-    T = np.multiply(m, A[0:2, None, :], out=t_out)
-    np.negative(T, out=T)
+    T = np.multiply(m, np.negative(A[0:2])[:, None, :], out=t_out)
     hn = h * n
     T[0] += hn
     T[1] -= hn
-    T[0] -= (s * A[2]) * F[3]
-    T[1] += (s * A[3]) * F[2]
+    sa = s * A[2:4]
+    T[0] -= sa[0] * F[3]
+    T[1] += sa[1] * F[2]
     # relative velocity of the glue points (= of the contact points)
     vrel += cross(n, S)
     fn = b.kn[sl] * (L - b.L0[sl])
@@ -110,8 +109,7 @@ def bond_pass3(k, sl, D, S, F, f_out, t_out, tres_out):
         lever[:, sel] += ft
     if lever is not None:
         cl = cross(lever, n)
-        T[0] += c["ri"] * cl
-        T[1] += c["rj"] * cl
+        T += c["rij"][:, None, :] * cl  # r_i and r_j: the lever arms of the two ends
     # Tresca: largest shear stress over the cross-section
     mm = np.einsum("fkb,fkb->fb", m, m)
     mb = np.sqrt(np.maximum(mm[0], mm[1], out=mm[0]))

@@ -24,7 +24,7 @@ import numpy as np
 
 from ._beam import bond_pass, dot, pair_pass
 from ._beam3 import bond_pass3
-from ._frames import Frames3, rotation_rows, turn_into
+from ._frames import Frames3, rotation_rows, turn_in_place
 
 __all__ = ["ForceKernel"]
 
@@ -133,6 +133,7 @@ class ForceKernel:
                   "inv_area": 1.0 / b.area, "rb_I": b.rb / b.inertia}
         if self.dim == 3:
             self.c["rb_J"] = b.rb / b.polar
+            self.c["rij"] = np.stack([ri, rj])  # (2, B)
         self._kb = None  # image counts of the bonds (d, B)
         self._ends = None  # bond ends (i then j) for the scatter
         self._turn = None  # rotations of the particles not yet applied to the bond frames
@@ -268,8 +269,8 @@ class ForceKernel:
         turn, self._turn = self._turn, None
         H = self._table(18 if turn is not None else 9)  # the rotations are in rows 9–17 already
         H[0:3], H[3:6], H[6:9] = X, V, RW
-        old = self._frames.current()
-        new = self._frames.target() if turn is not None else old
+        frames = self._frames.current()
+        scratch = np.empty((4, 3, min(CHUNK, nb))) if turn is not None else None
         ends = np.empty((6, 2 * nb))  # [−f_j | f_j] and [t_i | t_j] side by side
         f_i, f_j = ends[:3, :nb], ends[:3, nb:]
         t_ij = ends[3:].reshape(3, 2, nb).transpose(1, 0, 2)  # (2, 3, B): torques on i, on j
@@ -287,16 +288,14 @@ class ForceKernel:
             S += Gi[6:9]
             if turn is not None:
                 m = Gi.shape[1]
-                turn_into(Gi[9:].reshape(3, 3, m), Gj[9:].reshape(3, 3, m), old[:, :, sl], new[:, :, sl])
+                turn_in_place(Gi[9:].reshape(3, 3, m), Gj[9:].reshape(3, 3, m), frames[:, :, sl], scratch[:, :, :m])
             self._shift_bonds(D[:3], start, box)
             if rate_col is not None:
                 D[3:] += rate_col * D[:3]
-            vir, touching = bond_pass3(self, sl, D, S, new[:, :, sl], f_j[:, sl], t_ij[:, :, sl], tres[sl])
+            vir, touching = bond_pass3(self, sl, D, S, frames[:, :, sl], f_j[:, sl], t_ij[:, :, sl], tres[sl])
             np.negative(f_j[:, sl], out=f_i[:, sl])
             virial += vir
             contacts += touching
-        if turn is not None:
-            self._frames.swap()
         return self._scatter_ends(ends), virial, tres, contacts
 
     def break_bonds(self, which):
@@ -309,7 +308,7 @@ class ForceKernel:
         shift_new = _Shift.of(self._kb[:, which], self._kb_exact) if self._kb is not None else None
         ids = b.break_bonds(which)
         kept = np.flatnonzero(keep)
-        self.c = {key: value.take(kept) for key, value in self.c.items()}
+        self.c = {key: value.take(kept, axis=-1) for key, value in self.c.items()}
         self._ends = None
         if self._kb is not None:
             self._kb, self._kb_nz = self._kb.take(kept, axis=1), self._kb_nz.take(kept)
@@ -346,12 +345,12 @@ class ForceKernel:
         turn, self._turn = self._turn, None
         b = self.bonds
         if self.dim == 3:
-            old, new = self._frames.current(), self._frames.target()
+            frames = self._frames.current()
+            scratch = np.empty((4, 3, min(CHUNK, b.n_intact)))
             for start in range(0, b.n_intact, CHUNK):
                 sl = slice(start, start + CHUNK)
                 R_i, R_j = (turn.take(idx, axis=1).reshape(3, 3, -1) for idx in (b.i[sl], b.j[sl]))
-                turn_into(R_i, R_j, old[:, :, sl], new[:, :, sl])
-            self._frames.swap()
+                turn_in_place(R_i, R_j, frames[:, :, sl], scratch[:, :, :R_i.shape[-1]])
             return
         new = _new_frames(b)
         for start in range(0, b.n_intact, CHUNK):

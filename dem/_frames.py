@@ -5,8 +5,8 @@ The four attached unit vectors of every bond (``ui``, ``uj``, ``pi``, ``pj``) li
 attributes are its ``(B, 3)`` Fortran-order views, so the reference functions and the kernel
 read the same numbers. One pass then handles several frames at once: the two frames of a bond
 end turn with one matrix–vector product (``einsum``, no temporaries), the four dots with the
-bond axis are one ``einsum``. The block is double-buffered: a turn reads the old block and writes
-the spare one, slice by slice inside the force pass, and the two swap at the end. Anything that
+bond axis are one ``einsum``. A turn rewrites the block in place, slice by slice inside the force pass,
+through a scratch slice that stays in cache (a second block would cost a cold write stream). Anything that
 assigns new frame arrays to the bonds (a compaction after bonds broke, the reference
 :meth:`Bonds.rotate`) is noticed by identity and the block is rebuilt from them.
 """
@@ -19,11 +19,11 @@ NAMES = ("ui", "uj", "pi", "pj")
 
 
 class Frames3:
-    """The stacked frames of ``bonds`` (3D) and a spare block for the turned ones."""
+    """The stacked frames of ``bonds`` (3D), installed as the bonds' frame attributes."""
 
     def __init__(self, bonds):
         self.bonds = bonds
-        self.block = self.spare = None
+        self.block = None
         self._views = ()
 
     def current(self):
@@ -31,20 +31,8 @@ class Frames3:
         b = self.bonds
         if len(self._views) != 4 or not all(getattr(b, name) is view for name, view in zip(NAMES, self._views)):
             self.block = np.stack([np.asarray(getattr(b, name), float).T for name in NAMES])
-            self.spare = None
             self._install()
         return self.block
-
-    def target(self):
-        """The spare block, to be filled with the turned frames (then :meth:`swap`)."""
-        if self.spare is None or self.spare.shape != self.block.shape:
-            self.spare = np.empty_like(self.block)
-        return self.spare
-
-    def swap(self):
-        """Make the spare block (filled by a turn) the current one."""
-        self.block, self.spare = self.spare, self.block
-        self._install()
 
     def _install(self):
         self._views = tuple(self.block[k].T for k in range(4))
@@ -60,6 +48,13 @@ def turn_into(R_i, R_j, old, new):
     """
     np.einsum("rkb,fkb->frb", R_i, old[0::2], out=new[0::2])
     np.einsum("rkb,fkb->frb", R_j, old[1::2], out=new[1::2])
+
+
+def turn_in_place(R_i, R_j, frames, scratch):
+    """Turn the frames (4, 3, b) of one slice in place, through a (4, 3, b) ``scratch`` that stays in cache
+    (cheaper than writing a second block: the block's lines are in cache from the read)."""
+    turn_into(R_i, R_j, frames, scratch)
+    np.copyto(frames, scratch)
 
 
 def rotation_rows(W, dt, out=None):
