@@ -271,6 +271,7 @@ class ForceKernel:
         H[0:3], H[3:6], H[6:9] = X, V, RW
         frames = self._frames.current()
         scratch = np.empty((4, 3, min(CHUNK, nb))) if turn is not None else None
+        gbuf = None
         ends = np.empty((6, 2 * nb))  # [−f_j | f_j] and [t_i | t_j] side by side
         f_i, f_j = ends[:3, :nb], ends[:3, nb:]
         t_ij = ends[3:].reshape(3, 2, nb).transpose(1, 0, 2)  # (2, 3, B): torques on i, on j
@@ -280,14 +281,16 @@ class ForceKernel:
         # in slices that keep the pass's temporaries in cache
         for start in range(0, nb, CHUNK):
             sl = slice(start, start + CHUNK)
-            Gi = H.take(b.i[sl], axis=1)
-            Gj = H.take(b.j[sl], axis=1)
+            m = min(CHUNK, nb - start)
+            if gbuf is None or gbuf.shape[2] != m:
+                gbuf = np.empty((2, H.shape[0], m))  # reused by the slices (the indices are in range)
+            Gi = H.take(b.i[sl], axis=1, out=gbuf[0], mode="clip")
+            Gj = H.take(b.j[sl], axis=1, out=gbuf[1], mode="clip")
             D = Gj[:6]
             D -= Gi[:6]  # d and v_j − v_i
             S = Gj[6:9]
             S += Gi[6:9]
             if turn is not None:
-                m = Gi.shape[1]
                 turn_in_place(Gi[9:].reshape(3, 3, m), Gj[9:].reshape(3, 3, m), frames[:, :, sl], scratch[:, :, :m])
             self._shift_bonds(D[:3], start, box)
             if rate_col is not None:
