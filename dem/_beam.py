@@ -158,7 +158,7 @@ def pair_pass(k, d, L, V, RW, rate):
     """Force on j, torques on i and j of the touching pairs that are not glued now (Hertz + Coulomb)."""
     dim = d.shape[0]
     cm = k.contact
-    ov = k.p_rs0 - L
+    ov = k.p_rs0[:L.size] - L  # the pairs that may touch are a prefix (ForceKernel._active_pairs)
     sel = np.flatnonzero(ov > 0)
     if sel.size == 0:
         return None

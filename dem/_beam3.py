@@ -78,12 +78,13 @@ def bond_pass3(k, sl, D, S, F, f_out, t_out, tres_out):
     h = s * _dot(F[2], F[3])
     h -= P * _dot(F[1], psi[0])
     T = np.multiply(m, np.negative(A[0:2])[:, None, :], out=t_out)
-    hn = h * n
-    T[0] += hn
-    T[1] -= hn
-    sa = s * A[2:4]
-    T[0] -= sa[0] * F[3]
-    T[1] += sa[1] * F[2]
+    coef = np.empty_like(A)  # [h, −h, −s pi·n, s pj·n]: the n and pj / pi terms of both ends at once
+    coef[0] = h
+    np.negative(h, out=coef[1])
+    np.multiply(s, A[2:4], out=coef[2:4])
+    np.negative(coef[2], out=coef[2])
+    T += coef[0:2, None, :] * n
+    T += coef[2:4, None, :] * F[3:1:-1]
     # relative velocity of the glue points (= of the contact points)
     vrel += cross(n, S)
     fn = b.kn[sl] * (L - b.L0[sl])

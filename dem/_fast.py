@@ -49,20 +49,24 @@ class _Shift:
 
     def __init__(self, d, box, skin):
         k, self.exact = _image(d, box, skin)
+        self.n = d.shape[1]
         self.idx = np.flatnonzero(np.any(k != 0, axis=0))
         self.k = k[:, self.idx]
 
     def apply(self, d, box):
+        """Shift the separations ``d`` (d, P') of the first P' pairs."""
         if not self.exact:
             d -= box[:, None] * np.round(d / box[:, None])
         elif self.idx.size:
-            d[:, self.idx] -= box[:, None] * self.k
+            q = self.idx.size if d.shape[1] >= self.n else int(np.searchsorted(self.idx, d.shape[1]))
+            if q:
+                d[:, self.idx[:q]] -= box[:, None] * self.k[:, :q]
 
     @staticmethod
     def of(k, exact):
         """Shifts from the image counts ``k`` (d, P)."""
         out = _Shift.__new__(_Shift)
-        out.exact, out.idx = exact, np.flatnonzero(np.any(k != 0, axis=0))
+        out.exact, out.idx, out.n = exact, np.flatnonzero(np.any(k != 0, axis=0)), k.shape[1]
         out.k = k[:, out.idx]
         return out
 
@@ -70,6 +74,7 @@ class _Shift:
     def join(a, b, n_a):
         out = _Shift.__new__(_Shift)
         out.exact = a.exact and b.exact
+        out.n = a.n + b.n
         out.idx = np.concatenate([a.idx, b.idx + n_a])
         out.k = np.concatenate([a.k, b.k], axis=1)
         return out
@@ -115,7 +120,7 @@ class ForceKernel:
         self._builds = None
         self._derive()
         self.p_i = self.p_j = np.zeros(0, np.int64)
-        self.p_rs0 = self.p_kh = np.zeros(0)
+        self.p_rs0 = self.p_kh = self._p_gap = np.zeros(0)
         self._shift_p = None
         self._frames = Frames3(bonds) if self.dim == 3 else None
         self._tables = {}  # 3D gather tables by width
@@ -165,7 +170,12 @@ class ForceKernel:
         rs0 = r[pi] + r[pj] - ov0
         d = X.take(pj, axis=1) - X.take(pi, axis=1)
         d -= box[:, None] * np.round(d / box[:, None])
-        near = np.sqrt(np.einsum("kb,kb->b", d, d)) < rs0 + skin
+        gap = np.sqrt(np.einsum("kb,kb->b", d, d)) - rs0
+        near = np.flatnonzero(gap < skin)
+        # sorted by their gap now: until the next rebuild only the pairs whose gap was below the
+        # neighbour list's drift bound can touch, a prefix (see compute)
+        near = near[np.argsort(gap[near], kind="stable")]
+        self._p_gap = gap[near]
         self.p_i, self.p_j, self.p_rs0 = pi[near], pj[near], rs0[near]
         ri, rj = r[self.p_i], r[self.p_j]
         self.p_kh = self.contact.kn * np.sqrt(ri * rj / (ri + rj))
@@ -228,9 +238,10 @@ class ForceKernel:
             acc = np.zeros((rows, n))
         force, torque = acc[:dim], (acc[dim] if dim == 2 else acc[dim:])
         self._turn = None
-        if self.p_i.size:
-            d = X.take(self.p_j, axis=1)
-            d -= X.take(self.p_i, axis=1)
+        n_p = self._active_pairs()
+        if n_p:
+            d = X.take(self.p_j[:n_p], axis=1)
+            d -= X.take(self.p_i[:n_p], axis=1)
             self._shift_p.apply(d, box)
             L = np.sqrt(np.einsum("kb,kb->b", d, d))
             res = pair_pass(self, d, L, V, RW, rate)
@@ -240,6 +251,19 @@ class ForceKernel:
                 _scatter(force, torque, i, j, f_j, t_i, t_j)
                 virial -= dc @ f_j.T
         return force.T, (torque if dim == 2 else torque.T), virial, tres, contacts
+
+    def _active_pairs(self):
+        """How many of the contact pairs (a prefix) may touch now.
+
+        The pairs are sorted by their gap at the last rebuild; no pair's distance has changed by
+        more than the neighbour list's ``drift`` since, so those with a larger gap cannot touch
+        (with a margin for rounding). Pairs of bonds broken since the rebuild are not sorted: all count.
+        """
+        n_p = self.p_i.size
+        if n_p and self._p_gap.size == n_p:
+            bound = self.neighbors.drift * (1.0 + 1e-9) + 1e-12 * (1.0 + self.neighbors.cutoff)
+            n_p = int(np.searchsorted(self._p_gap, bound, side="right"))
+        return n_p
 
     def _shift_bonds(self, d, start, box):
         """Minimum images of the bond vectors ``d`` of the slice from ``start`` (fixed shifts or rounding)."""

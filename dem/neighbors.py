@@ -43,6 +43,10 @@ class NeighborList:
         self._pairs = np.zeros((0, 2), dtype=np.int64)
         self._s_ref = None
         self._box_ref = None
+        # bound on how much any listed pair's distance changed since the build (2 × the largest
+        # displacement + the stretch), as of the last check: pairs farther apart than that at the
+        # build cannot have come closer than their separation minus it
+        self.drift = 0.0
 
     def invalidate(self) -> None:
         """Force a rebuild at the next call (after bonds broke, say)."""
@@ -55,7 +59,8 @@ class NeighborList:
         ds -= np.round(ds)
         move = np.sqrt(np.max(np.einsum("ij,ij->i", ds * box, ds * box))) if x.size else 0.0
         stretch = np.max(np.abs(box / self._box_ref - 1.0)) * (self.cutoff + self.skin)
-        return 2.0 * move + stretch > self.skin
+        self.drift = 2.0 * move + stretch
+        return self.drift > self.skin
 
     def pairs(self, x, box) -> np.ndarray:
         """The candidate pairs for positions ``x`` (N, d) in the box of side lengths ``box`` (d,)."""
@@ -68,4 +73,5 @@ class NeighborList:
             self._s_ref = x / box
             self._box_ref = box.copy()
             self.builds += 1
+            self.drift = 0.0
         return self._pairs

@@ -118,3 +118,21 @@ def test_kernel_fallback_to_rounded_images(prepared):
     for a, b in ((f, rf), (t, rt), (vir, rvir), (tres, rtres)):
         _close(a, b)
     assert nc == rnc
+
+
+def test_kernel_contact_prefix_after_moves(prepared):
+    """Between rebuilds the kernel looks only at the pairs whose gap at the rebuild was below the
+    neighbour list's drift bound; after moves that bring new pairs into contact (no rebuild) the
+    forces still match the reference over every neighbour pair."""
+    sim, g = _state(prepared, 5)
+    k = sim._kernel
+    k.compute(sim.x, sim.v, sim.w, sim.box, sim.rate)
+    builds = sim.neighbors.builds
+    sim.x[:] += g.uniform(-0.04, 0.04, sim.x.shape)  # 2 × the largest move stays below the skin
+    f, t, vir, tres, nc = k.compute(sim.x, sim.v, sim.w, sim.box, sim.rate)
+    assert sim.neighbors.builds == builds
+    assert 0 < k._active_pairs() < k.p_i.size  # the prefix is a real subset
+    rf, rt, rvir, rtres, rnc = _reference(sim)
+    for a, b in ((f, rf), (t, rt), (vir, rvir), (tres, rtres)):
+        _close(a, b)
+    assert nc == rnc > 0
