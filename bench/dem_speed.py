@@ -115,10 +115,13 @@ def stage_profile(sim, steps=10):
     st = pstats.Stats(pr).stats
     out = {}
     for (file, _, name), (_, _, tottime, cumtime, _) in st.items():
-        if file.endswith(("_fast.py", "_beam.py", "integrate.py", "neighbors.py")):
+        if file.endswith(("_fast.py", "_beam.py", "_beam3.py", "_frames.py", "integrate.py", "neighbors.py")):
             out[name] = out.get(name, 0.0) + tottime / steps
         elif name == "<method 'take' of 'numpy.ndarray' objects>":
             out["take"] = out.get("take", 0.0) + tottime / steps
+        elif name.endswith(".c_einsum>") or (name == "bincount" and file.endswith("multiarray.py")):
+            key = "einsum" if name.endswith(".c_einsum>") else "bincount"  # numpy's C loops, by name
+            out[key] = out.get(key, 0.0) + tottime / steps
     return out
 
 
@@ -172,8 +175,9 @@ def main(argv=None) -> int:
                    "LAMMPS p-steps/cpu-s",
                    "numpy/LAMMPS (CPU)", "numpy/LAMMPS (wall)"], rows)
     body += "\n\nWhere the numpy step spends its CPU time (ms per step, cProfile self time):\n\n"
-    keys = ["bond_pass", "cross3", "dot", "_friction", "take", "_turn_frames", "_rotation_rows", "compute",
-            "_refresh", "pair_pass", "kick", "needs_rebuild"]
+    keys = ["bond_pass", "bond_pass3", "cross3", "cross", "dot", "einsum", "_friction", "take", "bincount",
+            "_turn_frames", "turn_into", "turn_in_place", "rotation_rows", "compute", "_bonds3", "_refresh",
+            "pair_pass", "kick", "needs_rebuild"]
     body += table(["dim"] + keys + ["total"],
                   [[f"{dim}D"] + [f"{1e3 * p.get(k, 0.0):.2f}" for k in keys] + [f"{1e3 * sum(p.values()):.1f}"]
                    for dim, p in profiles])
