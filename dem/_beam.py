@@ -1,13 +1,12 @@
-"""One pass over the intact bonds on component rows: beam, dashpot and the glued pair's Hertz contact.
+"""The 2D pass over the intact bonds on component rows (beam, dashpot and the glued pair's Hertz
+contact), the contact pass of the pairs not glued (2D and 3D), and their small vector helpers.
 
 The same forces as :func:`dem.bonds.bond_forces` (with its dashpot) plus
 :func:`dem.contacts.contact_forces` on the glued pairs, computed once per bond
-on ``(d, B)`` component arrays (every operation runs over contiguous rows) and
-rearranged with exact vector identities to save passes:
+on ``(d, B)`` component arrays (every operation runs over contiguous rows); in 2D
+ψ, the moments and the torques are z components. The 3D bond pass is
+:func:`dem._beam3.bond_pass3`. Exact identities that save passes:
 
-- ``−u × (m × n) = n (u·m) − m (u·n)``, and ``ui·mi = −P uj·ψi``, ``uj·mj = P uj·ψi``
-  (``u·ψ = 0`` for the bond's own end), so the bending torques need dots, not crosses;
-- ``p × (q × n) = q (p·n) − n (p·q)`` likewise for the twist;
 - the dashpot and the contact's friction act at the same lever arms (``r n``), so
   their torques share one cross product;
 - ``ωj × (rj n) + ωi × (ri n) = (rj ωj + ri ωi) × n`` with ``r ω`` per particle.
@@ -51,68 +50,41 @@ def _friction(vrel, n, fnc, gamma, mu):
 
 
 def bond_pass(k, sl, d, L, vrel, S, f_out, ti_out, tj_out, tres_out):
-    """Force on j, torques on i and j, Tresca stress of the intact bonds ``sl`` (a slice) into the ``*_out`` views.
+    """2D: force on j, torques on i and j, Tresca stress of the intact bonds ``sl`` (a slice) into the ``*_out`` views.
 
     ``k`` is the :class:`~dem._fast.ForceKernel` (bonds and per-bond constants),
-    ``d`` (d, b) the bond vectors j − i, ``L`` their lengths, ``vrel`` (d, b) the
-    velocities v_j − v_i (+ the affine flow), ``S`` r_i ω_i + r_j ω_j ((b,) in 2D, (3, b) in 3D).
-    Returns the virial (d, d) and the number of glued pairs in contact.
+    ``d`` (2, b) the bond vectors j − i, ``L`` their lengths, ``vrel`` (2, b) the
+    velocities v_j − v_i (+ the affine flow), ``S`` (b,) r_i ω_i + r_j ω_j.
+    Returns the virial (2, 2) and the number of glued pairs in contact.
     """
     b, cm = k.bonds, k.contact
     c = {key: value[sl] for key, value in k.c.items()}
-    dim = d.shape[0]
     inv_l = 1.0 / L
     n = d * inv_l
     ui, uj = b.ui.T[:, sl], b.uj.T[:, sl]
     fn = b.kn[sl] * (L - b.L0[sl])
     P = c["P"]
-    if dim == 3:
-        psi_i, psi_j = cross3(n, ui), cross3(n, uj)
-    else:
-        psi_i = n[0] * ui[1] - n[1] * ui[0]
-        psi_j = n[0] * uj[1] - n[1] * uj[0]
+    psi_i = n[0] * ui[1] - n[1] * ui[0]  # ψ, m and the torques are z components
+    psi_j = n[0] * uj[1] - n[1] * uj[0]
     sp = psi_i + psi_j
     m_i = sp + psi_i
     m_i *= P
     m_j = sp + psi_j
     m_j *= P
-    if dim == 3:
-        g = cross3(ui, m_i)
-        g += cross3(uj, m_j)
-        # bending: ti = −mi (ui·n) − q n, tj = −mj (uj·n) + q n with q = P uj·ψi; twist adds
-        # −s (pi·n) pj + s (pi·pj) n to ti and s (pj·n) pi − s (pi·pj) n to tj
-        pi, pj = b.pi.T[:, sl], b.pj.T[:, sl]
-        pij = cross3(pi, pj)
-        s = b.kt[sl] * dot(n, pij)
-        pij *= s
-        g += pij
-        hn = P * dot(uj, psi_i)
-        hn -= s * dot(pi, pj)
-        hn = hn * n
-        t_i = m_i * -dot(ui, n)
-        t_i -= hn
-        t_i -= (s * dot(pi, n)) * pj
-        t_j = m_j * -dot(uj, n)
-        t_j += hn
-        t_j += (s * dot(pj, n)) * pi
-    else:  # ψ, m and the torques are z components
-        g = np.empty_like(d)
-        np.multiply(ui[1], m_i, out=g[0])
-        g[0] += uj[1] * m_j
-        np.multiply(ui[0], m_i, out=g[1])
-        g[1] += uj[0] * m_j
-        np.negative(g[1], out=g[1])
-        t_i = m_i * -dot(ui, n)
-        t_j = m_j * -dot(uj, n)
+    g = np.empty_like(d)
+    np.multiply(ui[1], m_i, out=g[0])
+    g[0] += uj[1] * m_j
+    np.multiply(ui[0], m_i, out=g[1])
+    g[1] += uj[0] * m_j
+    np.negative(g[1], out=g[1])
+    t_i = m_i * -dot(ui, n)
+    t_j = m_j * -dot(uj, n)
     g -= dot(g, n) * n
     fsh = g
     fsh *= -inv_l  # shear force on j
     # relative velocity of the glue points (= of the contact points)
-    if dim == 3:
-        vrel -= cross3(S, n)
-    else:
-        vrel[0] += S * n[1]
-        vrel[1] -= S * n[0]
+    vrel[0] += S * n[1]
+    vrel[1] -= S * n[0]
     f_j = np.multiply(fn, n, out=f_out)
     np.subtract(fsh, f_j, out=f_j)
     # the glued pairs' Hertz contacts, from the overlap each was glued at (few touch: a subset)
@@ -136,19 +108,14 @@ def bond_pass(k, sl, d, L, vrel, S, f_out, ti_out, tj_out, tres_out):
         ti_out[...] = t_i
         tj_out[...] = t_j
     else:
-        cl = cross3(lever, n) if dim == 3 else lever[0] * n[1] - lever[1] * n[0]
+        cl = lever[0] * n[1] - lever[1] * n[0]
         np.add(t_i, c["ri"] * cl, out=ti_out)
         np.add(t_j, c["rj"] * cl, out=tj_out)
     # Tresca: largest shear stress over the cross-section
-    if dim == 3:
-        mb = np.sqrt(np.maximum(dot(m_i, m_i), dot(m_j, m_j)))
-    else:
-        mb = np.maximum(np.abs(m_i), np.abs(m_j))
+    mb = np.maximum(np.abs(m_i), np.abs(m_j))
     sigma = np.abs(fn) * c["inv_area"]
     sigma += mb * c["rb_I"]
     tau = np.sqrt(dot(fsh, fsh)) * c["inv_area"]
-    if dim == 3:
-        tau += np.abs(s) * c["rb_J"]
     sigma *= 0.5
     np.hypot(sigma, tau, out=tres_out)
     return virial, int(sel.size)
