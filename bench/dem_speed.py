@@ -116,7 +116,8 @@ def stage_profile(sim, steps=10):
     out = {}
     for (file, _, name), (_, _, tottime, cumtime, _) in st.items():
         if file.endswith(("_fast.py", "_beam.py", "_beam3.py", "_frames.py", "integrate.py", "neighbors.py")):
-            out[name] = out.get(name, 0.0) + tottime / steps
+            key = "bincount" if name == "<listcomp>" else name  # the kernel's scatter: one bincount a row
+            out[key] = out.get(key, 0.0) + tottime / steps
         elif name == "<method 'take' of 'numpy.ndarray' objects>":
             out["take"] = out.get("take", 0.0) + tottime / steps
         elif name.endswith(".c_einsum>") or (name == "bincount" and file.endswith("multiarray.py")):

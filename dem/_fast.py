@@ -296,9 +296,9 @@ class ForceKernel:
         frames = self._frames.current()
         scratch = np.empty((4, 3, min(CHUNK, nb))) if turn is not None else None
         gbuf = None
-        ends = np.empty((6, 2 * nb))  # [−f_j | f_j] and [t_i | t_j] side by side
-        f_i, f_j = ends[:3, :nb], ends[:3, nb:]
-        t_ij = ends[3:].reshape(3, 2, nb).transpose(1, 0, 2)  # (2, 3, B): torques on i, on j
+        f_j = np.empty((3, nb))  # force on j (−f_j on i)
+        ends = np.empty((3, 2 * nb))  # [t_i | t_j] side by side: one bincount per component
+        t_ij = ends.reshape(3, 2, nb).transpose(1, 0, 2)  # (2, 3, B): torques on i, on j
         tres = np.empty(nb)
         rate_col = None if rate is None else np.asarray(rate, dtype=float)[:, None]
         virial, contacts = np.zeros((3, 3)), 0
@@ -320,10 +320,15 @@ class ForceKernel:
             if rate_col is not None:
                 D[3:] += rate_col * D[:3]
             vir, touching = bond_pass3(self, sl, D, S, frames[:, :, sl], f_j[:, sl], t_ij[:, :, sl], tres[sl])
-            np.negative(f_j[:, sl], out=f_i[:, sl])
             virial += vir
             contacts += touching
-        return self._scatter_ends(ends), virial, tres, contacts
+        n = self.n
+        acc = np.empty((6, n))
+        for r in range(3):  # bincounts of f_j at j minus at i: no pass for −f_j
+            np.subtract(np.bincount(b.j, weights=f_j[r], minlength=n), np.bincount(b.i, weights=f_j[r], minlength=n),
+                        out=acc[r])
+        acc[3:] = self._scatter_ends(ends)
+        return acc, virial, tres, contacts
 
     def break_bonds(self, which):
         """Break the intact bonds selected by the mask ``which``; their pairs become contacts. Returns ids."""

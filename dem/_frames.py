@@ -64,20 +64,19 @@ def rotation_rows(W, dt, out=None):
     """
     phi = W * dt
     ang = np.sqrt(np.einsum("kn,kn->n", phi, phi))
-    k = phi / np.where(ang > 0, ang, 1.0)
+    k = phi
+    k /= np.where(ang > 0, ang, 1.0)  # the unit axes
     c, s = np.cos(ang), np.sin(ang)
-    oc = 1.0 - c
-    k0, k1, k2 = k
-    a0, a1, a2 = oc * k0, oc * k1, oc * k2
-    s0, s1, s2 = s * k0, s * k1, s * k2
     R = np.empty((9, W.shape[1])) if out is None else out
-    np.add(c, a0 * k0, out=R[0])
-    np.subtract(a0 * k1, s2, out=R[1])
-    np.add(a0 * k2, s1, out=R[2])
-    np.add(a1 * k0, s2, out=R[3])
-    np.add(c, a1 * k1, out=R[4])
-    np.subtract(a1 * k2, s0, out=R[5])
-    np.subtract(a2 * k0, s1, out=R[6])
-    np.add(a2 * k1, s0, out=R[7])
-    np.add(c, a2 * k2, out=R[8])
+    a = (1.0 - c) * k  # (1 − c) k, stacked
+    sk = np.multiply(-s, k)  # −sin θ k
+    np.multiply(a, k, out=R[0::4])  # the diagonal: c + (1 − c) k_r²
+    R[0::4] += c
+    # R[1] = kk − s k2, R[3] = kk + s k2; R[2] = kk + s k1, R[6] = kk − s k1; R[5] = kk − s k0,
+    # R[7] = kk + s k0, with kk = (1 − c) k_r k_q the symmetric part
+    for r, q, plus, minus in ((0, 1, 1, 3), (0, 2, 6, 2), (1, 2, 5, 7)):
+        kk = a[r] * k[q]
+        o = 3 - r - q
+        np.add(kk, sk[o], out=R[plus])
+        np.subtract(kk, sk[o], out=R[minus])
     return R
