@@ -177,7 +177,7 @@ def main(argv=None) -> int:
                    "numpy/LAMMPS (CPU)", "numpy/LAMMPS (wall)"], rows)
     body += "\n\nWhere the numpy step spends its CPU time (ms per step, cProfile self time):\n\n"
     keys = ["bond_pass", "bond_pass3", "cross3", "cross", "dot", "einsum", "_friction", "take", "bincount",
-            "_turn_frames", "turn_into", "turn_in_place", "rotation_rows", "compute", "_bonds3", "_refresh",
+            "turn_frames2", "turn_into", "turn_in_place", "rotation_rows", "compute", "_bonds3", "_refresh",
             "pair_pass", "kick", "needs_rebuild"]
     body += table(["dim"] + keys + ["total"],
                   [[f"{dim}D"] + [f"{1e3 * p.get(k, 0.0):.2f}" for k in keys] + [f"{1e3 * sum(p.values()):.1f}"]

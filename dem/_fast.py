@@ -8,10 +8,12 @@ holds the two to 1e-12):
 
 - state as ``(d, N)`` component rows: the simulation keeps its (N, d) arrays in
   Fortran order, whose transposes these are, so every pass runs over contiguous rows;
-- a glued pair's contact is computed in the bond pass (:mod:`dem._beam`) from the
+- a glued pair's contact is computed in the bond pass (:mod:`dem._beam` in 2D,
+  :mod:`dem._beam3` in 3D, with the frames stacked by :mod:`dem._frames`) from the
   bond's geometry and glue-point velocity; the contact list holds only the pairs
   not glued now (a bond that breaks joins it at once), each cut at its own reach
-  r_i + r_j − δ0 + skin, as LAMMPS' granular neighbour lists are;
+  r_i + r_j − δ0 + skin, as LAMMPS' granular neighbour lists are, sorted by their
+  gap at the rebuild so that a step looks only at those that can touch;
 - the periodic image of every bond and pair is an integer shift fixed at each
   neighbour rebuild: between rebuilds no separation moves by more than the skin,
   so the minimum image cannot change (checked; otherwise rounded every step);
@@ -24,7 +26,7 @@ import numpy as np
 
 from ._beam import bond_pass, dot, pair_pass
 from ._beam3 import bond_pass3
-from ._frames import Frames3, rotation_rows, turn_in_place
+from ._frames import Frames3, new_frames2, rotation_rows, turn_frames2, turn_in_place
 
 __all__ = ["ForceKernel"]
 
@@ -211,12 +213,12 @@ class ForceKernel:
             tres = np.empty(nb)
             rate_col = None if rate is None else np.asarray(rate, dtype=float)[:, None]
             turn, self._turn = self._turn, None
-            turned = _new_frames(b) if turn is not None else None
+            turned = new_frames2(b) if turn is not None else None
             # in slices that keep the pass's temporaries in cache
             for start in range(0, nb, CHUNK):
                 sl = slice(start, start + CHUNK)
                 if turn is not None:
-                    _turn_frames(b, sl, turn, turned)
+                    turn_frames2(b, sl, turn, turned)
                 i, j = b.i[sl], b.j[sl]
                 d = X.take(j, axis=1)
                 d -= X.take(i, axis=1)
@@ -384,31 +386,9 @@ class ForceKernel:
                 R_i, R_j = (turn.take(idx, axis=1).reshape(3, 3, -1) for idx in (b.i[sl], b.j[sl]))
                 turn_in_place(R_i, R_j, frames[:, :, sl], scratch[:, :, :R_i.shape[-1]])
             return
-        new = _new_frames(b)
+        new = new_frames2(b)
         for start in range(0, b.n_intact, CHUNK):
-            _turn_frames(b, slice(start, start + CHUNK), turn, new)
-
-
-def _new_frames(b):
-    """2D: empty (d, B) rows for the turned frames; each is installed (as its (B, d) Fortran view) at once,
-    and :func:`_turn_frames` fills it slice by slice from the old frames."""
-    out = {}
-    for name in ("ui", "uj"):
-        out[name] = (getattr(b, name).T, np.empty((b.dim, b.n_intact)))
-        setattr(b, name, out[name][1].T)
-    return out
-
-
-def _turn_frames(b, sl, R, new):
-    """Turn the 2D frames of the bonds ``sl`` by the particle rotations ``R`` ((2, N) cos, sin):
-    ``new[name] = (old rows, new rows)``, read from the old, written into the new (3D: dem._frames)."""
-    for name, idx in (("ui", b.i[sl]), ("uj", b.j[sl])):
-        u, out = new[name][0][:, sl], new[name][1][:, sl]
-        ce, se = R[0].take(idx), R[1].take(idx)
-        np.multiply(ce, u[0], out=out[0])
-        out[0] -= se * u[1]
-        np.multiply(se, u[0], out=out[1])
-        out[1] += ce * u[1]
+            turn_frames2(b, slice(start, start + CHUNK), turn, new)
 
 
 def _scatter(force, torque, i, j, f_j, t_i, t_j):

@@ -1,4 +1,4 @@
-"""The bond frames of a 3D kernel as one stacked block, and the particles' rotations as rows.
+"""The bond frames of the force kernel: 3D as one stacked block, the particles' rotations as rows; 2D turns.
 
 The four attached unit vectors of every bond (``ui``, ``uj``, ``pi``, ``pj``) live in one
 ``(4, 3, B)`` block ``[ui, uj, pi, pj]`` of component rows, and the :class:`~dem.bonds.Bonds`
@@ -80,3 +80,25 @@ def rotation_rows(W, dt, out=None):
         np.add(kk, sk[o], out=R[plus])
         np.subtract(kk, sk[o], out=R[minus])
     return R
+
+
+def new_frames2(b):
+    """2D: empty (d, B) rows for the turned frames; each is installed (as its (B, d) Fortran view) at once,
+    and :func:`turn_frames2` fills it slice by slice from the old frames."""
+    out = {}
+    for name in ("ui", "uj"):
+        out[name] = (getattr(b, name).T, np.empty((b.dim, b.n_intact)))
+        setattr(b, name, out[name][1].T)
+    return out
+
+
+def turn_frames2(b, sl, R, new):
+    """Turn the 2D frames of the bonds ``sl`` by the particle rotations ``R`` ((2, N) cos, sin):
+    ``new[name] = (old rows, new rows)``, read from the old, written into the new (3D: dem._frames)."""
+    for name, idx in (("ui", b.i[sl]), ("uj", b.j[sl])):
+        u, out = new[name][0][:, sl], new[name][1][:, sl]
+        ce, se = R[0].take(idx), R[1].take(idx)
+        np.multiply(ce, u[0], out=out[0])
+        out[0] -= se * u[1]
+        np.multiply(se, u[0], out=out[1])
+        out[1] += ce * u[1]
