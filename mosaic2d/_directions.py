@@ -44,13 +44,19 @@ def _node_table(bnode, n_nodes, width=8):
     return tab
 
 
-def _fit_directions(pixels, be, bnode, node_rc, w, dt, t, node_rad, ne):
+def _fit_directions(pixels, be, bnode, node_rc, w, dt, t, node_rad, ne, end_rc=None, end_rad=None):
     """Direction of each branch end: principal axis of its pixels in an annulus around the node.
 
     Each branch pixel belongs to the nearer of its branch's two end nodes, so a
     short branch is split in the middle. The principal axis does not depend on
     where inside the junction the node centre falls (Lee's skeleton pulls it
     towards the stem of a T), which keeps the two sides of a T straight.
+
+    ``end_rc`` / ``end_rad`` (per branch end, optional): the centre and reach of the junction
+    pixel cluster the branch leaves from, where the annulus is centred. A node merged from
+    several junctions (an X, a chain of crossings) is wide; an annulus around its centre would
+    cut a branch leaving from its far side in a few pixels. The returned means (mx, my) and
+    the fits' moment sums are relative to the node (``node_rc``) all the same.
     """
     B = be.size
     if B == 0:
@@ -68,19 +74,21 @@ def _fit_directions(pixels, be, bnode, node_rc, w, dt, t, node_rad, ne):
     b0, b1 = first[pe], second[pe]
     ok = b0 >= 0
     pr, pc, pe, b0, b1 = pr[ok], pc[ok], pe[ok], b0[ok], b1[ok]
-    c0 = node_rc[bnode[b0]]
+    erc = node_rc[bnode] if end_rc is None else end_rc
+    erad = node_rad[bnode] if end_rad is None else end_rad
+    c0 = erc[b0]
     d0 = np.hypot(pr - c0[:, 0], pc - c0[:, 1])
     d1 = np.full(d0.shape, np.inf)
     h1 = b1 >= 0
-    c1 = node_rc[bnode[b1[h1]]]
+    c1 = erc[b1[h1]]
     d1[h1] = np.hypot(pr[h1] - c1[:, 0], pc[h1] - c1[:, 1])
     lw = np.full(B, w)
     if dt is not None:
-        nr = np.clip(np.round(node_rc[bnode, 0]).astype(int), 0, dt.shape[0] - 1)
-        nc = np.clip(np.round(node_rc[bnode, 1]).astype(int), 0, dt.shape[1] - 1)
+        nr = np.clip(np.round(erc[:, 0]).astype(int), 0, dt.shape[0] - 1)
+        nc = np.clip(np.round(erc[:, 1]).astype(int), 0, dt.shape[1] - 1)
         lw = np.clip(2 * dt[nr, nc] - 1, 0.5 * w, 3 * w)
     # start fitting outside the junction: beyond the node's own pixels (a merged X is long)
-    r_in_b = np.maximum(t["fit_inner"] * lw, node_rad[bnode] + 0.5 * lw)
+    r_in_b = np.maximum(t["fit_inner"] * lw, erad + 0.5 * lw)
     r_out_b = r_in_b + t["fit_len"] * lw
     b1s = np.where(h1, b1, b0)
     rin0, rout0, rin1 = r_in_b[b0], r_out_b[b0], np.where(h1, r_in_b[b1s], 0.0)
@@ -93,7 +101,7 @@ def _fit_directions(pixels, be, bnode, node_rc, w, dt, t, node_rad, ne):
     side_all = np.where(near1, b1s, b0)
 
     def rel(b):
-        loc = node_rc[bnode[b]]
+        loc = erc[b]
         return pc - loc[:, 1], -(pr - loc[:, 0])  # y up
 
     x0, y0 = rel(b0)
@@ -103,7 +111,7 @@ def _fit_directions(pixels, be, bnode, node_rc, w, dt, t, node_rad, ne):
         f = lambda v: np.bincount(side, v, minlength=B)
         return f(np.ones(side.size)), f(x), f(y), f(x * x), f(x * y), f(y * y)
 
-    kb, kx, ky = _through_kinks(pr, pc, b0, b1s, h1, be, bnode, node_rc, r_in_b, r_out_b, first, second)
+    kb, kx, ky = _through_kinks(pr, pc, b0, b1s, h1, be, bnode, erc, r_in_b, r_out_b, first, second)
     ann = sums(np.concatenate([b0[use0], b1s[use1], kb]), np.concatenate([x0[use0], x1[use1], kx]),
                np.concatenate([y0[use0], y1[use1], ky]))
     xs, ys = np.where(near1, x1, x0), np.where(near1, y1, y0)
@@ -124,6 +132,12 @@ def _fit_directions(pixels, be, bnode, node_rc, w, dt, t, node_rad, ne):
     # with fewer than 2 pixels the axis is undefined: point at the pixels' mean
     few = n < 2
     theta = np.where(few, np.arctan2(my, mx), theta)
+    if end_rc is not None:  # the means and moment sums relative to the node from here on
+        dx, dy = erc[:, 1] - node_rc[bnode, 1], node_rc[bnode, 0] - erc[:, 0]  # y up
+        sxx, sxy, syy = sxx + 2 * dx * sx + n * dx * dx, sxy + dx * sy + dy * sx + n * dx * dy, \
+            syy + 2 * dy * sy + n * dy * dy
+        sx, sy = sx + n * dx, sy + n * dy
+        mx, my = np.where(n > 0, mx + dx, mx), np.where(n > 0, my + dy, my)
     # "short": fitted on fewer pixels than a few, or than half the fit length in crack widths
     short = n < np.maximum(DIR_TOL["short_px"], DIR_TOL["short_frac"] * t["fit_len"] * lw)
     theta = _anchor_short(theta, bnode, mx, my, short, DIR_TOL["anchor_reach"] * lw)
@@ -177,7 +191,7 @@ def _anchor_short(theta, bnode, mx, my, short, reach):
     return np.where(short, np.arctan2(vy, vx), theta)
 
 
-def _through_kinks(pr, pc, b0, b1, h1, be, bnode, node_rc, r_in, r_out, first, second):
+def _through_kinks(pr, pc, b0, b1, h1, be, bnode, erc, r_in, r_out, first, second):
     """Pixels that a branch end reaches through a kink: (branch end, x, y) rows to add to its fit.
 
     A node of two branches (a kink: what is left where a spur of a noisy crack was
@@ -202,7 +216,7 @@ def _through_kinks(pr, pc, b0, b1, h1, be, bnode, node_rc, r_in, r_out, first, s
             continue
         f, k = f[sel], end[sel]
         r, c = pr[sel], pc[sel]
-        cf, ck = node_rc[bnode[f]], node_rc[bnode[k]]
+        cf, ck = erc[f], erc[k]
         df = np.hypot(r - cf[:, 0], c - cf[:, 1])
         dk = np.hypot(r - ck[:, 0], c - ck[:, 1])
         use = (df >= r_in[f]) & (df <= r_out[f]) & (dk >= r_in[k])

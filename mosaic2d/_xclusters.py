@@ -303,11 +303,13 @@ def _collinear(asm, a, b, ea, eb, tol, max_offset):
     return (dev <= tol) & (offset <= max_offset)
 
 
-def _x_pairs(asm, cand, elen, wm, tol, ne, max_offset):
+def _x_pairs(asm, cand, elen, wm, slack, tol, ne, max_offset):
     """Short branches whose two junctions together form an X (see :func:`crack_graph`).
 
     The four outer branches must form two straight cracks crossing (opposite
-    branches straight within ``tol``), which the skeleton split into two junctions.
+    branches straight within ``tol``), which the skeleton split into two junctions
+    along the overlap of the two cracks: the joining branch is no longer than the
+    overlap ``wm / sin(α/2)`` of cracks crossing at the measured α less ``slack``.
     """
     bangle = asm["bangle"]
     out = np.zeros(ne, bool)
@@ -318,17 +320,21 @@ def _x_pairs(asm, cand, elen, wm, tol, ne, max_offset):
     ang = np.mod(bangle[ends], 2 * np.pi)
     o = np.argsort(ang, axis=1)
     ang, ends = np.take_along_axis(ang, o, axis=1), np.take_along_axis(ends, o, axis=1)
+    from_a = o < 2
     op = np.diff(np.hstack([ang, ang[:, :1] + 2 * np.pi]), axis=1)
+    # each straight crack runs through both junctions (one half at A, the other at B): two parallel
+    # cracks joined by a rung (a ladder of two T's) have each crack's halves at one junction
+    split_ok = (from_a[:, 0] != from_a[:, 2]) & (from_a[:, 1] != from_a[:, 3])
     # opposite outer branches straight, and their fitted lines coincide (the junction points of an
     # acute X lie on its bisector, off both cracks, so the lines, not the nodes, are compared):
     # two T's on the two sides of a crack have their stems parallel but apart
-    x = (np.abs(op[:, 0] + op[:, 1] - np.pi) <= tol) & (np.abs(op[:, 1] + op[:, 2] - np.pi) <= tol)
+    x = split_ok & (np.abs(op[:, 0] + op[:, 1] - np.pi) <= tol) & (np.abs(op[:, 1] + op[:, 2] - np.pi) <= tol)
     if "fit_mx" in asm:
         pts = fit_points(asm)[ends]
         u = np.stack([np.cos(ang), np.sin(ang)], axis=-1)
         x &= (line_offset(pts, u, 0, 2) <= max_offset) & (line_offset(pts, u, 1, 3) <= max_offset)
     alpha = np.clip(op.min(axis=1), 1e-3, np.pi / 2)
-    x &= elen[edges] <= wm / np.sin(alpha / 2) + 1
+    x &= elen[edges] <= wm / np.sin(np.maximum(alpha - slack, 0.05) / 2) + 1
     used = set()
     for k in np.flatnonzero(x)[np.argsort(elen[edges[x]], kind="stable")]:  # shortest first, once each
         if a[k] in used or b[k] in used:

@@ -37,6 +37,9 @@ GRAPH_TOL = {
     "spur": 1.5,      # tip branches shorter than spur·w (local width) are pruned
     "fit_inner": 0.5,  # branch direction fitted over pixels at distance fit_inner·w ...
     "fit_len": 3.0,   # ... to (fit_inner + fit_len)·w from the node
+    "x_slack": 3.0,   # ... and their joining branch is at most merge·w / sin((α − x_slack°)/2) + 1 px long
+                      # for cracks measured crossing at α (the overlap of cracks crossing at α is
+                      # w / sin(α/2); at a shallow crossing a few degrees' error in α is pixels of it)
     "x_tol": 0.5,     # two close junctions merge into an X when their outer branches are straight
                       # within x_tol·θ_straight (stricter than θ_straight: two close Y's rarely pass)
     "offset": 0.5,    # a straight crack runs through two close junctions when within offset·w + 1 px
@@ -182,7 +185,7 @@ def crack_graph(skel: np.ndarray, width: float, *, dt: np.ndarray | None = None,
     # candidate merges: junctions joined by a branch no longer than the overlap of two cracks
     # crossing at the smallest angle that still makes an X (θ_straight)
     x_min = np.radians(max(straight_tol, 10.0))
-    cand_len = t["merge"] * w / np.sin(x_min / 2) + 1
+    cand_len = t["merge"] * w / np.sin((x_min - np.radians(t["x_slack"])) / 2) + 1
     cand = (ncont == 2) & (elen <= cand_len)
     cand[0] = False
     # the X test needs directions only at the junctions of candidate branches: fit just their branches
@@ -199,7 +202,7 @@ def crack_graph(skel: np.ndarray, width: float, *, dt: np.ndarray | None = None,
     # merge a pair of junctions only where its four outer branches look like two straight cracks
     # crossing (an X) and the branch joining them is no longer than the overlap of cracks crossing
     # at the measured angle; otherwise they are separate close junctions (two Y's, two T's)
-    short2 = _x_pairs(first, cand, elen, w * t["merge"], np.radians(t["x_tol"] * straight_tol), ne,
+    short2 = _x_pairs(first, cand, elen, w * t["merge"], np.radians(t["x_slack"]), np.radians(t["x_tol"] * straight_tol), ne,
                       t["offset"] * w + 1)
     n_pairs = int(short2.sum())
     # chains and hubs of close junctions whose outer branches pair into straight cracks crossing at
@@ -293,15 +296,24 @@ def _assemble(topo, merge_edges, w, dt, t, H, W, cand_len, final=True, fit_edges
     ke = cje.astype(np.int64)
     kn = node_of_j[cjj]
     keep = ~internal[ke] & (ke > 0)
-    key = np.unique(ke[keep] * (ng + nt + 1) + kn[keep])
+    key, first_c = np.unique(ke[keep] * (ng + nt + 1) + kn[keep], return_index=True)
     be = np.concatenate([key // (ng + nt + 1), te])
     bnode = np.concatenate([key % (ng + nt + 1), ng + np.arange(nt)])
+    # each end's fit is centred on the junction pixel cluster it leaves from, not on the centre
+    # of a node merged from several (see _fit_directions)
+    jcnt = np.maximum(np.bincount(jl, minlength=nj), 1)
+    jcen = np.column_stack([np.bincount(jl, jr, minlength=nj), np.bincount(jl, jc, minlength=nj)]) / jcnt[:, None]
+    jrad = np.zeros(nj)
+    np.maximum.at(jrad, jl, np.hypot(jr - jcen[jl, 0], jc - jcen[jl, 1]))
+    ej = cjj[keep][first_c]
+    end_rc = np.vstack([jcen[ej], np.column_stack([tr, tc]).astype(float)])
+    end_rad = np.concatenate([jrad[ej], np.zeros(nt)])
     o = np.argsort(be, kind="stable")
-    be, bnode = be[o], bnode[o]
+    be, bnode, end_rc, end_rad = be[o], bnode[o], end_rc[o], end_rad[o]
     node_rad = np.concatenate([grad[:ng], np.zeros(nt)])
     use = ~inl if fit_edges is None else ~inl & fit_edges[el]
     bangle, mx, my, npx = _fit_directions((er[use], ec[use], el[use]), be, bnode, node_rc, w, dt, t,
-                                          node_rad, ne)
+                                          node_rad, ne, end_rc=end_rc, end_rad=end_rad)
     # a branch too short to fit (a few pixels): its direction is the chord between its two nodes,
     # placed where the fitted lines of their other branches meet
     cntb = np.bincount(be, minlength=ne)
