@@ -75,7 +75,7 @@ def cell_table(labels: np.ndarray, n_cells: int, skel: np.ndarray | None = None,
 
 
 def wedge_cells(labels: np.ndarray, node_rc, branch_node, branch_angle, *, max_dist: float,
-                radius=None) -> np.ndarray:
+                radius=None, crack_width: float | None = None, node_reach=None) -> np.ndarray:
     """The cell counter-clockwise of every branch end: the cell in the wedge it opens.
 
     Pixels on circles of ``radius`` and 1.5·``radius`` around the node (per node,
@@ -83,7 +83,13 @@ def wedge_cells(labels: np.ndarray, node_rc, branch_node, branch_angle, *, max_d
     in (away from its two bounding branches), off-image samples voting "outside".
     Where no sample decides, step along the wedge's bisector from the node: the
     first cell pixel met names the cell. Off the image (or nothing within
-    ``max_dist``) gives -1.
+    ``max_dist``) gives -1. With ``crack_width`` w, the walk in a narrow wedge of opening β
+    reaches on to w / sin(β/2) + w: two cracks meeting at β stay merged out to about
+    w / (2 sin(β/2)), where the cell between them begins (a shallow crossing). ``node_reach``
+    (per node, optional: how far the node's own skeleton pixels reach) starts the walk of a
+    wedge narrower than 30° there, without a vote: in a node merged from the two junctions
+    of a shallow crossing the merged stretch of crack runs along the narrow wedges' bisector,
+    with the wide wedges' cells on either side of it.
 
     Returns
     -------
@@ -97,30 +103,56 @@ def wedge_cells(labels: np.ndarray, node_rc, branch_node, branch_angle, *, max_d
     start = np.mod(np.asarray(branch_angle, float)[first], 2 * np.pi)
     res = np.full(first.size, -1, dtype=np.int64)
     todo = np.ones(first.size, bool)
+    narrow = np.zeros(first.size, bool) if node_reach is None else opening < np.radians(30)
     if radius is not None:
         voted, has = _vote(labels, node_rc, wnode, start, opening,
                            np.broadcast_to(np.asarray(radius, float), (len(node_rc),)))
+        has &= ~narrow
         res[has] = voted[has]
         todo = ~has
     if todo.any():  # the bisector walk, where no vote decided
-        res[todo] = _bisector(labels, node_rc[wnode[todo]], start[todo] + opening[todo] / 2, max_dist)
+        reach = np.full(int(todo.sum()), float(max_dist))
+        if crack_width is not None:
+            far = crack_width / np.sin(np.clip(opening[todo], 0.05, np.pi) / 2) + crack_width
+            reach = np.maximum(reach, np.minimum(far, 20 * crack_width))
+        first_step = np.ones(int(todo.sum()))
+        if node_reach is not None:
+            own = np.asarray(node_reach, float)[wnode[todo]]
+            first_step = np.where(narrow[todo], np.maximum(own, 1.0), 1.0)
+            reach = np.where(narrow[todo], reach + first_step, reach)
+        res[todo] = _bisector(labels, node_rc[wnode[todo]], start[todo] + opening[todo] / 2, reach,
+                              first_step, 2 * (crack_width or 3.0))
     out[first] = res
     return out
 
 
-def _bisector(labels, rc, theta, max_dist):
+def _bisector(labels, rc, theta, max_dist, first_step=1.0, window_len=6.0):
     H, W = labels.shape
-    steps = np.arange(1.0, max(2.0, max_dist) + 1e-9, 0.5)
+    max_dist = np.broadcast_to(np.asarray(max_dist, float), theta.shape)
+    first_step = np.broadcast_to(np.asarray(first_step, float), theta.shape)
+    steps = np.arange(1.0, max(2.0, float(max_dist.max(initial=0.0))) + 1e-9, 0.5)
     rr = np.round(rc[:, 0][:, None] - steps[None, :] * np.sin(theta)[:, None]).astype(np.int64)
     cc = np.round(rc[:, 1][:, None] + steps[None, :] * np.cos(theta)[:, None]).astype(np.int64)
     inside = (rr >= 0) & (rr < H) & (cc >= 0) & (cc < W)
+    # beyond a wedge's own reach: as if off the image (nothing found: -1)
+    inside &= steps[None, :] <= np.maximum(max_dist, 2.0)[:, None]
+    lab_skip = steps[None, :] < first_step[:, None]  # inside the node's own stretch: not looked at
     lab = np.where(inside, labels[np.clip(rr, 0, H - 1), np.clip(cc, 0, W - 1)], -1)
     # the first step that is off the image or on a cell decides
-    hit = lab != 0
+    hit = (lab != 0) & ~lab_skip
     k = np.argmax(hit, axis=1)
     got = hit[np.arange(k.size), k]
     val = lab[np.arange(k.size), k]
-    return np.where(got & (val > 0), val - 1, -1)
+    out = np.where(got & (val > 0), val - 1, -1)
+    # a walk started beyond a merged node's own stretch may first cross a pixel pocket of a
+    # neighbouring cell left by the junction there: the majority over the next window decides
+    window = np.flatnonzero(first_step > 1.0)
+    for i in window:
+        sel = ~lab_skip[i] & (steps <= first_step[i] + window_len) & (lab[i] > 0)
+        if sel.any():
+            vals, cnt = np.unique(lab[i][sel], return_counts=True)
+            out[i] = vals[np.argmax(cnt)] - 1
+    return out
 
 
 def _vote(labels, node_rc, wnode, start, opening, radius, n_samples: int = 36):

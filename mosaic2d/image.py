@@ -289,7 +289,8 @@ def analyze_mask(mask, *, straight_tol: float = DEFAULT_STRAIGHT_TOL, mode: str 
     probe = (GRAPH_TOL["fit_inner"] + fit_len) * wid + 2 * wid + 3
     # vote on circles a little beyond the junction's own pixels
     vote_r = np.clip(g.node_rad + 0.75 * wid + 1, 2.0, 4 * wid + 2)
-    bcell = wedge_cells(labels, g.node_px, g.branch_node, g.branch_angle, max_dist=probe, radius=vote_r)
+    bcell = wedge_cells(labels, g.node_px, g.branch_node, g.branch_angle, max_dist=probe, radius=vote_r,
+                        crack_width=wid, node_reach=g.node_rad)
     bnode, bangle, bcell, n_dangling = _drop_dangling(g.branch_node, g.branch_angle, bcell, len(g.node_rc))
     g.stats["dangling_branches"] = n_dangling
     H = m.shape[0]

@@ -40,6 +40,8 @@ GRAPH_TOL = {
     "x_slack": 3.0,   # ... and their joining branch is at most merge·w / sin((α − x_slack°)/2) + 1 px long
                       # for cracks measured crossing at α (the overlap of cracks crossing at α is
                       # w / sin(α/2); at a shallow crossing a few degrees' error in α is pixels of it)
+    "x_shallow": 8.0,  # ... down to crossings at x_shallow° (degrees) when the joining branch is wide:
+    "x_wide": 1.25,    # its mean width at least x_wide·w (where two cracks overlap)
     "x_tol": 0.5,     # two close junctions merge into an X when their outer branches are straight
                       # within x_tol·θ_straight (stricter than θ_straight: two close Y's rarely pass)
     "offset": 0.5,    # a straight crack runs through two close junctions when within offset·w + 1 px
@@ -187,6 +189,13 @@ def crack_graph(skel: np.ndarray, width: float, *, dt: np.ndarray | None = None,
     x_min = np.radians(max(straight_tol, 10.0))
     cand_len = t["merge"] * w / np.sin((x_min - np.radians(t["x_slack"])) / 2) + 1
     cand = (ncont == 2) & (elen <= cand_len)
+    if dt is not None:
+        # shallow crossings (under θ_straight, down to x_shallow): the two cracks overlap along
+        # w / sin(α/2), a stretch of crack up to twice as wide as the others (1.5 w on average),
+        # with a junction at each end; only such wide branches are candidates beyond cand_len
+        long_len = t["merge"] * w / np.sin(np.radians(t["x_shallow"]) / 2) + 1
+        mean_w = np.bincount(el, 2 * dt[er, ec] - 1, minlength=ne) / np.maximum(elen, 1)
+        cand |= (ncont == 2) & (elen <= long_len) & (mean_w >= t["x_wide"] * w)
     cand[0] = False
     # the X test needs directions only at the junctions of candidate branches: fit just their branches
     near_cand = np.zeros(nj, bool)
