@@ -30,6 +30,9 @@ from ._junctions import fit_points, line_offset
 
 #: Clusters with more outer branches than this are left alone (four straight cracks at one point).
 MAX_OUTER = 8
+#: The skeleton's junctions of an X lie up to X_LEN times the overlap w / sin(α/2) apart (measured on
+#: rendered crossings at 14-40°: 1.0-1.1 times).
+X_LEN = 1.15
 
 
 def _matchings(k):
@@ -333,8 +336,13 @@ def _x_pairs(asm, cand, elen, wm, slack, tol, ne, max_offset):
         pts = fit_points(asm)[ends]
         u = np.stack([np.cos(ang), np.sin(ang)], axis=-1)
         x &= (line_offset(pts, u, 0, 2) <= max_offset) & (line_offset(pts, u, 1, 3) <= max_offset)
-    alpha = np.clip(op.min(axis=1), 1e-3, np.pi / 2)
-    x &= elen[edges] <= wm / np.sin(np.maximum(alpha - slack, 0.05) / 2) + 1
+    # the crossing angle of the two cracks, each the mean direction of its two halves (one fitted
+    # at each junction: at a shallow crossing one half's fit bends towards its junction)
+    c02 = np.angle(np.exp(1j * ang[:, 0]) + np.exp(1j * (ang[:, 2] - np.pi)))
+    c13 = np.angle(np.exp(1j * ang[:, 1]) + np.exp(1j * (ang[:, 3] - np.pi)))
+    alpha = np.abs(np.angle(np.exp(2j * (c13 - c02)))) / 2
+    alpha = np.clip(alpha, 1e-3, np.pi / 2)
+    x &= elen[edges] <= X_LEN * wm / np.sin(np.maximum(alpha - slack, 0.05) / 2) + 1
     used = set()
     for k in np.flatnonzero(x)[np.argsort(elen[edges[x]], kind="stable")]:  # shortest first, once each
         if a[k] in used or b[k] in used:
