@@ -21,6 +21,8 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 from _results import table, update_section  # noqa: E402
 
 NOISY = dict(blur=1.0, noise=0.05, texture=0.08, uneven=0.5)
+#: (mosaic, px/unit) whose node-by-node diagnosis is tabulated
+DIAG = {("Poisson lines", 700), ("Poisson lines", 1400), ("breakup", 450)}
 
 
 def mean_edge(syn) -> float:
@@ -89,27 +91,81 @@ def resolvable(syn, px: float, w: float = 3.0) -> list:
     return [int(inner.sum()), covered, int((~fr).sum()), int((near & ~fr).sum()), int(((edge < 3 * w) & ~fr).sum())]
 
 
+def node_by_node(syn, px: float, res, w: float = 3.0, radius: float = 8.0):
+    """Truth nodes against image nodes: how each interior truth vertex was read.
+
+    Each interior image node is given to the nearest truth vertex within ``radius`` px (else it is
+    "extra"); each interior truth vertex is then read as nothing, one node (with the right n or
+    not) or several nodes, and is "close" when another vertex lies within 4 crack widths. Returns
+    rows (class, truth vertices, their corners, image nodes, their corners, effect on n̄ in units of
+    1/N: corners gained minus n̄·nodes gained, with n̄ = 4 for lines) and the truth-n → image-n counts.
+    """
+    from collections import Counter, defaultdict
+
+    import numpy as np
+    from scipy.spatial import cKDTree
+
+    t = syn.truth().nodes
+    sel = t["is_node"]
+    txy = np.column_stack([t["x"], t["y"]])[sel] * px - 0.5
+    tn, tfr = t["n"][sel], t["frame"][sel]
+    mi = res.mosaic.nodes
+    s2 = mi["is_node"] & ~mi["frame"]
+    ixy, i_n = np.column_stack([mi["x"], mi["y"]])[s2], mi["n"][s2]
+    d, j = cKDTree(txy).query(ixy)
+    own = defaultdict(list)
+    for k in range(len(ixy)):
+        own[int(j[k]) if d[k] <= radius else -1].append(k)
+    near = cKDTree(txy).query(txy, k=2)[0][:, 1] < 4 * w
+    rows, pairs = defaultdict(lambda: [0, 0, 0, 0]), Counter()
+    for v in np.flatnonzero(~tfr):
+        got = own.get(int(v), [])
+        if not got:
+            cls = "none (read with a neighbour)"
+        elif len(got) == 1:
+            cls = "one node, right n" if i_n[got[0]] == tn[v] else "one node, wrong n"
+        else:
+            cls = f"{len(got)} nodes (split)"
+        r = rows[("close" if near[v] else "isolated", cls)]
+        r[0] += 1
+        r[1] += int(tn[v])
+        r[2] += len(got)
+        r[3] += int(sum(i_n[g] for g in got))
+        pairs[(int(tn[v]), str(int(i_n[got[0]])) if len(got) == 1 else "none" if not got else f"{len(got)} nodes")] += 1
+    ex = own.get(-1, [])
+    rows[("-", "extra image node")] = [0, 0, len(ex), int(sum(i_n[g] for g in ex))]
+    nbar = float(np.mean(tn[~tfr]))  # n̄ of the truth: the share of Δn̄ is (corners − n̄·nodes) / N
+    out = [[a, b, r[0], r[1], r[2], r[3], round((r[3] - r[1]) - nbar * (r[2] - r[0]), 1)]
+           for (a, b), r in sorted(rows.items())]
+    return out, pairs
+
+
 def main() -> None:
     from mosaic2d.image import analyze_image
     from mosaic2d.synthetic import breakup, poisson_lines, render, voronoi
 
     models = [("Voronoi", voronoi(150, rng=3)), ("Poisson lines", poisson_lines(28, rng=3)),
               ("breakup", breakup(150, rng=3))]
-    rows, res_rows = [], []
+    rows, res_rows, diag = [], [], {}
     for name, syn in models:
         truth = syn.truth().report()
         edge = mean_edge(syn)
-        for px in (300, 450, 700):
+        # lines: also at ~95 px per mean edge, where the raster resolves 90-95% of the cells (the
+        # inradius of a typical Poisson cell is exponential with mean ≈ mean edge / π)
+        for px in (300, 450, 700) + ((1400,) if name == "Poisson lines" else ()):
             res_rows.append([name, px] + resolvable(syn, px))
             soft = contracted_truth(syn, 3.0 / px).report()  # edges under the 3 px crack width contracted
             for cond, kw in (("clean", {}), ("noisy", NOISY)):
                 img = render(syn, px_per_unit=px, line_width=3, rng=0, **kw)
                 for preset in ("fast", "balanced", "accurate"):
-                    if preset != "balanced" and cond == "noisy":
+                    if preset != "balanced" and (cond == "noisy" or px > 700):
                         continue
                     t0 = time.perf_counter()
-                    r = analyze_image(img, preset=preset).report(bootstrap=0)
+                    res = analyze_image(img, preset=preset)
+                    r = res.report(bootstrap=0)
                     dt = time.perf_counter() - t0
+                    if preset == "balanced" and cond == "clean" and (name, px) in DIAG:
+                        diag[(name, px)] = node_by_node(syn, px, res)
                     rows.append([name, px, round(edge * px, 1), cond, preset, truth.n_cells,
                                  round(r.n_mean - truth.n_mean, 3), round(r.v_mean - truth.v_mean, 3),
                                  round(r.p - truth.p, 3),
@@ -117,6 +173,24 @@ def main() -> None:
                                  round(r.n_mean - soft.n_mean, 3), round(r.v_mean - soft.v_mean, 3),
                                  round(r.p - soft.p, 3), round(dt, 3)])
                     print(rows[-1])
+    # other Poisson-line draws at ~95 px per edge (the bench's draw, seed 3, is rich in near-coincident
+    # crossings: 14 of its 126 interior cells stay covered even there)
+    seeds_rows = []
+    for seed in (5, 7, 11):
+        syn = poisson_lines(28, rng=seed)
+        truth = syn.truth().report()
+        fl = resolvable(syn, 1400)
+        r = analyze_image(render(syn, px_per_unit=1400, line_width=3, rng=0)).report(bootstrap=0)
+        seeds_rows.append([seed, round(mean_edge(syn) * 1400, 1), truth.n_cells, fl[1],
+                           round(r.n_mean - truth.n_mean, 3), round(r.v_mean - truth.v_mean, 3),
+                           round(r.p - truth.p, 3), f"{100 * (r.n_cells - truth.n_cells) / truth.n_cells:+.1f}%"])
+        print(seeds_rows[-1])
+    node_tabs = ""
+    for (name, px), (tab, pairs) in sorted(diag.items()):
+        node_tabs += (f"\n\n{name} node by node at {px} px/unit (clean, balanced; interior truth n → image n: "
+                      + ", ".join(f"{a} → {b}: {c}" for (a, b), c in sorted(pairs.items()))
+                      + "):\n\n" + table(["vertices", "read as", "truth vertices", "their corners", "image nodes",
+                                           "their corners", "effect on N·n̄"], tab))
     body = ("## Image accuracy vs scale and preset (bench/image_accuracy.py)\n\n"
             "Errors (image − exact truth from the geometry) on interior n̄, v̄, p and the interior cell "
             "count; 3 px cracks; `noisy` adds texture, uneven light, blur σ = 1 px and noise σ = 0.05. "
@@ -132,7 +206,14 @@ def main() -> None:
             "count), interior nodes closer than 3 crack widths to another vertex, and interior nodes within "
             "3 crack widths of the frame (their cracks merge with the frame line).\n\n"
             + table(["mosaic", "px/unit", "interior cells", "covered by cracks", "interior nodes",
-                     "< 3w from a vertex", "< 3w from the frame"], res_rows))
+                     "< 3w from a vertex", "< 3w from the frame"], res_rows)
+            + "\n\nPoisson lines of other seeds at 1400 px/unit (clean, balanced):\n\n"
+            + table(["seed", "px per mean edge", "truth cells", "covered by cracks", "Δn̄", "Δv̄", "Δp", "Δcells"],
+                    seeds_rows)
+            + node_tabs
+            + "\n\nNode by node: each interior image node goes to the nearest exact vertex within 8 px "
+            "(else 'extra'); a vertex is 'close' with another within 4 crack widths. 'effect on N·n̄' = "
+            "corners gained − n̄ × nodes gained: the class's share of Δn̄ times the number of nodes.")
     update_section("image_accuracy", body)
 
 
