@@ -33,6 +33,9 @@ MAX_OUTER = 8
 #: The skeleton's junctions of an X lie up to X_LEN times the overlap w / sin(α/2) apart (measured on
 #: rendered crossings at 14-40°: 1.0-1.1 times).
 X_LEN = 1.15
+#: Two junctions lie on one crack when the edge between them deviates from it by at most the
+#: tolerance angle, give or take BAR_SLACK pixels.
+BAR_SLACK = 1.0
 
 
 def _matchings(k):
@@ -303,7 +306,10 @@ def _collinear(asm, a, b, ea, eb, tol, max_offset):
     d_r, d_c = rc[b, 0] - rc[a, 0], rc[b, 1] - rc[a, 1]
     th = bangle[ea]
     offset = np.abs(d_c * np.sin(th) + d_r * np.cos(th))  # |AB × u|, y up
-    return (dev <= tol) & (offset <= max_offset)
+    # B on A's line: within max_offset, and the edge AB along it within tol (plus a pixel): two Y's
+    # a few pixels apart whose outer branches happen to be anti-parallel are not one crack
+    along = np.hypot(d_r, d_c) * np.sin(tol) + BAR_SLACK
+    return (dev <= tol) & (offset <= np.minimum(max_offset, along))
 
 
 def _x_pairs(asm, cand, elen, wm, slack, tol, ne, max_offset):
@@ -380,11 +386,19 @@ def _pair_outer(asm, cand, ne):
 
 
 def _bar_pairs(asm, cand, ne, tol, max_offset):
-    """Give the joining branch of two close junctions the direction of a straight crack through both.
+    """Two close junctions on one straight crack: their joining branch takes the crack's direction.
 
-    The two outer branches must be anti-parallel within ``tol`` and on one line: the
-    junctions lie within ``max_offset`` pixels of it (parallel branches of two Y's do not).
+    One outer branch of each (A's ``ia``, B's ``ib``) must be anti-parallel within ``tol``, their
+    fitted lines within ``max_offset`` pixels of each other, and the edge between the two junctions
+    along that line (see :func:`_collinear`). The junctions are first placed where the crack's line
+    meets the junction's other outer branch (the stem of a T) when they cross at 30° or more: Lee's
+    skeleton pulls the junction of a T a pixel or two towards its stem, so two T's on the two sides
+    of a crack a few pixels apart would otherwise sit off the crack on either side and read as Y's;
+    the short joining branch itself tells little. Accepted pairs keep those positions.
+    Returns the new branch angles and the number of pairs (``asm["node_rc"]`` updated in place).
     """
+    from ._junctions import _meet
+
     bangle = asm["bangle"].copy()
     edges, i0, i1, a, b, oa, ob = _pair_outer(asm, cand, ne)
     if edges.size == 0:
@@ -393,9 +407,25 @@ def _bar_pairs(asm, cand, ne, tol, max_offset):
     dev = np.stack([np.abs(np.angle(np.exp(1j * (bangle[oa[:, i]] - bangle[ob[:, j]] - np.pi))))
                     for i in (0, 1) for j in (0, 1)], axis=1)
     k = np.argmin(dev, axis=1)
-    ia = oa[np.arange(k.size), k // 2]
-    ib = ob[np.arange(k.size), k % 2]
-    ok = _collinear(asm, a, b, ia, ib, tol, max_offset)
+    rows = np.arange(k.size)
+    ia, ib = oa[rows, k // 2], ob[rows, k % 2]
+    sa, sb = oa[rows, 1 - k // 2], ob[rows, 1 - k % 2]       # the other outer branches (stems)
+    rc = asm["node_rc"]
+    moved = rc.copy()
+    if "fit_mx" in asm:
+        fit = fit_points(asm)                                  # (x, y) = (col, -row)
+        u = lambda e: np.column_stack([np.cos(bangle[e]), np.sin(bangle[e])])
+        lines = line_offset(np.stack([fit[ia], fit[ib]], axis=1), np.stack([u(ia), -u(ia)], axis=1), 0, 1)
+        for node, crack, stem in ((a, ia, sa), (b, ib, sb)):
+            crossing = np.abs(u(crack)[:, 0] * u(stem)[:, 1] - u(crack)[:, 1] * u(stem)[:, 0]) >= 0.5
+            p = _meet(fit[crack], u(crack), fit[stem], u(stem))
+            new = np.column_stack([-p[:, 1], p[:, 0]])
+            near = np.hypot(*(new - rc[node]).T) <= asm["node_rad"][node] + max_offset
+            use = crossing & np.isfinite(new).all(axis=1) & near & (lines <= max_offset)
+            moved[node[use]] = new[use]
+    ok = _collinear({**asm, "node_rc": moved}, a, b, ia, ib, tol, max_offset)
     bangle[i0[ok]] = bangle[ib[ok]]   # at A, towards B: along the crack as it leaves B
     bangle[i1[ok]] = bangle[ia[ok]]
+    for node in (a, b):
+        rc[node[ok]] = moved[node[ok]]
     return bangle, int(ok.sum())

@@ -64,10 +64,12 @@ def test_two_parallel_cracks_joined_by_a_rung_stay_two_ts(rung, slant):
     assert sorted(np.round(xy[:, 1] - 50).tolist()) == pytest.approx([-rung / 2, rung / 2], abs=2)
 
 
-@pytest.mark.parametrize("offset", [7, 10])
+@pytest.mark.parametrize("offset", [3, 4, 5, 7, 10])
 def test_two_ts_on_the_two_sides_of_a_crack_stay_two_ts(offset):
-    # stems up and down from one straight crack, ``offset`` px apart along it (more than 2w: at 3-6 px
-    # the joining branch is too short to tell its direction, and both read as Y's; docs/images.md)
+    # stems up and down from one straight crack, ``offset`` px apart along it (more than 0.5 w + 1 px).
+    # The joining branch is too short to tell its own direction, and Lee's skeleton pulls each
+    # junction towards its stem, off the crack: placed where crack and stem lines meet, both
+    # junctions lie on the crack, which then runs through both (two T's, not two Y's)
     x0, x1 = 0.5 - offset / 2 / PX, 0.5 + offset / 2 / PX
     syn = _from_lines([_line((0.5, 0.5), 0), np.array([[x0, 0.5], [x0, 2.5]]), np.array([[x1, 0.5], [x1, -1.5]])],
                       1, 1)
