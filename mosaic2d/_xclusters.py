@@ -215,6 +215,14 @@ def line_clusters(asm, cand, ne, *, tol, max_offset, w, link_len):
     g = coo_matrix((np.ones(edges.size), (a, b)), shape=(nn, nn))
     _, comp = connected_components(g, directed=False)
     size = np.bincount(comp, minlength=nn)
+    # a longer branch with both ends in one cluster closes a loop around a cell: it is a piece of
+    # crack between two of its crossings, not a pair of outer branches
+    two = np.flatnonzero((cnt == 2) & (np.arange(ne) > 0))
+    ea, eb = bnode[st[two]], bnode[st[two] + 1]
+    loop = (ea != eb) & (comp[ea] == comp[eb]) & (size[comp[ea]] >= 2)
+    loop[loop] &= ~np.isin(two[loop], edges)
+    if loop.any():
+        edges, a, b = np.concatenate([edges, two[loop]]), np.concatenate([a, ea[loop]]), np.concatenate([b, eb[loop]])
     link = np.zeros(ne, bool)
     link[edges] = True
     n_links = np.bincount(comp[a], minlength=nn)

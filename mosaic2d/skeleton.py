@@ -47,6 +47,7 @@ GRAPH_TOL = {
     "offset": 0.5,    # a straight crack runs through two close junctions when within offset·w + 1 px
     "x_cluster": 1.0,  # one four-branch junction cluster is an X when opposite branches are straight
                        # within x_cluster·θ_straight and their fitted lines within offset·w + 1 px
+    "x_link_far": 3.5,  # ... first tried with links up to x_link_far·w + 2 px (chains of crossings)
     "x_link": 2.5,    # junctions joined by branches of at most x_link·w + 2 px form a cluster: one node
                       # when its outer branches pair into straight cracks crossing at one point
 }
@@ -216,8 +217,17 @@ def crack_graph(skel: np.ndarray, width: float, *, dt: np.ndarray | None = None,
     n_pairs = int(short2.sum())
     # chains and hubs of close junctions whose outer branches pair into straight cracks crossing at
     # one point: one node (acute crossings, three cracks crossing about one point)
-    xcl, n_xcl, arrangements = line_clusters(first, cand, ne, tol=np.radians(t["x_tol"] * straight_tol),
-                               max_offset=t["offset"] * w + 1, w=w, link_len=t["x_link"] * w + 2)
+    kw = dict(tol=np.radians(t["x_tol"] * straight_tol), max_offset=t["offset"] * w + 1, w=w)
+    xcl, n_xcl, arrangements = line_clusters(first, cand, ne, link_len=t["x_link_far"] * w + 2,
+                                             **kw)
+    # where the wider clusters (chains of crossings a few crack widths apart) fail, the tighter ones
+    # may still be crossings: tested again with the shorter links, away from the accepted clusters
+    be1, bn1 = first["be"], first["bnode"]
+    covered = np.zeros(len(first["node_rc"]), bool)
+    covered[bn1[xcl[be1]]] = True
+    free = cand & (np.bincount(be1[covered[bn1]], minlength=ne) == 0)
+    xcl2, n_xcl2, arr2 = line_clusters(first, free, ne, link_len=t["x_link"] * w + 2, **kw)
+    xcl, n_xcl, arrangements = xcl | xcl2, n_xcl + n_xcl2, arrangements + arr2
     res = _assemble(topo, short2 | xcl, w, dt, t, H, W, cand_len)
     # close junctions left apart: where one outer branch of each lies on one straight crack, that
     # crack runs through both (two T's on its sides); their joining branch takes its direction
