@@ -126,3 +126,17 @@ def test_a_branch_of_a_merged_node_is_fitted_around_its_own_junction():
     assert n0[0] < DIR_TOL["short_px"] <= 8 <= n[0]
     assert np.degrees(theta[0]) == pytest.approx(90.0, abs=1e-6)
     assert mx[0] == pytest.approx(-8.0)               # x of the fitted pixels relative to the node
+
+
+@pytest.mark.parametrize("a1, a2, gap", [(136.5, 98.3, 11), (136.5, 98.3, 13), (136.5, 98.3, 17), (60, 100, 11),
+                                         (60, 100, 13), (130, 70, 15), (50, 120, 15), (50, 120, 17)])
+def test_three_cracks_around_a_resolved_triangle_are_three_x_nodes(a1, a2, gap):
+    # a crack crossed ``gap`` px apart by two others that meet below it: a triangle of 11-17 px sides
+    # that survives the 3 px cracks. Its junctions are joined by branches of up to 3.5 crack widths,
+    # and the triangle's third side, longer still, closes a loop inside the cluster: one X node at each
+    # crossing, the sides between them hidden edges along the cracks
+    p = np.array([0.5, 0.5])
+    syn = _from_lines([_line(p, 0, 3.0), _line(p, a1, 3.0), _line(p + [gap / PX, 0], a2, 3.0)], 1, 1)
+    assert _truth(syn) == (["X", "X", "X"], [4, 4, 4])
+    kinds, n, _ = _interior(syn)
+    assert kinds == ["X", "X", "X"] and n == [4, 4, 4]
