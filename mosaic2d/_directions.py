@@ -29,9 +29,6 @@ DIR_TOL = {
     "pair_gate": 2.0,
     "pair_chi2": 6.0,
     "pixel_var": 1.0 / 12,
-    # a junction with a short branch is placed where its two well-fitted lines meet when they cross
-    # at an angle whose sine is at least tee_sin (70°: the stem of a T; see _refine_nodes)
-    "tee_sin": 0.94,
 }
 
 
@@ -299,12 +296,6 @@ def _refine_nodes(node_rc, bnode, theta, mx, my, n, fitted, n_junctions, limit):
     Lee's skeleton pulls a junction's pixels towards the stem of a T; the lines
     of the branches meet where the cracks really meet. Nodes whose lines are
     nearly parallel, and shifts beyond ``limit`` pixels, keep the pixel centroid.
-    A junction with a short branch (fewer than ``short_px`` fit pixels, or a chord:
-    the branch to a junction a few pixels away, whose line is a guess) and two
-    well-fitted lines crossing at 70° or more (``tee_sin``: a T's crack and stem)
-    is placed where those two meet: two T's on the two sides of a crack a few pixels
-    apart, pulled towards their stems, would otherwise sit off the crack and their
-    joining branch would cross it obliquely (two Y's).
     """
     out = node_rc.copy()
     sel = fitted & (bnode < n_junctions) & (n >= 3)
@@ -313,16 +304,6 @@ def _refine_nodes(node_rc, bnode, theta, mx, my, n, fitted, n_junctions, limit):
     cnt, det, sol = _lines_meet(bnode[sel], theta[sel], mx[sel], my[sel], n_junctions)
     ok = (cnt >= 3) & (det > 0.1 * np.maximum(cnt, 1) ** 2 * 0.25)
     sx, sy = sol(ok)
-    # a junction with a short branch (fewer than short_px fit pixels, or a chord): where its two
-    # well-fitted lines meet, when they cross like a T's crack and stem
-    good = sel & (n >= DIR_TOL["short_px"])
-    weak = (bnode < n_junctions) & ~good
-    has_short = np.bincount(bnode[weak], minlength=n_junctions)[:n_junctions] > 0
-    cnt2, det2, sol2 = _lines_meet(bnode[good], theta[good], mx[good], my[good], n_junctions)
-    ok2 = has_short & (cnt2 == 2) & (det2 >= DIR_TOL["tee_sin"] ** 2)
-    sx2, sy2 = sol2(ok2)
-    sx, sy = np.where(ok2, sx2, sx), np.where(ok2, sy2, sy)
-    ok |= ok2
     ok &= np.hypot(sx, sy) <= limit[:n_junctions]
     out[:n_junctions, 0] -= np.where(ok, sy, 0.0)  # y up, rows down
     out[:n_junctions, 1] += np.where(ok, sx, 0.0)

@@ -36,6 +36,9 @@ X_LEN = 1.15
 #: Two junctions lie on one crack when the edge between them deviates from it by at most the
 #: tolerance angle, give or take BAR_SLACK pixels.
 BAR_SLACK = 1.0
+#: ... and are placed where the crack meets their stem when the stem crosses it at an angle whose
+#: sine is at least STEM_SIN
+STEM_SIN = 0.94
 
 
 def _matchings(k):
@@ -307,17 +310,20 @@ def line_clusters(asm, cand, ne, *, tol, max_offset, w, link_len):
     return out, len(accepted), splits
 
 
-def _collinear(asm, a, b, ea, eb, tol, max_offset):
-    """Branch ends ea (at node a) and eb (at b) anti-parallel within tol and on one line."""
+def _collinear(asm, a, b, ea, eb, tol, max_offset, along=False):
+    """Branch ends ea (at node a) and eb (at b) anti-parallel within tol and on one line.
+
+    B lies within ``max_offset`` of the line of ``ea`` through A; with ``along``, also the edge
+    AB runs along that line within ``tol`` (give or take BAR_SLACK pixels).
+    """
     bangle, rc = asm["bangle"], asm["node_rc"]
     dev = np.abs(np.angle(np.exp(1j * (bangle[ea] - bangle[eb] - np.pi))))
     d_r, d_c = rc[b, 0] - rc[a, 0], rc[b, 1] - rc[a, 1]
     th = bangle[ea]
     offset = np.abs(d_c * np.sin(th) + d_r * np.cos(th))  # |AB × u|, y up
-    # B on A's line: within max_offset, and the edge AB along it within tol (plus a pixel): two Y's
-    # a few pixels apart whose outer branches happen to be anti-parallel are not one crack
-    along = np.hypot(d_r, d_c) * np.sin(tol) + BAR_SLACK
-    return (dev <= tol) & (offset <= np.minimum(max_offset, along))
+    if along:  # two Y's a few pixels apart whose outer branches happen to be anti-parallel
+        max_offset = np.minimum(max_offset, np.hypot(d_r, d_c) * np.sin(tol) + BAR_SLACK)
+    return (dev <= tol) & (offset <= max_offset)
 
 
 def _x_pairs(asm, cand, elen, wm, slack, tol, ne, max_offset):
@@ -396,13 +402,14 @@ def _pair_outer(asm, cand, ne):
 def _bar_pairs(asm, cand, ne, tol, max_offset):
     """Two close junctions on one straight crack: their joining branch takes the crack's direction.
 
-    One outer branch of each (A's ``ia``, B's ``ib``) must be anti-parallel within ``tol``, their
-    fitted lines within ``max_offset`` pixels of each other, and the edge between the two junctions
-    along that line (see :func:`_collinear`). The junctions are first placed where the crack's line
-    meets the junction's other outer branch (the stem of a T) when they cross at 30° or more: Lee's
-    skeleton pulls the junction of a T a pixel or two towards its stem, so two T's on the two sides
-    of a crack a few pixels apart would otherwise sit off the crack on either side and read as Y's;
-    the short joining branch itself tells little. Accepted pairs keep those positions.
+    One outer branch of each (A's ``ia``, B's ``ib``) must be anti-parallel within ``tol`` and B
+    lie within ``max_offset`` pixels of A's line (:func:`_collinear`); or, their fitted lines within
+    ``max_offset`` of each other, the junctions placed where that line meets each one's other
+    outer branch (the stem of a T, crossing it at 70° or more: STEM_SIN) must have the edge between
+    them along it. Lee's skeleton pulls the junction of a T a pixel or two towards its stem, so two
+    T's on the two sides of a crack a few pixels apart sit off the crack on either side and their
+    short joining branch crosses it obliquely (two Y's); the branch itself tells little. Pairs
+    accepted so keep those positions.
     Returns the new branch angles and the number of pairs (``asm["node_rc"]`` updated in place).
     """
     from ._junctions import _meet
@@ -411,10 +418,21 @@ def _bar_pairs(asm, cand, ne, tol, max_offset):
     edges, i0, i1, a, b, oa, ob = _pair_outer(asm, cand, ne)
     if edges.size == 0:
         return bangle, 0
-    # the straightest pairing of an outer branch of A with one of B
+    # the pairing of an outer branch of A with one of B that is straightest, and among those within
+    # tol, whose fitted lines lie closest (a T pair's two stems are anti-parallel too, but apart)
     dev = np.stack([np.abs(np.angle(np.exp(1j * (bangle[oa[:, i]] - bangle[ob[:, j]] - np.pi))))
                     for i in (0, 1) for j in (0, 1)], axis=1)
-    k = np.argmin(dev, axis=1)
+    score = dev
+    if "fit_mx" in asm:
+        fit = fit_points(asm)
+        off = np.stack([line_offset(np.stack([fit[oa[:, i]], fit[ob[:, j]]], axis=1),
+                                    np.stack([np.column_stack([np.cos(bangle[oa[:, i]]), np.sin(bangle[oa[:, i]])]),
+                                              np.column_stack([np.cos(bangle[ob[:, j]]), np.sin(bangle[ob[:, j]])])],
+                                             axis=1), 0, 1)
+                        for i in (0, 1) for j in (0, 1)], axis=1)
+        score = np.where(dev <= tol, off, np.inf + dev)
+        score = np.where(np.isfinite(score).any(axis=1)[:, None], score, dev)
+    k = np.argmin(score, axis=1)
     rows = np.arange(k.size)
     ia, ib = oa[rows, k // 2], ob[rows, k % 2]
     sa, sb = oa[rows, 1 - k // 2], ob[rows, 1 - k % 2]       # the other outer branches (stems)
@@ -425,13 +443,16 @@ def _bar_pairs(asm, cand, ne, tol, max_offset):
         u = lambda e: np.column_stack([np.cos(bangle[e]), np.sin(bangle[e])])
         lines = line_offset(np.stack([fit[ia], fit[ib]], axis=1), np.stack([u(ia), -u(ia)], axis=1), 0, 1)
         for node, crack, stem in ((a, ia, sa), (b, ib, sb)):
-            crossing = np.abs(u(crack)[:, 0] * u(stem)[:, 1] - u(crack)[:, 1] * u(stem)[:, 0]) >= 0.5
+            crossing = np.abs(u(crack)[:, 0] * u(stem)[:, 1] - u(crack)[:, 1] * u(stem)[:, 0]) >= STEM_SIN
             p = _meet(fit[crack], u(crack), fit[stem], u(stem))
             new = np.column_stack([-p[:, 1], p[:, 0]])
             near = np.hypot(*(new - rc[node]).T) <= asm["node_rad"][node] + max_offset
             use = crossing & np.isfinite(new).all(axis=1) & near & (lines <= max_offset)
             moved[node[use]] = new[use]
-    ok = _collinear({**asm, "node_rc": moved}, a, b, ia, ib, tol, max_offset)
+    # the junctions as they are within max_offset of the crack's line, or placed on it where it
+    # meets their stems with the edge between them along it
+    ok = _collinear(asm, a, b, ia, ib, tol, max_offset) | \
+        _collinear({**asm, "node_rc": moved}, a, b, ia, ib, tol, max_offset, along=True)
     bangle[i0[ok]] = bangle[ib[ok]]   # at A, towards B: along the crack as it leaves B
     bangle[i1[ok]] = bangle[ia[ok]]
     for node in (a, b):
