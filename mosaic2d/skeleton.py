@@ -27,7 +27,8 @@ import numpy as np
 from ._directions import _continue_short, _fit_directions, _refine_nodes
 from ._junctions import split_nodes
 from ._kinks import dissolve_kinks
-from ._xclusters import _bar_pairs, _x_pairs, line_clusters, split_arrangements
+from ._xclusters import line_clusters, split_arrangements
+from ._xpairs import _bar_pairs, _x_pairs
 
 __all__ = ["skeletonize_mask", "crack_graph", "CrackGraph", "GRAPH_TOL"]
 
