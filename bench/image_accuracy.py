@@ -6,7 +6,10 @@ texture + uneven light + blur + noise: the errors of n̄, v̄, p and the interio
 cell count against the truth computed on the geometry, and the time of each
 analysis (the accuracy–speed table); and what no raster with 3 px cracks can show
 at each scale (cells covered by the cracks, nodes close to another vertex or to
-the frame), from the exact geometry.
+the frame), from the exact geometry. Poisson lines also at ~94 px per mean edge
+(where 90–95% of their cells are wider than the cracks), for three more draws
+there, and node by node (Poisson lines at 47 and 94 px per edge, breakup at 27):
+how each exact vertex was read, and what each kind of misreading costs in n̄.
 
 Run: ``python bench/image_accuracy.py`` (writes its section of bench/RESULTS.md).
 """
