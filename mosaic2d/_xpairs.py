@@ -170,3 +170,32 @@ def _bar_pairs(asm, cand, ne, tol, max_offset):
     for node in (a, b):
         rc[node[ok]] = moved[node[ok]]
     return bangle, int(ok.sum())
+
+
+def _stem_pairs(asm, cand, ne, tol, cont_tol):
+    """A short branch from the stem of a T to a junction through which that crack goes on.
+
+    Junction A with a straight crack through it (its two outer branches anti-parallel within
+    ``tol``) has the short branch A–B as its stem; at B one outer branch continues that stem
+    within ``cont_tol`` of straight: the crack runs from B on through the short branch and ends
+    at A, so the short branch takes that branch's direction at both ends (B a T on it). The few
+    pixels of the short branch, bent by both junctions, cannot tell.
+    """
+    bangle = asm["bangle"].copy()
+    edges, i0, i1, a, b, oa, ob = _pair_outer(asm, cand, ne)
+    if edges.size == 0:
+        return bangle, 0
+    done = 0
+    for ia, ib, own, other in ((i0, i1, oa, ob), (i1, i0, ob, oa)):  # A = the T whose stem it is
+        straight = np.abs(np.angle(np.exp(1j * (bangle[own[:, 0]] - bangle[own[:, 1]] - np.pi)))) <= tol
+        dev = np.stack([np.abs(np.angle(np.exp(1j * (bangle[other[:, k]] - bangle[ib] - np.pi))))
+                        for k in (0, 1)], axis=1)
+        k = np.argmin(dev, axis=1)
+        cont = other[np.arange(k.size), k]
+        ok = straight & (dev[np.arange(k.size), k] <= cont_tol)
+        # the other outer branch at B must not continue it as well (B a Y of two straight-ish pairs)
+        ok &= dev[np.arange(k.size), 1 - k] > cont_tol
+        bangle[ia[ok]] = bangle[cont[ok]]
+        bangle[ib[ok]] = np.mod(bangle[cont[ok]] + np.pi, 2 * np.pi)
+        done += int(ok.sum())
+    return bangle, done

@@ -28,7 +28,7 @@ from ._directions import _continue_short, _fit_directions, _refine_nodes
 from ._junctions import split_nodes
 from ._kinks import dissolve_kinks
 from ._xclusters import line_clusters, split_arrangements
-from ._xpairs import _bar_pairs, _x_pairs
+from ._xpairs import _bar_pairs, _stem_pairs, _x_pairs
 
 __all__ = ["skeletonize_mask", "crack_graph", "CrackGraph", "GRAPH_TOL"]
 
@@ -48,6 +48,8 @@ GRAPH_TOL = {
     "offset": 0.5,    # a straight crack runs through two close junctions when within offset·w + 1 px
     "x_cluster": 1.0,  # one four-branch junction cluster is an X when opposite branches are straight
                        # within x_cluster·θ_straight and their fitted lines within offset·w + 1 px
+    "stem_cont": 25.0,  # degrees: a short branch from a T's stem continues a branch of the junction at its
+                        # other end when within stem_cont of straight (see _xpairs._stem_pairs)
     "x_link_far": 3.5,  # ... first tried with links up to x_link_far·w + 2 px (chains of crossings)
     "x_link": 2.5,    # junctions joined by branches of at most x_link·w + 2 px form a cluster: one node
                       # when its outer branches pair into straight cracks crossing at one point
@@ -235,6 +237,8 @@ def crack_graph(skel: np.ndarray, width: float, *, dt: np.ndarray | None = None,
     cand_left = cand & ~short2 & (elen <= 2 * w + 2)  # longer joins are fitted well on their own
     res["bangle"], n_tpairs = _bar_pairs(res, cand_left, ne, np.radians(t["x_tol"] * straight_tol),
                                          t["offset"] * w + 1)
+    res["bangle"], n_stems = _stem_pairs(res, cand_left, ne, np.radians(t["x_tol"] * straight_tol),
+                                         np.radians(t["stem_cont"]))
     ng, nt = res["ng"], res["nt"]
     # one junction cluster of four branches is an X only if they pair into two straight cracks
     # (x_cluster·θ_straight) whose fitted lines coincide; otherwise two close Y's or T's
@@ -242,7 +246,7 @@ def crack_graph(skel: np.ndarray, width: float, *, dt: np.ndarray | None = None,
     # clusters whose straight cracks cross at several points around a resolved cell: a node at each
     n_cross = split_arrangements(res, arrangements, w)
     stats = {"junction_clusters": int(nj - 1), "junctions_merged": int(nj - 1 - ng), "spurs_pruned": n_spurs,
-             "x_merges": n_pairs, "x_clusters": n_xcl, "x_crossings_split": n_cross, "close_junctions_kept": int(cand.sum()) - n_pairs, "bar_pairs": n_tpairs, "clusters_split": n_split,
+             "x_merges": n_pairs, "x_clusters": n_xcl, "x_crossings_split": n_cross, "close_junctions_kept": int(cand.sum()) - n_pairs, "bar_pairs": n_tpairs, "stem_pairs": n_stems, "clusters_split": n_split,
              "free_tips": int(nt), "branches": int(np.unique(res["be"]).size),
              "merge_len_px": round(float(cand_len), 3), "spur_len_factor": t["spur"],
              "fit_radius_px": [t["fit_inner"] * w, (t["fit_inner"] + t["fit_len"]) * w]}

@@ -140,3 +140,19 @@ def test_three_cracks_around_a_resolved_triangle_are_three_x_nodes(a1, a2, gap):
     assert _truth(syn) == (["X", "X", "X"], [4, 4, 4])
     kinds, n, _ = _interior(syn)
     assert kinds == ["X", "X", "X"] and n == [4, 4, 4]
+
+
+@pytest.mark.parametrize("crack, stem, gap", [(-30, 207, 5), (-30, 195, 5), (-30, 207, 6), (-30, 195, 8),
+                                              (25, 215, 5)])
+def test_a_stem_ending_a_few_pixels_past_another_t_keeps_both_ts(crack, stem, gap):
+    # a straight crack (at ``crack`` degrees) with a stem straight down from A, and another crack ending
+    # on that stem ``gap`` px below A at B (coming in at ``stem`` degrees): two T's. The short piece of
+    # stem between them is bent by both junctions; it continues B's lower branch, so B is a T on it
+    A = np.array([0.5, 0.55])
+    B = A - [0, gap / PX]
+    d = np.array([np.cos(np.radians(crack)), np.sin(np.radians(crack))])
+    e = np.array([np.cos(np.radians(stem)), np.sin(np.radians(stem))])
+    syn = _from_lines([np.array([A - 2 * d, A + 2 * d]), np.array([A, [0.5, -1.5]]), np.array([B, B + 2 * e])], 1, 1)
+    assert _truth(syn) == (["T", "T"], [2, 2])
+    kinds, n, _ = _interior(syn)
+    assert kinds == ["T", "T"] and n == [2, 2]
