@@ -55,6 +55,7 @@ GRAPH_TOL = {
                       # when its outer branches pair into straight cracks crossing at one point
 }
 
+BAR_PASSES = 2  # passes of the tests of two close junctions on one crack (chains of T's, crack_graph)
 _OFFS = np.array([(-1, -1), (-1, 0), (-1, 1), (0, -1), (0, 1), (1, -1), (1, 0), (1, 1)])
 
 
@@ -235,10 +236,13 @@ def crack_graph(skel: np.ndarray, width: float, *, dt: np.ndarray | None = None,
     # close junctions left apart: where one outer branch of each lies on one straight crack, that
     # crack runs through both (two T's on its sides); their joining branch takes its direction
     cand_left = cand & ~short2 & (elen <= 2 * w + 2)  # longer joins are fitted well on their own
-    res["bangle"], n_tpairs = _bar_pairs(res, cand_left, ne, np.radians(t["x_tol"] * straight_tol),
-                                         t["offset"] * w + 1)
-    res["bangle"], n_stems = _stem_pairs(res, cand_left, ne, np.radians(t["x_tol"] * straight_tol),
-                                         np.radians(t["stem_cont"]))
+    # twice: in a chain of close T's along one crack, the crack's half at a junction is itself the
+    # short branch to the next T, straightened only by the first pass
+    for _ in range(BAR_PASSES):
+        res["bangle"], n_tpairs = _bar_pairs(res, cand_left, ne, np.radians(t["x_tol"] * straight_tol),
+                                             t["offset"] * w + 1)
+        res["bangle"], n_stems = _stem_pairs(res, cand_left, ne, np.radians(t["x_tol"] * straight_tol),
+                                             np.radians(t["stem_cont"]))
     ng, nt = res["ng"], res["nt"]
     # one junction cluster of four branches is an X only if they pair into two straight cracks
     # (x_cluster·θ_straight) whose fitted lines coincide; otherwise two close Y's or T's
