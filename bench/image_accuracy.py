@@ -99,7 +99,9 @@ def node_by_node(syn, px: float, res, w: float = 3.0, radius: float = 8.0):
 
     Each interior image node is given to the nearest truth vertex within ``radius`` px (else it is
     "extra"); each interior truth vertex is then read as nothing, one node (with the right n or
-    not) or several nodes, and is "close" when another vertex lies within 4 crack widths. Returns
+    not) or several nodes, and classed by what a raster finds hard about it, first that applies:
+    another vertex within a crack width (near-coincident), a corner under 20° (shallow), the frame
+    within 3 crack widths, another vertex within 4 crack widths (close), else isolated. Returns
     rows (class, truth vertices, their corners, image nodes, their corners, effect on n̄ in units of
     1/N: corners gained minus n̄·nodes gained, with n̄ = 4 for lines) and the truth-n → image-n counts.
     """
@@ -119,7 +121,23 @@ def node_by_node(syn, px: float, res, w: float = 3.0, radius: float = 8.0):
     own = defaultdict(list)
     for k in range(len(ixy)):
         own[int(j[k]) if d[k] <= radius else -1].append(k)
-    near = cKDTree(txy).query(txy, k=2)[0][:, 1] < 4 * w
+    gap = cKDTree(txy).query(txy, k=2)[0][:, 1]
+    # the smallest corner at each vertex, from the exact polygons (straight 180° wedges left out)
+    import shapely
+
+    tree = cKDTree(txy)
+    small = np.full(len(txy), 180.0)
+    for poly in syn.polygons:
+        c = np.asarray(shapely.geometry.polygon.orient(poly).exterior.coords)[:-1] * px - 0.5
+        u, v_ = np.roll(c, 1, axis=0) - c, np.roll(c, -1, axis=0) - c
+        ang = np.degrees(np.arccos(np.clip((u * v_).sum(1) / np.hypot(*u.T) / np.hypot(*v_.T), -1, 1)))
+        dd, ii = tree.query(c)
+        ok = (dd < 1e-3) & (ang < 179.9)
+        np.minimum.at(small, ii[ok], ang[ok])
+    edge = np.minimum.reduce([txy[:, 0], txy[:, 1], syn.width * px - txy[:, 0], syn.height * px - txy[:, 1]])
+    cause = np.where(gap < w, "near-coincident (< w)", np.where(
+        small < 20, "shallow (corner < 20°)", np.where(edge < 3 * w, "frame < 3w", np.where(
+            gap < 4 * w, "close (vertex < 4w)", "isolated"))))
     rows, pairs = defaultdict(lambda: [0, 0, 0, 0]), Counter()
     for v in np.flatnonzero(~tfr):
         got = own.get(int(v), [])
@@ -129,7 +147,7 @@ def node_by_node(syn, px: float, res, w: float = 3.0, radius: float = 8.0):
             cls = "one node, right n" if i_n[got[0]] == tn[v] else "one node, wrong n"
         else:
             cls = f"{len(got)} nodes (split)"
-        r = rows[("close" if near[v] else "isolated", cls)]
+        r = rows[(str(cause[v]), cls)]
         r[0] += 1
         r[1] += int(tn[v])
         r[2] += len(got)
@@ -215,8 +233,10 @@ def main() -> None:
                     seeds_rows)
             + node_tabs
             + "\n\nNode by node: each interior image node goes to the nearest exact vertex within 8 px "
-            "(else 'extra'); a vertex is 'close' with another within 4 crack widths. 'effect on N·n̄' = "
-            "corners gained − n̄ × nodes gained: the class's share of Δn̄ times the number of nodes.")
+            "(else 'extra'). Vertices are classed by the first that applies: another vertex within a crack "
+            "width (near-coincident), a corner under 20° (shallow), the frame within 3 crack widths, another "
+            "vertex within 4 crack widths (close), else isolated. 'effect on N·n̄' = corners gained − n̄ × "
+            "nodes gained: the class's share of Δn̄ times the number of nodes.")
     update_section("image_accuracy", body)
 
 
