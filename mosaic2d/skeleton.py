@@ -41,7 +41,7 @@ GRAPH_TOL = {
     "x_slack": 3.0,   # ... and their joining branch is at most merge·w / sin((α − x_slack°)/2) + 1 px long
                       # for cracks measured crossing at α (the overlap of cracks crossing at α is
                       # w / sin(α/2); at a shallow crossing a few degrees' error in α is pixels of it)
-    "x_shallow": 8.0,  # ... down to crossings at x_shallow° (degrees) when the joining branch is wide:
+    "x_shallow": 5.0,  # ... down to crossings at x_shallow° (degrees) when the joining branch is wide:
     "x_wide": 1.25,    # its mean width at least x_wide·w (where two cracks overlap)
     "x_tol": 0.5,     # two close junctions merge into an X when their outer branches are straight
                       # within x_tol·θ_straight (stricter than θ_straight: two close Y's rarely pass)
