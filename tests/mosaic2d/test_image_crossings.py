@@ -39,11 +39,11 @@ def test_a_shallow_x_is_one_node_of_four_corners(deg, phi):
     assert np.hypot(*(xy[0] - (200 * p[0] - 0.5, 200 * p[1] - 0.5))) <= 3
 
 
-@pytest.mark.parametrize("deg, phi", [(10, 17), (12, 0), (12, 33)])
+@pytest.mark.parametrize("deg, phi", [(7, 0), (8, 61), (10, 17), (12, 0), (12, 33)])
 def test_a_crossing_under_the_straight_tolerance_is_one_node_of_two_corners(deg, phi):
-    # at 10-12° the wide wedges (168-170°) are straight, the narrow ones corners: one node, n = 2, as in
+    # at 7-12° the wide wedges (168-173°) are straight, the narrow ones corners: one node, n = 2, as in
     # the truth; not two three-branch junctions of one corner each at the two ends of the overlap. The
-    # narrow wedges' cells begin beyond the overlap, 20-30 px out
+    # narrow wedges' cells begin beyond the overlap, 20-50 px out
     p = (0.503, 0.5017)
     syn = _from_lines([_line(p, phi), _line(p, phi + deg)], 1, 1)
     assert _truth(syn)[1] == [2]
