@@ -113,7 +113,7 @@ def _pair_outer(asm, cand, ne):
     return edges, i0, i1, a, b, oa, ob
 
 
-def _bar_pairs(asm, cand, ne, tol, max_offset):
+def _bar_pairs(asm, cand, ne, tol, max_offset, pairs=None):
     """Two close junctions on one straight crack: their joining branch takes the crack's direction.
 
     One outer branch of each (A's ``ia``, B's ``ib``) must be anti-parallel within ``tol`` and B
@@ -127,7 +127,7 @@ def _bar_pairs(asm, cand, ne, tol, max_offset):
     Returns the new branch angles and the number of pairs (``asm["node_rc"]`` updated in place).
     """
     bangle = asm["bangle"].copy()
-    edges, i0, i1, a, b, oa, ob = _pair_outer(asm, cand, ne)
+    edges, i0, i1, a, b, oa, ob = _pair_outer(asm, cand, ne) if pairs is None else pairs
     if edges.size == 0:
         return bangle, 0
     # the pairing of an outer branch of A with one of B that is straightest, and among those within
@@ -172,7 +172,7 @@ def _bar_pairs(asm, cand, ne, tol, max_offset):
     return bangle, int(ok.sum())
 
 
-def _stem_pairs(asm, cand, ne, tol, cont_tol):
+def _stem_pairs(asm, cand, ne, tol, cont_tol, pairs=None):
     """A short branch from the stem of a T to a junction through which that crack goes on.
 
     Junction A with a straight crack through it (its two outer branches anti-parallel within
@@ -182,7 +182,7 @@ def _stem_pairs(asm, cand, ne, tol, cont_tol):
     pixels of the short branch, bent by both junctions, cannot tell.
     """
     bangle = asm["bangle"].copy()
-    edges, i0, i1, a, b, oa, ob = _pair_outer(asm, cand, ne)
+    edges, i0, i1, a, b, oa, ob = _pair_outer(asm, cand, ne) if pairs is None else pairs
     if edges.size == 0:
         return bangle, 0
     done = 0

@@ -28,7 +28,7 @@ from ._directions import _continue_short, _fit_directions, _refine_nodes
 from ._junctions import split_nodes
 from ._kinks import dissolve_kinks
 from ._xclusters import line_clusters, split_arrangements
-from ._xpairs import _bar_pairs, _stem_pairs, _x_pairs
+from ._xpairs import _bar_pairs, _pair_outer, _stem_pairs, _x_pairs
 
 __all__ = ["skeletonize_mask", "crack_graph", "CrackGraph", "GRAPH_TOL"]
 
@@ -199,8 +199,10 @@ def crack_graph(skel: np.ndarray, width: float, *, dt: np.ndarray | None = None,
         # w / sin(α/2), a stretch of crack up to twice as wide as the others (1.5 w on average),
         # with a junction at each end; only such wide branches are candidates beyond cand_len
         long_len = t["merge"] * w / np.sin(np.radians(t["x_shallow"]) / 2) + 1
-        mean_w = np.bincount(el, 2 * dt[er, ec] - 1, minlength=ne) / np.maximum(elen, 1)
-        cand |= (ncont == 2) & (elen <= long_len) & (mean_w >= t["x_wide"] * w)
+        longer = (ncont == 2) & (elen > cand_len) & (elen <= long_len)
+        on = longer[el]  # the width only along those branches
+        mean_w = np.bincount(el[on], 2 * dt[er[on], ec[on]] - 1, minlength=ne) / np.maximum(elen, 1)
+        cand |= longer & (mean_w >= t["x_wide"] * w)
     cand[0] = False
     # the X test needs directions only at the junctions of candidate branches: fit just their branches
     near_cand = np.zeros(nj, bool)
@@ -238,11 +240,19 @@ def crack_graph(skel: np.ndarray, width: float, *, dt: np.ndarray | None = None,
     cand_left = cand & ~short2 & (elen <= 2 * w + 2)  # longer joins are fitted well on their own
     # twice: in a chain of close T's along one crack, the crack's half at a junction is itself the
     # short branch to the next T, straightened only by the first pass
+    pairs = _pair_outer(res, cand_left, ne)
+    n_tpairs = n_stems = 0
     for _ in range(BAR_PASSES):
-        res["bangle"], n_tpairs = _bar_pairs(res, cand_left, ne, np.radians(t["x_tol"] * straight_tol),
-                                             t["offset"] * w + 1)
-        res["bangle"], n_stems = _stem_pairs(res, cand_left, ne, np.radians(t["x_tol"] * straight_tol),
-                                             np.radians(t["stem_cont"]))
+        before = res["bangle"]
+        res["bangle"], k1 = _bar_pairs(res, cand_left, ne, np.radians(t["x_tol"] * straight_tol),
+                                       t["offset"] * w + 1, pairs=pairs)
+        res["bangle"], k2 = _stem_pairs(res, cand_left, ne, np.radians(t["x_tol"] * straight_tol),
+                                        np.radians(t["stem_cont"]), pairs=pairs)
+        n_tpairs, n_stems = n_tpairs + k1, n_stems + k2
+        # the next pass looks again only at pairs one of whose outer branches was straightened
+        changed = res["bangle"] != before
+        again = changed[pairs[5]].any(axis=1) | changed[pairs[6]].any(axis=1)
+        pairs = tuple(x[again] for x in pairs)
     ng, nt = res["ng"], res["nt"]
     # one junction cluster of four branches is an X only if they pair into two straight cracks
     # (x_cluster·θ_straight) whose fitted lines coincide; otherwise two close Y's or T's
