@@ -3,7 +3,11 @@
 :func:`_x_pairs`: two junctions joined by a short branch whose four outer branches
 form two straight cracks, each with one half at either junction, crossing along
 the branch, are one X. :func:`_bar_pairs`: two close junctions with one crack
-running through both keep it straight (two T's).
+running through both keep it straight (two T's, also when Lee's skeleton pulled
+each towards its stem). :func:`_stem_pairs`: a short branch that is the stem of a
+T at one end and continues a crack through the junction at its other end is
+straight there (a T on the stem of a T). The short joining branch itself, a few
+pixels bent by both junctions, never decides.
 """
 
 from __future__ import annotations

@@ -9,7 +9,8 @@ their outer branches form two straight cracks whose fitted lines coincide (an X
 crossing is often skeletonized as two close Y's), chains and hubs of close junctions likewise when
 their outer branches pair into straight cracks (one node per crossing; :mod:`mosaic2d._xclusters`),
 and a single four-branch cluster that fails that test is split into two nodes
-(:mod:`mosaic2d._junctions`); spurs shorter than a few
+(:mod:`mosaic2d._junctions`); close junctions left apart on one straight crack are
+two T's on it (:mod:`mosaic2d._xpairs`); spurs shorter than a few
 local crack widths are pruned; free crack tips are kept and reported. Parallel
 branches between the same two nodes stay separate branches.
 
