@@ -1,10 +1,6 @@
-"""Close junctions that are straight cracks crossing (private to :mod:`mosaic2d.skeleton`).
+"""Clusters of close junctions that are straight cracks crossing (private to :mod:`mosaic2d.skeleton`).
 
-Pairs (:func:`_x_pairs`): two junctions joined by a short branch whose four
-outer branches form two straight cracks are one X; two close junctions with one
-crack running through both keep it straight (:func:`_bar_pairs`).
-
-Where cracks cross at an acute angle, or three cross nearly at one point, the
+Pairs of junctions are tested in :mod:`mosaic2d._xpairs`. Where cracks cross at an acute angle, or three cross nearly at one point, the
 skeleton shows several junctions joined by short branches (a chain, or a hub
 joined to each corner of a cell too small to survive the crack width). Two
 junctions at a time do not show the crossing: one "outer" branch of each is the
@@ -25,8 +21,7 @@ from itertools import combinations
 
 import numpy as np
 
-from ._directions import _node_table
-from ._junctions import fit_points, line_offset
+from ._junctions import fit_points
 
 #: Clusters with more outer branches than this are left alone (four straight cracks at one point).
 MAX_OUTER = 8
@@ -209,6 +204,14 @@ def line_clusters(asm, cand, ne, *, tol, max_offset, w, link_len):
     g = coo_matrix((np.ones(edges.size), (a, b)), shape=(nn, nn))
     _, comp = connected_components(g, directed=False)
     size = np.bincount(comp, minlength=nn)
+    # a longer branch with both ends in one cluster closes a loop around a cell: it is a piece of
+    # crack between two of its crossings, not a pair of outer branches
+    two = np.flatnonzero((cnt == 2) & (np.arange(ne) > 0))
+    ea, eb = bnode[st[two]], bnode[st[two] + 1]
+    loop = (ea != eb) & (comp[ea] == comp[eb]) & (size[comp[ea]] >= 2)
+    loop[loop] &= ~np.isin(two[loop], edges)
+    if loop.any():
+        edges, a, b = np.concatenate([edges, two[loop]]), np.concatenate([a, ea[loop]]), np.concatenate([b, eb[loop]])
     link = np.zeros(ne, bool)
     link[edges] = True
     n_links = np.bincount(comp[a], minlength=nn)
@@ -291,97 +294,3 @@ def line_clusters(asm, cand, ne, *, tol, max_offset, w, link_len):
     if accepted:
         out[edges[np.isin(comp[a], accepted)]] = True
     return out, len(accepted), splits
-
-
-def _collinear(asm, a, b, ea, eb, tol, max_offset):
-    """Branch ends ea (at node a) and eb (at b) anti-parallel within tol and on one line."""
-    bangle, rc = asm["bangle"], asm["node_rc"]
-    dev = np.abs(np.angle(np.exp(1j * (bangle[ea] - bangle[eb] - np.pi))))
-    d_r, d_c = rc[b, 0] - rc[a, 0], rc[b, 1] - rc[a, 1]
-    th = bangle[ea]
-    offset = np.abs(d_c * np.sin(th) + d_r * np.cos(th))  # |AB × u|, y up
-    return (dev <= tol) & (offset <= max_offset)
-
-
-def _x_pairs(asm, cand, elen, wm, tol, ne, max_offset):
-    """Short branches whose two junctions together form an X (see :func:`crack_graph`).
-
-    The four outer branches must form two straight cracks crossing (opposite
-    branches straight within ``tol``), which the skeleton split into two junctions.
-    """
-    bangle = asm["bangle"]
-    out = np.zeros(ne, bool)
-    edges, i0, i1, a, b, oa, ob = _pair_outer(asm, cand, ne)
-    if edges.size == 0:
-        return out
-    ends = np.hstack([oa, ob])
-    ang = np.mod(bangle[ends], 2 * np.pi)
-    o = np.argsort(ang, axis=1)
-    ang, ends = np.take_along_axis(ang, o, axis=1), np.take_along_axis(ends, o, axis=1)
-    op = np.diff(np.hstack([ang, ang[:, :1] + 2 * np.pi]), axis=1)
-    # opposite outer branches straight, and their fitted lines coincide (the junction points of an
-    # acute X lie on its bisector, off both cracks, so the lines, not the nodes, are compared):
-    # two T's on the two sides of a crack have their stems parallel but apart
-    x = (np.abs(op[:, 0] + op[:, 1] - np.pi) <= tol) & (np.abs(op[:, 1] + op[:, 2] - np.pi) <= tol)
-    if "fit_mx" in asm:
-        pts = fit_points(asm)[ends]
-        u = np.stack([np.cos(ang), np.sin(ang)], axis=-1)
-        x &= (line_offset(pts, u, 0, 2) <= max_offset) & (line_offset(pts, u, 1, 3) <= max_offset)
-    alpha = np.clip(op.min(axis=1), 1e-3, np.pi / 2)
-    x &= elen[edges] <= wm / np.sin(alpha / 2) + 1
-    used = set()
-    for k in np.flatnonzero(x)[np.argsort(elen[edges[x]], kind="stable")]:  # shortest first, once each
-        if a[k] in used or b[k] in used:
-            continue
-        out[edges[k]] = True
-        used.update((a[k], b[k]))
-    return out
-
-
-def _pair_outer(asm, cand, ne):
-    """For short branches joining two 3-branch junctions A, B: the branch ends and the outer ones.
-
-    Returns (edges, i0, i1, a, b, oa, ob): i0/i1 the joining branch's ends at A/B,
-    oa/ob the (k, 2) other branch ends of A and of B.
-    """
-    be, bnode = asm["be"], asm["bnode"]
-    edges = np.flatnonzero(cand)
-    empty = np.zeros(0, np.int64)
-    if edges.size == 0 or be.size == 0:
-        return empty, empty, empty, empty, empty, empty.reshape(0, 2), empty.reshape(0, 2)
-    st = np.searchsorted(be, np.arange(ne))
-    cnt = np.bincount(be, minlength=ne)
-    edges = edges[cnt[edges] == 2]
-    i0, i1 = st[edges], st[edges] + 1
-    a, b = bnode[i0], bnode[i1]
-    nn = int(bnode.max()) + 1
-    deg = np.bincount(bnode, minlength=nn)
-    ok = (a != b) & (deg[a] == 3) & (deg[b] == 3)
-    edges, i0, i1, a, b = edges[ok], i0[ok], i1[ok], a[ok], b[ok]
-    tab = _node_table(bnode, nn, 3)
-    ta, tb = tab[a], tab[b]
-    oa = ta[ta != i0[:, None]].reshape(-1, 2)
-    ob = tb[tb != i1[:, None]].reshape(-1, 2)
-    return edges, i0, i1, a, b, oa, ob
-
-
-def _bar_pairs(asm, cand, ne, tol, max_offset):
-    """Give the joining branch of two close junctions the direction of a straight crack through both.
-
-    The two outer branches must be anti-parallel within ``tol`` and on one line: the
-    junctions lie within ``max_offset`` pixels of it (parallel branches of two Y's do not).
-    """
-    bangle = asm["bangle"].copy()
-    edges, i0, i1, a, b, oa, ob = _pair_outer(asm, cand, ne)
-    if edges.size == 0:
-        return bangle, 0
-    # the straightest pairing of an outer branch of A with one of B
-    dev = np.stack([np.abs(np.angle(np.exp(1j * (bangle[oa[:, i]] - bangle[ob[:, j]] - np.pi))))
-                    for i in (0, 1) for j in (0, 1)], axis=1)
-    k = np.argmin(dev, axis=1)
-    ia = oa[np.arange(k.size), k // 2]
-    ib = ob[np.arange(k.size), k % 2]
-    ok = _collinear(asm, a, b, ia, ib, tol, max_offset)
-    bangle[i0[ok]] = bangle[ib[ok]]   # at A, towards B: along the crack as it leaves B
-    bangle[i1[ok]] = bangle[ia[ok]]
-    return bangle, int(ok.sum())

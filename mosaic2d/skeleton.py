@@ -9,7 +9,8 @@ their outer branches form two straight cracks whose fitted lines coincide (an X
 crossing is often skeletonized as two close Y's), chains and hubs of close junctions likewise when
 their outer branches pair into straight cracks (one node per crossing; :mod:`mosaic2d._xclusters`),
 and a single four-branch cluster that fails that test is split into two nodes
-(:mod:`mosaic2d._junctions`); spurs shorter than a few
+(:mod:`mosaic2d._junctions`); close junctions left apart on one straight crack are
+two T's on it (:mod:`mosaic2d._xpairs`); spurs shorter than a few
 local crack widths are pruned; free crack tips are kept and reported. Parallel
 branches between the same two nodes stay separate branches.
 
@@ -27,7 +28,8 @@ import numpy as np
 from ._directions import _continue_short, _fit_directions, _refine_nodes
 from ._junctions import split_nodes
 from ._kinks import dissolve_kinks
-from ._xclusters import _bar_pairs, _x_pairs, line_clusters, split_arrangements
+from ._xclusters import line_clusters, split_arrangements
+from ._xpairs import _bar_pairs, _pair_outer, _stem_pairs, _x_pairs
 
 __all__ = ["skeletonize_mask", "crack_graph", "CrackGraph", "GRAPH_TOL"]
 
@@ -37,15 +39,24 @@ GRAPH_TOL = {
     "spur": 1.5,      # tip branches shorter than spur·w (local width) are pruned
     "fit_inner": 0.5,  # branch direction fitted over pixels at distance fit_inner·w ...
     "fit_len": 3.0,   # ... to (fit_inner + fit_len)·w from the node
+    "x_slack": 3.0,   # ... and their joining branch is at most merge·w / sin((α − x_slack°)/2) + 1 px long
+                      # for cracks measured crossing at α (the overlap of cracks crossing at α is
+                      # w / sin(α/2); at a shallow crossing a few degrees' error in α is pixels of it)
+    "x_shallow": 5.0,  # ... down to crossings at x_shallow° (degrees) when the joining branch is wide:
+    "x_wide": 1.25,    # its mean width at least x_wide·w (where two cracks overlap)
     "x_tol": 0.5,     # two close junctions merge into an X when their outer branches are straight
                       # within x_tol·θ_straight (stricter than θ_straight: two close Y's rarely pass)
     "offset": 0.5,    # a straight crack runs through two close junctions when within offset·w + 1 px
     "x_cluster": 1.0,  # one four-branch junction cluster is an X when opposite branches are straight
                        # within x_cluster·θ_straight and their fitted lines within offset·w + 1 px
+    "stem_cont": 25.0,  # degrees: a short branch from a T's stem continues a branch of the junction at its
+                        # other end when within stem_cont of straight (see _xpairs._stem_pairs)
+    "x_link_far": 3.5,  # ... first tried with links up to x_link_far·w + 2 px (chains of crossings)
     "x_link": 2.5,    # junctions joined by branches of at most x_link·w + 2 px form a cluster: one node
                       # when its outer branches pair into straight cracks crossing at one point
 }
 
+BAR_PASSES = 2  # passes of the tests of two close junctions on one crack (chains of T's, crack_graph)
 _OFFS = np.array([(-1, -1), (-1, 0), (-1, 1), (0, -1), (0, 1), (1, -1), (1, 0), (1, 1)])
 
 
@@ -182,8 +193,17 @@ def crack_graph(skel: np.ndarray, width: float, *, dt: np.ndarray | None = None,
     # candidate merges: junctions joined by a branch no longer than the overlap of two cracks
     # crossing at the smallest angle that still makes an X (θ_straight)
     x_min = np.radians(max(straight_tol, 10.0))
-    cand_len = t["merge"] * w / np.sin(x_min / 2) + 1
+    cand_len = t["merge"] * w / np.sin((x_min - np.radians(t["x_slack"])) / 2) + 1
     cand = (ncont == 2) & (elen <= cand_len)
+    if dt is not None:
+        # shallow crossings (under θ_straight, down to x_shallow): the two cracks overlap along
+        # w / sin(α/2), a stretch of crack up to twice as wide as the others (1.5 w on average),
+        # with a junction at each end; only such wide branches are candidates beyond cand_len
+        long_len = t["merge"] * w / np.sin(np.radians(t["x_shallow"]) / 2) + 1
+        longer = (ncont == 2) & (elen > cand_len) & (elen <= long_len)
+        on = longer[el]  # the width only along those branches
+        mean_w = np.bincount(el[on], 2 * dt[er[on], ec[on]] - 1, minlength=ne) / np.maximum(elen, 1)
+        cand |= longer & (mean_w >= t["x_wide"] * w)
     cand[0] = False
     # the X test needs directions only at the junctions of candidate branches: fit just their branches
     near_cand = np.zeros(nj, bool)
@@ -199,19 +219,41 @@ def crack_graph(skel: np.ndarray, width: float, *, dt: np.ndarray | None = None,
     # merge a pair of junctions only where its four outer branches look like two straight cracks
     # crossing (an X) and the branch joining them is no longer than the overlap of cracks crossing
     # at the measured angle; otherwise they are separate close junctions (two Y's, two T's)
-    short2 = _x_pairs(first, cand, elen, w * t["merge"], np.radians(t["x_tol"] * straight_tol), ne,
+    short2 = _x_pairs(first, cand, elen, w * t["merge"], np.radians(t["x_slack"]), np.radians(t["x_tol"] * straight_tol), ne,
                       t["offset"] * w + 1)
     n_pairs = int(short2.sum())
     # chains and hubs of close junctions whose outer branches pair into straight cracks crossing at
     # one point: one node (acute crossings, three cracks crossing about one point)
-    xcl, n_xcl, arrangements = line_clusters(first, cand, ne, tol=np.radians(t["x_tol"] * straight_tol),
-                               max_offset=t["offset"] * w + 1, w=w, link_len=t["x_link"] * w + 2)
+    kw = dict(tol=np.radians(t["x_tol"] * straight_tol), max_offset=t["offset"] * w + 1, w=w)
+    xcl, n_xcl, arrangements = line_clusters(first, cand, ne, link_len=t["x_link_far"] * w + 2,
+                                             **kw)
+    # where the wider clusters (chains of crossings a few crack widths apart) fail, the tighter ones
+    # may still be crossings: tested again with the shorter links, away from the accepted clusters
+    be1, bn1 = first["be"], first["bnode"]
+    covered = np.zeros(len(first["node_rc"]), bool)
+    covered[bn1[xcl[be1]]] = True
+    free = cand & (np.bincount(be1[covered[bn1]], minlength=ne) == 0)
+    xcl2, n_xcl2, arr2 = line_clusters(first, free, ne, link_len=t["x_link"] * w + 2, **kw)
+    xcl, n_xcl, arrangements = xcl | xcl2, n_xcl + n_xcl2, arrangements + arr2
     res = _assemble(topo, short2 | xcl, w, dt, t, H, W, cand_len)
     # close junctions left apart: where one outer branch of each lies on one straight crack, that
     # crack runs through both (two T's on its sides); their joining branch takes its direction
     cand_left = cand & ~short2 & (elen <= 2 * w + 2)  # longer joins are fitted well on their own
-    res["bangle"], n_tpairs = _bar_pairs(res, cand_left, ne, np.radians(t["x_tol"] * straight_tol),
-                                         t["offset"] * w + 1)
+    # twice: in a chain of close T's along one crack, the crack's half at a junction is itself the
+    # short branch to the next T, straightened only by the first pass
+    pairs = _pair_outer(res, cand_left, ne)
+    n_tpairs = n_stems = 0
+    for _ in range(BAR_PASSES):
+        before = res["bangle"]
+        res["bangle"], k1 = _bar_pairs(res, cand_left, ne, np.radians(t["x_tol"] * straight_tol),
+                                       t["offset"] * w + 1, pairs=pairs)
+        res["bangle"], k2 = _stem_pairs(res, cand_left, ne, np.radians(t["x_tol"] * straight_tol),
+                                        np.radians(t["stem_cont"]), pairs=pairs)
+        n_tpairs, n_stems = n_tpairs + k1, n_stems + k2
+        # the next pass looks again only at pairs one of whose outer branches was straightened
+        changed = res["bangle"] != before
+        again = changed[pairs[5]].any(axis=1) | changed[pairs[6]].any(axis=1)
+        pairs = tuple(x[again] for x in pairs)
     ng, nt = res["ng"], res["nt"]
     # one junction cluster of four branches is an X only if they pair into two straight cracks
     # (x_cluster·θ_straight) whose fitted lines coincide; otherwise two close Y's or T's
@@ -219,7 +261,7 @@ def crack_graph(skel: np.ndarray, width: float, *, dt: np.ndarray | None = None,
     # clusters whose straight cracks cross at several points around a resolved cell: a node at each
     n_cross = split_arrangements(res, arrangements, w)
     stats = {"junction_clusters": int(nj - 1), "junctions_merged": int(nj - 1 - ng), "spurs_pruned": n_spurs,
-             "x_merges": n_pairs, "x_clusters": n_xcl, "x_crossings_split": n_cross, "close_junctions_kept": int(cand.sum()) - n_pairs, "bar_pairs": n_tpairs, "clusters_split": n_split,
+             "x_merges": n_pairs, "x_clusters": n_xcl, "x_crossings_split": n_cross, "close_junctions_kept": int(cand.sum()) - n_pairs, "bar_pairs": n_tpairs, "stem_pairs": n_stems, "clusters_split": n_split,
              "free_tips": int(nt), "branches": int(np.unique(res["be"]).size),
              "merge_len_px": round(float(cand_len), 3), "spur_len_factor": t["spur"],
              "fit_radius_px": [t["fit_inner"] * w, (t["fit_inner"] + t["fit_len"]) * w]}
@@ -293,15 +335,24 @@ def _assemble(topo, merge_edges, w, dt, t, H, W, cand_len, final=True, fit_edges
     ke = cje.astype(np.int64)
     kn = node_of_j[cjj]
     keep = ~internal[ke] & (ke > 0)
-    key = np.unique(ke[keep] * (ng + nt + 1) + kn[keep])
+    key, first_c = np.unique(ke[keep] * (ng + nt + 1) + kn[keep], return_index=True)
     be = np.concatenate([key // (ng + nt + 1), te])
     bnode = np.concatenate([key % (ng + nt + 1), ng + np.arange(nt)])
+    # each end's fit is centred on the junction pixel cluster it leaves from, not on the centre
+    # of a node merged from several (see _fit_directions)
+    jcnt = np.maximum(np.bincount(jl, minlength=nj), 1)
+    jcen = np.column_stack([np.bincount(jl, jr, minlength=nj), np.bincount(jl, jc, minlength=nj)]) / jcnt[:, None]
+    jrad = np.zeros(nj)
+    np.maximum.at(jrad, jl, np.hypot(jr - jcen[jl, 0], jc - jcen[jl, 1]))
+    ej = cjj[keep][first_c]
+    end_rc = np.vstack([jcen[ej], np.column_stack([tr, tc]).astype(float)])
+    end_rad = np.concatenate([jrad[ej], np.zeros(nt)])
     o = np.argsort(be, kind="stable")
-    be, bnode = be[o], bnode[o]
+    be, bnode, end_rc, end_rad = be[o], bnode[o], end_rc[o], end_rad[o]
     node_rad = np.concatenate([grad[:ng], np.zeros(nt)])
     use = ~inl if fit_edges is None else ~inl & fit_edges[el]
     bangle, mx, my, npx = _fit_directions((er[use], ec[use], el[use]), be, bnode, node_rc, w, dt, t,
-                                          node_rad, ne)
+                                          node_rad, ne, end_rc=end_rc, end_rad=end_rad)
     # a branch too short to fit (a few pixels): its direction is the chord between its two nodes,
     # placed where the fitted lines of their other branches meet
     cntb = np.bincount(be, minlength=ne)
