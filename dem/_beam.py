@@ -144,6 +144,9 @@ def bond_pass(k, sl, d, L, vrel, S, f_out, ti_out, tj_out, tres_out):
         mb = np.sqrt(np.maximum(dot(m_i, m_i), dot(m_j, m_j)))
     else:
         mb = np.maximum(np.abs(m_i), np.abs(m_j))
+    if k.failure is not None:  # another breaking rule (dem._failure)
+        k.failure(c, fn, fsh, mb, s if dim == 3 else None, tres_out)
+        return virial, int(sel.size)
     sigma = np.abs(fn) * c["inv_area"]
     sigma += mb * c["rb_I"]
     tau = np.sqrt(dot(fsh, fsh)) * c["inv_area"]

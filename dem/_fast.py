@@ -106,6 +106,7 @@ class ForceKernel:
     def __init__(self, bonds, radius, mass, contact, zeta, neighbors, glued_keys, glued_overlap):
         self.bonds, self.radius, self.mass, self.contact = bonds, radius, mass, contact
         self.zeta = float(zeta)
+        self.failure = None  # breaking rule other than Tresca: a dem._failure hook writing into ``tres``
         self.neighbors = neighbors
         self.n = radius.size
         self.dim = bonds.dim

@@ -18,6 +18,7 @@ from globalchart.errors import MosaicValueError
 from ._fast import ForceKernel
 from ._vec import minimum_image, norm
 from .bonds import BondModel, Bonds, bond_energy
+from ._failure import make_rule
 from .contacts import ContactModel, contact_energy
 from .integrate import check_finite, kick, mass_inertia, stable_dt
 from .neighbors import NeighborList
@@ -56,6 +57,11 @@ class DEMConfig:
     breaking bond (∼ the failure strain × the sound speed) is nearly free, so a
     crack can unload its surroundings (an option for 3D localization,
     bench/RESULTS.md ``dem3d_scan``);
+    ``failure`` the bond's breaking rule, ``"tresca"`` (default) or ``"ratio"``
+    (:mod:`dem._failure`): the sum max(σ_n, 0)/σ_t + τ_s/τ_c + σ_b/σ_b,c + τ_t/τ_c ≥ 1 of
+    LAMMPS' bpm/rotational in stresses, the normal term in tension only, with the limits
+    ``tensile_strength`` σ_t, ``shear_strength`` τ_c and ``bending_strength`` σ_b,c (used by
+    ``"ratio"`` only; ``compression_strength`` is the Tresca rule's and unused there);
     ``bond_damping`` the fraction of critical damping of each bond's dashpot
     (0 for energy-conserving runs); ``record_every`` the spacing of the history in steps.
     """
@@ -65,6 +71,10 @@ class DEMConfig:
     tresca: float = 1.5
     tresca_disorder: float = 0.0
     compression_strength: float = 3.5
+    failure: str = "tresca"
+    tensile_strength: float = 3.0
+    shear_strength: float = 6.0
+    bending_strength: float = 6.0
     radius_ratio: float = 1.0
     kn: float = 1.0e5
     friction: float = 0.5
@@ -96,6 +106,7 @@ class DEMConfig:
             raise MosaicValueError(f"record_every must be a positive integer; got {self.record_every}")
         self.bond_model()
         self.contact_model()
+        make_rule(self)
 
     def bond_model(self) -> BondModel:
         return BondModel(young=self.young, poisson=self.poisson, tresca=self.tresca,
@@ -210,6 +221,7 @@ class Simulation:
         self._glued_overlap = np.maximum(self.radius[bi] + self.radius[bj] - b.all_L0, 0.0)[order]
         self._kernel = ForceKernel(self.bonds, self.radius, self.mass, self.contact, config.bond_damping,
                                    self.neighbors, self._glued_keys, self._glued_overlap)
+        self._kernel.failure = make_rule(config)
 
     # -- geometry --------------------------------------------------------
     @property
@@ -254,7 +266,7 @@ class Simulation:
         f, tq, self._virial, tres, self._n_contacts = self._kernel.compute(self.x, self.v, self.w, self.box,
                                                                            self.rate)
         breaking = tres > self.tresca_limit[self.bonds.id]
-        if self.config.compression_strength != 1.0 and np.any(breaking):
+        if self.config.failure == "tresca" and self.config.compression_strength != 1.0 and np.any(breaking):
             # only candidates can break; a shortened one holds up to compression_strength × its limit
             b = self.bonds
             k = np.flatnonzero(breaking)

@@ -37,6 +37,9 @@ def add_arguments(parser) -> None:
                                 ("--tresca", None, "Tresca limit: largest shear stress a bond carries"),
                                 ("--compression-strength", None,
                                  "a shortened (compressed) bond breaks at this multiple of the Tresca limit"),
+                                ("--tensile-strength", None, "--failure ratio: tensile normal-stress limit σ_t"),
+                                ("--shear-strength", None, "--failure ratio: shear-stress limit τ_c (shear, twist)"),
+                                ("--bending-strength", None, "--failure ratio: bending-stress limit at the rim"),
                                 ("--tresca-disorder", None,
                                  "spread w of the bonds' Tresca limits, uniform on tresca*[1-w, 1+w] (0: none)"),
                                 ("--radius-ratio", None, "bond radius / smaller particle radius"),
@@ -49,6 +52,9 @@ def add_arguments(parser) -> None:
                                                        "(default: linear drag at every speed)"),
                                 ("--bond-damping", None, "bond dashpot, fraction of critical")):
         g.add_argument(flag, type=float, default=default, help=text)
+    g.add_argument("--failure", choices=("tresca", "ratio"), default=None,
+                   help="bond breaking rule: tresca (default: largest shear stress over the section) or ratio "
+                        "(sum of tensile, shear, bending, twist stress ratios; tension only in the normal term)")
     a = parser.add_argument_group("analysis")
     a.add_argument("--sections", type=positive_int, default=3, help="3D: parallel sections per axis (default 3)")
     a.add_argument("--pixel", type=float, default=0.25, help="pixel size of the label images, diameters")
@@ -63,7 +69,8 @@ def add_arguments(parser) -> None:
     parser.add_argument("--label", default="", help="label of the report")
 
 
-_CONFIG_FLAGS = ("young", "poisson", "tresca", "compression_strength", "tresca_disorder", "radius_ratio", "kn", "friction", "density", "dt", "drag",
+_CONFIG_FLAGS = ("young", "poisson", "tresca", "compression_strength", "failure", "tensile_strength",
+                 "shear_strength", "bending_strength", "tresca_disorder", "radius_ratio", "kn", "friction", "density", "dt", "drag",
                  "drag_speed", "bond_damping")
 
 
