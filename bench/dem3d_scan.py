@@ -25,6 +25,10 @@ from dem_patterns import EXPECTED, STATES, default_steps  # noqa: E402
 
 #: A broken bond counts as an open crack from this gap (mean particle diameter 1).
 OPEN = 0.02
+#: Half thickness of the slab around a section whose in-slab bonds define its crack map (diameters).
+SLAB = 1.0
+#: Where measure() saves the state it measured (--save; the last checkpoint wins).
+SAVE = None
 NOTES = ("Reading: under tension in two directions neither the drag (η 0.3–30) nor its saturation (v_c 0.01, "
          "0.002) changes the damage: 30 % of the bonds broken by 0.5 %, ~40 % at 1 %, a handful of fragments, no "
          "crack on any section, broken bonds of every orientation. With unbreakable glue the bending part of the "
@@ -38,6 +42,14 @@ NOTES = ("Reading: under tension in two directions neither the drag (η 0.3–30
 RECORD = Path(__file__).resolve().parent / "dem3d_scan.jsonl"
 
 
+def _value(text):
+    """A ``--set`` value: a number, else the string (e.g. failure=ratio)."""
+    try:
+        return float(text)
+    except ValueError:
+        return text
+
+
 def _survey(x, box, labels, min_fragment):
     from dem.pattern import decide_pattern, section_survey
     from globalchart.errors import MosaicValueError
@@ -48,6 +60,44 @@ def _survey(x, box, labels, min_fragment):
         return "crushed", {}, {}
     pattern, ev = decide_pattern(survey)
     return pattern, ev, survey
+
+
+def slab_survey(x, box, i, j, *, half=SLAB, min_fragment=8, sections=3):
+    """The crack map of each section, read in the section's own slab: particles within ``half`` of the
+    plane, joined only by the given (intact) bonds with both ends in the slab, so a crack that cuts the
+    slab separates the section even where the pieces stay joined elsewhere in 3D (the SI looks at the
+    cracks of its sections, opened by expanding the sample). Junction statistics as
+    :func:`dem.pattern.section_survey`."""
+    import numpy as np
+
+    from dem.fragments import fragment_labels, section_image
+    from dem.pattern import MARGIN, SMOOTH, Y_MERGE, DEFAULT_PIXEL, FIT_LEN, crack_mosaic, junction_stats
+    from globalchart.errors import MosaicInputError, MosaicValueError
+
+    out = {}
+    for axis, name in enumerate("xyz"):
+        rows = []
+        for k in range(sections):
+            offset = (k + 0.5) / sections * box[axis]
+            dz = np.abs(np.mod(x[:, axis] - offset + box[axis] / 2, box[axis]) - box[axis] / 2)
+            inside = dz < half
+            both = inside[i] & inside[j]
+            labels = fragment_labels(x.shape[0], i[both], j[both])
+            stats = {"offset": float(offset), "junctions": {"Y": 0, "T": 0, "X": 0, "R": 0}, "n_junctions": 0,
+                     "y_share": 0.0}
+            try:
+                img = section_image(x, box, labels, axis=axis, offset=offset, pixel=DEFAULT_PIXEL,
+                                    min_fragment=min_fragment, margin=MARGIN, smooth=SMOOTH)
+                a, b = (axis + 1) % 3, (axis + 2) % 3
+                mpx = (int(round(MARGIN * round(box[a] / DEFAULT_PIXEL))), int(round(MARGIN * round(box[b] / DEFAULT_PIXEL))))
+                if np.unique(img).size >= 2:
+                    stats.update(junction_stats(crack_mosaic(img, margin_px=mpx, fit_len=FIT_LEN),
+                                                merge_px=Y_MERGE / DEFAULT_PIXEL))
+            except (MosaicInputError, MosaicValueError):
+                pass
+            rows.append(stats)
+        out[name] = rows
+    return out
 
 
 def measure(sim, min_fragment=8) -> dict:
@@ -71,7 +121,17 @@ def measure(sim, min_fragment=8) -> dict:
     lab_open = fragment_labels(sim.n, b.all_i[keep], b.all_j[keep])
     s_open = fragment_sizes(lab_open)
     pat_open, ev_open, _ = _survey(sim.x, sim.box, lab_open, min_fragment)
-    return {"open_fragments": int(np.sum(s_open >= min_fragment)), "open_pattern": pat_open,
+    from dem.pattern import decide_pattern
+    slab = {}
+    for key, mask in (("slab", b.intact), ("slab_open", keep)):
+        sv = slab_survey(sim.x, sim.box, b.all_i[mask], b.all_j[mask], min_fragment=min_fragment)
+        pat, ev_slab = decide_pattern(sv)
+        slab[key] = {"pattern": pat, "y_share": ev_slab.get("y_share"),
+                     "junctions": {a: sum(r["n_junctions"] for r in rows) for a, rows in sv.items()}}
+    if SAVE:
+        np.savez_compressed(SAVE, x=sim.x, box=sim.box, all_i=b.all_i, all_j=b.all_j, all_L0=b.all_L0,
+                            intact=b.intact, radius=sim.radius)
+    return {**slab, "open_fragments": int(np.sum(s_open >= min_fragment)), "open_pattern": pat_open,
             "open_y_share": ev_open.get("y_share"),
             "opening_p50_p99": np.percentile(opening[broken], [50, 99]).round(4).tolist() if broken.size else None,
             "strain": sim.strain.round(5).tolist(), "broken": sim.broken_fraction,
@@ -93,7 +153,7 @@ def elastic(args, sample, strain, steps) -> None:
     from dem.simulation import DEMConfig, Simulation
 
     extra = dict(kv.split("=") for kv in args.set)
-    cfg = DEMConfig(drag=args.drag, tresca=1e9, **{k: float(v) for k, v in extra.items()})
+    cfg = DEMConfig(drag=args.drag, tresca=1e9, **{k: _value(v) for k, v in extra.items()})
     sim = Simulation(sample, cfg, strain=strain, steps=steps)
     done = 0
     for frac in sorted(float(a) for a in args.at.split(",")):
@@ -133,7 +193,7 @@ def run(args) -> None:
     if args.elastic:
         return elastic(args, sample, strain, steps)
     cfg = DEMConfig(drag=args.drag, drag_speed=args.drag_speed, compression_strength=args.compression_strength,
-                    **{k: float(v) for k, v in extra.items()})
+                    **{k: _value(v) for k, v in extra.items()})
     sim = Simulation(sample, cfg, strain=strain, steps=steps, rng=args.seed)
     t0 = time.perf_counter()
     done = 0
@@ -225,7 +285,10 @@ def main(argv=None) -> int:
     ap.add_argument("--store", default="/tmp/dem3d/store")
     ap.add_argument("--elastic", action="store_true", help="unbreakable glue: the axial and bending stresses")
     ap.add_argument("--report", action="store_true")
+    ap.add_argument("--save", default=None, help="save the final state (positions, bonds) as .npz")
     args = ap.parse_args(argv)
+    global SAVE
+    SAVE = args.save
     if not args.report:
         run(args)
     body = report()
