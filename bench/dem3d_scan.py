@@ -25,8 +25,6 @@ from dem_patterns import EXPECTED, STATES, default_steps  # noqa: E402
 
 #: A broken bond counts as an open crack from this gap (mean particle diameter 1).
 OPEN = 0.02
-#: Half thickness of the slab around a section whose in-slab bonds define its crack map (diameters).
-SLAB = 1.0
 #: Where measure() saves the state it measured (--save; the last checkpoint wins).
 SAVE = None
 NOTES = ("Reading: under tension in two directions neither the drag (η 0.3–30) nor its saturation (v_c 0.01, "
@@ -62,44 +60,6 @@ def _survey(x, box, labels, min_fragment):
     return pattern, ev, survey
 
 
-def slab_survey(x, box, i, j, *, half=SLAB, min_fragment=8, sections=3):
-    """The crack map of each section, read in the section's own slab: particles within ``half`` of the
-    plane, joined only by the given (intact) bonds with both ends in the slab, so a crack that cuts the
-    slab separates the section even where the pieces stay joined elsewhere in 3D (the SI looks at the
-    cracks of its sections, opened by expanding the sample). Junction statistics as
-    :func:`dem.pattern.section_survey`."""
-    import numpy as np
-
-    from dem.fragments import fragment_labels, section_image
-    from dem.pattern import MARGIN, SMOOTH, Y_MERGE, DEFAULT_PIXEL, FIT_LEN, crack_mosaic, junction_stats
-    from globalchart.errors import MosaicInputError, MosaicValueError
-
-    out = {}
-    for axis, name in enumerate("xyz"):
-        rows = []
-        for k in range(sections):
-            offset = (k + 0.5) / sections * box[axis]
-            dz = np.abs(np.mod(x[:, axis] - offset + box[axis] / 2, box[axis]) - box[axis] / 2)
-            inside = dz < half
-            both = inside[i] & inside[j]
-            labels = fragment_labels(x.shape[0], i[both], j[both])
-            stats = {"offset": float(offset), "junctions": {"Y": 0, "T": 0, "X": 0, "R": 0}, "n_junctions": 0,
-                     "y_share": 0.0}
-            try:
-                img = section_image(x, box, labels, axis=axis, offset=offset, pixel=DEFAULT_PIXEL,
-                                    min_fragment=min_fragment, margin=MARGIN, smooth=SMOOTH)
-                a, b = (axis + 1) % 3, (axis + 2) % 3
-                mpx = (int(round(MARGIN * round(box[a] / DEFAULT_PIXEL))), int(round(MARGIN * round(box[b] / DEFAULT_PIXEL))))
-                if np.unique(img).size >= 2:
-                    stats.update(junction_stats(crack_mosaic(img, margin_px=mpx, fit_len=FIT_LEN),
-                                                merge_px=Y_MERGE / DEFAULT_PIXEL))
-            except (MosaicInputError, MosaicValueError):
-                pass
-            rows.append(stats)
-        out[name] = rows
-    return out
-
-
 def measure(sim, min_fragment=8) -> dict:
     import numpy as np
 
@@ -121,10 +81,10 @@ def measure(sim, min_fragment=8) -> dict:
     lab_open = fragment_labels(sim.n, b.all_i[keep], b.all_j[keep])
     s_open = fragment_sizes(lab_open)
     pat_open, ev_open, _ = _survey(sim.x, sim.box, lab_open, min_fragment)
-    from dem.pattern import decide_pattern
+    from dem.pattern import crack_survey, decide_pattern
     slab = {}
     for key, mask in (("slab", b.intact), ("slab_open", keep)):
-        sv = slab_survey(sim.x, sim.box, b.all_i[mask], b.all_j[mask], min_fragment=min_fragment)
+        sv = crack_survey(sim.x, sim.box, b.all_i[mask], b.all_j[mask], min_fragment=min_fragment)
         pat, ev_slab = decide_pattern(sv)
         slab[key] = {"pattern": pat, "y_share": ev_slab.get("y_share"),
                      "junctions": {a: sum(r["n_junctions"] for r in rows) for a, rows in sv.items()}}
@@ -218,6 +178,16 @@ def run(args) -> None:
             fh.write(json.dumps(rec) + "\n")
 
 
+def _crack_cells(slab):
+    """Table cells of the crack-map reading (``-`` for the runs measured before it existed)."""
+    if not slab:
+        return "-", "-"
+    ys, nj = slab["y_share"] or {}, slab["junctions"]
+    share = " / ".join(f"{ys[a]:.2f}" if ys.get(a) is not None else "-" for a in ("x", "y", "z"))
+    n = " / ".join(str(nj.get(a, 0)) for a in ("x", "y", "z"))
+    return f"{share} ({n})", slab["pattern"] if sum(nj.values()) else "no cracks on the sections"
+
+
 def report() -> str:
     recs = [json.loads(line) for line in RECORD.read_text().splitlines() if line.strip()]
     # a rerun of the same run and checkpoint replaces the earlier record (the runs are deterministic)
@@ -234,7 +204,7 @@ def report() -> str:
                          "-" if r["drag_speed"] is None else f"{r['drag_speed']:g}",
                          f"{r['compression_strength']:g}",
                          ", ".join(f"{k} {v}" for k, v in r.get("set", {}).items()) or "-", r["steps"],
-                         f"(at {r['at']:g} of the path)", "-", "-", "-", "-", r["error"], "-", "-", "-",
+                         f"(at {r['at']:g} of the path)", "-", "-", "-", "-", r["error"], "-", "-", "-", "-",
                          EXPECTED[r["state"]]])
             continue
         ys = r["y_share"] or {}
@@ -246,17 +216,21 @@ def report() -> str:
                      "-" if r["drag_speed"] is None else f"{r['drag_speed']:g}", f"{r['compression_strength']:g}",
                      ", ".join(f"{k} {v}" for k, v in r.get("set", {}).items()) or "-",
                      r["steps"], ", ".join(f"{100 * e:.2g}" for e in r["strain"]), r["fragments"], r["largest"],
-                     f"{100 * r['broken']:.0f}", bd, f"{share} ({nj})", pattern, r.get("open_fragments", "-"), EXPECTED[r["state"]]])
+                     f"{100 * r['broken']:.0f}", bd, f"{share} ({nj})", pattern, *_crack_cells(r.get("slab")),
+                     EXPECTED[r["state"]]])
     body = ("Small 3D runs of the strain states of `dem_patterns` under variants of the loading: drag η, "
             "`drag_speed` v_c (drag saturating above the peculiar speed v_c; `-`: linear drag), compressive "
             "strength factor, steps to the full strain (the default rate: 0.5 % per 8000 steps of dt = 1e-3). "
             "Each run is measured at several points of its path (strain in %). Fragments: components of 8 or "
             "more particles; largest: particles in the largest component; broken-bond direction: mean squared "
             "x / y / z components of the broken bonds' unit vectors (1/3 each if isotropic); Y share of the "
-            "sections normal to x / y / z (junctions in brackets), an orientation has Y from 0.44; open frag.: fragments when only broken bonds whose gap opened by "
-            f"{OPEN:g} diameters or more separate particles (closed, diffuse damage does not).\n\n")
+            "sections normal to x / y / z (junctions in brackets), an orientation has Y from 0.44; crack maps: the same "
+            "sections read as crack maps (`dem.pattern.crack_survey`: each section's own slab of ±1 diameter, its pieces "
+            "joined by the intact bonds inside the slab only, so a crack that cuts the section counts even where its two "
+            "sides are joined elsewhere in 3D; `-`: runs measured before this reading existed).\n\n")
     body += table(["state", "particles", "seed", "η", "v_c", "compr.", "other", "steps", "strain %", "fragments", "largest",
-                   "broken %", "broken dir x / y / z", "Y share x / y / z (n)", "pattern", "open frag.", "paper"], rows)
+                   "broken %", "broken dir x / y / z", "Y share x / y / z (n)", "pattern",
+                   "crack maps: Y share x / y / z (n)", "crack-map pattern", "paper"], rows)
     if el:
         body += ("\n\nWhy the damage is diffuse: the same sample with unbreakable glue (default drag and rate), the "
                  "two parts of each bond's normal stress at the rim, axial |F_n|/A and bending M_b r_b/I "

@@ -28,9 +28,10 @@ import numpy as np
 
 from globalchart.errors import MosaicInputError, MosaicValueError
 
-from .fragments import DEFAULT_PIXEL, label_image, section_image
+from .fragments import DEFAULT_PIXEL, fragment_labels, label_image, section_image
 
-__all__ = ["PATTERNS", "Y_SHARE", "crack_mosaic", "junction_stats", "section_survey", "decide_pattern"]
+__all__ = ["PATTERNS", "Y_SHARE", "crack_mosaic", "crack_survey", "junction_stats", "section_survey",
+           "decide_pattern"]
 
 PATTERNS = ("primitive", "columnar", "voronoi")
 #: Share of Y among interior junctions from which a section counts as "Y" (calibrated, see module doc).
@@ -46,6 +47,8 @@ FIT_LEN = 12.0
 SMOOTH = 1.5
 #: Two Y junctions closer than this (diameters) count as one X junction (see junction_stats).
 Y_MERGE = 1.5
+#: Half thickness (diameters) of the slab whose in-slab bonds make a section's crack map (crack_survey).
+SLAB = 1.0
 #: Fragments of fewer particles are debris: drawn as part of their nearest real fragment.
 MIN_FRAGMENT = 8
 
@@ -137,6 +140,61 @@ def section_survey(x, box, labels, *, sections: int = 3, pixel: float = DEFAULT_
 
     Returns ``{"x": [stats, ...], "y": [...], "z": [...]}`` (the axis the planes are normal to).
     """
+    opts = dict(pixel=pixel, min_fragment=min_fragment, straight_tol=straight_tol, margin=margin,
+                fit_len=fit_len, smooth=smooth, y_merge=y_merge)
+    return _survey(x, box, lambda axis, offset: labels, sections, opts)
+
+
+def crack_survey(x, box, i, j, *, slab: float = SLAB, sections: int = 3, pixel: float = DEFAULT_PIXEL,
+                 min_fragment: int = MIN_FRAGMENT, straight_tol: float = 15.0, margin: float = MARGIN,
+                 fit_len: float = FIT_LEN, smooth: float = SMOOTH, y_merge: float = Y_MERGE) -> dict:
+    """Junction statistics of the crack maps of the sections of a 3D sample with intact bonds ``i``–``j``.
+
+    A section's crack map is read in its own slab: the particles within ``slab`` (diameters) of
+    the plane, joined only by the intact bonds with both ends in the slab. A crack that cuts
+    through the slab separates the section there even where the pieces stay joined elsewhere in
+    3D, as the cracks of a cut sample show (the SI opens them by expanding the sample), whereas
+    :func:`section_survey` draws the 3D fragments (components of the whole intact-bond graph).
+    Same output as :func:`section_survey`.
+
+    Examples
+    --------
+    A periodic cube of particles cut into two slabs by cracks at x = 2 and x = 6: the sections
+    normal to y and z (through the cracks) are cut into strips, whose cracks never meet; the one
+    normal to x (inside a slab) is whole.
+
+    >>> import numpy as np
+    >>> from scipy.spatial import cKDTree
+    >>> g = np.stack(np.meshgrid(*[np.arange(8) + 0.5] * 3, indexing="ij"), -1).reshape(-1, 3)
+    >>> pairs = cKDTree(g, boxsize=8.0).query_pairs(1.01, output_type="ndarray")
+    >>> side = (g[:, 0] >= 2) & (g[:, 0] < 6)
+    >>> i, j = pairs[side[pairs[:, 0]] == side[pairs[:, 1]]].T
+    >>> s = crack_survey(g, np.full(3, 8.0), i, j, sections=1, min_fragment=2)
+    >>> [s[a][0]["note"][:16] for a in "xyz"]
+    ['one fragment fil', 'no crack network', 'no crack network']
+    """
+    x = np.asarray(x, dtype=float)
+    box = np.asarray(box, dtype=float)
+    i, j = np.asarray(i, dtype=np.int64), np.asarray(j, dtype=np.int64)
+    if not (np.isfinite(slab) and slab > 0):
+        raise MosaicValueError(f"slab must be a positive half thickness (diameters); got {slab}")
+
+    opts = dict(pixel=pixel, min_fragment=min_fragment, straight_tol=straight_tol, margin=margin,
+                fit_len=fit_len, smooth=smooth, y_merge=y_merge)
+    return _survey(x, box, lambda axis, offset: slab_labels(x, box, i, j, axis=axis, offset=offset, slab=slab),
+                   sections, opts)
+
+
+def slab_labels(x, box, i, j, *, axis: int, offset: float, slab: float = SLAB) -> np.ndarray:
+    """Labels of the pieces of the slab ``|x[axis] − offset| < slab`` joined by its own bonds ``i``–``j``
+    (both ends in the slab; periodic). Particles outside the slab are single pieces."""
+    dz = np.abs(np.mod(x[:, axis] - offset + box[axis] / 2, box[axis]) - box[axis] / 2)
+    inside = dz < slab
+    both = inside[i] & inside[j]
+    return fragment_labels(x.shape[0], i[both], j[both])
+
+
+def _survey(x, box, labels_of, sections, o) -> dict:
     if int(sections) != sections or sections < 1:
         raise MosaicValueError(f"sections must be a positive integer; got {sections}")
     out = {}
@@ -144,19 +202,25 @@ def section_survey(x, box, labels, *, sections: int = 3, pixel: float = DEFAULT_
         rows = []
         for k in range(int(sections)):
             offset = (k + 0.5) / sections * box[axis]
-            img = section_image(x, box, labels, axis=axis, offset=offset, pixel=pixel, min_fragment=min_fragment,
-                                margin=margin, smooth=smooth)
-            a, b = (axis + 1) % 3, (axis + 2) % 3
-            mpx = (int(round(margin * round(box[a] / pixel))), int(round(margin * round(box[b] / pixel))))
             stats = {"offset": float(offset)}
             empty = {"junctions": {"Y": 0, "T": 0, "X": 0, "R": 0}, "n_junctions": 0, "y_share": 0.0,
                      "n_mean": 0.0, "v_mean": 0.0, "p": 0.0, "n_cells": 0}
+            try:
+                img = section_image(x, box, labels_of(axis, offset), axis=axis, offset=offset, pixel=o["pixel"],
+                                    min_fragment=o["min_fragment"], margin=o["margin"], smooth=o["smooth"])
+            except MosaicValueError:  # no piece of min_fragment particles in the section: debris
+                stats.update(empty, note="crushed: no piece of min_fragment particles on the section")
+                rows.append(stats)
+                continue
+            a, b = (axis + 1) % 3, (axis + 2) % 3
+            mpx = (int(round(o["margin"] * round(box[a] / o["pixel"]))),
+                   int(round(o["margin"] * round(box[b] / o["pixel"]))))
             if np.unique(img).size < 2:
                 stats.update(empty, note="one fragment fills the section")
             else:
                 try:
-                    stats.update(junction_stats(crack_mosaic(img, straight_tol=straight_tol, margin_px=mpx,
-                                                             fit_len=fit_len), merge_px=y_merge / pixel))
+                    stats.update(junction_stats(crack_mosaic(img, straight_tol=o["straight_tol"], margin_px=mpx,
+                                                             fit_len=o["fit_len"]), merge_px=o["y_merge"] / o["pixel"]))
                 except MosaicInputError as exc:  # cracks that never meet: no junction on this section
                     stats.update(empty, note=str(exc))
             rows.append(stats)

@@ -15,11 +15,15 @@ from globalchart.errors import MosaicValueError
 from globalchart.report import Report, planar_report
 
 from .fragments import DEFAULT_PIXEL, fragment_labels, fragment_sizes
-from .pattern import MIN_FRAGMENT, Y_SHARE, decide_pattern, section_survey, survey_2d
+from .pattern import MIN_FRAGMENT, SLAB, Y_SHARE, crack_survey, decide_pattern, section_survey, survey_2d
 from .sample import Sample, prepare_sample
 from .simulation import DEMConfig, Simulation, check_strain
 
-__all__ = ["DEMResult", "run_dem", "steps_for", "V_SPLIT_2D"]
+__all__ = ["DEMResult", "run_dem", "steps_for", "READINGS", "V_SPLIT_2D"]
+
+#: How a 3D run's sections are read: the 3D fragments (components of the intact-bond graph) or the
+#: crack maps of the sections (each section's own slab of intact bonds, dem.pattern.crack_survey).
+READINGS = ("fragments", "cracks")
 
 #: 2D pattern by v̄ of the crack mosaic: primitive (v̄ = 4) below, Voronoi (v̄ = 6) above the midpoint.
 V_SPLIT_2D = 5.0
@@ -66,7 +70,8 @@ def run_dem(sample: Sample | int, *, dim: int = 2, strain=(0.005, 0.005), steps:
             until_strain: float | None = None, config: DEMConfig | None = None, rng=None,
             sections: int = 3, pixel: float = DEFAULT_PIXEL, min_fragment: int = MIN_FRAGMENT,
             y_share: float = Y_SHARE, straight_tol: float = 15.0, label: str = "", progress=None,
-            bootstrap: int = 200, timings: dict | None = None) -> DEMResult:
+            bootstrap: int = 200, timings: dict | None = None, reading: str = "fragments",
+            slab: float = SLAB) -> DEMResult:
     """Prepare (or take) a sample, strain it, and measure the fragments it broke into.
 
     Parameters
@@ -88,6 +93,12 @@ def run_dem(sample: Sample | int, *, dim: int = 2, strain=(0.005, 0.005), steps:
         Called with the number of steps done since the last call.
     timings : dict, optional
         Timings measured before (e.g. ``{"sample": seconds}`` when the caller prepared the sample).
+    reading : {"fragments", "cracks"}
+        3D: which sections decide ``pattern``. ``"fragments"`` (default) draws the 3D fragments;
+        ``"cracks"`` the crack map of each section, read in its own slab (half thickness ``slab``
+        diameters) of intact bonds (:func:`dem.pattern.crack_survey`), so a crack that cuts the
+        section counts even where its two sides stay joined elsewhere in 3D. Both readings are
+        in the report (``sections``, ``crack_sections`` and their evidence).
 
     Returns
     -------
@@ -101,6 +112,8 @@ def run_dem(sample: Sample | int, *, dim: int = 2, strain=(0.005, 0.005), steps:
     >>> res.report.pattern in ("primitive", "voronoi"), res.report.extra["broken_fraction"] > 0
     (True, True)
     """
+    if reading not in READINGS:
+        raise MosaicValueError(f"reading must be one of {', '.join(READINGS)}; got {reading!r}")
     timings = dict(timings or {})
     t0 = time.perf_counter()
     config = config or DEMConfig()
@@ -129,6 +142,7 @@ def run_dem(sample: Sample | int, *, dim: int = 2, strain=(0.005, 0.005), steps:
     params = {"dim": dim, "particles": sim.n, "strain": e.tolist(), "steps": int(steps),
               "steps_run": n_steps, "until_strain": until_strain, "seed": seed, **config.to_dict(),
               "sections": sections, "pixel": pixel, "min_fragment": min_fragment, "y_share": y_share,
+              **({"reading": reading, "slab": slab} if dim == 3 else {}),
               "version": __version__}
     extra = {"broken_fraction": sim.broken_fraction, "n_bonds": int(b.n_bonds),
              "contacts_per_particle": sample.contacts_per_particle,
@@ -139,6 +153,14 @@ def run_dem(sample: Sample | int, *, dim: int = 2, strain=(0.005, 0.005), steps:
              "stress_final": sim.stress().round(8).tolist(), "history": _history(sim)}
     res = DEMResult(sim=sim, labels=labels, report=None)
     why = _no_mosaic(sizes, min_fragment)
+    if dim == 3:  # the crack maps of the sections: also where the fragments are joined elsewhere
+        cracks = crack_survey(sim.x, sim.box, b.i, b.j, slab=slab, sections=sections, pixel=pixel,
+                              min_fragment=min_fragment, straight_tol=straight_tol)
+        crack_pattern, crack_ev = decide_pattern(cracks, y_share=y_share)
+        extra.update(crack_sections=cracks, crack_pattern_evidence=crack_ev, crack_pattern=crack_pattern
+                     if any(r["n_junctions"] for rows in cracks.values() for r in rows) else None)
+        if reading == "cracks" and extra["crack_pattern"] is not None:
+            why = ""
     if why:  # crushed or intact: report the run (history, broken bonds) instead of failing after it
         timings["analyze"] = time.perf_counter() - t0
         extra = {**extra, "pattern_evidence": {}, "no_mosaic": why}
@@ -165,8 +187,12 @@ def run_dem(sample: Sample | int, *, dim: int = 2, strain=(0.005, 0.005), steps:
         survey = section_survey(sim.x, sim.box, labels, sections=sections, pixel=pixel,
                                 min_fragment=min_fragment, straight_tol=straight_tol)
         pattern, evidence = decide_pattern(survey, y_share=y_share)
+        extra["fragment_pattern"] = pattern
+        read = survey
+        if reading == "cracks":
+            pattern, evidence, read = crack_pattern, crack_ev, cracks
         timings["analyze"] = time.perf_counter() - t0
-        warnings = [] if any(r["n_junctions"] for rows in survey.values() for r in rows) else \
+        warnings = [] if any(r["n_junctions"] for rows in read.values() for r in rows) else \
             ["no junction found on any section: the sample barely fractured; strain it further"]
         res.report = Report(kind="polyhedral", label=label, n_fragments=extra["fragments"], pattern=pattern,
                             params=params, timings=timings, warnings=tuple(warnings),

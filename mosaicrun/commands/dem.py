@@ -12,7 +12,7 @@ LOADING = {"fast": {"steps": 8000, "drag": 30.0}, "slow": {"steps": 80000, "drag
 
 
 def add_arguments(parser) -> None:
-    from .._common import add_json_option, add_seed_option, positive_int
+    from .._common import add_json_option, add_seed_option, positive_float, positive_int
 
     parser.add_argument("--dim", type=int, choices=(2, 3), default=2, help="2 (discs) or 3 (spheres); default 2")
     parser.add_argument("--particles", type=positive_int, default=2000, metavar="N",
@@ -57,6 +57,11 @@ def add_arguments(parser) -> None:
                         "(sum of tensile, shear, bending, twist stress ratios; tension only in the normal term)")
     a = parser.add_argument_group("analysis")
     a.add_argument("--sections", type=positive_int, default=3, help="3D: parallel sections per axis (default 3)")
+    a.add_argument("--reading", choices=("fragments", "cracks"), default="fragments",
+                   help="3D: read the sections' 3D fragments (default) or their crack maps (each section's own "
+                        "slab of intact bonds: a crack counts where it cuts the section, see docs/dem.md)")
+    a.add_argument("--slab", type=positive_float, default=1.0,
+                   help="--reading cracks: half thickness of a section's slab, diameters (default 1)")
     a.add_argument("--pixel", type=float, default=0.25, help="pixel size of the label images, diameters")
     a.add_argument("--min-fragment", type=positive_int, default=8,
                    help="fragments of fewer particles count as debris (default 8)")
@@ -133,7 +138,7 @@ def run(args) -> int:
         res = run_dem(sample, dim=args.dim, strain=strain, steps=args.steps, until_strain=args.until_strain,
                       config=config, rng=args.seed, sections=args.sections, pixel=args.pixel,
                       min_fragment=args.min_fragment, straight_tol=args.straight_tol, label=args.label,
-                      progress=bar.update, timings={"sample": prep})
+                      progress=bar.update, timings={"sample": prep}, reading=args.reading, slab=args.slab)
     finally:
         bar.close()
     report = res.report
@@ -181,10 +186,16 @@ def write_overlay(res, path) -> None:
         title = f"{r.pattern}: n̄ = {r.n_mean:.2f}, v̄ = {r.v_mean:.2f}, p = {r.p:.2f}"
         fig = snapshot_figure(sim.x, sim.box, sim.radius, res.labels, nodes=nodes, title=title)
     else:
+        from dem.pattern import slab_labels
+
         mf = r.params["min_fragment"]
-        images = [(f"section normal to {n} (Y share {r.extra['pattern_evidence']['y_share'][n]:.2f})",
-                   section_image(sim.x, sim.box, res.labels, axis=k, offset=0.5 * sim.box[k],
-                                 min_fragment=mf)) for k, n in enumerate("xyz")]
+        b = sim.bonds
+        cracks = r.params.get("reading") == "cracks"
+        images = [(f"{'crack map' if cracks else 'section'} normal to {n} (Y share "
+                   f"{r.extra['pattern_evidence']['y_share'][n]:.2f})",
+                   section_image(sim.x, sim.box, slab_labels(sim.x, sim.box, b.i, b.j, axis=k, offset=0.5 * sim.box[k],
+                                                             slab=r.params["slab"]) if cracks else res.labels,
+                                 axis=k, offset=0.5 * sim.box[k], min_fragment=mf)) for k, n in enumerate("xyz")]
         fig = snapshot_figure(sim.x, sim.box, sim.radius, res.labels, images=images, title=f"pattern: {r.pattern}")
     save_snapshot(fig, path)
 
@@ -195,7 +206,7 @@ def demo(out_dir):
 
     ns = argparse.Namespace(dim=2, particles=700, sample=None, save_sample=None, strain=[0.005, 0.005], steps=4000,
                             loading="fast",
-                            until_strain=None, sections=3, pixel=0.25, min_fragment=8, straight_tol=15.0, seed=1,
+                            until_strain=None, sections=3, reading="fragments", slab=1.0, pixel=0.25, min_fragment=8, straight_tol=15.0, seed=1,
                             json=str(out_dir / "dem_2d.json"), overlay=str(out_dir / "dem_2d.png"), tables=None,
                             lammps=None, label="DEM 2D hydrostatic tension",
                             **{k: None for k in _CONFIG_FLAGS})

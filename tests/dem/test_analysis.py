@@ -135,3 +135,35 @@ def test_sections_of_columns_are_columnar():
     lab = np.argmin((d**2).sum(-1), 1) * 2 + ((pts[:, 2] % L) < L / 2)
     pattern, evidence = decide_pattern(section_survey(pts, np.full(3, L), lab, sections=2, min_fragment=1))
     assert pattern == "columnar" and evidence["columnar_axis"] == "z", evidence
+
+
+def test_crack_maps_read_columns_that_one_base_ties_together():
+    """Voronoi prisms along z whose bonds across the cracks survive only in a base layer: one 3D
+    fragment (the fragment sections see nothing), but every section away from the base is cut by the
+    cracks, and the crack maps read columnar with the Y junctions normal to z."""
+    from scipy.spatial import cKDTree
+
+    from dem.fragments import fragment_labels
+    from dem.pattern import crack_survey, section_survey
+
+    g = np.random.default_rng(3)
+    L = 16.0
+    pts = g.random((4000, 3)) * L
+    seeds = g.random((10, 2)) * L
+    d = pts[:, None, :2] - seeds[None]
+    d -= L * np.round(d / L)
+    col = np.argmin((d**2).sum(-1), 1)
+    pairs = cKDTree(pts, boxsize=L).query_pairs(1.2, output_type="ndarray")
+    base = (pts[pairs[:, 0], 2] < 1.5) & (pts[pairs[:, 1], 2] < 1.5)
+    i, j = pairs[(col[pairs[:, 0]] == col[pairs[:, 1]]) | base].T
+    box = np.full(3, L)
+    labels = fragment_labels(len(pts), i, j)
+    sizes = np.bincount(labels)
+    assert np.sum(sizes >= 8) == 1 and sizes.max() > 0.95 * len(pts)  # one piece in 3D (and loose points)
+    sv = section_survey(pts, box, labels, sections=2)
+    assert all(r["n_junctions"] == 0 for rows in sv.values() for r in rows)
+    pattern, evidence = decide_pattern(crack_survey(pts, box, i, j, sections=2))
+    assert pattern == "columnar" and evidence["y_planes"] == ["z"], evidence
+    # with every crack bridged (all pairs intact) no section is cut
+    i2, j2 = pairs.T
+    assert all(r["n_junctions"] == 0 for rows in crack_survey(pts, box, i2, j2, sections=2).values() for r in rows)
