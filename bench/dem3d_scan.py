@@ -23,6 +23,12 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 from _results import table, update_section  # noqa: E402
 from dem_patterns import EXPECTED, STATES, default_steps  # noqa: E402
 
+#: The main text's Fig. 5C state (μ1 = −0.5, μ2 = −0.25, i = 1: one tensile and two compressive principal
+#: stresses), whose DEM run the paper shows as its 3D primitive mosaic; strains by isotropic elasticity
+#: (dem.generator.strain_for_stress, ν = 0.3), the largest 1 %.
+STATES = {**STATES, "f5c": ("Fig. 5C state (μ1 −0.5, μ2 −0.25, i 1)", (0.01, -0.00592, -0.00327))}
+EXPECTED = {**EXPECTED, "f5c": "primitive"}
+
 #: A broken bond counts as an open crack from this gap (mean particle diameter 1).
 OPEN = 0.02
 #: Where measure() saves the state it measured (--save; the last checkpoint wins).
@@ -178,6 +184,14 @@ def run(args) -> None:
             fh.write(json.dumps(rec) + "\n")
 
 
+def _decide(shares):
+    """The pattern of recorded per-orientation Y shares at the current threshold (as dem.pattern.decide_pattern)."""
+    from dem.pattern import Y_SHARE
+
+    k = sum(v is not None and v >= Y_SHARE for v in shares.values())
+    return "voronoi" if k == 3 else "primitive" if k == 0 else "columnar"
+
+
 def _crack_cells(slab):
     """Table cells of the crack-map reading (``-`` for the runs measured before it existed)."""
     if not slab:
@@ -185,10 +199,12 @@ def _crack_cells(slab):
     ys, nj = slab["y_share"] or {}, slab["junctions"]
     share = " / ".join(f"{ys[a]:.2f}" if ys.get(a) is not None else "-" for a in ("x", "y", "z"))
     n = " / ".join(str(nj.get(a, 0)) for a in ("x", "y", "z"))
-    return f"{share} ({n})", slab["pattern"] if sum(nj.values()) else "no cracks on the sections"
+    return f"{share} ({n})", _decide(ys) if sum(nj.values()) else "no cracks on the sections"
 
 
 def report() -> str:
+    from dem.pattern import Y_SHARE
+
     recs = [json.loads(line) for line in RECORD.read_text().splitlines() if line.strip()]
     # a rerun of the same run and checkpoint replaces the earlier record (the runs are deterministic)
     key = lambda r: json.dumps([r[k] for k in ("state", "particles", "seed", "drag", "drag_speed",  # noqa: E731
@@ -210,7 +226,7 @@ def report() -> str:
         ys = r["y_share"] or {}
         share = " / ".join(f"{ys[a]:.2f}" if ys.get(a) is not None else "-" for a in ("x", "y", "z"))
         nj = " / ".join(str(r["junctions"].get(a, 0)) for a in ("x", "y", "z"))
-        pattern = r["pattern"] if sum(r["junctions"].values()) else "no cracks on the sections"
+        pattern = _decide(ys) if sum(r["junctions"].values()) else "no cracks on the sections"
         bd = " / ".join(f"{v:.2f}" for v in r["broken_dir"]) if r["broken_dir"] else "-"
         rows.append([STATES[r["state"]][0], r["particles"], r["seed"], f"{r['drag']:g}",
                      "-" if r["drag_speed"] is None else f"{r['drag_speed']:g}", f"{r['compression_strength']:g}",
@@ -224,7 +240,9 @@ def report() -> str:
             "Each run is measured at several points of its path (strain in %). Fragments: components of 8 or "
             "more particles; largest: particles in the largest component; broken-bond direction: mean squared "
             "x / y / z components of the broken bonds' unit vectors (1/3 each if isotropic); Y share of the "
-            "sections normal to x / y / z (junctions in brackets), an orientation has Y from 0.44; crack maps: the same "
+            f"sections normal to x / y / z (junctions in brackets), an orientation has Y from {Y_SHARE:g} (every "
+            "pattern decided again from the recorded shares at this threshold; the shares are as measured then, and the junction "
+            "reader of mosaic2d changed during the scan, see docs/dem.md); crack maps: the same "
             "sections read as crack maps (`dem.pattern.crack_survey`: each section's own slab of ±1 diameter, its pieces "
             "joined by the intact bonds inside the slab only, so a crack that cuts the section counts even where its two "
             "sides are joined elsewhere in 3D; `-`: runs measured before this reading existed).\n\n")
@@ -247,7 +265,7 @@ def report() -> str:
 
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--state", default="c3", choices=["h3", "c3", "p3"])
+    ap.add_argument("--state", default="c3", choices=["h3", "c3", "p3", "f5c"])
     ap.add_argument("--n", type=int, default=2000)
     ap.add_argument("--seed", type=int, default=1)
     ap.add_argument("--drag", type=float, default=30.0)

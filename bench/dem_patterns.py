@@ -81,9 +81,11 @@ def run_one(store: Path, key: str, n: int, seed: int, steps: int) -> dict:
         else:
             rec["sections"] = {ax: [{k: row[k] for k in ("y_share", "n_junctions", "n_mean", "v_mean")
                                      if k in row} for row in rows] for ax, rows in x["sections"].items()}
+            rec.update(reading=x.get("reading"), crack_pattern=x.get("crack_pattern"),
+                       fragment_pattern=x.get("fragment_pattern"))
         stem = store / f"{key}_{n}_{seed}_{steps}"
         np.savez(stem.with_suffix(".npz"), x=res.sim.x, box=res.sim.box, labels=res.labels,
-                 radius=res.sim.radius)
+                 radius=res.sim.radius, bond_i=res.sim.bonds.i, bond_j=res.sim.bonds.j)  # intact bonds
     rec["seconds"] = round(time.perf_counter() - t0, 1)
     rec["sample_seconds"] = round(t_sample, 1)
     (store / f"{key}_{n}_{seed}_{steps}.json").write_text(json.dumps(rec, indent=1, default=float))
@@ -123,20 +125,28 @@ def report(store: Path) -> str:
         for r in sorted(r3, key=lambda r: (r["particles"], r["seed"], r["key"])):
             strain = ", ".join(f"{100 * e:g} %" for e in r["strain"])
             if "error" in r:
-                rows.append([r["state"], strain, r["steps"], r["particles"], r["seed"], "-", "-", "-", r["error"],
-                             EXPECTED[r["key"]], f"{r['seconds']:.0f}"])
+                rows.append([r["state"], strain, r["steps"], r["particles"], r["seed"], "-", "-", "-", "-", r["error"],
+                             "-", EXPECTED[r["key"]], f"{r['seconds']:.0f}"])
                 continue
             ys = r["evidence"].get("y_share", {})
             share = " / ".join(f"{ys[a]:.2f}" if ys.get(a) is not None else "-" for a in ("x", "y", "z"))
             junctions = " / ".join(str(sum(s["n_junctions"] for s in r["sections"].get(a, [])))
                                    for a in ("x", "y", "z"))
+            reading = r.get("reading") or "fragments"
+            other = r.get("fragment_pattern") if reading == "cracks" else r.get("crack_pattern")
             rows.append([r["state"], strain, r["steps"], r["particles"], r["seed"], r["fragments"],
-                         f"{100 * r['broken']:.0f}", f"{share} ({junctions})", r["pattern"], EXPECTED[r["key"]],
-                         f"{r['seconds']:.0f}"])
-        body += ("\n\n3D, the SI's strain states; Y share of the interior junctions on the sections normal to "
-                 "x / y / z (junctions counted, in brackets); an orientation has Y from a share of 0.44.\n\n")
-        body += table(["state", "strain", "steps", "particles", "seed", "fragments", "broken %", "Y share x / y / z (n)",
-                       "pattern", "paper", "s"], rows)
+                         f"{100 * r['broken']:.0f}", reading, f"{share} ({junctions})", r["pattern"] or "-",
+                         "-" if other is None and reading == "fragments" else (other or "none"),
+                         EXPECTED[r["key"]], f"{r['seconds']:.0f}"])
+        from dem.pattern import Y_SHARE
+
+        body += ("\n\n3D, the SI's strain states; reading: the sections read as crack maps (`cracks`, the default: "
+                 "each section's own slab of intact bonds) or as the 3D fragments (`fragments`, the runs before the "
+                 "crack maps existed); Y share of the interior junctions on the sections normal to x / y / z "
+                 f"(junctions counted, in brackets); an orientation has Y from a share of {Y_SHARE:g}; the other "
+                 "reading's pattern alongside (`none`: no junction on its sections).\n\n")
+        body += table(["state", "strain", "steps", "particles", "seed", "fragments", "broken %", "reading",
+                       "Y share x / y / z (n)", "pattern", "other reading", "paper", "s"], rows)
         body += "\n\n" + NOTES_3D + "\n"
     return body
 

@@ -13,7 +13,9 @@ so one set of limits serves bonds of every size::
     max(F_n, 0)/A / σ_t  +  |F_s|/A / τ_c  +  M_b r_b/I / σ_b  +  |M_t| r_b/J / τ_c  ≥  1
 
 The normal term counts only in tension (a squeezed bond fails only by shear,
-bending or twist), and the tensile limit σ_t can be set far below the shear
+bending or twist; ``compression_relief`` w > 0 subtracts w |F_n|/A / σ_t for a
+squeezed bond, so compression strengthens it, as the signed normal term of
+bpm/rotational does at w = 1), and the tensile limit σ_t can be set far below the shear
 limit τ_c and the bending limit σ_b, so that failure is tensile-dominated: bonds
 break along the stretched directions and cracks open normal to them.
 
@@ -37,7 +39,7 @@ __all__ = ["FAILURE_RULES", "RatioRule", "ratio_sum"]
 FAILURE_RULES = ("tresca", "ratio")
 
 
-def ratio_sum(fn, fs, mb, mt, *, area, rb_inertia, rb_polar, tension, shear, bending):
+def ratio_sum(fn, fs, mb, mt, *, area, rb_inertia, rb_polar, tension, shear, bending, relief=0.0):
     """The ratio sum of the ``"ratio"`` rule: a bond breaks when it reaches 1.
 
     Parameters
@@ -52,6 +54,10 @@ def ratio_sum(fn, fs, mb, mt, *, area, rb_inertia, rb_polar, tension, shear, ben
     tension, shear, bending : float
         The limits σ_t (tensile normal stress), τ_c (shear stress, of the shear force and of the
         twist) and σ_b (bending stress at the rim).
+    relief : float
+        w ≥ 0: a squeezed bond's normal stress lowers the sum by w |σ_n| / σ_t (the sum is clipped at
+        0), so compression strengthens a bond against shear and bending (w = 1: the signed F_r/F_cr
+        of LAMMPS' bpm/rotational); 0 (default): the normal term counts in tension only.
 
     Examples
     --------
@@ -64,10 +70,14 @@ def ratio_sum(fn, fs, mb, mt, *, area, rb_inertia, rb_polar, tension, shear, ben
     [0.75, 0.25]
     """
     out = np.maximum(fn, 0.0) / (area * tension)
+    if relief:
+        out -= relief * np.maximum(-fn, 0.0) / (area * tension)
     out += fs / (area * shear)
     out += mb * rb_inertia / bending
     if mt is not None:
         out += mt * rb_polar / shear
+    if relief:
+        np.maximum(out, 0.0, out=out)
     return out
 
 
@@ -83,6 +93,7 @@ class RatioRule:
     shear: float
     bending: float
     tresca: float
+    relief: float = 0.0
 
     def __post_init__(self):
         for name in ("tension", "shear", "bending", "tresca"):
@@ -101,7 +112,7 @@ class RatioRule:
         fs = np.sqrt(np.einsum("kb,kb->b", fsh, fsh))
         out[...] = ratio_sum(fn, fs, mb, None if s is None else np.abs(s), area=1.0 / c["inv_area"],
                              rb_inertia=c["rb_I"], rb_polar=c.get("rb_J"), tension=self.tension,
-                             shear=self.shear, bending=self.bending)
+                             shear=self.shear, bending=self.bending, relief=self.relief)
         out *= self.tresca
 
 
@@ -115,5 +126,7 @@ def make_rule(config):
         value = getattr(config, name)
         if not (np.isfinite(value) and value > 0):
             raise MosaicValueError(f"{name} must be a positive number; got {value}")
+    if not (np.isfinite(config.compression_relief) and config.compression_relief >= 0):
+        raise MosaicValueError(f"compression_relief must be a non-negative number; got {config.compression_relief}")
     return RatioRule(tension=config.tensile_strength, shear=config.shear_strength,
-                     bending=config.bending_strength, tresca=config.tresca)
+                     bending=config.bending_strength, tresca=config.tresca, relief=config.compression_relief)

@@ -21,9 +21,9 @@ from .simulation import DEMConfig, Simulation, check_strain
 
 __all__ = ["DEMResult", "run_dem", "steps_for", "READINGS", "V_SPLIT_2D"]
 
-#: How a 3D run's sections are read: the 3D fragments (components of the intact-bond graph) or the
-#: crack maps of the sections (each section's own slab of intact bonds, dem.pattern.crack_survey).
-READINGS = ("fragments", "cracks")
+#: How a 3D run's sections are read: the crack maps of the sections (each section's own slab of intact
+#: bonds, dem.pattern.crack_survey; the default) or the 3D fragments (components of the intact-bond graph).
+READINGS = ("cracks", "fragments")
 
 #: 2D pattern by v̄ of the crack mosaic: primitive (v̄ = 4) below, Voronoi (v̄ = 6) above the midpoint.
 V_SPLIT_2D = 5.0
@@ -70,7 +70,7 @@ def run_dem(sample: Sample | int, *, dim: int = 2, strain=(0.005, 0.005), steps:
             until_strain: float | None = None, config: DEMConfig | None = None, rng=None,
             sections: int = 3, pixel: float = DEFAULT_PIXEL, min_fragment: int = MIN_FRAGMENT,
             y_share: float = Y_SHARE, straight_tol: float = 15.0, label: str = "", progress=None,
-            bootstrap: int = 200, timings: dict | None = None, reading: str = "fragments",
+            bootstrap: int = 200, timings: dict | None = None, reading: str = "cracks",
             slab: float = SLAB) -> DEMResult:
     """Prepare (or take) a sample, strain it, and measure the fragments it broke into.
 
@@ -93,13 +93,15 @@ def run_dem(sample: Sample | int, *, dim: int = 2, strain=(0.005, 0.005), steps:
         Called with the number of steps done since the last call.
     timings : dict, optional
         Timings measured before (e.g. ``{"sample": seconds}`` when the caller prepared the sample).
-    reading : {"fragments", "cracks"}
-        3D: which sections decide ``pattern``. ``"fragments"`` (default) draws the 3D fragments;
-        ``"cracks"`` the crack map of each section, read in its own slab (half thickness ``slab``
-        diameters) of intact bonds (:func:`dem.pattern.crack_survey`), so a crack that cuts the
-        section counts even where its two sides stay joined elsewhere in 3D. Both readings are
-        in the report (``sections``, ``crack_sections`` and their evidence).
-
+    reading : {"cracks", "fragments"}
+        3D: which sections decide ``pattern``. ``"cracks"`` (default) reads the crack map of each
+        section in its own slab (half thickness ``slab`` diameters) of intact bonds
+        (:func:`dem.pattern.crack_survey`), so a crack that cuts the section counts even where its
+        two sides stay joined elsewhere in 3D, as the SI reads the cracks of its sections;
+        ``"fragments"`` draws the 3D fragments (components of the whole intact-bond graph). The
+        report's ``sections`` and ``pattern_evidence`` are the chosen reading's; the other one is kept
+        as ``fragment_sections`` / ``crack_sections`` with its evidence, and both patterns as
+        ``crack_pattern`` and ``fragment_pattern``.
     Returns
     -------
     DEMResult
@@ -157,10 +159,15 @@ def run_dem(sample: Sample | int, *, dim: int = 2, strain=(0.005, 0.005), steps:
         cracks = crack_survey(sim.x, sim.box, b.i, b.j, slab=slab, sections=sections, pixel=pixel,
                               min_fragment=min_fragment, straight_tol=straight_tol)
         crack_pattern, crack_ev = decide_pattern(cracks, y_share=y_share)
-        extra.update(crack_sections=cracks, crack_pattern_evidence=crack_ev, crack_pattern=crack_pattern
-                     if any(r["n_junctions"] for rows in cracks.values() for r in rows) else None)
-        if reading == "cracks" and extra["crack_pattern"] is not None:
-            why = ""
+        if not any(r["n_junctions"] for rows in cracks.values() for r in rows):
+            crack_pattern = None
+        extra.update(reading=reading, crack_pattern=crack_pattern)
+        if reading == "cracks":
+            if crack_pattern is not None:
+                why = ""
+            elif not why:
+                why = ("no crack network on the sections: the cracks cut no section into pieces that meet at "
+                       "junctions; strain it further (--strain, --steps) or lower --tresca")
     if why:  # crushed or intact: report the run (history, broken bonds) instead of failing after it
         timings["analyze"] = time.perf_counter() - t0
         extra = {**extra, "pattern_evidence": {}, "no_mosaic": why}
@@ -188,11 +195,13 @@ def run_dem(sample: Sample | int, *, dim: int = 2, strain=(0.005, 0.005), steps:
                                 min_fragment=min_fragment, straight_tol=straight_tol)
         pattern, evidence = decide_pattern(survey, y_share=y_share)
         extra["fragment_pattern"] = pattern
-        read = survey
-        if reading == "cracks":
-            pattern, evidence, read = crack_pattern, crack_ev, cracks
+        if reading == "cracks":  # the crack maps decide; the fragments' sections are kept as evidence
+            extra["fragment_sections"], extra["fragment_pattern_evidence"] = survey, evidence
+            pattern, evidence, survey = crack_pattern, crack_ev, cracks
+        else:
+            extra["crack_sections"], extra["crack_pattern_evidence"] = cracks, crack_ev
         timings["analyze"] = time.perf_counter() - t0
-        warnings = [] if any(r["n_junctions"] for rows in read.values() for r in rows) else \
+        warnings = [] if any(r["n_junctions"] for rows in survey.values() for r in rows) else \
             ["no junction found on any section: the sample barely fractured; strain it further"]
         res.report = Report(kind="polyhedral", label=label, n_fragments=extra["fragments"], pattern=pattern,
                             params=params, timings=timings, warnings=tuple(warnings),

@@ -61,7 +61,9 @@ class DEMConfig:
     (:mod:`dem._failure`): the sum max(σ_n, 0)/σ_t + τ_s/τ_c + σ_b/σ_b,c + τ_t/τ_c ≥ 1 of
     LAMMPS' bpm/rotational in stresses, the normal term in tension only, with the limits
     ``tensile_strength`` σ_t, ``shear_strength`` τ_c and ``bending_strength`` σ_b,c (used by
-    ``"ratio"`` only; ``compression_strength`` is the Tresca rule's and unused there);
+    ``"ratio"`` only; ``compression_strength`` is the Tresca rule's and unused there),
+    ``compression_relief`` w ≥ 0 (ratio only) the weight of a squeezed bond's normal stress,
+    which lowers the sum by w |σ_n|/σ_t (w = 1: bpm/rotational's signed normal term);
     ``bond_damping`` the fraction of critical damping of each bond's dashpot
     (0 for energy-conserving runs); ``record_every`` the spacing of the history in steps.
     """
@@ -75,6 +77,7 @@ class DEMConfig:
     tensile_strength: float = 3.0
     shear_strength: float = 6.0
     bending_strength: float = 6.0
+    compression_relief: float = 0.0
     radius_ratio: float = 1.0
     kn: float = 1.0e5
     friction: float = 0.5

@@ -40,6 +40,8 @@ def add_arguments(parser) -> None:
                                 ("--tensile-strength", None, "--failure ratio: tensile normal-stress limit σ_t"),
                                 ("--shear-strength", None, "--failure ratio: shear-stress limit τ_c (shear, twist)"),
                                 ("--bending-strength", None, "--failure ratio: bending-stress limit at the rim"),
+                                ("--compression-relief", None, "--failure ratio: weight w of a squeezed bond's "
+                                                               "normal stress, lowering the sum (0: tension only)"),
                                 ("--tresca-disorder", None,
                                  "spread w of the bonds' Tresca limits, uniform on tresca*[1-w, 1+w] (0: none)"),
                                 ("--radius-ratio", None, "bond radius / smaller particle radius"),
@@ -57,9 +59,9 @@ def add_arguments(parser) -> None:
                         "(sum of tensile, shear, bending, twist stress ratios; tension only in the normal term)")
     a = parser.add_argument_group("analysis")
     a.add_argument("--sections", type=positive_int, default=3, help="3D: parallel sections per axis (default 3)")
-    a.add_argument("--reading", choices=("fragments", "cracks"), default="fragments",
-                   help="3D: read the sections' 3D fragments (default) or their crack maps (each section's own "
-                        "slab of intact bonds: a crack counts where it cuts the section, see docs/dem.md)")
+    a.add_argument("--reading", choices=("cracks", "fragments"), default="cracks",
+                   help="3D: read the sections' crack maps (default: each section's own slab of intact bonds, a "
+                        "crack counts where it cuts the section, see docs/dem.md) or the 3D fragments")
     a.add_argument("--slab", type=positive_float, default=1.0,
                    help="--reading cracks: half thickness of a section's slab, diameters (default 1)")
     a.add_argument("--pixel", type=float, default=0.25, help="pixel size of the label images, diameters")
@@ -75,7 +77,7 @@ def add_arguments(parser) -> None:
 
 
 _CONFIG_FLAGS = ("young", "poisson", "tresca", "compression_strength", "failure", "tensile_strength",
-                 "shear_strength", "bending_strength", "tresca_disorder", "radius_ratio", "kn", "friction", "density", "dt", "drag",
+                 "shear_strength", "bending_strength", "compression_relief", "tresca_disorder", "radius_ratio", "kn", "friction", "density", "dt", "drag",
                  "drag_speed", "bond_damping")
 
 
@@ -206,7 +208,7 @@ def demo(out_dir):
 
     ns = argparse.Namespace(dim=2, particles=700, sample=None, save_sample=None, strain=[0.005, 0.005], steps=4000,
                             loading="fast",
-                            until_strain=None, sections=3, reading="fragments", slab=1.0, pixel=0.25, min_fragment=8, straight_tol=15.0, seed=1,
+                            until_strain=None, sections=3, reading="cracks", slab=1.0, pixel=0.25, min_fragment=8, straight_tol=15.0, seed=1,
                             json=str(out_dir / "dem_2d.json"), overlay=str(out_dir / "dem_2d.png"), tables=None,
                             lammps=None, label="DEM 2D hydrostatic tension",
                             **{k: None for k in _CONFIG_FLAGS})

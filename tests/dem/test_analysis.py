@@ -163,7 +163,8 @@ def test_crack_maps_read_columns_that_one_base_ties_together():
     sv = section_survey(pts, box, labels, sections=2)
     assert all(r["n_junctions"] == 0 for rows in sv.values() for r in rows)
     pattern, evidence = decide_pattern(crack_survey(pts, box, i, j, sections=2))
-    assert pattern == "columnar" and evidence["y_planes"] == ["z"], evidence
+    assert pattern == "columnar" and evidence["columnar_axis"] == "z", evidence
+    assert evidence["y_share"]["z"] > max(evidence["y_share"]["x"], evidence["y_share"]["y"]) + 0.15
     # with every crack bridged (all pairs intact) no section is cut
     i2, j2 = pairs.T
     assert all(r["n_junctions"] == 0 for rows in crack_survey(pts, box, i2, j2, sections=2).values() for r in rows)

@@ -78,16 +78,18 @@ def test_pushed_bond_does_not_fail_in_tension(dim):
     assert not _breaks(_cfg(tension=5.0), dim, lambda s: _pull(s, -100 * 5.0 * L0 / E))
 
 
-def _sideways_ratios(delta, dim, tension, shear, bending):
-    """Σ ratios of a sideways displacement δ of j, ends held parallel (beam theory with ψ = sin θ)."""
+def _sideways_ratios(delta, dim, tension, shear, bending, relief=0.0, push=0.0):
+    """Σ ratios of a sideways displacement δ of j (after pushing it ``push`` towards i), ends held
+    parallel (beam theory with ψ = sin θ)."""
     area, inertia, _ = _section(dim)
-    L = np.hypot(L0, delta)
-    sin, cos = delta / L, L0 / L
+    L = np.hypot(L0 - push, delta)
+    sin, cos = delta / L, (L0 - push) / L
     c = E * inertia / L0
-    fn = E * area / L0 * (L - L0)
+    sigma = E / L0 * (L - L0)
     fs = 12 * c * sin * cos / L  # both end moments 6 c ψ, their sum over L perpendicular to the chord
     mb = 6 * c * sin
-    return fn / area / tension + fs / area / shear + mb * RB / inertia / bending
+    total = (max(sigma, 0) - relief * max(-sigma, 0)) / tension + fs / area / shear + mb * RB / inertia / bending
+    return max(total, 0.0)
 
 
 @pytest.mark.parametrize("dim", [2, 3])
@@ -124,6 +126,20 @@ def test_twisted_bond_breaks_at_shear_strength():
     _assert_limit(_cfg(shear=tau_c), 3, _twist, crit)
 
 
+@pytest.mark.parametrize("dim", [2, 3])
+def test_squeezed_bond_holds_more_shear_with_compression_relief(dim):
+    lim, push = dict(tension=2.0, shear=4.0, bending=6.0), 2e-4
+    plain = brentq(lambda d: _sideways_ratios(d, dim, **lim, push=push) - 1.0, 1e-9, 0.5, xtol=1e-15, rtol=1e-14)
+    relieved = brentq(lambda d: _sideways_ratios(d, dim, **lim, relief=1.0, push=push) - 1.0, 1e-9, 0.5,
+                      xtol=1e-15, rtol=1e-14)
+    assert relieved > plain * 1.01
+    for crit, cfg in ((plain, _cfg(**lim)), (relieved, _cfg(**lim, compression_relief=1.0))):
+        def move(sim, delta):
+            sim.x[1, 0] -= push
+            sim.x[1, 1] += delta
+        _assert_limit(cfg, dim, move, crit)
+
+
 def test_disorder_scales_every_limit_of_a_bond():
     cfg = _cfg(tension=5.0, tresca_disorder=0.5)
     sim = Simulation(_pair(2), cfg, rng=3)
@@ -141,3 +157,5 @@ def test_bad_failure_options_are_one_line_errors():
         DEMConfig(failure="mohr")
     with pytest.raises(MosaicValueError, match="tensile_strength must be a positive number"):
         DEMConfig(failure="ratio", tensile_strength=-1.0)
+    with pytest.raises(MosaicValueError, match="compression_relief must be a non-negative"):
+        DEMConfig(failure="ratio", compression_relief=-0.5)
