@@ -30,7 +30,11 @@ STATES = {"h": ("hydrostatic tension", (0.005, 0.005)), "s": ("pure shear", (0.0
           "h3": ("uniform tension", (0.01, 0.01, 0.01)), "c3": ("tension in two directions", (0.01, 0.01, -0.003)),
           "p3": ("compression", (-0.02, -0.01, -0.005))}
 #: What the 3D table alone does not say (runs of the session that chose the defaults).
-NOTES_3D = ("The 4,000-particle 16000-step runs ran before the faster force kernel (dem._fast) was merged, so "
+NOTES_3D = ("Rows read `fragments` ran before the crack-map reading existed: their Y shares were measured by the "
+            "junction reader of that time (before mosaic2d read junction clusters as crossings, which lowered "
+            "every share; the threshold was 0.44 then) and their patterns are as recorded. The 20,000-particle "
+            "rows ran with the crack-map reading (the default) and the recalibrated threshold. "
+            "The 4,000-particle 16000-step runs ran before the faster force kernel (dem._fast) was merged, so "
             "their seconds are not comparable with the others. The 6000-step row is the earlier 3D preset, "
             "2.7 times the default rate: its fragments (33 particles) are too small for the sections (Y shares "
             "0.35–0.41) although their v̄ is Voronoi-like (5.4–5.7); at the default rate they are twice as big "
@@ -158,17 +162,26 @@ def figure(store: Path, out: Path) -> bool:
 
     from dem.fragments import label_image, section_image
 
-    panels = [("h_5000_1_8000", "2D hydrostatic tension, 5,000"), ("s_5000_1_8000", "2D pure shear, 5,000"),
-              ("h3_20000_1_16000", "3D uniform tension, 20,000: section normal to z")]
-    panels = [(f, t) for f, t in panels if (store / f"{f}.npz").exists()]
+    from dem.pattern import slab_labels
+
+    # (stored run, title, section axis, crack map?)
+    panels = [("h_5000_1_8000", "2D hydrostatic tension, 5,000", None, False),
+              ("s_5000_1_8000", "2D pure shear, 5,000", None, False),
+              ("h3_20000_1_16000", "3D uniform tension, 20,000: section normal to z", 2, False),
+              ("c3_20000_1_16000", "3D tension in x, y, 20,000: crack map normal to z", 2, True),
+              ("c3_20000_1_16000", "the same: crack map normal to x (z up)", 0, True)]
+    panels = [p for p in panels if (store / f"{p[0]}.npz").exists()
+              and (not p[3] or "bond_i" in np.load(store / f"{p[0]}.npz"))]
     if not panels:
         return False
     fig = Figure(figsize=(5 * len(panels), 5))
-    for k, (f, title) in enumerate(panels):
+    for k, (f, title, axis, cracks) in enumerate(panels):
         z = np.load(store / f"{f}.npz")
         x, box, labels = z["x"], z["box"], z["labels"]
+        if cracks:
+            labels = slab_labels(x, box, z["bond_i"], z["bond_j"], axis=axis, offset=0.5 * box[axis])
         img = label_image(x, box, labels, pixel=0.25, min_fragment=8, smooth=1.5) if x.shape[1] == 2 else \
-            section_image(x, box, labels, axis=2, offset=0.5 * box[2], min_fragment=8)
+            section_image(x, box, labels, axis=axis, offset=0.5 * box[axis], min_fragment=8, smooth=1.5)
         u, inv = np.unique(img, return_inverse=True)
         ax = fig.add_subplot(1, len(panels), k + 1)
         ax.imshow(np.random.default_rng(3).random((u.size, 3))[inv.reshape(img.shape)], origin="lower")

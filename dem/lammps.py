@@ -48,8 +48,12 @@ def _coefficients(sample: Sample, config):
     A, I, J, rb = b.area.mean(), b.inertia.mean(), max(b.polar.mean(), 1e-300), b.rb.mean()
     if sample.dim == 2:
         J = 2 * I
-    return {"Kr": E * A / L, "Ks": 12 * E * I / L**3, "Kt": G * J / L, "Kb": E * I / L,
-            "Fcr": 2 * tc * A, "Fcs": tc * A, "Tct": tc * J / rb, "Tcb": 2 * tc * I / rb}
+    out = {"Kr": E * A / L, "Ks": 12 * E * I / L**3, "Kt": G * J / L, "Kb": E * I / L,
+           "Fcr": 2 * tc * A, "Fcs": tc * A, "Tct": tc * J / rb, "Tcb": 2 * tc * I / rb}
+    if getattr(config, "failure", "tresca") == "ratio":  # the same sum of ratios, its limits as forces/moments
+        out.update(Fcr=config.tensile_strength * A, Fcs=config.shear_strength * A,
+                   Tct=config.shear_strength * J / rb, Tcb=config.bending_strength * I / rb)
+    return out
 
 
 def write_lammps(sample: Sample, folder, *, config=None, strain=None, steps: int = 8000,

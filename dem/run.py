@@ -194,7 +194,8 @@ def run_dem(sample: Sample | int, *, dim: int = 2, strain=(0.005, 0.005), steps:
         survey = section_survey(sim.x, sim.box, labels, sections=sections, pixel=pixel,
                                 min_fragment=min_fragment, straight_tol=straight_tol)
         pattern, evidence = decide_pattern(survey, y_share=y_share)
-        extra["fragment_pattern"] = pattern
+        extra["fragment_pattern"] = pattern if any(r["n_junctions"] for rows in survey.values() for r in rows) \
+            else None
         if reading == "cracks":  # the crack maps decide; the fragments' sections are kept as evidence
             extra["fragment_sections"], extra["fragment_pattern_evidence"] = survey, evidence
             pattern, evidence, survey = crack_pattern, crack_ev, cracks

@@ -168,3 +168,21 @@ def test_crack_maps_read_columns_that_one_base_ties_together():
     # with every crack bridged (all pairs intact) no section is cut
     i2, j2 = pairs.T
     assert all(r["n_junctions"] == 0 for rows in crack_survey(pts, box, i2, j2, sections=2).values() for r in rows)
+
+
+def test_3d_run_reports_both_readings():
+    """A small 3D run: the crack maps decide by default, the fragments' reading is kept, and the other way
+    round with reading="fragments"; both read the same simulation."""
+    from dem.sample import prepare_sample
+
+    sample = prepare_sample(500, dim=3, rng=2)
+    a = run_dem(sample, strain=(0.01, 0.01, 0.01), steps=4000, rng=1).report
+    b = run_dem(sample, strain=(0.01, 0.01, 0.01), steps=4000, rng=1, reading="fragments").report
+    assert a.extra["broken_fraction"] == b.extra["broken_fraction"] > 0.1
+    assert a.params["reading"] == "cracks" and b.params["reading"] == "fragments"
+    assert a.pattern == a.extra["crack_pattern"] == b.extra["crack_pattern"]
+    assert a.extra["fragment_pattern"] == b.extra["fragment_pattern"]
+    assert b.pattern == decide_pattern(b.extra["sections"])[0] and a.pattern == decide_pattern(a.extra["sections"])[0]
+    assert a.extra["sections"] == b.extra["crack_sections"] and b.extra["sections"] == a.extra["fragment_sections"]
+    with pytest.raises(MosaicValueError, match="reading must be one of"):
+        run_dem(sample, strain=(0.01, 0.01, 0.01), steps=10, reading="bonds")

@@ -159,3 +159,13 @@ def test_bad_failure_options_are_one_line_errors():
         DEMConfig(failure="ratio", tensile_strength=-1.0)
     with pytest.raises(MosaicValueError, match="compression_relief must be a non-negative"):
         DEMConfig(failure="ratio", compression_relief=-0.5)
+
+
+def test_lammps_limits_of_the_ratio_rule():
+    from dem.lammps import _coefficients
+
+    cfg = _cfg(tension=2.0, shear=5.0, bending=7.0)
+    c = _coefficients(_pair(3), cfg)
+    area, inertia, polar = _section(3)
+    assert c["Fcr"] == pytest.approx(2.0 * area) and c["Fcs"] == pytest.approx(5.0 * area)
+    assert c["Tcb"] == pytest.approx(7.0 * inertia / RB) and c["Tct"] == pytest.approx(5.0 * polar / RB)
