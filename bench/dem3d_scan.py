@@ -61,7 +61,16 @@ NOTES = ("Reading: under tension in two directions neither the drag (η 0.3–30
          "(−0.5 %: 50 % broken, 0.47 / 0.28 / 0.42, not primitive). The main text's Fig. 5C state (μ1 −0.5, μ2 "
          "−0.25, i 1: one tensile, two compressive principal stresses; the paper's pictured primitive run) breaks "
          "the bonds along the tensile axis first (0.56 / 0.21 / 0.23 at 0.5 %) but reads neither primitive nor "
-         "clearly anything at 1 % (crack maps 0.36 / 0.42 / 0.37, 60 % broken, 4,000 particles).")
+         "clearly anything at 1 % (crack maps 0.36 / 0.42 / 0.37, 60 % broken, 4,000 particles). Seed 2 (4,000) "
+         "confirms the uniform-tension verdict (cracks 0.53 / 0.49 / 0.56, fragments 0.52 / 0.46 / 0.50) and leans "
+         "columnar under two-direction tension, less cleanly (1 %: 0.35 / 0.37 / 0.43 with 55 / 27 / 102 "
+         "junctions, y just above the threshold: ambiguous; 0.5 %: 0.40 / 0.23 / 0.50). Compression under "
+         "further variants at 4,000 particles: Tresca limits spread ±50 % (tresca_disorder 0.5) smear the "
+         "avalanche (5 → 28 → 54 → 79 % at −0.25 / −0.375 / −0.5 / −0.75 %) but end in small irregular pieces; "
+         "η = 3 changes nothing (1 → 23 → 52 %); failure in tension only (ratio rule, shear and bending limits 30) "
+         "holds longest (0 % broken at −0.5 %, 0.7 / 4 / 14 % at −0.6 / −0.7 / −0.8 %, the damage clustered around "
+         "intact blocks rather than on planes) and then fails in the same avalanche (35 % at −1 %, 83 % at −2 %). "
+         "No variant gave a primitive mosaic under compression.")
 RECORD = Path(__file__).resolve().parent / "dem3d_scan.jsonl"
 
 
