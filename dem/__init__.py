@@ -10,7 +10,7 @@ from .fragments import fragment_labels, fragment_sizes, label_image, section_ima
 from .generator import grid, run_point, strain_for_stress
 from .lammps import fragments_from_dump, read_lammps_dump, write_lammps
 from .neighbors import NeighborList
-from .pattern import PATTERNS, decide_pattern, section_survey, survey_2d
+from .pattern import PATTERNS, crack_survey, decide_pattern, section_survey, survey_2d
 from .run import DEMResult, run_dem
 from .sample import Sample, lattice_sample, prepare_sample
 from .simulation import DEMConfig, Simulation
@@ -19,6 +19,6 @@ __all__ = [
     "BondModel", "Bonds", "bond_energy", "bond_forces", "ContactModel", "contact_forces",
     "fragment_labels", "fragment_sizes", "label_image", "section_image", "grid", "run_point",
     "strain_for_stress", "fragments_from_dump", "read_lammps_dump", "write_lammps", "NeighborList",
-    "PATTERNS", "decide_pattern", "section_survey", "survey_2d", "DEMResult", "run_dem", "Sample",
+    "PATTERNS", "crack_survey", "decide_pattern", "section_survey", "survey_2d", "DEMResult", "run_dem", "Sample",
     "lattice_sample", "prepare_sample", "DEMConfig", "Simulation",
 ]
