@@ -70,6 +70,9 @@ NOTES = ("Reading: under tension in two directions neither the drag (η 0.3–30
          "η = 3 changes nothing (1 → 23 → 52 %); failure in tension only (ratio rule, shear and bending limits 30) "
          "holds longest (0 % broken at −0.5 %, 0.7 / 4 / 14 % at −0.6 / −0.7 / −0.8 %, the damage clustered around "
          "intact blocks rather than on planes) and then fails in the same avalanche (35 % at −1 %, 83 % at −2 %). "
+         "Without the glued pairs' parallel contacts (glued_contact 0: the bond alone carries compression, as in "
+         "LAMMPS' BPM) the avalanche is sharper (0.8 % at −0.375 %, 69 % at −0.5 %, debris at −1 %); with "
+         "tension-only failure as well nothing breaks to −1 %, then 37 % at −1.5 % and debris at −2 %. "
          "No variant gave a primitive mosaic under compression.")
 RECORD = Path(__file__).resolve().parent / "dem3d_scan.jsonl"
 

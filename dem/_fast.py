@@ -247,7 +247,7 @@ class ForceKernel:
         which = np.asarray(which, bool)
         keep = ~which
         gi, gj = b.i[which], b.j[which]
-        rs0, kh = self.c["rs0"][which], self.c["kh"][which]
+        rs0, kh = self.c.get("rs0_pair", self.c["rs0"])[which], self.c["kh"][which]  # rs0_pair: glued_contact off
         shift_new = _Shift.of(self._kb[:, which], self._kb_exact) if self._kb is not None else None
         ids = b.break_bonds(which)
         kept = np.flatnonzero(keep)

@@ -64,6 +64,10 @@ class DEMConfig:
     ``"ratio"`` only; ``compression_strength`` is the Tresca rule's and unused there),
     ``compression_relief`` w ≥ 0 (ratio only) the weight of a squeezed bond's normal stress,
     which lowers the sum by w |σ_n|/σ_t (w = 1: bpm/rotational's signed normal term);
+    ``glued_contact`` (default True) lets a glued pair touch while its bond holds (a Hertz contact
+    in parallel with the glue, from the overlap it was glued at); False: it touches only once its
+    bond has broken, as bonded pairs skip the pair style in LAMMPS' BPM, so the bond alone carries
+    compression and its failure softens the material there;
     ``bond_damping`` the fraction of critical damping of each bond's dashpot
     (0 for energy-conserving runs); ``record_every`` the spacing of the history in steps.
     """
@@ -78,6 +82,7 @@ class DEMConfig:
     shear_strength: float = 6.0
     bending_strength: float = 6.0
     compression_relief: float = 0.0
+    glued_contact: bool = True
     radius_ratio: float = 1.0
     kn: float = 1.0e5
     friction: float = 0.5
@@ -225,6 +230,9 @@ class Simulation:
         self._kernel = ForceKernel(self.bonds, self.radius, self.mass, self.contact, config.bond_damping,
                                    self.neighbors, self._glued_keys, self._glued_overlap)
         self._kernel.failure = make_rule(config)
+        if not config.glued_contact:  # the glued pairs' contacts start when their bonds break
+            c = self._kernel.c
+            c["rs0_pair"], c["rs0"] = c["rs0"], np.full_like(c["rs0"], -np.inf)
 
     # -- geometry --------------------------------------------------------
     @property
@@ -292,8 +300,13 @@ class Simulation:
         kt = 0.5 * float(np.sum(self.mass[:, None] * self.v**2))
         w2 = self.w**2 if self.w.ndim == 1 else np.sum(self.w**2, axis=1)
         kr = 0.5 * float(np.sum(self.inertia * w2))
-        pairs = self._contact_candidates()
-        ec = contact_energy(pairs, self.x, self.radius, self.box, self.contact, overlap0=self._overlap0)
+        pairs, ov0 = self._contact_candidates(), self._overlap0
+        if not self.config.glued_contact and len(pairs):  # bonded pairs do not touch
+            b = self.bonds
+            bonded = np.sort(np.minimum(b.i, b.j) * self.n + np.maximum(b.i, b.j))
+            free = ~np.isin(pairs[:, 0] * self.n + pairs[:, 1], bonded)
+            pairs, ov0 = pairs[free], ov0[free]
+        ec = contact_energy(pairs, self.x, self.radius, self.box, self.contact, overlap0=ov0)
         return {"kinetic": kt, "rotational": kr, "bond": bond_energy(self.bonds, self.x, self.box),
                 "contact": ec}
 

@@ -54,6 +54,9 @@ def add_arguments(parser) -> None:
                                                        "(default: linear drag at every speed)"),
                                 ("--bond-damping", None, "bond dashpot, fraction of critical")):
         g.add_argument(flag, type=float, default=default, help=text)
+    g.add_argument("--no-glued-contact", dest="glued_contact", action="store_const", const=False, default=None,
+                   help="a glued pair touches only once its bond breaks (as in LAMMPS' BPM); default: the pair's "
+                        "Hertz contact acts in parallel with the glue")
     g.add_argument("--failure", choices=("tresca", "ratio"), default=None,
                    help="bond breaking rule: tresca (default: largest shear stress over the section) or ratio "
                         "(sum of tensile, shear, bending, twist stress ratios; tension only in the normal term)")
@@ -77,7 +80,7 @@ def add_arguments(parser) -> None:
 
 
 _CONFIG_FLAGS = ("young", "poisson", "tresca", "compression_strength", "failure", "tensile_strength",
-                 "shear_strength", "bending_strength", "compression_relief", "tresca_disorder", "radius_ratio", "kn", "friction", "density", "dt", "drag",
+                 "shear_strength", "bending_strength", "compression_relief", "glued_contact", "tresca_disorder", "radius_ratio", "kn", "friction", "density", "dt", "drag",
                  "drag_speed", "bond_damping")
 
 

@@ -212,3 +212,24 @@ def test_strains_up_to_where_the_box_would_invert():
         check_strain([-1.0, 0.0], 2)
     with pytest.raises(ValueError, match="finite"):
         check_strain([np.nan, 0.0], 2)
+
+
+@pytest.mark.parametrize("dim", [2, 3])
+def test_glued_pair_touches_only_after_its_bond_breaks_without_glued_contact(dim):
+    push = 1e-3
+    forces = {}
+    for glued in (True, False):
+        sim = Simulation(_pair(dim), DEMConfig(young=1e4, tresca=1e12, drag=0.0, bond_damping=0.0,
+                                               glued_contact=glued))
+        sim.x[1, 0] -= push
+        forces[glued] = sim.forces()[0][1, 0]
+    kN = 1e4 * sim.bonds.area[0] / 1.0
+    assert forces[False] == pytest.approx(kN * push, rel=1e-9)  # the bond alone
+    hertz = 1e5 * np.sqrt(0.25) * push**1.5  # kn √R* δ^{3/2}, R* = 1/4
+    assert forces[True] == pytest.approx(kN * push + hertz, rel=1e-9)
+    # once broken, the pair is a contact from the overlap it was glued at
+    sim = Simulation(_pair(dim), DEMConfig(young=1e4, tresca=1e-9, drag=0.0, bond_damping=0.0, glued_contact=False))
+    sim.x[1, 0] -= push
+    sim.forces()
+    assert not sim.bonds.intact[0]
+    assert sim.forces()[0][1, 0] == pytest.approx(hertz, rel=1e-9)
