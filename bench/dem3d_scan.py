@@ -23,8 +23,16 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 from _results import table, update_section  # noqa: E402
 from dem_patterns import EXPECTED, STATES, default_steps  # noqa: E402
 
+#: The main text's Fig. 5C state (μ1 = −0.5, μ2 = −0.25, i = 1: one tensile and two compressive principal
+#: stresses), whose DEM run the paper shows as its 3D primitive mosaic; strains by isotropic elasticity
+#: (dem.generator.strain_for_stress, ν = 0.3), the largest 1 %.
+STATES = {**STATES, "f5c": ("Fig. 5C state (μ1 −0.5, μ2 −0.25, i 1)", (0.01, -0.00592, -0.00327))}
+EXPECTED = {**EXPECTED, "f5c": "primitive"}
+
 #: A broken bond counts as an open crack from this gap (mean particle diameter 1).
 OPEN = 0.02
+#: Where measure() saves the state it measured (--save; the last checkpoint wins).
+SAVE = None
 NOTES = ("Reading: under tension in two directions neither the drag (η 0.3–30) nor its saturation (v_c 0.01, "
          "0.002) changes the damage: 30 % of the bonds broken by 0.5 %, ~40 % at 1 %, a handful of fragments, no "
          "crack on any section, broken bonds of every orientation. With unbreakable glue the bending part of the "
@@ -32,10 +40,49 @@ NOTES = ("Reading: under tension in two directions neither the drag (η 0.3–30
          "axial part is the larger), so bonds fail by bending everywhere at once before cracks can localize. "
          "Only the plain Tresca rule (factor 1) fragments the sample, into blocks whose sections read primitive "
          "(at 2,000 particles z the most Y-like, below the threshold; at 4,000 z the least). Compression fails "
-         "in one avalanche to debris for both factors and for η = 0.3. No variant gave the paper's columnar (two-direction "
-         "tension) or a primitive block mosaic under compression. At 2,000 particles the classifier is noisy: "
-         "the default uniform tension reads voronoi at 0.5 % and columnar at 1 %.")
+         "in one avalanche to debris for both factors and for η = 0.3. At 2,000 particles the classifier is noisy: "
+         "the default uniform tension reads voronoi at 0.5 % and columnar at 1 %.\n\n"
+         "The ratio failure rule (`failure=ratio`: tensile, shear, bending and twist stress ratios summed, the "
+         "normal term in tension only) does not change that: with its default limits (σ_t 3, τ_c 6, σ_b 6) the "
+         "two-direction damage stays diffuse and isotropic (30 % broken at 1 %, 6 fragments at 2,000 particles); "
+         "with shear and bending 10 times the tensile limit (30) failure is tensile, the broken bonds are the "
+         "horizontal ones (mean squared components 0.41 / 0.41 / 0.18) and only 18–20 % break, but the sample stays "
+         "one piece (2,000 and 4,000 particles). Under compression the ratio rule fails earlier than Tresca "
+         "(19 % at −0.25 %, debris at −1 %), and with the squeezed bonds' normal stress subtracted "
+         "(compression_relief 1, bpm/rotational's signed term) it holds to −0.25 % (4 %) and then fails in the "
+         "same avalanche (56 % at −0.5 %, debris at −1 %).\n\n"
+         "What changes the two-direction verdict is the reading of the sections, not the model: read as crack "
+         "maps (each section's own slab of intact bonds: a crack counts where it cuts the section), the default "
+         "model's two-direction run is columnar at 4,000 and at 20,000 particles (20,000 at 1 %: Y share 0.20 / "
+         "0.31 / 0.51 on the sections normal to x / y / z with 86 / 102 / 285 junctions; the horizontal sections "
+         "are polygons, the vertical ones tall strips), while uniform tension stays voronoi in both readings "
+         "(20,000: cracks 0.44 / 0.52 / 0.45, fragments 0.45 / 0.44 / 0.42 at the recalibrated threshold 0.36). "
+         "The crack-map reading does not rescue compression, which is debris or, just before, irregular pieces "
+         "(−0.5 %: 50 % broken, 0.47 / 0.28 / 0.42, not primitive). The main text's Fig. 5C state (μ1 −0.5, μ2 "
+         "−0.25, i 1: one tensile, two compressive principal stresses; the paper's pictured primitive run) breaks "
+         "the bonds along the tensile axis first (0.56 / 0.21 / 0.23 at 0.5 %) but reads neither primitive nor "
+         "clearly anything at 1 % (crack maps 0.36 / 0.42 / 0.37, 60 % broken, 4,000 particles). Seed 2 (4,000) "
+         "confirms the uniform-tension verdict (cracks 0.53 / 0.49 / 0.56, fragments 0.52 / 0.46 / 0.50) and leans "
+         "columnar under two-direction tension, less cleanly (1 %: 0.35 / 0.37 / 0.43 with 55 / 27 / 102 "
+         "junctions, y just above the threshold: ambiguous; 0.5 %: 0.40 / 0.23 / 0.50). Compression under "
+         "further variants at 4,000 particles: Tresca limits spread ±50 % (tresca_disorder 0.5) smear the "
+         "avalanche (5 → 28 → 54 → 79 % at −0.25 / −0.375 / −0.5 / −0.75 %) but end in small irregular pieces; "
+         "η = 3 changes nothing (1 → 23 → 52 %); failure in tension only (ratio rule, shear and bending limits 30) "
+         "holds longest (0 % broken at −0.5 %, 0.7 / 4 / 14 % at −0.6 / −0.7 / −0.8 %, the damage clustered around "
+         "intact blocks rather than on planes) and then fails in the same avalanche (35 % at −1 %, 83 % at −2 %). "
+         "Without the glued pairs' parallel contacts (glued_contact 0: the bond alone carries compression, as in "
+         "LAMMPS' BPM) the avalanche is sharper (0.8 % at −0.375 %, 69 % at −0.5 %, debris at −1 %); with "
+         "tension-only failure as well nothing breaks to −1 %, then 37 % at −1.5 % and debris at −2 %. "
+         "No variant gave a primitive mosaic under compression.")
 RECORD = Path(__file__).resolve().parent / "dem3d_scan.jsonl"
+
+
+def _value(text):
+    """A ``--set`` value: a number, else the string (e.g. failure=ratio)."""
+    try:
+        return float(text)
+    except ValueError:
+        return text
 
 
 def _survey(x, box, labels, min_fragment):
@@ -71,7 +118,17 @@ def measure(sim, min_fragment=8) -> dict:
     lab_open = fragment_labels(sim.n, b.all_i[keep], b.all_j[keep])
     s_open = fragment_sizes(lab_open)
     pat_open, ev_open, _ = _survey(sim.x, sim.box, lab_open, min_fragment)
-    return {"open_fragments": int(np.sum(s_open >= min_fragment)), "open_pattern": pat_open,
+    from dem.pattern import crack_survey, decide_pattern
+    slab = {}
+    for key, mask in (("slab", b.intact), ("slab_open", keep)):
+        sv = crack_survey(sim.x, sim.box, b.all_i[mask], b.all_j[mask], min_fragment=min_fragment)
+        pat, ev_slab = decide_pattern(sv)
+        slab[key] = {"pattern": pat, "y_share": ev_slab.get("y_share"),
+                     "junctions": {a: sum(r["n_junctions"] for r in rows) for a, rows in sv.items()}}
+    if SAVE:
+        np.savez_compressed(SAVE, x=sim.x, box=sim.box, all_i=b.all_i, all_j=b.all_j, all_L0=b.all_L0,
+                            intact=b.intact, radius=sim.radius)
+    return {**slab, "open_fragments": int(np.sum(s_open >= min_fragment)), "open_pattern": pat_open,
             "open_y_share": ev_open.get("y_share"),
             "opening_p50_p99": np.percentile(opening[broken], [50, 99]).round(4).tolist() if broken.size else None,
             "strain": sim.strain.round(5).tolist(), "broken": sim.broken_fraction,
@@ -93,7 +150,7 @@ def elastic(args, sample, strain, steps) -> None:
     from dem.simulation import DEMConfig, Simulation
 
     extra = dict(kv.split("=") for kv in args.set)
-    cfg = DEMConfig(drag=args.drag, tresca=1e9, **{k: float(v) for k, v in extra.items()})
+    cfg = DEMConfig(drag=args.drag, tresca=1e9, **{k: _value(v) for k, v in extra.items()})
     sim = Simulation(sample, cfg, strain=strain, steps=steps)
     done = 0
     for frac in sorted(float(a) for a in args.at.split(",")):
@@ -133,7 +190,7 @@ def run(args) -> None:
     if args.elastic:
         return elastic(args, sample, strain, steps)
     cfg = DEMConfig(drag=args.drag, drag_speed=args.drag_speed, compression_strength=args.compression_strength,
-                    **{k: float(v) for k, v in extra.items()})
+                    **{k: _value(v) for k, v in extra.items()})
     sim = Simulation(sample, cfg, strain=strain, steps=steps, rng=args.seed)
     t0 = time.perf_counter()
     done = 0
@@ -158,7 +215,27 @@ def run(args) -> None:
             fh.write(json.dumps(rec) + "\n")
 
 
+def _decide(shares):
+    """The pattern of recorded per-orientation Y shares at the current threshold (as dem.pattern.decide_pattern)."""
+    from dem.pattern import Y_SHARE
+
+    k = sum(v is not None and v >= Y_SHARE for v in shares.values())
+    return "voronoi" if k == 3 else "primitive" if k == 0 else "columnar"
+
+
+def _crack_cells(slab):
+    """Table cells of the crack-map reading (``-`` for the runs measured before it existed)."""
+    if not slab:
+        return "-", "-"
+    ys, nj = slab["y_share"] or {}, slab["junctions"]
+    share = " / ".join(f"{ys[a]:.2f}" if ys.get(a) is not None else "-" for a in ("x", "y", "z"))
+    n = " / ".join(str(nj.get(a, 0)) for a in ("x", "y", "z"))
+    return f"{share} ({n})", _decide(ys) if sum(nj.values()) else "no cracks on the sections"
+
+
 def report() -> str:
+    from dem.pattern import Y_SHARE
+
     recs = [json.loads(line) for line in RECORD.read_text().splitlines() if line.strip()]
     # a rerun of the same run and checkpoint replaces the earlier record (the runs are deterministic)
     key = lambda r: json.dumps([r[k] for k in ("state", "particles", "seed", "drag", "drag_speed",  # noqa: E731
@@ -174,29 +251,35 @@ def report() -> str:
                          "-" if r["drag_speed"] is None else f"{r['drag_speed']:g}",
                          f"{r['compression_strength']:g}",
                          ", ".join(f"{k} {v}" for k, v in r.get("set", {}).items()) or "-", r["steps"],
-                         f"(at {r['at']:g} of the path)", "-", "-", "-", "-", r["error"], "-", "-", "-",
+                         f"(at {r['at']:g} of the path)", "-", "-", "-", "-", r["error"], "-", "-", "-", "-",
                          EXPECTED[r["state"]]])
             continue
         ys = r["y_share"] or {}
         share = " / ".join(f"{ys[a]:.2f}" if ys.get(a) is not None else "-" for a in ("x", "y", "z"))
         nj = " / ".join(str(r["junctions"].get(a, 0)) for a in ("x", "y", "z"))
-        pattern = r["pattern"] if sum(r["junctions"].values()) else "no cracks on the sections"
+        pattern = _decide(ys) if sum(r["junctions"].values()) else "no cracks on the sections"
         bd = " / ".join(f"{v:.2f}" for v in r["broken_dir"]) if r["broken_dir"] else "-"
         rows.append([STATES[r["state"]][0], r["particles"], r["seed"], f"{r['drag']:g}",
                      "-" if r["drag_speed"] is None else f"{r['drag_speed']:g}", f"{r['compression_strength']:g}",
                      ", ".join(f"{k} {v}" for k, v in r.get("set", {}).items()) or "-",
                      r["steps"], ", ".join(f"{100 * e:.2g}" for e in r["strain"]), r["fragments"], r["largest"],
-                     f"{100 * r['broken']:.0f}", bd, f"{share} ({nj})", pattern, r.get("open_fragments", "-"), EXPECTED[r["state"]]])
+                     f"{100 * r['broken']:.0f}", bd, f"{share} ({nj})", pattern, *_crack_cells(r.get("slab")),
+                     EXPECTED[r["state"]]])
     body = ("Small 3D runs of the strain states of `dem_patterns` under variants of the loading: drag η, "
             "`drag_speed` v_c (drag saturating above the peculiar speed v_c; `-`: linear drag), compressive "
             "strength factor, steps to the full strain (the default rate: 0.5 % per 8000 steps of dt = 1e-3). "
             "Each run is measured at several points of its path (strain in %). Fragments: components of 8 or "
             "more particles; largest: particles in the largest component; broken-bond direction: mean squared "
             "x / y / z components of the broken bonds' unit vectors (1/3 each if isotropic); Y share of the "
-            "sections normal to x / y / z (junctions in brackets), an orientation has Y from 0.44; open frag.: fragments when only broken bonds whose gap opened by "
-            f"{OPEN:g} diameters or more separate particles (closed, diffuse damage does not).\n\n")
+            f"sections normal to x / y / z (junctions in brackets), an orientation has Y from {Y_SHARE:g} (every "
+            "pattern decided again from the recorded shares at this threshold; the shares are as measured then, and the junction "
+            "reader of mosaic2d changed during the scan, see docs/dem.md); crack maps: the same "
+            "sections read as crack maps (`dem.pattern.crack_survey`: each section's own slab of ±1 diameter, its pieces "
+            "joined by the intact bonds inside the slab only, so a crack that cuts the section counts even where its two "
+            "sides are joined elsewhere in 3D; `-`: runs measured before this reading existed).\n\n")
     body += table(["state", "particles", "seed", "η", "v_c", "compr.", "other", "steps", "strain %", "fragments", "largest",
-                   "broken %", "broken dir x / y / z", "Y share x / y / z (n)", "pattern", "open frag.", "paper"], rows)
+                   "broken %", "broken dir x / y / z", "Y share x / y / z (n)", "pattern",
+                   "crack maps: Y share x / y / z (n)", "crack-map pattern", "paper"], rows)
     if el:
         body += ("\n\nWhy the damage is diffuse: the same sample with unbreakable glue (default drag and rate), the "
                  "two parts of each bond's normal stress at the rim, axial |F_n|/A and bending M_b r_b/I "
@@ -213,7 +296,7 @@ def report() -> str:
 
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--state", default="c3", choices=["h3", "c3", "p3"])
+    ap.add_argument("--state", default="c3", choices=["h3", "c3", "p3", "f5c"])
     ap.add_argument("--n", type=int, default=2000)
     ap.add_argument("--seed", type=int, default=1)
     ap.add_argument("--drag", type=float, default=30.0)
@@ -225,7 +308,10 @@ def main(argv=None) -> int:
     ap.add_argument("--store", default="/tmp/dem3d/store")
     ap.add_argument("--elastic", action="store_true", help="unbreakable glue: the axial and bending stresses")
     ap.add_argument("--report", action="store_true")
+    ap.add_argument("--save", default=None, help="save the final state (positions, bonds) as .npz")
     args = ap.parse_args(argv)
+    global SAVE
+    SAVE = args.save
     if not args.report:
         run(args)
     body = report()

@@ -113,6 +113,9 @@ def bond_pass(k, sl, d, L, vrel, S, f_out, ti_out, tj_out, tres_out):
         np.add(t_j, c["rj"] * cl, out=tj_out)
     # Tresca: largest shear stress over the cross-section
     mb = np.maximum(np.abs(m_i), np.abs(m_j))
+    if k.failure is not None:  # another breaking rule (dem._failure)
+        k.failure(c, fn, fsh, mb, None, tres_out)
+        return virial, int(sel.size)
     sigma = np.abs(fn) * c["inv_area"]
     sigma += mb * c["rb_I"]
     tau = np.sqrt(dot(fsh, fsh)) * c["inv_area"]

@@ -114,6 +114,9 @@ def bond_pass3(k, sl, D, S, F, f_out, t_out, tres_out):
     # Tresca: largest shear stress over the cross-section
     mm = np.einsum("fkb,fkb->fb", m, m)
     mb = np.sqrt(np.maximum(mm[0], mm[1], out=mm[0]))
+    if k.failure is not None:  # another breaking rule (dem._failure)
+        k.failure(c, fn, fsh, mb, s, tres_out)
+        return virial, int(sel.size)
     sigma = np.abs(fn)
     sigma *= c["inv_area"]
     sigma += mb * c["rb_I"]

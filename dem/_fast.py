@@ -115,6 +115,7 @@ class ForceKernel:
     def __init__(self, bonds, radius, mass, contact, zeta, neighbors, glued_keys, glued_overlap):
         self.bonds, self.radius, self.mass, self.contact = bonds, radius, mass, contact
         self.zeta = float(zeta)
+        self.failure = None  # breaking rule other than Tresca: a dem._failure hook writing into ``tres``
         self.neighbors = neighbors
         self.n = radius.size
         self.dim = bonds.dim
@@ -338,7 +339,7 @@ class ForceKernel:
         which = np.asarray(which, bool)
         keep = ~which
         gi, gj = b.i[which], b.j[which]
-        rs0, kh = self.c["rs0"][which], self.c["kh"][which]
+        rs0, kh = self.c.get("rs0_pair", self.c["rs0"])[which], self.c["kh"][which]  # rs0_pair: glued_contact off
         shift_new = _Shift.of(self._kb[:, which], self._kb_exact) if self._kb is not None else None
         ids = b.break_bonds(which)
         kept = np.flatnonzero(keep)

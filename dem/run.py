@@ -15,11 +15,15 @@ from globalchart.errors import MosaicValueError
 from globalchart.report import Report, planar_report
 
 from .fragments import DEFAULT_PIXEL, fragment_labels, fragment_sizes
-from .pattern import MIN_FRAGMENT, Y_SHARE, decide_pattern, section_survey, survey_2d
+from .pattern import MIN_FRAGMENT, SLAB, Y_SHARE, crack_survey, decide_pattern, section_survey, survey_2d
 from .sample import Sample, prepare_sample
 from .simulation import DEMConfig, Simulation, check_strain
 
-__all__ = ["DEMResult", "run_dem", "steps_for", "V_SPLIT_2D"]
+__all__ = ["DEMResult", "run_dem", "steps_for", "READINGS", "V_SPLIT_2D"]
+
+#: How a 3D run's sections are read: the crack maps of the sections (each section's own slab of intact
+#: bonds, dem.pattern.crack_survey; the default) or the 3D fragments (components of the intact-bond graph).
+READINGS = ("cracks", "fragments")
 
 #: 2D pattern by v̄ of the crack mosaic: primitive (v̄ = 4) below, Voronoi (v̄ = 6) above the midpoint.
 V_SPLIT_2D = 5.0
@@ -66,7 +70,8 @@ def run_dem(sample: Sample | int, *, dim: int = 2, strain=(0.005, 0.005), steps:
             until_strain: float | None = None, config: DEMConfig | None = None, rng=None,
             sections: int = 3, pixel: float = DEFAULT_PIXEL, min_fragment: int = MIN_FRAGMENT,
             y_share: float = Y_SHARE, straight_tol: float = 15.0, label: str = "", progress=None,
-            bootstrap: int = 200, timings: dict | None = None) -> DEMResult:
+            bootstrap: int = 200, timings: dict | None = None, reading: str = "cracks",
+            slab: float = SLAB) -> DEMResult:
     """Prepare (or take) a sample, strain it, and measure the fragments it broke into.
 
     Parameters
@@ -88,7 +93,15 @@ def run_dem(sample: Sample | int, *, dim: int = 2, strain=(0.005, 0.005), steps:
         Called with the number of steps done since the last call.
     timings : dict, optional
         Timings measured before (e.g. ``{"sample": seconds}`` when the caller prepared the sample).
-
+    reading : {"cracks", "fragments"}
+        3D: which sections decide ``pattern``. ``"cracks"`` (default) reads the crack map of each
+        section in its own slab (half thickness ``slab`` diameters) of intact bonds
+        (:func:`dem.pattern.crack_survey`), so a crack that cuts the section counts even where its
+        two sides stay joined elsewhere in 3D, as the SI reads the cracks of its sections;
+        ``"fragments"`` draws the 3D fragments (components of the whole intact-bond graph). The
+        report's ``sections`` and ``pattern_evidence`` are the chosen reading's; the other one is kept
+        as ``fragment_sections`` / ``crack_sections`` with its evidence, and both patterns as
+        ``crack_pattern`` and ``fragment_pattern``.
     Returns
     -------
     DEMResult
@@ -101,6 +114,8 @@ def run_dem(sample: Sample | int, *, dim: int = 2, strain=(0.005, 0.005), steps:
     >>> res.report.pattern in ("primitive", "voronoi"), res.report.extra["broken_fraction"] > 0
     (True, True)
     """
+    if reading not in READINGS:
+        raise MosaicValueError(f"reading must be one of {', '.join(READINGS)}; got {reading!r}")
     timings = dict(timings or {})
     t0 = time.perf_counter()
     config = config or DEMConfig()
@@ -129,6 +144,7 @@ def run_dem(sample: Sample | int, *, dim: int = 2, strain=(0.005, 0.005), steps:
     params = {"dim": dim, "particles": sim.n, "strain": e.tolist(), "steps": int(steps),
               "steps_run": n_steps, "until_strain": until_strain, "seed": seed, **config.to_dict(),
               "sections": sections, "pixel": pixel, "min_fragment": min_fragment, "y_share": y_share,
+              **({"reading": reading, "slab": slab} if dim == 3 else {}),
               "version": __version__}
     extra = {"broken_fraction": sim.broken_fraction, "n_bonds": int(b.n_bonds),
              "contacts_per_particle": sample.contacts_per_particle,
@@ -139,6 +155,19 @@ def run_dem(sample: Sample | int, *, dim: int = 2, strain=(0.005, 0.005), steps:
              "stress_final": sim.stress().round(8).tolist(), "history": _history(sim)}
     res = DEMResult(sim=sim, labels=labels, report=None)
     why = _no_mosaic(sizes, min_fragment)
+    if dim == 3:  # the crack maps of the sections: also where the fragments are joined elsewhere
+        cracks = crack_survey(sim.x, sim.box, b.i, b.j, slab=slab, sections=sections, pixel=pixel,
+                              min_fragment=min_fragment, straight_tol=straight_tol)
+        crack_pattern, crack_ev = decide_pattern(cracks, y_share=y_share)
+        if not any(r["n_junctions"] for rows in cracks.values() for r in rows):
+            crack_pattern = None
+        extra.update(reading=reading, crack_pattern=crack_pattern)
+        if reading == "cracks":
+            if crack_pattern is not None:
+                why = ""
+            elif not why:
+                why = ("no crack network on the sections: the cracks cut no section into pieces that meet at "
+                       "junctions; strain it further (--strain, --steps) or lower --tresca")
     if why:  # crushed or intact: report the run (history, broken bonds) instead of failing after it
         timings["analyze"] = time.perf_counter() - t0
         extra = {**extra, "pattern_evidence": {}, "no_mosaic": why}
@@ -165,6 +194,13 @@ def run_dem(sample: Sample | int, *, dim: int = 2, strain=(0.005, 0.005), steps:
         survey = section_survey(sim.x, sim.box, labels, sections=sections, pixel=pixel,
                                 min_fragment=min_fragment, straight_tol=straight_tol)
         pattern, evidence = decide_pattern(survey, y_share=y_share)
+        extra["fragment_pattern"] = pattern if any(r["n_junctions"] for rows in survey.values() for r in rows) \
+            else None
+        if reading == "cracks":  # the crack maps decide; the fragments' sections are kept as evidence
+            extra["fragment_sections"], extra["fragment_pattern_evidence"] = survey, evidence
+            pattern, evidence, survey = crack_pattern, crack_ev, cracks
+        else:
+            extra["crack_sections"], extra["crack_pattern_evidence"] = cracks, crack_ev
         timings["analyze"] = time.perf_counter() - t0
         warnings = [] if any(r["n_junctions"] for rows in survey.values() for r in rows) else \
             ["no junction found on any section: the sample barely fractured; strain it further"]

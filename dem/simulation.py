@@ -18,6 +18,7 @@ from globalchart.errors import MosaicValueError
 from ._fast import ForceKernel
 from ._vec import minimum_image, norm
 from .bonds import BondModel, Bonds, bond_energy
+from ._failure import make_rule
 from .contacts import ContactModel, contact_energy
 from .integrate import check_finite, kick, mass_inertia, stable_dt
 from .neighbors import NeighborList
@@ -56,6 +57,17 @@ class DEMConfig:
     breaking bond (∼ the failure strain × the sound speed) is nearly free, so a
     crack can unload its surroundings (an option for 3D localization,
     bench/RESULTS.md ``dem3d_scan``);
+    ``failure`` the bond's breaking rule, ``"tresca"`` (default) or ``"ratio"``
+    (:mod:`dem._failure`): the sum max(σ_n, 0)/σ_t + τ_s/τ_c + σ_b/σ_b,c + τ_t/τ_c ≥ 1 of
+    LAMMPS' bpm/rotational in stresses, the normal term in tension only, with the limits
+    ``tensile_strength`` σ_t, ``shear_strength`` τ_c and ``bending_strength`` σ_b,c (used by
+    ``"ratio"`` only; ``compression_strength`` is the Tresca rule's and unused there),
+    ``compression_relief`` w ≥ 0 (ratio only) the weight of a squeezed bond's normal stress,
+    which lowers the sum by w |σ_n|/σ_t (w = 1: bpm/rotational's signed normal term);
+    ``glued_contact`` (default True) lets a glued pair touch while its bond holds (a Hertz contact
+    in parallel with the glue, from the overlap it was glued at); False: it touches only once its
+    bond has broken, as bonded pairs skip the pair style in LAMMPS' BPM, so the bond alone carries
+    compression and its failure softens the material there;
     ``bond_damping`` the fraction of critical damping of each bond's dashpot
     (0 for energy-conserving runs); ``record_every`` the spacing of the history in steps.
     """
@@ -65,6 +77,12 @@ class DEMConfig:
     tresca: float = 1.5
     tresca_disorder: float = 0.0
     compression_strength: float = 3.5
+    failure: str = "tresca"
+    tensile_strength: float = 3.0
+    shear_strength: float = 6.0
+    bending_strength: float = 6.0
+    compression_relief: float = 0.0
+    glued_contact: bool = True
     radius_ratio: float = 1.0
     kn: float = 1.0e5
     friction: float = 0.5
@@ -96,6 +114,7 @@ class DEMConfig:
             raise MosaicValueError(f"record_every must be a positive integer; got {self.record_every}")
         self.bond_model()
         self.contact_model()
+        make_rule(self)
 
     def bond_model(self) -> BondModel:
         return BondModel(young=self.young, poisson=self.poisson, tresca=self.tresca,
@@ -210,6 +229,10 @@ class Simulation:
         self._glued_overlap = np.maximum(self.radius[bi] + self.radius[bj] - b.all_L0, 0.0)[order]
         self._kernel = ForceKernel(self.bonds, self.radius, self.mass, self.contact, config.bond_damping,
                                    self.neighbors, self._glued_keys, self._glued_overlap)
+        self._kernel.failure = make_rule(config)
+        if not config.glued_contact:  # the glued pairs' contacts start when their bonds break
+            c = self._kernel.c
+            c["rs0_pair"], c["rs0"] = c["rs0"], np.full_like(c["rs0"], -np.inf)
 
     # -- geometry --------------------------------------------------------
     @property
@@ -254,7 +277,7 @@ class Simulation:
         f, tq, self._virial, tres, self._n_contacts = self._kernel.compute(self.x, self.v, self.w, self.box,
                                                                            self.rate)
         breaking = tres > self.tresca_limit[self.bonds.id]
-        if self.config.compression_strength != 1.0 and np.any(breaking):
+        if self.config.failure == "tresca" and self.config.compression_strength != 1.0 and np.any(breaking):
             # only candidates can break; a shortened one holds up to compression_strength × its limit
             b = self.bonds
             k = np.flatnonzero(breaking)
@@ -277,8 +300,13 @@ class Simulation:
         kt = 0.5 * float(np.sum(self.mass[:, None] * self.v**2))
         w2 = self.w**2 if self.w.ndim == 1 else np.sum(self.w**2, axis=1)
         kr = 0.5 * float(np.sum(self.inertia * w2))
-        pairs = self._contact_candidates()
-        ec = contact_energy(pairs, self.x, self.radius, self.box, self.contact, overlap0=self._overlap0)
+        pairs, ov0 = self._contact_candidates(), self._overlap0
+        if not self.config.glued_contact and len(pairs):  # bonded pairs do not touch
+            b = self.bonds
+            bonded = np.sort(np.minimum(b.i, b.j) * self.n + np.maximum(b.i, b.j))
+            free = ~np.isin(pairs[:, 0] * self.n + pairs[:, 1], bonded)
+            pairs, ov0 = pairs[free], ov0[free]
+        ec = contact_energy(pairs, self.x, self.radius, self.box, self.contact, overlap0=ov0)
         return {"kinetic": kt, "rotational": kr, "bond": bond_energy(self.bonds, self.x, self.box),
                 "contact": ec}
 

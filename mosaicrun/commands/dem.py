@@ -12,7 +12,7 @@ LOADING = {"fast": {"steps": 8000, "drag": 30.0}, "slow": {"steps": 80000, "drag
 
 
 def add_arguments(parser) -> None:
-    from .._common import add_json_option, add_seed_option, positive_int
+    from .._common import add_json_option, add_seed_option, positive_float, positive_int
 
     parser.add_argument("--dim", type=int, choices=(2, 3), default=2, help="2 (discs) or 3 (spheres); default 2")
     parser.add_argument("--particles", type=positive_int, default=2000, metavar="N",
@@ -37,6 +37,11 @@ def add_arguments(parser) -> None:
                                 ("--tresca", None, "Tresca limit: largest shear stress a bond carries"),
                                 ("--compression-strength", None,
                                  "a shortened (compressed) bond breaks at this multiple of the Tresca limit"),
+                                ("--tensile-strength", None, "--failure ratio: tensile normal-stress limit σ_t"),
+                                ("--shear-strength", None, "--failure ratio: shear-stress limit τ_c (shear, twist)"),
+                                ("--bending-strength", None, "--failure ratio: bending-stress limit at the rim"),
+                                ("--compression-relief", None, "--failure ratio: weight w of a squeezed bond's "
+                                                               "normal stress, lowering the sum (0: tension only)"),
                                 ("--tresca-disorder", None,
                                  "spread w of the bonds' Tresca limits, uniform on tresca*[1-w, 1+w] (0: none)"),
                                 ("--radius-ratio", None, "bond radius / smaller particle radius"),
@@ -49,8 +54,19 @@ def add_arguments(parser) -> None:
                                                        "(default: linear drag at every speed)"),
                                 ("--bond-damping", None, "bond dashpot, fraction of critical")):
         g.add_argument(flag, type=float, default=default, help=text)
+    g.add_argument("--no-glued-contact", dest="glued_contact", action="store_const", const=False, default=None,
+                   help="a glued pair touches only once its bond breaks (as in LAMMPS' BPM); default: the pair's "
+                        "Hertz contact acts in parallel with the glue")
+    g.add_argument("--failure", choices=("tresca", "ratio"), default=None,
+                   help="bond breaking rule: tresca (default: largest shear stress over the section) or ratio "
+                        "(sum of tensile, shear, bending, twist stress ratios; tension only in the normal term)")
     a = parser.add_argument_group("analysis")
     a.add_argument("--sections", type=positive_int, default=3, help="3D: parallel sections per axis (default 3)")
+    a.add_argument("--reading", choices=("cracks", "fragments"), default="cracks",
+                   help="3D: read the sections' crack maps (default: each section's own slab of intact bonds, a "
+                        "crack counts where it cuts the section, see docs/dem.md) or the 3D fragments")
+    a.add_argument("--slab", type=positive_float, default=1.0,
+                   help="--reading cracks: half thickness of a section's slab, diameters (default 1)")
     a.add_argument("--pixel", type=float, default=0.25, help="pixel size of the label images, diameters")
     a.add_argument("--min-fragment", type=positive_int, default=8,
                    help="fragments of fewer particles count as debris (default 8)")
@@ -63,7 +79,8 @@ def add_arguments(parser) -> None:
     parser.add_argument("--label", default="", help="label of the report")
 
 
-_CONFIG_FLAGS = ("young", "poisson", "tresca", "compression_strength", "tresca_disorder", "radius_ratio", "kn", "friction", "density", "dt", "drag",
+_CONFIG_FLAGS = ("young", "poisson", "tresca", "compression_strength", "failure", "tensile_strength",
+                 "shear_strength", "bending_strength", "compression_relief", "glued_contact", "tresca_disorder", "radius_ratio", "kn", "friction", "density", "dt", "drag",
                  "drag_speed", "bond_damping")
 
 
@@ -126,7 +143,7 @@ def run(args) -> int:
         res = run_dem(sample, dim=args.dim, strain=strain, steps=args.steps, until_strain=args.until_strain,
                       config=config, rng=args.seed, sections=args.sections, pixel=args.pixel,
                       min_fragment=args.min_fragment, straight_tol=args.straight_tol, label=args.label,
-                      progress=bar.update, timings={"sample": prep})
+                      progress=bar.update, timings={"sample": prep}, reading=args.reading, slab=args.slab)
     finally:
         bar.close()
     report = res.report
@@ -174,10 +191,16 @@ def write_overlay(res, path) -> None:
         title = f"{r.pattern}: n̄ = {r.n_mean:.2f}, v̄ = {r.v_mean:.2f}, p = {r.p:.2f}"
         fig = snapshot_figure(sim.x, sim.box, sim.radius, res.labels, nodes=nodes, title=title)
     else:
+        from dem.pattern import slab_labels
+
         mf = r.params["min_fragment"]
-        images = [(f"section normal to {n} (Y share {r.extra['pattern_evidence']['y_share'][n]:.2f})",
-                   section_image(sim.x, sim.box, res.labels, axis=k, offset=0.5 * sim.box[k],
-                                 min_fragment=mf)) for k, n in enumerate("xyz")]
+        b = sim.bonds
+        cracks = r.params.get("reading") == "cracks"
+        images = [(f"{'crack map' if cracks else 'section'} normal to {n} (Y share "
+                   f"{r.extra['pattern_evidence']['y_share'][n]:.2f})",
+                   section_image(sim.x, sim.box, slab_labels(sim.x, sim.box, b.i, b.j, axis=k, offset=0.5 * sim.box[k],
+                                                             slab=r.params["slab"]) if cracks else res.labels,
+                                 axis=k, offset=0.5 * sim.box[k], min_fragment=mf)) for k, n in enumerate("xyz")]
         fig = snapshot_figure(sim.x, sim.box, sim.radius, res.labels, images=images, title=f"pattern: {r.pattern}")
     save_snapshot(fig, path)
 
@@ -188,7 +211,7 @@ def demo(out_dir):
 
     ns = argparse.Namespace(dim=2, particles=700, sample=None, save_sample=None, strain=[0.005, 0.005], steps=4000,
                             loading="fast",
-                            until_strain=None, sections=3, pixel=0.25, min_fragment=8, straight_tol=15.0, seed=1,
+                            until_strain=None, sections=3, reading="cracks", slab=1.0, pixel=0.25, min_fragment=8, straight_tol=15.0, seed=1,
                             json=str(out_dir / "dem_2d.json"), overlay=str(out_dir / "dem_2d.png"), tables=None,
                             lammps=None, label="DEM 2D hydrostatic tension",
                             **{k: None for k in _CONFIG_FLAGS})

@@ -135,3 +135,54 @@ def test_sections_of_columns_are_columnar():
     lab = np.argmin((d**2).sum(-1), 1) * 2 + ((pts[:, 2] % L) < L / 2)
     pattern, evidence = decide_pattern(section_survey(pts, np.full(3, L), lab, sections=2, min_fragment=1))
     assert pattern == "columnar" and evidence["columnar_axis"] == "z", evidence
+
+
+def test_crack_maps_read_columns_that_one_base_ties_together():
+    """Voronoi prisms along z whose bonds across the cracks survive only in a base layer: one 3D
+    fragment (the fragment sections see nothing), but every section away from the base is cut by the
+    cracks, and the crack maps read columnar with the Y junctions normal to z."""
+    from scipy.spatial import cKDTree
+
+    from dem.fragments import fragment_labels
+    from dem.pattern import crack_survey, section_survey
+
+    g = np.random.default_rng(3)
+    L = 16.0
+    pts = g.random((4000, 3)) * L
+    seeds = g.random((10, 2)) * L
+    d = pts[:, None, :2] - seeds[None]
+    d -= L * np.round(d / L)
+    col = np.argmin((d**2).sum(-1), 1)
+    pairs = cKDTree(pts, boxsize=L).query_pairs(1.2, output_type="ndarray")
+    base = (pts[pairs[:, 0], 2] < 1.5) & (pts[pairs[:, 1], 2] < 1.5)
+    i, j = pairs[(col[pairs[:, 0]] == col[pairs[:, 1]]) | base].T
+    box = np.full(3, L)
+    labels = fragment_labels(len(pts), i, j)
+    sizes = np.bincount(labels)
+    assert np.sum(sizes >= 8) == 1 and sizes.max() > 0.95 * len(pts)  # one piece in 3D (and loose points)
+    sv = section_survey(pts, box, labels, sections=2)
+    assert all(r["n_junctions"] == 0 for rows in sv.values() for r in rows)
+    pattern, evidence = decide_pattern(crack_survey(pts, box, i, j, sections=2))
+    assert pattern == "columnar" and evidence["columnar_axis"] == "z", evidence
+    assert evidence["y_share"]["z"] > max(evidence["y_share"]["x"], evidence["y_share"]["y"]) + 0.15
+    # with every crack bridged (all pairs intact) no section is cut
+    i2, j2 = pairs.T
+    assert all(r["n_junctions"] == 0 for rows in crack_survey(pts, box, i2, j2, sections=2).values() for r in rows)
+
+
+def test_3d_run_reports_both_readings():
+    """A small 3D run: the crack maps decide by default, the fragments' reading is kept, and the other way
+    round with reading="fragments"; both read the same simulation."""
+    from dem.sample import prepare_sample
+
+    sample = prepare_sample(500, dim=3, rng=2)
+    a = run_dem(sample, strain=(0.01, 0.01, 0.01), steps=4000, rng=1).report
+    b = run_dem(sample, strain=(0.01, 0.01, 0.01), steps=4000, rng=1, reading="fragments").report
+    assert a.extra["broken_fraction"] == b.extra["broken_fraction"] > 0.1
+    assert a.params["reading"] == "cracks" and b.params["reading"] == "fragments"
+    assert a.pattern == a.extra["crack_pattern"] == b.extra["crack_pattern"]
+    assert a.extra["fragment_pattern"] == b.extra["fragment_pattern"]
+    assert b.pattern == decide_pattern(b.extra["sections"])[0] and a.pattern == decide_pattern(a.extra["sections"])[0]
+    assert a.extra["sections"] == b.extra["crack_sections"] and b.extra["sections"] == a.extra["fragment_sections"]
+    with pytest.raises(MosaicValueError, match="reading must be one of"):
+        run_dem(sample, strain=(0.01, 0.01, 0.01), steps=10, reading="bonds")
