@@ -30,10 +30,9 @@ STATES = {"h": ("hydrostatic tension", (0.005, 0.005)), "s": ("pure shear", (0.0
           "h3": ("uniform tension", (0.01, 0.01, 0.01)), "c3": ("tension in two directions", (0.01, 0.01, -0.003)),
           "p3": ("compression", (-0.02, -0.01, -0.005))}
 #: What the 3D table alone does not say (runs of the session that chose the defaults).
-NOTES_3D = ("Rows read `fragments` ran before the crack-map reading existed: their Y shares were measured by the "
-            "junction reader of that time (before mosaic2d read junction clusters as crossings, which lowered "
-            "every share; the threshold was 0.44 then) and their patterns are as recorded. The 20,000-particle "
-            "rows ran with the crack-map reading (the default) and the recalibrated threshold. "
+NOTES_3D = ("Every stored final state is re-read with the current junction reader and threshold "
+            "(`--reread`; the simulations are as run). Rows read `fragments` ran before the crack-map reading "
+            "existed and stored no intact bonds, so only their fragments can be read. "
             "The 4,000-particle 16000-step runs ran before the faster force kernel (dem._fast) was merged, so "
             "their seconds are not comparable with the others. The 6000-step row is the earlier 3D preset, "
             "2.7 times the default rate: its fragments (33 particles) are too small for the sections (Y shares "
@@ -94,6 +93,51 @@ def run_one(store: Path, key: str, n: int, seed: int, steps: int) -> dict:
     rec["sample_seconds"] = round(t_sample, 1)
     (store / f"{key}_{n}_{seed}_{steps}.json").write_text(json.dumps(rec, indent=1, default=float))
     return rec
+
+
+def reread(store: Path) -> None:
+    """Measure every stored final state again with the current readers (mosaic2d, dem.pattern): the
+    simulations stay as run, the figures follow the reader. Each record notes when it was re-read."""
+    import numpy as np
+
+    from dem.pattern import crack_survey, decide_pattern, section_survey, survey_2d
+    from dem.run import V_SPLIT_2D
+
+    for f in sorted(store.glob("*.json")):
+        rec = json.loads(f.read_text())
+        z_path = f.with_suffix(".npz")
+        if "key" not in rec or "error" in rec or not z_path.exists():
+            continue
+        z = np.load(z_path)
+        x, box, labels = z["x"], z["box"], z["labels"]
+        if rec["dim"] == 2:
+            mos, _, stats, _ = survey_2d(x, box, labels)
+            _, ev = decide_pattern({"plane": [stats]})
+            r = mos.report(bootstrap=500, rng=rec["seed"])
+            ev["v_mean"] = stats["v_mean"]
+            rec.update(cells=r.n_cells, n_mean=r.n_mean, v_mean=r.v_mean, p=r.p, evidence={**rec["evidence"], **ev},
+                       v_interval=list(r.intervals.get("v_mean", [float("nan")] * 2)),
+                       pattern="voronoi" if stats["v_mean"] >= V_SPLIT_2D else "primitive")
+        else:
+            read = {"fragments": section_survey(x, box, labels)}
+            if "bond_i" in z:
+                read["cracks"] = crack_survey(x, box, z["bond_i"], z["bond_j"])
+            decided = {}
+            for how, survey in read.items():
+                pattern, ev = decide_pattern(survey)
+                if not any(r["n_junctions"] for rows in survey.values() for r in rows):
+                    pattern = None
+                decided[how] = pattern, ev
+            how = rec.get("reading") or "fragments"
+            survey, (pattern, ev) = read[how], decided[how]
+            rec.update(pattern=pattern, evidence=ev, fragment_pattern=decided["fragments"][0])
+            if "cracks" in decided:
+                rec["crack_pattern"] = decided["cracks"][0]
+            rec["sections"] = {ax: [{k: row[k] for k in ("y_share", "n_junctions", "n_mean", "v_mean")
+                                     if k in row} for row in rows] for ax, rows in survey.items()}
+        rec["reread"] = time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime())
+        f.write_text(json.dumps(rec, indent=1, default=float))
+        print(f.stem, rec.get("pattern"), rec.get("v_mean", ""), flush=True)
 
 
 def report(store: Path) -> str:
@@ -200,10 +244,14 @@ def main(argv=None) -> int:
     ap.add_argument("--steps", type=int, default=None,
                     help="default: the largest |strain| reached at the default rate (0.5 %% over 8000 steps)")
     ap.add_argument("--report", action="store_true", help="only rebuild the section from the store")
+    ap.add_argument("--reread", action="store_true",
+                    help="measure the stored final states again with the current readers, then rebuild")
     args = ap.parse_args(argv)
     store = Path(args.store)
     store.mkdir(parents=True, exist_ok=True)
-    if not args.report:
+    if args.reread:
+        reread(store)
+    elif not args.report:
         for key in args.states.split(","):
             steps = args.steps or default_steps(STATES[key][1])
             rec = run_one(store, key, args.n, args.seed, steps)
