@@ -160,7 +160,7 @@ def _resample(arr: np.ndarray, factor: float, *, binary: bool):
 def analyze_image(image, *, mask: bool = False, cracks: str = "auto", threshold: str = "auto",
                   straight_tol: float = DEFAULT_STRAIGHT_TOL, mode: str = "geometric",
                   preset: str = "balanced", max_pixels: int = MAX_PIXELS,
-                  crack_width_px: float | None = None) -> ImageAnalysis:
+                  crack_width_px: float | None = None, convex: bool = True) -> ImageAnalysis:
     """Analyze a crack photo (or, with ``mask=True``, a binary crack mask).
 
     Parameters
@@ -178,6 +178,11 @@ def analyze_image(image, *, mask: bool = False, cracks: str = "auto", threshold:
         Refuse larger images (checked from the file header, before decoding).
     crack_width_px : float, optional
         Crack width in pixels, if known (else measured).
+    convex : bool
+        The convexity prior for edges too short to measure (shorter than ``convex_len`` crack
+        widths, :data:`mosaic2d.skeleton.GRAPH_TOL`) between two junctions: such an edge takes the
+        direction that keeps the four cells around it farthest from 180° at both ends, so two
+        close Y's stay Y's (docs/images.md). ``False`` for mosaics whose cells need not be convex.
 
     Returns
     -------
@@ -234,7 +239,7 @@ def analyze_image(image, *, mask: bool = False, cracks: str = "auto", threshold:
         seg["crack_width"] = round(crack_width(m), 3)
     timings["segment"] = time.perf_counter() - t1
     res = analyze_mask(m, straight_tol=straight_tol, mode=mode, width=seg["crack_width"],
-                       fit_len=cfg["fit_len"], _timings=timings)
+                       fit_len=cfg["fit_len"], convex=convex, _timings=timings)
     res.gray = gray
     res.scale = scale
     res.info = {"file": name, "shape": [int(h), int(w)], "scale": scale, "segmentation": seg, **res.info}
@@ -246,11 +251,12 @@ def analyze_image(image, *, mask: bool = False, cracks: str = "auto", threshold:
 
 def analyze_mask(mask, *, straight_tol: float = DEFAULT_STRAIGHT_TOL, mode: str = "geometric",
                  width: float | None = None, fit_len: float = GRAPH_TOL["fit_len"], outside=None,
-                 _timings=None) -> ImageAnalysis:
+                 convex: bool = True, _timings=None) -> ImageAnalysis:
     """Analyze a boolean crack mask (True on cracks) already at working resolution.
 
     ``outside`` (bool mask, optional) marks pixels outside the mapped area: cells
     reaching into it are frame cells, and nodes in or next to it frame nodes.
+    ``convex``: the convexity prior for unmeasurably short edges (see :func:`analyze_image`).
     """
     import cv2
 
@@ -265,7 +271,7 @@ def analyze_mask(mask, *, straight_tol: float = DEFAULT_STRAIGHT_TOL, mode: str 
     timings["skeleton"] = time.perf_counter() - t
     t = time.perf_counter()
     dt = cv2.distanceTransform(np.pad(m.astype(np.uint8), 1, mode="edge"), cv2.DIST_L2, 5)[1:-1, 1:-1]
-    tol = {"fit_len": float(fit_len)}
+    tol = {"fit_len": float(fit_len), "convex_len": GRAPH_TOL["convex_len"] if convex else 0.0}
     g = crack_graph(skel, wid, dt=dt, tol=tol, straight_tol=straight_tol)
     timings["graph"] = time.perf_counter() - t
     t = time.perf_counter()
@@ -326,7 +332,8 @@ def analyze_mask(mask, *, straight_tol: float = DEFAULT_STRAIGHT_TOL, mode: str 
                         "mosaic nodes")
     info = {"graph": g.stats}
     return ImageAnalysis(mosaic=mos, mask=m, graph=g, labels=labels, scale=1.0, info=info,
-                         params={"straight_tol": float(straight_tol), "mode": mode, "fit_len": float(fit_len)},
+                         params={"straight_tol": float(straight_tol), "mode": mode, "fit_len": float(fit_len),
+                                 "convex": bool(convex)},
                          timings={k: round(v, 4) for k, v in timings.items()}, warnings=warnings)
 
 

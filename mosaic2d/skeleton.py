@@ -26,7 +26,8 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ._directions import _continue_short, _fit_directions, _refine_nodes
-from ._junctions import split_nodes
+from ._convex import convex_short
+from ._junctions import fit_points, split_nodes
 from ._kinks import dissolve_kinks
 from ._xclusters import line_clusters, split_arrangements
 from ._xpairs import _bar_pairs, _pair_outer, _stem_pairs, _x_pairs
@@ -54,6 +55,8 @@ GRAPH_TOL = {
     "x_link_far": 3.5,  # ... first tried with links up to x_link_far·w + 2 px (chains of crossings)
     "x_link": 2.5,    # junctions joined by branches of at most x_link·w + 2 px form a cluster: one node
                       # when its outer branches pair into straight cracks crossing at one point
+    "convex_len": 2.0,  # edges between two junctions shorter than convex_len·w take the direction that
+                        # keeps the cells around them convex (mosaic2d._convex; 0 or convex=False: off)
 }
 
 BAR_PASSES = 2  # passes of the tests of two close junctions on one crack (chains of T's, crack_graph)
@@ -243,6 +246,7 @@ def crack_graph(skel: np.ndarray, width: float, *, dt: np.ndarray | None = None,
     # short branch to the next T, straightened only by the first pass
     pairs = _pair_outer(res, cand_left, ne)
     n_tpairs = n_stems = 0
+    straightened = np.zeros(res["bangle"].size, bool)
     for _ in range(BAR_PASSES):
         before = res["bangle"]
         res["bangle"], k1 = _bar_pairs(res, cand_left, ne, np.radians(t["x_tol"] * straight_tol),
@@ -252,6 +256,7 @@ def crack_graph(skel: np.ndarray, width: float, *, dt: np.ndarray | None = None,
         n_tpairs, n_stems = n_tpairs + k1, n_stems + k2
         # the next pass looks again only at pairs one of whose outer branches was straightened
         changed = res["bangle"] != before
+        straightened |= changed
         again = changed[pairs[5]].any(axis=1) | changed[pairs[6]].any(axis=1)
         pairs = tuple(x[again] for x in pairs)
     ng, nt = res["ng"], res["nt"]
@@ -260,8 +265,25 @@ def crack_graph(skel: np.ndarray, width: float, *, dt: np.ndarray | None = None,
     n_split = split_nodes(res, np.radians(t["x_cluster"] * straight_tol), t["offset"] * w + 1, ne)
     # clusters whose straight cracks cross at several points around a resolved cell: a node at each
     n_cross = split_arrangements(res, arrangements, w)
+    n_convex = 0
+    if t["convex_len"] > 0:
+        # edges too short to measure between two junctions that are not T's on a straight crack
+        # (those were straightened above): the direction that keeps the cells around them convex
+        be_r = res["be"]
+        short = np.zeros(be_r.size, bool)
+        known = be_r < ne
+        short[known] = elen[be_r[known]] < t["convex_len"] * w
+        short[~known] = True                      # hidden edges of split clusters: inside one blob
+        short[:straightened.size] &= ~straightened
+
+        node_ok = ~res["node_frame"] & ~res["node_tip"]
+        nfit = res["fit_mx"].size                 # ends appended by the splits have no fit
+        fitted_part = {**res, "bnode": res["bnode"][:nfit]}
+        res["bangle"], n_convex = convex_short(res["bangle"], be_r, res["bnode"], short, node_ok,
+                                               np.radians(straight_tol), fit_xy=fit_points(fitted_part),
+                                               max_offset=t["offset"] * w + 1)
     stats = {"junction_clusters": int(nj - 1), "junctions_merged": int(nj - 1 - ng), "spurs_pruned": n_spurs,
-             "x_merges": n_pairs, "x_clusters": n_xcl, "x_crossings_split": n_cross, "close_junctions_kept": int(cand.sum()) - n_pairs, "bar_pairs": n_tpairs, "stem_pairs": n_stems, "clusters_split": n_split,
+             "x_merges": n_pairs, "x_clusters": n_xcl, "x_crossings_split": n_cross, "close_junctions_kept": int(cand.sum()) - n_pairs, "bar_pairs": n_tpairs, "stem_pairs": n_stems, "clusters_split": n_split, "convex_short_edges": n_convex,
              "free_tips": int(nt), "branches": int(np.unique(res["be"]).size),
              "merge_len_px": round(float(cand_len), 3), "spur_len_factor": t["spur"],
              "fit_radius_px": [t["fit_inner"] * w, (t["fit_inner"] + t["fit_len"]) * w]}

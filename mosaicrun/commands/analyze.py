@@ -58,6 +58,9 @@ def add_arguments(parser) -> None:
                      help="threshold method (default auto: chosen and reported)")
     img.add_argument("--crack-width", type=positive_float, metavar="PX", help="crack width in pixels "
                      "(default: measured)")
+    img.add_argument("--no-convex", dest="convex", action="store_false",
+                     help="no convexity prior for edges too short to measure between two junctions "
+                          "(by default they keep the cells around them convex: docs/images.md)")
     img.add_argument("--max-megapixels", type=positive_float, default=100.0, metavar="MP",
                      help="refuse larger images, checked before decoding (default 100)")
     cap = parser.add_argument_group("planetary surfaces")
@@ -112,7 +115,8 @@ def _analyze(path, args):
 
     return analyze_image(path, mask=args.mask, cracks=args.cracks, threshold=args.threshold,
                          straight_tol=args.straight_tol, mode=args.mode, preset=args.preset,
-                         max_pixels=int(args.max_megapixels * 1e6), crack_width_px=args.crack_width)
+                         max_pixels=int(args.max_megapixels * 1e6), crack_width_px=args.crack_width,
+                         convex=getattr(args, "convex", True) is not False)
 
 
 def _report(res, path, args):
@@ -157,7 +161,7 @@ def _note(line: str) -> None:
 
 
 _IMAGE_OPTIONS = ("mask", "cracks", "threshold", "straight_tol", "mode", "preset", "max_megapixels",
-                  "crack_width", "bootstrap", "seed", "sphere_radius", "scale")
+                  "crack_width", "bootstrap", "seed", "sphere_radius", "scale", "convex")
 
 
 def analyze_task(params: dict, seed) -> dict:

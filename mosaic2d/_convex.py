@@ -1,0 +1,119 @@
+"""Short edges between two junctions: their direction from the convexity of the cells around them.
+
+Private to :mod:`mosaic2d.skeleton`. An edge between two junctions shorter than a
+few crack widths cannot be measured in the raster: its pixels lie inside the
+two junctions' blobs and the fit of its direction is off by 15–50° (on Voronoi
+renders with 3 px cracks: median error 16° under 2 px, 8° at 2–9 px, 1° beyond
+4 widths; bench/image_accuracy.py). That direction decides the two wedges on either side
+of it at each end, and so whether each junction is a Y or a T. The four outer
+branches, long and well fitted, bound it: in a mosaic of convex cells no wedge
+exceeds 180°, so at a junction with outer branches at ``o1``, ``o2`` (wedge α between them)
+the edge lies within α/2 of the direction opposite their bisector, and at the other end
+likewise. The edge takes the middle of the range both ends allow — the direction
+that keeps every one of the four wedges farthest from 180° — when the range is not
+empty. This is a prior about convex crack mosaics: a junction next to a short
+edge is read as a T only when its outer branches leave no room for a Y.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ._directions import _node_table
+
+
+def _wrap(a):
+    return np.angle(np.exp(1j * a))
+
+
+def convex_short(bangle, be, bnode, short, node_ok, straight_tol, fit_xy=None, max_offset=np.inf):
+    """New branch angles: short edges joining two 3-branch junctions point mid-range (see module docstring).
+
+    Parameters
+    ----------
+    bangle, be, bnode : (B,) arrays
+        Branch-end directions (radians, CCW, y up), branch labels, nodes.
+    short : (B,) bool
+        Branch ends of edges too short to be measured: they take the convexity prior.
+    node_ok : (N,) bool
+        Junctions that may take part (not on the frame, not free tips).
+    straight_tol : float
+        θ_straight (radians): a junction whose two outer branches are straight within it is a T
+        on a through-going crack whatever the edge's direction, and is left alone.
+    fit_xy : (B', 2) float, optional
+        A point on each branch end's fitted line (ends ``>= B'`` have none).
+    max_offset : float
+        An outer branch at one end anti-parallel (within ``straight_tol``) to one at the other,
+        their fitted lines within ``max_offset`` of each other, is one crack running through both
+        junctions (two T's on it): the edge is a piece of it and is left alone.
+
+    Returns
+    -------
+    (bangle, n_changed)
+
+    Examples
+    --------
+    Two Y's 2 px apart whose short edge was measured at 90° (read as two T's): the outer
+    branches at the origin leave at 150° and 270°, those at (2, 0) at 30° and 270°.
+
+    >>> import numpy as np
+    >>> r = np.radians
+    >>> ang = r(np.array([90.0, 150.0, 270.0, 270.0, 30.0, 270.0]))
+    >>> be = np.array([1, 2, 3, 1, 4, 5]); bn = np.array([0, 0, 0, 1, 1, 1])
+    >>> out, k = convex_short(ang, be, bn, be == 1, np.ones(2, bool), r(15))
+    >>> k, (np.round(np.degrees(out[be == 1])) % 360).tolist()
+    (1, [0.0, 180.0])
+    """
+    out = bangle.copy()
+    if be.size == 0:
+        return out, 0
+    order = np.argsort(be, kind="stable")
+    _, first, cnt = np.unique(be[order], return_index=True, return_counts=True)
+    sel = (cnt == 2) & short[order[first]]
+    i0, i1 = order[first[sel]], order[first[sel] + 1]
+    a, b = bnode[i0], bnode[i1]
+    nn = int(bnode.max()) + 1
+    deg = np.bincount(bnode, minlength=nn)
+    ok = (a != b) & (deg[a] == 3) & (deg[b] == 3) & node_ok[a] & node_ok[b]
+    i0, i1, a, b = i0[ok], i1[ok], a[ok], b[ok]
+    if i0.size == 0:
+        return out, 0
+    tab = _node_table(bnode, nn, 3)
+    ta, tb = tab[a], tab[b]
+    oa = ta[ta != i0[:, None]].reshape(-1, 2)
+    ob = tb[tb != i1[:, None]].reshape(-1, 2)
+
+    def cone(o):
+        """Centre (opposite the outer branches' bisector) and half-width of the allowed range."""
+        u = np.exp(1j * bangle[o])
+        alpha = np.abs(_wrap(bangle[o[:, 0]] - bangle[o[:, 1]]))      # the smaller wedge between them
+        bis = np.angle(u[:, 0] + u[:, 1])
+        return bis + np.pi, alpha / 2, np.pi - alpha <= straight_tol
+
+    ca, ha, st_a = cone(oa)
+    cb, hb, st_b = cone(ob)
+    cb = cb + np.pi                                                    # at B the edge points back
+    through = np.zeros(i0.size, bool)
+    for ka in (0, 1):
+        for kb in (0, 1):
+            ea, eb = oa[:, ka], ob[:, kb]
+            anti = np.abs(_wrap(bangle[ea] - bangle[eb] - np.pi)) <= straight_tol
+            if fit_xy is not None:
+                has = (ea < len(fit_xy)) & (eb < len(fit_xy))
+                pa = fit_xy[np.where(has, ea, 0)]
+                pb = fit_xy[np.where(has, eb, 0)]
+                ua = np.column_stack([np.cos(bangle[ea]), np.sin(bangle[ea])])
+                ub = np.column_stack([np.cos(bangle[eb]), np.sin(bangle[eb])])
+                dd = pb - pa
+                off = 0.5 * (np.abs(dd[:, 0] * ua[:, 1] - dd[:, 1] * ua[:, 0])
+                             + np.abs(dd[:, 0] * ub[:, 1] - dd[:, 1] * ub[:, 0]))
+                anti &= has & (off <= max_offset)
+            through |= anti
+    d = _wrap(cb - ca)
+    lo = np.maximum(-ha, d - hb)
+    hi = np.minimum(ha, d + hb)
+    take = (lo <= hi) & ~st_a & ~st_b & ~through
+    phi = ca + 0.5 * (lo + hi)
+    out[i0[take]] = np.mod(phi[take], 2 * np.pi)
+    out[i1[take]] = np.mod(phi[take] + np.pi, 2 * np.pi)
+    return out, int(take.sum())
