@@ -25,7 +25,7 @@ from _results import table, update_section  # noqa: E402
 
 NOISY = dict(blur=1.0, noise=0.05, texture=0.08, uneven=0.5)
 #: (mosaic, px/unit) whose node-by-node diagnosis is tabulated
-DIAG = {("Poisson lines", 700), ("Poisson lines", 1400), ("breakup", 450)}
+DIAG = {("Voronoi", 300), ("Poisson lines", 700), ("Poisson lines", 1400), ("breakup", 300), ("breakup", 450)}
 
 
 def mean_edge(syn) -> float:
@@ -97,7 +97,8 @@ def resolvable(syn, px: float, w: float = 3.0) -> list:
 def node_by_node(syn, px: float, res, w: float = 3.0, radius: float = 8.0):
     """Truth nodes against image nodes: how each interior truth vertex was read.
 
-    Each interior image node is given to the nearest truth vertex within ``radius`` px (else it is
+    Interior image nodes and truth vertices are matched one to one within ``radius`` px (least
+    total distance); image nodes left over go to their nearest vertex within ``radius`` (else
     "extra"); each interior truth vertex is then read as nothing, one node (with the right n or
     not) or several nodes, and classed by what a raster finds hard about it, first that applies:
     another vertex within a crack width (near-coincident), a corner under 20° (shallow), the frame
@@ -117,10 +118,24 @@ def node_by_node(syn, px: float, res, w: float = 3.0, radius: float = 8.0):
     mi = res.mosaic.nodes
     s2 = mi["is_node"] & ~mi["frame"]
     ixy, i_n = np.column_stack([mi["x"], mi["y"]])[s2], mi["n"][s2]
-    d, j = cKDTree(txy).query(ixy)
+    # one to one first (nearest pairs within the radius, by total distance), so that two close
+    # vertices read as two close nodes are not both given to the nearer node; image nodes left over
+    # then go to their nearest vertex within the radius (a vertex read as several nodes)
+    from scipy.optimize import linear_sum_assignment
+
+    inner = np.flatnonzero(~tfr)
     own = defaultdict(list)
-    for k in range(len(ixy)):
-        own[int(j[k]) if d[k] <= radius else -1].append(k)
+    taken = np.zeros(len(ixy), bool)
+    if inner.size and len(ixy):
+        dist = np.hypot(*(txy[inner][:, None, :] - ixy[None, :, :]).transpose(2, 0, 1))
+        r_, c_ = linear_sum_assignment(np.where(dist <= radius, dist, 1e6))
+        for a, b in zip(r_, c_):
+            if dist[a, b] <= radius:
+                own[int(inner[a])].append(int(b))
+                taken[b] = True
+    d, j = cKDTree(txy).query(ixy)
+    for k in np.flatnonzero(~taken):
+        own[int(j[k]) if d[k] <= radius else -1].append(int(k))
     gap = cKDTree(txy).query(txy, k=2)[0][:, 1]
     # the smallest corner at each vertex, from the exact polygons (straight 180° wedges left out)
     import shapely
@@ -232,8 +247,9 @@ def main() -> None:
             + table(["seed", "px per mean edge", "truth cells", "covered by cracks", "Δn̄", "Δv̄", "Δp", "Δcells"],
                     seeds_rows)
             + node_tabs
-            + "\n\nNode by node: each interior image node goes to the nearest exact vertex within 8 px "
-            "(else 'extra'). Vertices are classed by the first that applies: another vertex within a crack "
+            + "\n\nNode by node: interior image nodes and exact vertices are matched one to one within 8 px "
+            "(least total distance); image nodes left over go to the nearest vertex within 8 px (a vertex read "
+            "as several nodes), else 'extra'. Vertices are classed by the first that applies: another vertex within a crack "
             "width (near-coincident), a corner under 20° (shallow), the frame within 3 crack widths, another "
             "vertex within 4 crack widths (close), else isolated. 'effect on N·n̄' = corners gained − n̄ × "
             "nodes gained: the class's share of Δn̄ times the number of nodes.")
