@@ -21,6 +21,15 @@ import numpy as np
 
 from ._directions import _node_table
 
+#: Two T's on one crack, a pixel or two apart: an outer branch at each end anti-parallel within
+#: THROUGH_TOL·θ_straight, their fitted lines within THROUGH_OFFSET pixels; the short edge between
+#: them then takes the crack's direction (as :func:`mosaic2d._xpairs._bar_pairs` does for longer
+#: ones). Looser than this, two Y's a pixel or two apart pass as well (their outer branches are
+#: nearly anti-parallel in pairs, their lines L·sin 60° apart): on Voronoi renders at 18 px per edge
+#: the test at θ_straight and w/2 + 1 px straightened Y's into T's (Δp −0.05).
+THROUGH_TOL = 0.5
+THROUGH_OFFSET = 1.0
+
 
 def _wrap(a):
     return np.angle(np.exp(1j * a))
@@ -44,8 +53,9 @@ def convex_short(bangle, be, bnode, short, node_ok, straight_tol, fit_xy=None, m
         A point on each branch end's fitted line (ends ``>= B'`` have none).
     max_offset : float
         An outer branch at one end anti-parallel (within ``straight_tol``) to one at the other,
-        their fitted lines within ``max_offset`` of each other, is one crack running through both
-        junctions (two T's on it): the edge is a piece of it and is left alone.
+        their fitted lines within ``max_offset`` of each other, may be one crack running through both
+        junctions (two T's on it): the edge takes no convexity prior; within THROUGH_TOL and
+        THROUGH_OFFSET it is a piece of that crack and takes its direction.
 
     Returns
     -------
@@ -93,27 +103,31 @@ def convex_short(bangle, be, bnode, short, node_ok, straight_tol, fit_xy=None, m
     ca, ha, st_a = cone(oa)
     cb, hb, st_b = cone(ob)
     cb = cb + np.pi                                                    # at B the edge points back
-    through = np.zeros(i0.size, bool)
+    # an outer branch at A and one at B on one line: a crack running through both junctions
+    through = np.zeros(i0.size, bool)      # loosely (θ_straight, max_offset): no convexity prior
+    tight = np.zeros(i0.size, bool)        # tightly (THROUGH_TOL, THROUGH_OFFSET): the crack's direction
+    crack_dir = np.zeros(i0.size)
     for ka in (0, 1):
         for kb in (0, 1):
             ea, eb = oa[:, ka], ob[:, kb]
-            anti = np.abs(_wrap(bangle[ea] - bangle[eb] - np.pi)) <= straight_tol
+            dev = np.abs(_wrap(bangle[ea] - bangle[eb] - np.pi))
+            off = np.zeros(i0.size)
             if fit_xy is not None:
                 has = (ea < len(fit_xy)) & (eb < len(fit_xy))
-                pa = fit_xy[np.where(has, ea, 0)]
-                pb = fit_xy[np.where(has, eb, 0)]
-                ua = np.column_stack([np.cos(bangle[ea]), np.sin(bangle[ea])])
-                ub = np.column_stack([np.cos(bangle[eb]), np.sin(bangle[eb])])
-                dd = pb - pa
-                off = 0.5 * (np.abs(dd[:, 0] * ua[:, 1] - dd[:, 1] * ua[:, 0])
-                             + np.abs(dd[:, 0] * ub[:, 1] - dd[:, 1] * ub[:, 0]))
-                anti &= has & (off <= max_offset)
-            through |= anti
+                dd = fit_xy[np.where(has, eb, 0)] - fit_xy[np.where(has, ea, 0)]
+                off = 0.5 * (np.abs(dd[:, 0] * np.sin(bangle[ea]) - dd[:, 1] * np.cos(bangle[ea]))
+                             + np.abs(dd[:, 0] * np.sin(bangle[eb]) - dd[:, 1] * np.cos(bangle[eb])))
+                off = np.where(has, off, np.inf)
+            through |= (dev <= straight_tol) & (off <= max_offset)
+            hit = (dev <= THROUGH_TOL * straight_tol) & (off <= THROUGH_OFFSET) & ~tight
+            crack_dir = np.where(hit, bangle[eb], crack_dir)   # from A towards B, along the crack
+            tight |= hit
     d = _wrap(cb - ca)
     lo = np.maximum(-ha, d - hb)
     hi = np.minimum(ha, d + hb)
-    take = (lo <= hi) & ~st_a & ~st_b & ~through
-    phi = ca + 0.5 * (lo + hi)
+    free = ~st_a & ~st_b
+    phi = np.where(tight, crack_dir, ca + 0.5 * (lo + hi))
+    take = free & (tight | ((lo <= hi) & ~through))
     out[i0[take]] = np.mod(phi[take], 2 * np.pi)
     out[i1[take]] = np.mod(phi[take] + np.pi, 2 * np.pi)
     return out, int(take.sum())
