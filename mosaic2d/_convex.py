@@ -12,7 +12,12 @@ the edge lies within α/2 of the direction opposite their bisector, and at the o
 likewise. The edge takes the middle of the range both ends allow — the direction
 that keeps every one of the four wedges farthest from 180° — when the range is not
 empty. This is a prior about convex crack mosaics: a junction next to a short
-edge is read as a T only when its outer branches leave no room for a Y.
+edge is read as a T only when its outer branches leave no room for a Y. Two
+exceptions come from the other prior of crack patterns, that cracks run straight
+through T's: where an outer branch at each end lies on one line, the edge is the
+piece of that crack between two T's and takes its direction; where one end is a T
+on a straight crack, the edge is its stem, and goes on through the other end along
+the outer branch there that continues it (:func:`_stem_through`).
 """
 
 from __future__ import annotations
@@ -29,10 +34,38 @@ from ._directions import _node_table
 #: the test at θ_straight and w/2 + 1 px straightened Y's into T's (Δp −0.05).
 THROUGH_TOL = 0.5
 THROUGH_OFFSET = 1.0
+#: An edge that is the stem of a T (the junction at one end has a straight crack through it) goes on
+#: through the junction at its other end along the outer branch there on the stem's side within
+#: STEM_DEV of its measured direction (a short edge's direction is off by up to ~50°; the 25° of
+#: :func:`mosaic2d._xpairs._stem_pairs` is for edges that can be measured). Binary breakup at 27 px
+#: per edge: p +0.053 → +0.041; Voronoi unchanged within 0.03.
+STEM_DEV = np.radians(45.0)
 
 
 def _wrap(a):
     return np.angle(np.exp(1j * a))
+
+
+def _stem_through(bangle, meas, o_t, o_o):
+    """Where the edge is the stem of a T (outer branches ``o_t`` one straight crack), the outer branch
+    of the other end that the stem goes on along.
+
+    ``meas``: the edge's measured direction leaving the T. The crack that ends as the T's stem runs
+    through the other junction along one of its outer branches ``o_o``; from the T the edge then
+    points along that branch. Of the two, the one on the stem's side of the T's crack and within
+    STEM_DEV of the measured direction (closer first). Returns (found, direction leaving the T).
+    """
+    cr = bangle[o_t[:, 0]]
+    side = np.sign(np.sin(meas - cr))
+    best = np.full(meas.size, np.inf)
+    out = np.zeros(meas.size)
+    for k in (0, 1):
+        d = bangle[o_o[:, k]]
+        dev = np.abs(_wrap(d - meas))
+        better = (np.sign(np.sin(d - cr)) == side) & (dev < best) & (dev <= STEM_DEV)
+        best = np.where(better, dev, best)
+        out = np.where(better, d, out)
+    return np.isfinite(best), out
 
 
 def convex_short(bangle, be, bnode, short, node_ok, straight_tol, fit_xy=None, max_offset=np.inf):
@@ -48,7 +81,8 @@ def convex_short(bangle, be, bnode, short, node_ok, straight_tol, fit_xy=None, m
         Junctions that may take part (not on the frame, not free tips).
     straight_tol : float
         θ_straight (radians): a junction whose two outer branches are straight within it is a T
-        on a through-going crack whatever the edge's direction, and is left alone.
+        on a through-going crack whatever the edge's direction: the edge is its stem
+        (:func:`_stem_through`), or left alone.
     fit_xy : (B', 2) float, optional
         A point on each branch end's fitted line (ends ``>= B'`` have none).
     max_offset : float
@@ -128,6 +162,12 @@ def convex_short(bangle, be, bnode, short, node_ok, straight_tol, fit_xy=None, m
     free = ~st_a & ~st_b
     phi = np.where(tight, crack_dir, ca + 0.5 * (lo + hi))
     take = free & (tight | ((lo <= hi) & ~through))
+    # one end a T whose stem is the edge: the stem goes on through the other end
+    for t_end, o_t, o_o, back in ((st_a & ~st_b & ~tight, oa, ob, 0.0), (st_b & ~st_a & ~tight, ob, oa, np.pi)):
+        hit, d = _stem_through(bangle, bangle[i0] + back, o_t, o_o)
+        hit &= t_end
+        phi = np.where(hit, d + back, phi)
+        take |= hit
     out[i0[take]] = np.mod(phi[take], 2 * np.pi)
     out[i1[take]] = np.mod(phi[take] + np.pi, 2 * np.pi)
     return out, int(take.sum())

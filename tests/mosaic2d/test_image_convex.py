@@ -83,3 +83,39 @@ def test_two_ts_on_one_crack_are_left_as_they_are(gap_px, phi):
     assert on == off
     if gap_px > 3:  # beyond the crack width the two T's are resolved
         assert on == [2, 2]
+
+
+def _ends(spec):
+    """Branch-end arrays from {node: [(label, degrees), ...]}."""
+    rows = [(lab, node, np.radians(deg)) for node, br in spec.items() for lab, deg in br]
+    lab, node, ang = (np.array(x) for x in zip(*rows))
+    return ang, lab, node
+
+
+def test_the_stem_of_a_t_goes_on_through_the_other_end():
+    from mosaic2d._convex import convex_short
+
+    # A (node 0): a T on the crack 0°/180°, its stem (label 1) measured at 120° (a 1 px edge); B (node
+    # 1) at the stem's other end has outer branches at 80° (the stem's crack going on) and 200°
+    ang, lab, node = _ends({0: [(1, 120.0), (2, 0.0), (3, 180.0)], 1: [(1, 300.0), (4, 80.0), (5, 200.0)]})
+    out, k = convex_short(ang, lab, node, lab == 1, np.ones(2, bool), np.radians(15))
+    assert k == 1
+    assert np.allclose(np.degrees(out[lab == 1]) % 360, [80.0, 260.0])
+    # neither of B's outer branches on the stem's side within 45° of the measurement: left alone
+    ang, lab, node = _ends({0: [(1, 120.0), (2, 0.0), (3, 180.0)], 1: [(1, 300.0), (4, 20.0), (5, 230.0)]})
+    out, k = convex_short(ang, lab, node, lab == 1, np.ones(2, bool), np.radians(15))
+    assert k == 0 and np.array_equal(out, ang)
+
+
+def test_the_short_edge_takes_the_middle_of_the_convex_range():
+    from mosaic2d._convex import convex_short
+
+    # outer branches at A: 150°, 270° → the edge within [−30°, 90°]; at B (edge back): 30°, 270° →
+    # the edge within [−90°, 30°]; both: [−30°, 30°], middle 0°. Measured at 70° it made a T at B.
+    ang, lab, node = _ends({0: [(1, 70.0), (2, 150.0), (3, 270.0)], 1: [(1, 250.0), (4, 30.0), (5, 270.0)]})
+    out, k = convex_short(ang, lab, node, lab == 1, np.ones(2, bool), np.radians(15))
+    assert k == 1
+    assert np.allclose(np.degrees(out[lab == 1]) % 360, [0.0, 180.0], atol=1e-9)
+    # not short: untouched; on the frame: untouched
+    assert convex_short(ang, lab, node, np.zeros(lab.size, bool), np.ones(2, bool), np.radians(15))[1] == 0
+    assert convex_short(ang, lab, node, lab == 1, np.array([True, False]), np.radians(15))[1] == 0
