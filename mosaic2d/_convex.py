@@ -2,9 +2,10 @@
 
 Private to :mod:`mosaic2d.skeleton`. An edge between two junctions shorter than a
 few crack widths cannot be measured in the raster: its pixels lie inside the
-two junctions' blobs and the fit of its direction is off by 15–50° (on Voronoi
-renders with 3 px cracks: median error 16° under 2 px, 8° at 2–9 px, 1° beyond
-4 widths; bench/image_accuracy.py). That direction decides the two wedges on either side
+two junctions' blobs and the fit of its direction is off by 15–50° (against the
+exact edges of the bench's Voronoi draw rendered with 3 px cracks at 18 px per
+edge: median error 16° under 2 px, 8° at 2–9 px with a 90th percentile of
+25°, 1° beyond 4 crack widths). That direction decides the two wedges on either side
 of it at each end, and so whether each junction is a Y or a T. The four outer
 branches, long and well fitted, bound it: in a mosaic of convex cells no wedge
 exceeds 180°, so at a junction with outer branches at ``o1``, ``o2`` (wedge α between them)
@@ -30,8 +31,8 @@ from ._directions import _node_table
 #: THROUGH_TOL·θ_straight, their fitted lines within THROUGH_OFFSET pixels; the short edge between
 #: them then takes the crack's direction (as :func:`mosaic2d._xpairs._bar_pairs` does for longer
 #: ones). Looser than this, two Y's a pixel or two apart pass as well (their outer branches are
-#: nearly anti-parallel in pairs, their lines L·sin 60° apart): on Voronoi renders at 18 px per edge
-#: the test at θ_straight and w/2 + 1 px straightened Y's into T's (Δp −0.05).
+#: nearly anti-parallel in pairs, their lines L·sin 60° apart): at θ_straight and w/2 + 1 px the
+#: test straightened Voronoi Y's into T's (bench draw, Δp −0.06 at 18 and −0.07 at 27 px per edge).
 THROUGH_TOL = 0.5
 THROUGH_OFFSET = 1.0
 #: An edge that is the stem of a T (the junction at one end has a straight crack through it) goes on
