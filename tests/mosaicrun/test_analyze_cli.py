@@ -41,6 +41,17 @@ def test_json_to_stdout(photo, capsys):
     assert json.loads(capsys.readouterr().out)["params"]["preset"] == "fast"
 
 
+def test_no_convex_is_recorded(photo, capsys):
+    assert main(["analyze", str(photo), "--json", "-", "--preset", "fast", "--bootstrap", "0"]) == 0
+    on = json.loads(capsys.readouterr().out)
+    assert main(["analyze", str(photo), "--json", "-", "--preset", "fast", "--bootstrap", "0",
+                 "--no-convex"]) == 0
+    off = json.loads(capsys.readouterr().out)
+    assert on["params"]["convex"] is True and off["params"]["convex"] is False
+    assert on["params"]["graph_tol"]["convex_len"] > 0 == off["params"]["graph_tol"]["convex_len"]
+    assert on["image"]["graph"]["convex_short_edges"] > 0 == off["image"]["graph"]["convex_short_edges"]
+
+
 def test_folder(photo, tmp_path, capsys):
     folder = tmp_path / "many"
     folder.mkdir()
