@@ -32,7 +32,7 @@ from ._directions import _node_table
 #: them then takes the crack's direction (as :func:`mosaic2d._xpairs._bar_pairs` does for longer
 #: ones). Looser than this, two Y's a pixel or two apart pass as well (their outer branches are
 #: nearly anti-parallel in pairs, their lines L·sin 60° apart): at θ_straight and w/2 + 1 px the
-#: test straightened Voronoi Y's into T's (bench draw, Δp −0.06 at 18 and −0.07 at 27 px per edge).
+#: test straightened Voronoi Y's into T's (bench draw, Δp −0.05 at 18 and −0.06 at 27 px per edge).
 THROUGH_TOL = 0.5
 THROUGH_OFFSET = 1.0
 #: An edge that is the stem of a T (the junction at one end has a straight crack through it) goes on
