@@ -57,7 +57,7 @@ def shares(kind: str, seed: int) -> dict:
 
 def main(argv=None) -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--mosaics", type=int, default=12)
+    ap.add_argument("--mosaics", type=int, default=24)
     args = ap.parse_args(argv)
     from dem.pattern import Y_SHARE
 
@@ -67,9 +67,9 @@ def main(argv=None) -> None:
     pri = np.array([list(d.values()) for d in got["primitive"]]).ravel()
     col_z = np.array([d["z"] for d in got["columnar"]])
     col_xy = np.array([[d["x"], d["y"]] for d in got["columnar"]]).ravel()
-    rows = [["exact Voronoi (every orientation)", f"{vor.min():.2f}", f"{vor.mean():.2f}", f"{vor.max():.2f}",
+    rows = [["exact Voronoi (every orientation)", f"{vor.min():.3f}", f"{vor.mean():.3f}", f"{vor.max():.3f}",
              int((vor < Y_SHARE).sum()), vor.size],
-            ["exact primitive (every orientation)", f"{pri.min():.2f}", f"{pri.mean():.2f}", f"{pri.max():.2f}",
+            ["exact primitive (every orientation)", f"{pri.min():.3f}", f"{pri.mean():.3f}", f"{pri.max():.3f}",
              int((pri >= Y_SHARE).sum()), pri.size],
             ["columnar, sections normal to z", f"{col_z.min():.2f}", f"{col_z.mean():.2f}", f"{col_z.max():.2f}",
              int((col_z < Y_SHARE).sum()), col_z.size],
@@ -81,8 +81,8 @@ def main(argv=None) -> None:
             f"Voronoi cell), through the DEM's section reader (dem.pattern.section_survey). The threshold "
             f"dem.pattern.Y_SHARE = {Y_SHARE:g}; 'misread' counts orientations on the wrong side of it.\n\n"
             + table(["mosaic", "min", "mean", "max", "misread", "orientations"], rows)
-            + f"\n\nHighest exact primitive {gap[0]:.2f}, lowest exact Voronoi {gap[1]:.2f}; midway between the "
-              f"means {(vor.mean() + pri.mean()) / 2:.2f}. {time.perf_counter() - t0:.0f} s.")
+            + f"\n\nHighest exact primitive {gap[0]:.3f}, lowest exact Voronoi {gap[1]:.3f}; midway between the "
+              f"means {(vor.mean() + pri.mean()) / 2:.3f}. {time.perf_counter() - t0:.0f} s.")
     print(body)
     update_section("dem_threshold", body)
 

@@ -23,6 +23,8 @@ from pathlib import Path
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from _results import table, update_section  # noqa: E402
 
+#: other draws of Voronoi and breakup (the main table's draw is seed 3)
+DRAWS = (1, 5, 7, 11, 13)
 NOISY = dict(blur=1.0, noise=0.05, texture=0.08, uneven=0.5)
 #: (mosaic, px/unit) whose node-by-node diagnosis is tabulated
 DIAG = {("Voronoi", 300), ("Poisson lines", 700), ("Poisson lines", 1400), ("breakup", 300), ("breakup", 450)}
@@ -177,6 +179,8 @@ def node_by_node(syn, px: float, res, w: float = 3.0, radius: float = 8.0):
 
 
 def main() -> None:
+    import numpy as np
+
     from mosaic2d.image import analyze_image
     from mosaic2d.synthetic import breakup, poisson_lines, render, voronoi
 
@@ -221,6 +225,26 @@ def main() -> None:
                            round(r.n_mean - truth.n_mean, 3), round(r.v_mean - truth.v_mean, 3),
                            round(r.p - truth.p, 3), f"{100 * (r.n_cells - truth.n_cells) / truth.n_cells:+.1f}%"])
         print(seeds_rows[-1])
+    # other draws of Voronoi and breakup (the bench's draw is seed 3): is a met target a property of the
+    # method or of one draw?
+    draw_rows = []
+    for name, make in (("Voronoi", voronoi), ("breakup", breakup)):
+        for px in (300, 450, 700):
+            errs = []
+            for seed in DRAWS:
+                syn = make(150, rng=seed)
+                truth = syn.truth().report()
+                r = analyze_image(render(syn, px_per_unit=px, line_width=3, rng=0)).report(bootstrap=0)
+                errs.append((r.n_mean - truth.n_mean, r.v_mean - truth.v_mean, r.p - truth.p,
+                             (r.n_cells - truth.n_cells) / truth.n_cells))
+            e = np.array(errs)
+            ok = ((np.abs(e[:, 0]) <= 0.1) & (np.abs(e[:, 1]) <= 0.1) & (np.abs(e[:, 2]) <= 0.05)
+                  & (np.abs(e[:, 3]) <= 0.05))
+            draw_rows.append([name, px, round(mean_edge(make(150, rng=DRAWS[0])) * px, 1)]
+                             + [f"{e[:, k].mean():+.3f} ({np.abs(e[:, k]).max():.3f})" for k in range(3)]
+                             + [f"{100 * e[:, 3].mean():+.1f}% ({100 * np.abs(e[:, 3]).max():.1f}%)",
+                                f"{int(ok.sum())} of {len(DRAWS)}"])
+            print(draw_rows[-1])
     node_tabs = ""
     for (name, px), (tab, pairs) in sorted(diag.items()):
         node_tabs += (f"\n\n{name} node by node at {px} px/unit (clean, balanced; interior truth n → image n: "
@@ -246,6 +270,10 @@ def main() -> None:
             + "\n\nPoisson lines of other seeds at 1400 px/unit (clean, balanced):\n\n"
             + table(["seed", "px per mean edge", "truth cells", "covered by cracks", "Δn̄", "Δv̄", "Δp", "Δcells"],
                     seeds_rows)
+            + f"\n\nVoronoi and breakup, {len(DRAWS)} other draws (seeds {', '.join(map(str, DRAWS))}; clean, "
+            "balanced): mean error (largest |error| in brackets) and the draws meeting all four clean targets:\n\n"
+            + table(["mosaic", "px/unit", "px per mean edge (first draw)", "Δn̄", "Δv̄", "Δp", "Δcells",
+                     "targets met"], draw_rows)
             + node_tabs
             + "\n\nNode by node: interior image nodes and exact vertices are matched one to one within 8 px "
             "(least total distance); image nodes left over go to the nearest vertex within 8 px (a vertex read "

@@ -16,15 +16,16 @@ An orientation "has Y junctions" when their share reaches ``y_share``. Exactly,
 a planar section of a Poisson–Voronoi mosaic has only Y junctions and one of a
 primitive mosaic none; through our rasters (particles of unit diameter, pixels
 of 0.25, borders smoothed over 1.5 diameters, two Y's closer than 1.5 diameters
-counted as one X) exact Poisson–Voronoi cells of ~67 particles read 0.36–0.57
-(mean 0.49) and exact primitive (plane-cut) cells 0.07–0.35 (mean 0.23), three
-sections per orientation, twelve mosaics of each (tests/dem/test_analysis.py
-builds them), so the default threshold is 0.36, between the two ranges and
-midway between their means. (It was 0.44 when the junction reader saw Voronoi
-sections at 0.51–0.67 and primitive ones at 0.05–0.36; the reader's later
-handling of junction clusters as crossings lowered both.) The margin is
-narrow at these fragment sizes: the decision firms up with larger samples
-(more particles per fragment).
+counted as one X) exact Poisson–Voronoi cells of ~67 particles read 0.345–0.579
+(mean 0.487) and exact primitive (plane-cut) cells 0.077–0.329 (mean 0.211), three
+sections per orientation, 24 mosaics of each (bench/dem_threshold.py, which
+records the figures in bench/RESULTS.md; tests/dem/test_analysis.py builds the
+same mosaics), so the default threshold is 0.34, between the two ranges. It
+follows the junction reader and is recalibrated with that script whenever
+mosaic2d's reading changes (it was 0.44, then 0.36, as the reader learned to
+read junction clusters as crossings and short edges under the convexity
+prior). The margin is narrow at these fragment sizes: the decision firms up
+with larger samples (more particles per fragment).
 """
 
 from __future__ import annotations
@@ -40,7 +41,7 @@ __all__ = ["PATTERNS", "Y_SHARE", "crack_mosaic", "crack_survey", "junction_stat
 
 PATTERNS = ("primitive", "columnar", "voronoi")
 #: Share of Y among interior junctions from which a section counts as "Y" (calibrated, see module doc).
-Y_SHARE = 0.36
+Y_SHARE = 0.34
 
 
 #: Periodic margin of the pictures (fraction of the box) and the branch-direction fit length
