@@ -203,3 +203,46 @@ def _stem_pairs(asm, cand, ne, tol, cont_tol, pairs=None):
         bangle[ib[ok]] = np.mod(bangle[cont[ok]] + np.pi, 2 * np.pi)
         done += int(ok.sum())
     return bangle, done
+
+
+def _fork_pairs(asm, cand, elen, wide, wm, slack, tol, x_max, x_min, min_len, ne, taken, paired):
+    """One end of a shallow crossing beside another crossing: merged into that crossing's node.
+
+    Two cracks crossing at α under θ_straight overlap along ``wm / sin(α/2)``: the skeleton
+    has a junction at each end of that wide stretch, where the pair forks into two branches
+    α apart. When a third crack crosses the overlap, the junction there has more branches (or
+    is merged into an X with its neighbour) and the pair test of two three-branch junctions
+    (:func:`_x_pairs`) cannot take the fork, which is left as a node of one corner (its two wide
+    wedges straight) several crack widths from any vertex. Here junction A with three branches
+    forks: its two outer branches open at most ``x_max`` and their bisector continues the joining
+    branch within ``tol``; the joining branch is wide (``wide``: two overlapping cracks), longer
+    than ``min_len`` (shorter ones lie in the two junctions' blobs, widened by them) and no longer
+    than the overlap of cracks crossing at the fork's angle; B has four or more branches or is
+    in an accepted X (``paired``), and is not on the frame. ``taken``: junctions of clusters
+    that will be split into their crossings (left alone: they keep exactly their own branches).
+    Returns a bool per branch (edges to merge) and a bool per node (the forks A).
+    """
+    be, bnode, bangle = asm["be"], asm["bnode"], asm["bangle"]
+    out = np.zeros(ne, bool)
+    free = ~taken & ~paired
+    edges = np.flatnonzero(cand & wide)
+    if edges.size == 0 or be.size == 0:
+        return out, np.zeros(taken.size, bool)
+    st = np.searchsorted(be, np.arange(ne))
+    edges = edges[np.bincount(be, minlength=ne)[edges] == 2]
+    nn = int(bnode.max()) + 1
+    deg = np.bincount(bnode, minlength=nn)
+    tab = _node_table(bnode, nn, 3)
+    for ia, ib in ((st[edges], st[edges] + 1), (st[edges] + 1, st[edges])):
+        a, b = bnode[ia], bnode[ib]
+        ok = (a != b) & (deg[a] == 3) & free[a] & ~taken[b] & ((deg[b] > 3) | paired[b]) & ~asm["node_frame"][b]
+        ia, a, ed = ia[ok], a[ok], edges[ok]
+        oa = tab[a][tab[a] != ia[:, None]].reshape(-1, 2)
+        e1, e2 = np.exp(1j * bangle[oa[:, 0]]), np.exp(1j * bangle[oa[:, 1]])
+        alpha = np.abs(np.angle(e1 / e2))
+        back = np.abs(np.angle(np.exp(1j * (bangle[ia] - np.angle(e1 + e2) - np.pi))))
+        good = (alpha <= x_max) & (alpha > 0) & (back <= tol) & (elen[ed] > min_len)
+        good &= elen[ed] <= X_LEN * wm / np.sin(np.maximum(alpha - slack, x_min) / 2) + 1
+        out[ed[good]] = True
+        free[a[good]] = False   # B may take a fork from either side (both ends of one overlap)
+    return out, ~free & ~taken & ~paired

@@ -30,7 +30,7 @@ from ._convex import convex_short
 from ._junctions import fit_points, split_nodes
 from ._kinks import dissolve_kinks
 from ._xclusters import line_clusters, split_arrangements
-from ._xpairs import _bar_pairs, _pair_outer, _stem_pairs, _x_pairs
+from ._xpairs import _bar_pairs, _fork_pairs, _pair_outer, _stem_pairs, _x_pairs
 
 __all__ = ["skeletonize_mask", "crack_graph", "CrackGraph", "GRAPH_TOL"]
 
@@ -45,6 +45,10 @@ GRAPH_TOL = {
                       # w / sin(α/2); at a shallow crossing a few degrees' error in α is pixels of it)
     "x_shallow": 5.0,  # ... down to crossings at x_shallow° (degrees) when the joining branch is wide:
     "x_wide": 1.25,    # its mean width at least x_wide·w (where two cracks overlap)
+    "x_fork": 15.0,   # degrees: a three-branch junction whose two outer branches open at most this
+                      # much and whose third is wide is one end of a shallow crossing (_xpairs._fork_pairs)
+    "fork_len": 1.5,  # ... when that third branch is longer than fork_len·w (shorter ones lie within the
+                      # two junctions' blobs, widened by them: close T's and Y's of a breakup)
     "x_tol": 0.5,     # two close junctions merge into an X when their outer branches are straight
                       # within x_tol·θ_straight (stricter than θ_straight: two close Y's rarely pass)
     "offset": 0.5,    # a straight crack runs through two close junctions when within offset·w + 1 px
@@ -198,15 +202,17 @@ def crack_graph(skel: np.ndarray, width: float, *, dt: np.ndarray | None = None,
     x_min = np.radians(max(straight_tol, 10.0))
     cand_len = t["merge"] * w / np.sin((x_min - np.radians(t["x_slack"])) / 2) + 1
     cand = (ncont == 2) & (elen <= cand_len)
+    wide = np.zeros(ne, bool)
     if dt is not None:
         # shallow crossings (under θ_straight, down to x_shallow): the two cracks overlap along
         # w / sin(α/2), a stretch of crack up to twice as wide as the others (1.5 w on average),
         # with a junction at each end; only such wide branches are candidates beyond cand_len
         long_len = t["merge"] * w / np.sin(np.radians(t["x_shallow"]) / 2) + 1
         longer = (ncont == 2) & (elen > cand_len) & (elen <= long_len)
-        on = longer[el]  # the width only along those branches
+        on = (longer | cand)[el]  # the width only along those branches
         mean_w = np.bincount(el[on], 2 * dt[er[on], ec[on]] - 1, minlength=ne) / np.maximum(elen, 1)
-        cand |= longer & (mean_w >= t["x_wide"] * w)
+        wide = mean_w >= t["x_wide"] * w
+        cand |= longer & wide
     cand[0] = False
     # the X test needs directions only at the junctions of candidate branches: fit just their branches
     near_cand = np.zeros(nj, bool)
@@ -238,7 +244,22 @@ def crack_graph(skel: np.ndarray, width: float, *, dt: np.ndarray | None = None,
     free = cand & (np.bincount(be1[covered[bn1]], minlength=ne) == 0)
     xcl2, n_xcl2, arr2 = line_clusters(first, free, ne, link_len=t["x_link"] * w + 2, **kw)
     xcl, n_xcl, arrangements = xcl | xcl2, n_xcl + n_xcl2, arrangements + arr2
-    res = _assemble(topo, short2 | xcl, w, dt, t, H, W, cand_len)
+    # the junction at one end of a shallow crossing's overlap whose other end another crack
+    # crosses (a junction of more branches): merged into it (else a node of one corner)
+    # (a fork may join an accepted X pair or cluster as its B, but not a cluster to be split into
+    # its crossings: those keep exactly their own branches)
+    taken, paired = np.zeros((2, len(first["node_rc"])), bool)
+    paired[bn1[(short2 | xcl)[be1]]] = True
+    if arrangements:
+        split_lab = np.concatenate([sp["labels"] for sp in arrangements])
+        taken[bn1[np.isin(be1, split_lab)]] = True
+        taken &= paired
+    forks, fork_a = _fork_pairs(first, cand, elen, wide, w * t["merge"], np.radians(t["x_slack"]),
+                        np.radians(t["x_tol"] * straight_tol), np.radians(t["x_fork"]),
+                        np.radians(t["x_shallow"]), t["fork_len"] * w, ne, taken, paired)
+    fork_j = np.zeros(nj, bool)
+    fork_j[1:] = fork_a[first["node_of_j"][1:]]
+    res = _assemble(topo, short2 | xcl | forks, w, dt, t, H, W, cand_len, off_centre=(forks, fork_j))
     # close junctions left apart: where one outer branch of each lies on one straight crack, that
     # crack runs through both (two T's on its sides); their joining branch takes its direction
     cand_left = cand & ~short2 & (elen <= 2 * w + 2)  # longer joins are fitted well on their own
@@ -283,7 +304,7 @@ def crack_graph(skel: np.ndarray, width: float, *, dt: np.ndarray | None = None,
                                                np.radians(straight_tol), fit_xy=fit_points(fitted_part),
                                                max_offset=t["offset"] * w + 1)
     stats = {"junction_clusters": int(nj - 1), "junctions_merged": int(nj - 1 - ng), "spurs_pruned": n_spurs,
-             "x_merges": n_pairs, "x_clusters": n_xcl, "x_crossings_split": n_cross, "close_junctions_kept": int(cand.sum()) - n_pairs, "bar_pairs": n_tpairs, "stem_pairs": n_stems, "clusters_split": n_split, "convex_short_edges": n_convex,
+             "x_merges": n_pairs, "fork_merges": int(forks.sum()), "x_clusters": n_xcl, "x_crossings_split": n_cross, "close_junctions_kept": int(cand.sum()) - n_pairs, "bar_pairs": n_tpairs, "stem_pairs": n_stems, "clusters_split": n_split, "convex_short_edges": n_convex,
              "free_tips": int(nt), "branches": int(np.unique(res["be"]).size),
              "merge_len_px": round(float(cand_len), 3), "spur_len_factor": t["spur"],
              "fit_radius_px": [t["fit_inner"] * w, (t["fit_inner"] + t["fit_len"]) * w]}
@@ -292,11 +313,14 @@ def crack_graph(skel: np.ndarray, width: float, *, dt: np.ndarray | None = None,
                       edge_labels=elab, stats=stats)
 
 
-def _assemble(topo, merge_edges, w, dt, t, H, W, cand_len, final=True, fit_edges=None):
+def _assemble(topo, merge_edges, w, dt, t, H, W, cand_len, final=True, fit_edges=None, off_centre=None):
     """Nodes (merged junction groups, then tips), branch ends and their directions.
 
     ``fit_edges`` (bool per branch, optional): fit directions of these branches only (the others
     get meaningless directions; for a first pass that looks at a few junctions).
+    ``off_centre`` (optional: bool per branch, bool per junction): merged branches and junctions
+    left out of their node's centre (forks of shallow crossings: the node stays at the crossing
+    the fork was merged into, where the cells around it are probed; its radius still covers them).
     """
     from scipy.sparse import coo_matrix
     from scipy.sparse.csgraph import connected_components
@@ -334,9 +358,12 @@ def _assemble(topo, merge_edges, w, dt, t, H, W, cand_len, final=True, fit_edges
     rr = np.concatenate([jr, ir])
     cc = np.concatenate([jc, ic])
     nn = np.concatenate([node_of_j[jl], inode])
-    cnt = np.maximum(np.bincount(nn, minlength=ng), 1)
-    gr = np.bincount(nn, rr, minlength=ng) / cnt
-    gc = np.bincount(nn, cc, minlength=ng) / cnt
+    wt = np.ones(rr.size)
+    if off_centre is not None:
+        wt = np.concatenate([~off_centre[1][jl], ~off_centre[0][elab[ir, ic]]]).astype(float)
+    cnt = np.maximum(np.bincount(nn, wt, minlength=ng), 1e-9)
+    gr = np.bincount(nn, rr * wt, minlength=ng) / cnt
+    gc = np.bincount(nn, cc * wt, minlength=ng) / cnt
     # node radius: how far its junction (and merged-away) pixels reach from the centre
     grad = np.zeros(ng + 1)
     if nn.size:
