@@ -156,3 +156,19 @@ def test_a_stem_ending_a_few_pixels_past_another_t_keeps_both_ts(crack, stem, ga
     assert _truth(syn) == (["T", "T"], [2, 2])
     kinds, n, _ = _interior(syn)
     assert kinds == ["T", "T"] and n == [2, 2]
+
+
+@pytest.mark.parametrize("deg, gap, steep", [(8, 6, 70), (10, 8, 70), (12, -8, 110), (8, 12, 80), (12, 6, 70)])
+def test_a_shallow_crossing_crossed_by_a_third_crack_leaves_no_fork_node(deg, gap, steep):
+    # two cracks crossing at 8-12° (under θ_straight) overlap along w / sin(α/2) = 29-43 px, and a third
+    # crack crosses that overlap 6-12 px from their crossing: the skeleton has a fork junction at each
+    # end of the overlap and a crossing on it. The forks used to stay nodes of one corner (two straight
+    # wide wedges) 15-20 px from any vertex; they belong to the crossing on the overlap: one node where
+    # the third crack crosses, each of the six cells around the three vertices with its corner there
+    px, p = 400, (0.503, 0.5017)
+    q = (p[0] + gap / px, p[1])
+    syn = _from_lines([_line(p, 0), _line(p, deg), _line(q, steep)], 1, 1)
+    assert sorted(_truth(syn)[1]) == [2, 4, 4]
+    kinds, n, xy = _interior(syn, px=px)
+    assert n == [6]
+    assert np.hypot(*(xy[0] - (px * q[0] - 0.5, px * q[1] - 0.5))) <= 4
