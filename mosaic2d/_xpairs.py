@@ -246,3 +246,25 @@ def _fork_pairs(asm, cand, elen, wide, wm, slack, tol, x_max, x_min, min_len, ne
         out[ed[good]] = True
         free[a[good]] = False   # B may take a fork from either side (both ends of one overlap)
     return out, ~free & ~taken & ~paired
+
+
+def fork_merges(first, cand, elen, wide, short2, xcl, arrangements, nj, t, w, ne):
+    """The forks of :func:`_fork_pairs` on the first assembly: (edges to merge, fork junctions).
+
+    A fork may join an accepted X pair or cluster as its B, but not a cluster that will be split
+    into its crossings (those keep exactly their own branches). ``t``: the graph tolerances.
+    """
+    be1, bn1 = first["be"], first["bnode"]
+    taken, paired = np.zeros((2, len(first["node_rc"])), bool)
+    paired[bn1[(short2 | xcl)[be1]]] = True
+    if arrangements:
+        split_lab = np.concatenate([sp["labels"] for sp in arrangements])
+        taken[bn1[np.isin(be1, split_lab)]] = True
+        taken &= paired
+    tol = np.radians(t["x_tol"] * t["straight_tol"])
+    forks, fork_a = _fork_pairs(first, cand, elen, wide, w * t["merge"], np.radians(t["x_slack"]), tol,
+                                np.radians(t["x_fork"]), np.radians(t["x_shallow"]), t["fork_len"] * w, ne,
+                                taken, paired)
+    fork_j = np.zeros(nj, bool)
+    fork_j[1:] = fork_a[first["node_of_j"][1:]]
+    return forks, fork_j

@@ -30,7 +30,7 @@ from ._convex import convex_short
 from ._junctions import fit_points, split_nodes
 from ._kinks import dissolve_kinks
 from ._xclusters import line_clusters, split_arrangements
-from ._xpairs import _bar_pairs, _fork_pairs, _pair_outer, _stem_pairs, _x_pairs
+from ._xpairs import _bar_pairs, _pair_outer, _stem_pairs, _x_pairs, fork_merges
 
 __all__ = ["skeletonize_mask", "crack_graph", "CrackGraph", "GRAPH_TOL"]
 
@@ -246,19 +246,7 @@ def crack_graph(skel: np.ndarray, width: float, *, dt: np.ndarray | None = None,
     xcl, n_xcl, arrangements = xcl | xcl2, n_xcl + n_xcl2, arrangements + arr2
     # the junction at one end of a shallow crossing's overlap whose other end another crack
     # crosses (a junction of more branches): merged into it (else a node of one corner)
-    # (a fork may join an accepted X pair or cluster as its B, but not a cluster to be split into
-    # its crossings: those keep exactly their own branches)
-    taken, paired = np.zeros((2, len(first["node_rc"])), bool)
-    paired[bn1[(short2 | xcl)[be1]]] = True
-    if arrangements:
-        split_lab = np.concatenate([sp["labels"] for sp in arrangements])
-        taken[bn1[np.isin(be1, split_lab)]] = True
-        taken &= paired
-    forks, fork_a = _fork_pairs(first, cand, elen, wide, w * t["merge"], np.radians(t["x_slack"]),
-                        np.radians(t["x_tol"] * straight_tol), np.radians(t["x_fork"]),
-                        np.radians(t["x_shallow"]), t["fork_len"] * w, ne, taken, paired)
-    fork_j = np.zeros(nj, bool)
-    fork_j[1:] = fork_a[first["node_of_j"][1:]]
+    forks, fork_j = fork_merges(first, cand, elen, wide, short2, xcl, arrangements, nj, t, w, ne)
     res = _assemble(topo, short2 | xcl | forks, w, dt, t, H, W, cand_len, off_centre=(forks, fork_j))
     # close junctions left apart: where one outer branch of each lies on one straight crack, that
     # crack runs through both (two T's on its sides); their joining branch takes its direction
