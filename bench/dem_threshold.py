@@ -27,30 +27,12 @@ from _results import table, update_section  # noqa: E402
 L = 16.0
 
 
-def exact_mosaic(kind: str, seed: int):
-    """Points, box and cell labels of an exact mosaic (the construction of tests/dem/test_analysis.py)."""
-    g = np.random.default_rng(seed)
-    pts = g.random((4000, 3)) * L
-    if kind == "voronoi":
-        seeds = g.random((60, 3)) * L
-        d = pts[:, None, :] - seeds[None]
-        d -= L * np.round(d / L)
-        return pts, np.full(3, L), np.argmin((d**2).sum(-1), 1)
-    if kind == "columnar":
-        seeds = g.random((10, 2)) * L
-        d = pts[:, None, :2] - seeds[None]
-        d -= L * np.round(d / L)
-        return pts, np.full(3, L), np.argmin((d**2).sum(-1), 1) * 2 + ((pts[:, 2] % L) < L / 2)
-    lab = np.zeros(len(pts), np.int64)
-    for k in range(9):  # three periodic slabs per axis: a primitive (box) mosaic
-        lab = lab * 2 + ((pts[:, k % 3] - g.random() * L) % L < L / 2)
-    return pts, np.full(3, L), np.unique(lab, return_inverse=True)[1]
-
-
 def shares(kind: str, seed: int) -> dict:
     from dem.pattern import _pooled_share, section_survey
 
-    pts, box, lab = exact_mosaic(kind, seed)
+    from dem._exact import cloud_mosaic
+
+    pts, box, lab = cloud_mosaic(kind, seed, side=L)
     survey = section_survey(pts, box, lab, sections=3, min_fragment=1)
     return {a: _pooled_share(rows) for a, rows in survey.items()}
 

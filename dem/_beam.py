@@ -39,6 +39,20 @@ def dot(a, b):
     return out
 
 
+def _glued_contacts(c, cm, L, n, vrel, f_j):
+    """Add to ``f_j`` the glued pairs' Hertz contacts, from the overlap each was glued at (few touch:
+    a subset); their indices and tangential (friction) forces, which also act at the lever arms."""
+    sel = np.flatnonzero(c["rs0"] > L)
+    if not sel.size:
+        return sel, None
+    ov = c["rs0"][sel] - L[sel]
+    ns = n[:, sel]
+    fnc = c["kh"][sel] * (ov * np.sqrt(ov))
+    ft = _friction(vrel[:, sel], ns, fnc, cm.damping, cm.friction)
+    f_j[:, sel] += fnc * ns + ft
+    return sel, ft
+
+
 def _friction(vrel, n, fnc, gamma, mu):
     """Tangential contact force −min(γ |v_t|, μ F_n) v̂_t (on j) of the relative velocity ``vrel``."""
     vt = vrel - dot(vrel, n) * n
@@ -87,15 +101,8 @@ def bond_pass(k, sl, d, L, vrel, S, f_out, ti_out, tj_out, tres_out):
     vrel[1] -= S * n[0]
     f_j = np.multiply(fn, n, out=f_out)
     np.subtract(fsh, f_j, out=f_j)
-    # the glued pairs' Hertz contacts, from the overlap each was glued at (few touch: a subset)
-    sel = np.flatnonzero(c["rs0"] > L)
+    sel, ft = _glued_contacts(c, cm, L, n, vrel, f_j)
     lever = None  # forces acting at the glue/contact points r n: friction and dashpot
-    if sel.size:
-        ov = c["rs0"][sel] - L[sel]
-        ns, vs = n[:, sel], vrel[:, sel]
-        fnc = c["kh"][sel] * (ov * np.sqrt(ov))
-        ft = _friction(vs, ns, fnc, cm.damping, cm.friction)
-        f_j[:, sel] += fnc * ns + ft
     virial = -(d @ f_j.T)  # the stress leaves the dashpots out, as dem.bonds.bond_forces does
     if k.zeta > 0:
         lever = c["ngam"] * vrel  # the dashpot, −γ v_rel

@@ -23,7 +23,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ._beam import _friction
+from ._beam import _glued_contacts
 
 
 def cross(a, b, out=None):
@@ -90,15 +90,8 @@ def bond_pass3(k, sl, D, S, F, f_out, t_out, tres_out):
     fn = b.kn[sl] * (L - b.L0[sl])
     f_j = np.multiply(fn, n, out=f_out)
     np.subtract(fsh, f_j, out=f_j)
-    # the glued pairs' Hertz contacts, from the overlap each was glued at (few touch: a subset)
-    sel = np.flatnonzero(c["rs0"] > L)
+    sel, ft = _glued_contacts(c, cm, L, n, vrel, f_j)
     lever = None  # forces acting at the glue/contact points r n: friction and dashpot
-    if sel.size:
-        ov = c["rs0"][sel] - L[sel]
-        ns, vs = n[:, sel], vrel[:, sel]
-        fnc = c["kh"][sel] * (ov * np.sqrt(ov))
-        ft = _friction(vs, ns, fnc, cm.damping, cm.friction)
-        f_j[:, sel] += fnc * ns + ft
     virial = -(d @ f_j.T)  # the stress leaves the dashpots out, as dem.bonds.bond_forces does
     if k.zeta > 0:
         lever = vrel

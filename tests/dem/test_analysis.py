@@ -5,6 +5,7 @@ import json
 import numpy as np
 import pytest
 
+from dem._exact import cloud_mosaic
 from dem.fragments import fragment_labels, label_image, section_image
 from dem.pattern import decide_pattern, junction_stats, survey_2d
 from dem.run import run_dem
@@ -97,27 +98,11 @@ def test_bad_strain_and_particles():
         run_dem(0, dim=2)
 
 
-def _synthetic_3d(kind, seed=0):
-    """Exact 3D mosaics sampled by a random cloud of unit density, as a DEM sample would be."""
-    g = np.random.default_rng(seed)
-    L = 16.0
-    pts = g.random((4000, 3)) * L
-    if kind == "voronoi":
-        seeds = g.random((60, 3)) * L
-        d = pts[:, None, :] - seeds[None]
-        d -= L * np.round(d / L)
-        return pts, np.full(3, L), np.argmin((d**2).sum(-1), 1)
-    lab = np.zeros(len(pts), np.int64)
-    for k in range(9):  # three periodic slabs per axis: a primitive (box) mosaic
-        lab = lab * 2 + ((pts[:, k % 3] - g.random() * L) % L < L / 2)
-    return pts, np.full(3, L), np.unique(lab, return_inverse=True)[1]
-
-
 @pytest.mark.parametrize("kind", ["voronoi", "primitive"])
 def test_sections_classify_exact_3d_mosaics(kind):
     from dem.pattern import section_survey
 
-    pts, box, lab = _synthetic_3d(kind)
+    pts, box, lab = cloud_mosaic(kind, 0)
     pattern, evidence = decide_pattern(section_survey(pts, box, lab, sections=2, min_fragment=1))
     assert pattern == kind, evidence
 
@@ -126,14 +111,8 @@ def test_sections_of_columns_are_columnar():
     """Prisms: Voronoi cells in (x, y), cut into tall slabs along z — Y only on the sections normal to z."""
     from dem.pattern import section_survey
 
-    g = np.random.default_rng(3)
-    L = 16.0
-    pts = g.random((4000, 3)) * L
-    seeds = g.random((10, 2)) * L
-    d = pts[:, None, :2] - seeds[None]
-    d -= L * np.round(d / L)
-    lab = np.argmin((d**2).sum(-1), 1) * 2 + ((pts[:, 2] % L) < L / 2)
-    pattern, evidence = decide_pattern(section_survey(pts, np.full(3, L), lab, sections=2, min_fragment=1))
+    pts, box, lab = cloud_mosaic("columnar", 3)
+    pattern, evidence = decide_pattern(section_survey(pts, box, lab, sections=2, min_fragment=1))
     assert pattern == "columnar" and evidence["columnar_axis"] == "z", evidence
 
 
