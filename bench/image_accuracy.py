@@ -16,6 +16,7 @@ Run: ``python bench/image_accuracy.py`` (writes its section of bench/RESULTS.md)
 
 from __future__ import annotations
 
+import itertools
 import sys
 import time
 from pathlib import Path
@@ -25,6 +26,8 @@ from _results import table, update_section  # noqa: E402
 
 #: other draws of Voronoi and breakup (the main table's draw is seed 3)
 DRAWS = (1, 5, 7, 11, 13)
+#: draws no rule was tuned on
+HELD_OUT = (17, 19, 23, 29, 31, 37)
 NOISY = dict(blur=1.0, noise=0.05, texture=0.08, uneven=0.5)
 #: (mosaic, px/unit) whose node-by-node diagnosis is tabulated
 DIAG = {("Voronoi", 300), ("Poisson lines", 700), ("Poisson lines", 1400), ("breakup", 300), ("breakup", 450)}
@@ -228,10 +231,11 @@ def main() -> None:
     # other draws of Voronoi and breakup (the bench's draw is seed 3): is a met target a property of the
     # method or of one draw?
     draw_rows = []
-    for name, make in (("Voronoi", voronoi), ("breakup", breakup)):
+    for (name, make), (group, draws) in itertools.product((("Voronoi", voronoi), ("breakup", breakup)),
+                                                          (("tuning", DRAWS), ("held out", HELD_OUT))):
         for px in (300, 450, 700):
             errs = []
-            for seed in DRAWS:
+            for seed in draws:
                 syn = make(150, rng=seed)
                 truth = syn.truth().report()
                 r = analyze_image(render(syn, px_per_unit=px, line_width=3, rng=0)).report(bootstrap=0)
@@ -240,10 +244,10 @@ def main() -> None:
             e = np.array(errs)
             ok = ((np.abs(e[:, 0]) <= 0.1) & (np.abs(e[:, 1]) <= 0.1) & (np.abs(e[:, 2]) <= 0.05)
                   & (np.abs(e[:, 3]) <= 0.05))
-            draw_rows.append([name, px, round(mean_edge(make(150, rng=DRAWS[0])) * px, 1)]
+            draw_rows.append([name, group, px, round(mean_edge(make(150, rng=draws[0])) * px, 1)]
                              + [f"{e[:, k].mean():+.3f} ({np.abs(e[:, k]).max():.3f})" for k in range(3)]
                              + [f"{100 * e[:, 3].mean():+.1f}% ({100 * np.abs(e[:, 3]).max():.1f}%)",
-                                f"{int(ok.sum())} of {len(DRAWS)}"])
+                                f"{int(ok.sum())} of {len(draws)}"])
             print(draw_rows[-1])
     node_tabs = ""
     for (name, px), (tab, pairs) in sorted(diag.items()):
@@ -270,9 +274,11 @@ def main() -> None:
             + "\n\nPoisson lines of other seeds at 1400 px/unit (clean, balanced):\n\n"
             + table(["seed", "px per mean edge", "truth cells", "covered by cracks", "Δn̄", "Δv̄", "Δp", "Δcells"],
                     seeds_rows)
-            + f"\n\nVoronoi and breakup, {len(DRAWS)} other draws (seeds {', '.join(map(str, DRAWS))}; clean, "
-            "balanced): mean error (largest |error| in brackets) and the draws meeting all four clean targets:\n\n"
-            + table(["mosaic", "px/unit", "px per mean edge (first draw)", "Δn̄", "Δv̄", "Δp", "Δcells",
+            + f"\n\nVoronoi and breakup over other draws (clean, balanced): seeds {', '.join(map(str, DRAWS))} "
+            f"(`tuning`: the rules' thresholds were checked on these while they were developed) and seeds "
+            f"{', '.join(map(str, HELD_OUT))} (`held out`: no rule was tuned on them). Mean error (largest "
+            "|error| in brackets) and the draws meeting all four clean targets:\n\n"
+            + table(["mosaic", "draws", "px/unit", "px per mean edge (first draw)", "Δn̄", "Δv̄", "Δp", "Δcells",
                      "targets met"], draw_rows)
             + node_tabs
             + "\n\nNode by node: interior image nodes and exact vertices are matched one to one within 8 px "
