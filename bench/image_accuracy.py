@@ -249,6 +249,23 @@ def main() -> None:
                              + [f"{100 * e[:, 3].mean():+.1f}% ({100 * np.abs(e[:, 3]).max():.1f}%)",
                                 f"{int(ok.sum())} of {len(draws)}"])
             print(draw_rows[-1])
+    # the noisy target (|Δv̄| ≤ 0.2) over the held-out draws too: one draw's noise is one sample
+    noisy_rows = []
+    for name, make, n_gen, pxs, draws in (("Voronoi", voronoi, 150, (300, 450, 700), HELD_OUT),
+                                          ("breakup", breakup, 150, (300, 450, 700), HELD_OUT),
+                                          ("Poisson lines", poisson_lines, 28, (450, 700, 1400), (5, 7, 11))):
+        for px in pxs:
+            dv = []
+            for seed in draws:
+                syn = make(n_gen, rng=seed)
+                truth = syn.truth().report()
+                img = render(syn, px_per_unit=px, line_width=3, rng=seed, **NOISY)
+                dv.append(analyze_image(img).report(bootstrap=0).v_mean - truth.v_mean)
+            dv = np.array(dv)
+            noisy_rows.append([name, px, round(mean_edge(make(n_gen, rng=draws[0])) * px, 1),
+                               ", ".join(map(str, draws)), f"{dv.mean():+.3f}", f"{np.abs(dv).max():.3f}",
+                               f"{int((np.abs(dv) <= 0.2).sum())} of {len(draws)}"])
+            print(noisy_rows[-1])
     node_tabs = ""
     for (name, px), (tab, pairs) in sorted(diag.items()):
         node_tabs += (f"\n\n{name} node by node at {px} px/unit (clean, balanced; interior truth n → image n: "
@@ -280,6 +297,11 @@ def main() -> None:
             "|error| in brackets) and the draws meeting all four clean targets:\n\n"
             + table(["mosaic", "draws", "px/unit", "px per mean edge (first draw)", "Δn̄", "Δv̄", "Δp", "Δcells",
                      "targets met"], draw_rows)
+            + "\n\nNoisy renders (texture, uneven light, blur, noise; the noise drawn with the mosaic's seed) "
+            "over the held-out draws of Voronoi and breakup and the other Poisson-line draws (balanced): "
+            "Δv̄ and the draws meeting the noisy target |Δv̄| ≤ 0.2:\n\n"
+            + table(["mosaic", "px/unit", "px per mean edge (first draw)", "seeds", "mean Δv̄", "largest |Δv̄|",
+                     "target met"], noisy_rows)
             + node_tabs
             + "\n\nNode by node: interior image nodes and exact vertices are matched one to one within 8 px "
             "(least total distance); image nodes left over go to the nearest vertex within 8 px (a vertex read "
