@@ -19,7 +19,7 @@ from pathlib import Path
 import numpy as np
 
 from globalchart._checks import check_choice
-from globalchart.errors import MosaicInputError, MosaicTypeError
+from globalchart.errors import MosaicInputError, MosaicTypeError, MosaicValueError
 
 from .cells_raster import cell_labels_stats, cell_polygons, cell_table, wedge_cells
 from .corners import DEFAULT_STRAIGHT_TOL, MODES
@@ -47,6 +47,8 @@ MIN_SIDE = 16
 #: they are kept, but the craquelure photo then keeps 10 loops of 9–21 w² with 0–2 corners
 #: (v̄ 1.8 instead of 3.1), so the rule stays at 5.
 SMALL_CELL = 5.0
+#: How corners are read: at the crack graph's junctions, or from straight cracks noded exactly.
+READERS = ("graph", "lines")
 
 
 @dataclass
@@ -63,6 +65,7 @@ class ImageAnalysis:
     params: dict = field(default_factory=dict)
     timings: dict = field(default_factory=dict)
     warnings: list = field(default_factory=list)
+    traces: list | None = None   # reader "lines": the straight cracks, (k, 2) arrays in geometry (x, y)
 
     def report(self, *, bootstrap: int | None = None, rng=None, label: str = "", params=None):
         """The DESIGN.md planar report (interior only) with segmentation and graph figures in ``extra``."""
@@ -160,7 +163,8 @@ def _resample(arr: np.ndarray, factor: float, *, binary: bool):
 def analyze_image(image, *, mask: bool = False, cracks: str = "auto", threshold: str = "auto",
                   straight_tol: float = DEFAULT_STRAIGHT_TOL, mode: str = "geometric",
                   preset: str = "balanced", max_pixels: int = MAX_PIXELS,
-                  crack_width_px: float | None = None, convex: bool = True) -> ImageAnalysis:
+                  crack_width_px: float | None = None, convex: bool = True,
+                  reader: str = "graph") -> ImageAnalysis:
     """Analyze a crack photo (or, with ``mask=True``, a binary crack mask).
 
     Parameters
@@ -183,6 +187,12 @@ def analyze_image(image, *, mask: bool = False, cracks: str = "auto", threshold:
         widths, :data:`mosaic2d.skeleton.GRAPH_TOL`) between two junctions: such an edge takes the
         direction that keeps the four cells around it farthest from 180° at both ends, so two
         close Y's stay Y's (docs/images.md). ``False`` for mosaics whose cells need not be convex.
+    reader : {"graph", "lines"}
+        ``"graph"`` (default): corners from the branch directions at each junction of the crack
+        graph. ``"lines"``: for mosaics of straight cracks that run through their crossings
+        (joint sets, line mosaics): the graph's straight cracks are fitted over their whole length,
+        joined across the junction clusters that cut them, and noded exactly, so crossings a few
+        pixels apart and the cells the cracks cover are recovered (:mod:`mosaic2d._lines`).
 
     Returns
     -------
@@ -199,6 +209,7 @@ def analyze_image(image, *, mask: bool = False, cracks: str = "auto", threshold:
     (4.0, 4.0, 1.0)
     """
     check_choice(mode, MODES, "mode")
+    check_choice(reader, READERS, "reader")
     cfg = _preset(preset)
     t0 = time.perf_counter()
     arr, name = _as_image(image, max_pixels)
@@ -239,7 +250,7 @@ def analyze_image(image, *, mask: bool = False, cracks: str = "auto", threshold:
         seg["crack_width"] = round(crack_width(m), 3)
     timings["segment"] = time.perf_counter() - t1
     res = analyze_mask(m, straight_tol=straight_tol, mode=mode, width=seg["crack_width"],
-                       fit_len=cfg["fit_len"], convex=convex, _timings=timings)
+                       fit_len=cfg["fit_len"], convex=convex, reader=reader, _timings=timings)
     res.gray = gray
     res.scale = scale
     res.info = {"file": name, "shape": [int(h), int(w)], "scale": scale, "segmentation": seg, **res.info}
@@ -251,16 +262,20 @@ def analyze_image(image, *, mask: bool = False, cracks: str = "auto", threshold:
 
 def analyze_mask(mask, *, straight_tol: float = DEFAULT_STRAIGHT_TOL, mode: str = "geometric",
                  width: float | None = None, fit_len: float = GRAPH_TOL["fit_len"], outside=None,
-                 convex: bool = True, _timings=None) -> ImageAnalysis:
+                 convex: bool = True, reader: str = "graph", _timings=None) -> ImageAnalysis:
     """Analyze a boolean crack mask (True on cracks) already at working resolution.
 
     ``outside`` (bool mask, optional) marks pixels outside the mapped area: cells
     reaching into it are frame cells, and nodes in or next to it frame nodes.
-    ``convex``: the convexity prior for unmeasurably short edges (see :func:`analyze_image`).
+    ``convex``: the convexity prior for unmeasurably short edges; ``reader``: how corners are
+    read (both as in :func:`analyze_image`).
     """
     import cv2
 
     check_choice(mode, MODES, "mode")
+    check_choice(reader, READERS, "reader")
+    if reader == "lines" and outside is not None:
+        raise MosaicValueError("reader='lines' reads a rectangular image only; use reader='graph' with outside")
     m = np.asarray(mask, dtype=bool)
     _check_size(m.shape)
     timings = dict(_timings or {})
@@ -274,6 +289,8 @@ def analyze_mask(mask, *, straight_tol: float = DEFAULT_STRAIGHT_TOL, mode: str 
     tol = {"fit_len": float(fit_len), "convex_len": GRAPH_TOL["convex_len"] if convex else 0.0}
     g = crack_graph(skel, wid, dt=dt, tol=tol, straight_tol=straight_tol)
     timings["graph"] = time.perf_counter() - t
+    if reader == "lines":
+        return _read_lines(m, g, wid, mode, straight_tol, fit_len, convex, timings)
     t = time.perf_counter()
     labels, n_cells, c_area, c_cent = cell_labels_stats(g.skel)
     cells = cell_table(labels, n_cells, g.skel, area=c_area, centroid=c_cent)
@@ -333,8 +350,29 @@ def analyze_mask(mask, *, straight_tol: float = DEFAULT_STRAIGHT_TOL, mode: str 
     info = {"graph": g.stats}
     return ImageAnalysis(mosaic=mos, mask=m, graph=g, labels=labels, scale=1.0, info=info,
                          params={"straight_tol": float(straight_tol), "mode": mode, "fit_len": float(fit_len),
-                                 "convex": bool(convex)},
+                                 "convex": bool(convex), "reader": "graph"},
                          timings={k: round(v, 4) for k, v in timings.items()}, warnings=warnings)
+
+
+def _read_lines(m, g, wid, mode, straight_tol, fit_len, convex, timings):
+    """The ``reader="lines"`` analysis of a crack graph (:mod:`mosaic2d._lines`)."""
+    from ._lines import lines_mosaic
+
+    t = time.perf_counter()
+    mos, labels, traces, stats = lines_mosaic(g, m, wid, mode=mode, straight_tol=straight_tol)
+    timings["lines"] = time.perf_counter() - t
+    g.stats["lines"] = stats
+    warnings = []
+    if g.stats["free_tips"]:
+        warnings.append(f"{g.stats['free_tips']} free crack tip(s) (dangling ends) found; they are not "
+                        "mosaic nodes")
+    if not mos.interior_nodes.any() and not mos.interior_cells.any():
+        raise MosaicInputError("no crack network: the cracks never meet inside the image (a single crack "
+                               "or unconnected ones), so there is no node or cell to measure")
+    return ImageAnalysis(mosaic=mos, mask=m, graph=g, labels=labels, scale=1.0, info={"graph": g.stats},
+                         params={"straight_tol": float(straight_tol), "mode": mode, "fit_len": float(fit_len),
+                                 "convex": bool(convex), "reader": "lines"},
+                         timings={k: round(v, 4) for k, v in timings.items()}, warnings=warnings, traces=traces)
 
 
 def _drop_dangling(bnode, bangle, bcell, n_nodes):

@@ -64,11 +64,17 @@ def draw_overlay(analysis, image=None, *, target_side: int = 1400, max_side: int
     grey = np.isin(lab, frame_cells)
     rgb[grey] = (0.4 * rgb[grey] + 0.6 * 190).astype(np.uint8)
     rgb = cv2.resize(rgb, size, interpolation=cv2.INTER_NEAREST if f >= 1 else cv2.INTER_AREA)
-    sk = cv2.resize(analysis.graph.skel.astype(np.uint8), size, interpolation=cv2.INTER_NEAREST)
     lw = max(1, int(round(f * 0.6)))
-    if lw > 1:
-        sk = cv2.dilate(sk, np.ones((lw, lw), np.uint8))
-    rgb[sk > 0] = WHITE
+    if analysis.traces is not None:
+        # the straight-crack reader: the cracks it fitted, which are what it measured
+        for tr in analysis.traces:
+            pts = np.column_stack([(tr[:, 0] + 0.5) * f, (H - 0.5 - tr[:, 1]) * f])
+            cv2.polylines(rgb, [np.round(pts).astype(np.int32)], False, WHITE, lw, cv2.LINE_AA)
+    else:
+        sk = cv2.resize(analysis.graph.skel.astype(np.uint8), size, interpolation=cv2.INTER_NEAREST)
+        if lw > 1:
+            sk = cv2.dilate(sk, np.ones((lw, lw), np.uint8))
+        rgb[sk > 0] = WHITE
     area = mos.cells.get("area", np.array([100.0]))
     inner = ~mos.cells["frame"]
     typical = float(np.sqrt(np.median(area[inner]) if inner.any() else np.median(area))) * f
