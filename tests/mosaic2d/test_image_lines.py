@@ -1,0 +1,80 @@
+"""The straight-crack reader (reader="lines") against exact synthetic truth."""
+
+import numpy as np
+import pytest
+
+from globalchart.errors import MosaicValueError
+from mosaic2d.image import analyze_image, analyze_mask
+from mosaic2d.overlay import draw_overlay
+from mosaic2d.synthetic import _from_lines, bricks, poisson_lines, render, square_lattice
+
+
+def _errors(syn, px, **kw):
+    truth = syn.truth().report()
+    r = analyze_image(render(syn, px_per_unit=px, line_width=3, rng=0), **kw).report(bootstrap=0)
+    return (r.n_mean - truth.n_mean, r.v_mean - truth.v_mean, r.p - truth.p,
+            (r.n_cells - truth.n_cells) / truth.n_cells), r
+
+
+@pytest.mark.parametrize("syn", [square_lattice(6, 5), bricks(4, 6)], ids=["square", "bricks"])
+def test_lattices_exact(syn):
+    """X crossings and T's of straight cracks: the lines reader gives the exact mosaic."""
+    truth = syn.truth().report()
+    r = analyze_image(render(syn, px_per_unit=30, line_width=3), reader="lines").report(bootstrap=0)
+    assert (r.n_nodes, r.n_cells) == (truth.n_nodes, truth.n_cells)
+    assert (r.n_mean, r.v_mean, r.p) == pytest.approx((truth.n_mean, truth.v_mean, truth.p), abs=1e-12)
+    assert r.params["reader"] == "lines"
+
+
+def test_covered_triangle_recovered():
+    """Three cracks around a cell the crack width covers: the graph reader sees one node, the lines
+    reader the three crossings and the cell between them."""
+    # a triangle of side ~0.01 (3 px at 300 px/unit, inradius ~0.9 px < the 1.5 px half-width)
+    c = np.array([0.5, 0.5])
+    lines = []
+    for k, ang in enumerate((10.0, 70.0, 130.0)):
+        u = np.array([np.cos(np.radians(ang)), np.sin(np.radians(ang))])
+        n = np.array([-u[1], u[0]])
+        p0 = c + 0.003 * n
+        lines.append(np.array([p0 - 2 * u, p0 + 2 * u]))
+    lines += [np.array([[0.0, 0.2], [1.0, 0.2]]), np.array([[0.0, 0.8], [1.0, 0.8]]),
+              np.array([[0.2, 0.0], [0.2, 1.0]]), np.array([[0.8, 0.0], [0.8, 1.0]])]
+    syn = _from_lines(lines, 1.0, 1.0)
+    truth = syn.truth().report()
+    small = min(p.area for p in syn.polygons)
+    assert small < (1.5 / 300) ** 2 * 3 * np.sqrt(3)       # the raster cannot show it
+    img = render(syn, px_per_unit=300, line_width=3)
+    g = analyze_image(img).report(bootstrap=0)
+    r = analyze_image(img, reader="lines").report(bootstrap=0)
+    assert g.n_cells < truth.n_cells
+    assert (r.n_nodes, r.n_cells) == (truth.n_nodes, truth.n_cells)
+    assert r.n_mean == pytest.approx(truth.n_mean) and r.v_mean == pytest.approx(truth.v_mean)
+
+
+def test_poisson_lines_within_targets():
+    """A Poisson-line draw no rule of the reader was tuned on (the bench's are seeds 3–23), at ~95 px
+    per mean edge: the issue's clean targets, where the graph reader misses them."""
+    syn = poisson_lines(28, rng=41)
+    e, r = _errors(syn, 1400, reader="lines")
+    assert abs(e[0]) <= 0.1 and abs(e[1]) <= 0.1 and abs(e[2]) <= 0.05 and abs(e[3]) <= 0.05, e
+    g, _ = _errors(syn, 1400)
+    assert abs(e[0]) < abs(g[0]) and abs(e[3]) < abs(g[3])
+    assert r.extra["image"]["graph"]["lines"]["cracks"] >= 25      # of the 28 lines, some clip a corner
+
+
+def test_overlay_draws_the_cracks():
+    syn = square_lattice(3, 3)
+    img = render(syn, px_per_unit=40, line_width=3)
+    res = analyze_image(img, reader="lines")
+    assert res.traces is not None and len(res.traces) == 4       # the 2 + 2 inner lines, whole
+    out = draw_overlay(res)
+    assert out.ndim == 3 and out.shape[2] == 3
+    assert (out == 255).all(axis=2).any()                          # the white cracks
+
+
+def test_bad_reader():
+    img = render(square_lattice(3, 3), px_per_unit=40, line_width=3)
+    with pytest.raises(MosaicValueError, match="reader"):
+        analyze_image(img, reader="curves")
+    with pytest.raises(MosaicValueError, match="outside"):
+        analyze_mask(img < 128, reader="lines", outside=np.zeros(img.shape, bool))
