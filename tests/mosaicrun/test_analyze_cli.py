@@ -181,3 +181,18 @@ def test_folder_resumes_from_store(photo, tmp_path, capsys):
     summary = json.loads((out / "summary.json").read_text())
     assert summary["tasks"] == {"reused": 3, "computed": 0, "failed": 0}
     assert (out / "c1.json").read_text() == first
+
+
+def test_reader_lines(tmp_path, capsys):
+    from mosaic2d.synthetic import square_lattice
+
+    path = tmp_path / "grid.png"
+    Image.fromarray(render(square_lattice(5, 4), px_per_unit=30, line_width=3)).save(path)
+    ov = tmp_path / "o.png"
+    assert main(["analyze", str(path), "--json", "-", "--bootstrap", "0", "--reader", "lines",
+                 "--overlay", str(ov)]) == 0
+    rep = json.loads(capsys.readouterr().out)
+    assert rep["params"]["reader"] == "lines" and rep["image"]["graph"]["lines"]["cracks"] == 7
+    assert (rep["n_mean"], rep["v_mean"], rep["p"]) == (4.0, 4.0, 1.0) and ov.exists()
+    assert main(["analyze", str(path), "--reader", "curves"]) == 2
+    assert "invalid choice: 'curves'" in capsys.readouterr().err
