@@ -189,7 +189,7 @@ def straight_cracks(graph, mask, width: float, *, straight_tol: float, tol: dict
     for nodes, edges in chains:
         emit(nodes, edges)
     groups, stats["joined"] = _join(pieces, P, mask, w, t)
-    cracks = []
+    cracks, stems = [], []
     margin = 3 * w + 2
     for members in groups:
         pts = np.vstack([pieces[i][1] for i in members])
@@ -197,30 +197,70 @@ def straight_cracks(graph, mask, width: float, *, straight_tol: float, tol: dict
         ends = [nd for i in members for nd in pieces[i][0]]
         tn = (P[ends] - c) @ d
         seg = []
-        for nd, sgn in ((ends[int(np.argmin(tn))], -1), (ends[int(np.argmax(tn))], 1)):
+        for k, (nd, sgn) in enumerate(((ends[int(np.argmin(tn))], -1), (ends[int(np.argmax(tn))], 1))):
             tp = (P[nd] - c) @ d
             if frame[nd]:
                 seg.append(c + d * (tp + sgn * margin))      # clipped by the frame
             elif through[nd]:
-                seg.append(c + d * (tp + sgn * (w + 1)))     # a stem: through the crack it ends on
+                seg.append(c + d * (tp + sgn * (w + 1)))     # a stem: on to the crack it ends on (below)
+                stems.append((len(cracks), k, nd))
             else:
                 seg.append(P[nd].copy())                     # Y, tip: the junction, shared
         cracks.append(np.array(seg))
     stats["pieces"] = len(pieces)
     # short pieces inside longer cracks' bands: the inside of a junction cluster
-    cracks.sort(key=lambda s: -float(np.hypot(*(s[-1] - s[0]))))
+    order = sorted(range(len(cracks)), key=lambda i: -float(np.hypot(*(cracks[i][-1] - cracks[i][0]))))
     kept, dropped = [], 0
-    for s in cracks:
+    for i in order:
+        s = cracks[i]
         if kept and np.hypot(*(s[-1] - s[0])) < t["short"] * w + 2:
-            near = shapely.MultiLineString(kept)
+            near = shapely.MultiLineString([cracks[j] for j in kept])
             sample = shapely.points(s[0] + np.linspace(0, 1, 5)[:, None] * (s[-1] - s[0]))
             if np.all(shapely.distance(near, sample) <= w + 1):
                 dropped += 1
                 continue
-        kept.append(s)
+        kept.append(i)
+    _end_stems(cracks, kept, stems, P, w)
     stats["dropped"] = dropped
     stats["cracks"] = len(kept)
-    return kept + traces, stats
+    return [cracks[i] for i in kept] + traces, stats
+
+
+def _end_stems(cracks, kept, stems, P, w):
+    """End each stem where its line meets the crack it ends on (in place).
+
+    Extended blindly by w + 1, a stem ending on a crack next to a crossing can reach the other
+    crack and give that crossing a fifth branch. The crack it ends on is the one whose line it
+    meets nearest its junction (within 2w + 2 px, inside that crack's extent, crossing at 10° or
+    more); the stem stops half a pixel beyond it.
+    """
+    keep = set(kept)
+    segs = np.array([cracks[i] for i in kept])
+    if segs.size == 0:
+        return
+    a, b = segs[:, 0], segs[:, 1]
+    u = b - a
+    ln = np.hypot(u[:, 0], u[:, 1])
+    u = u / np.maximum(ln, 1e-12)[:, None]
+    for ci, k, nd in stems:
+        if ci not in keep:
+            continue
+        s = cracks[ci]
+        d = s[1] - s[0]
+        d = d / max(float(np.hypot(*d)), 1e-12)
+        sgn = 1.0 if k == 1 else -1.0
+        den = d[0] * u[:, 1] - d[1] * u[:, 0]
+        ok = np.abs(den) >= np.sin(np.radians(10.0))
+        rel = a - s[k]
+        with np.errstate(divide="ignore", invalid="ignore"):
+            tt = (rel[:, 0] * u[:, 1] - rel[:, 1] * u[:, 0]) / den      # along the stem from its end
+            uu = (rel[:, 0] * d[1] - rel[:, 1] * d[0]) / den            # along the other crack
+        x = s[k] + tt[:, None] * d
+        ok &= (np.hypot(*(x - P[nd]).T) <= 2 * w + 2) & (-uu >= -w) & (-uu <= ln + w)
+        ok &= np.array([i != ci for i in kept])
+        if ok.any():
+            j = np.flatnonzero(ok)[np.argmin(np.hypot(*(x[ok] - P[nd]).T))]
+            cracks[ci][k] = x[j] + sgn * 0.5 * d
 
 
 def _join(pieces, P, mask, w, t):
