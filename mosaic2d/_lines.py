@@ -252,11 +252,11 @@ def _end_stems(cracks, kept, stems, P, w):
         den = d[0] * u[:, 1] - d[1] * u[:, 0]
         ok = np.abs(den) >= np.sin(np.radians(10.0))
         rel = a - s[k]
-        with np.errstate(divide="ignore", invalid="ignore"):
-            tt = (rel[:, 0] * u[:, 1] - rel[:, 1] * u[:, 0]) / den      # along the stem from its end
-            uu = (rel[:, 0] * d[1] - rel[:, 1] * d[0]) / den            # along the other crack
+        den = np.where(ok, den, 1.0)
+        tt = (rel[:, 0] * u[:, 1] - rel[:, 1] * u[:, 0]) / den      # along the stem from its end
+        uu = (rel[:, 0] * d[1] - rel[:, 1] * d[0]) / den            # along the other crack from a
         x = s[k] + tt[:, None] * d
-        ok &= (np.hypot(*(x - P[nd]).T) <= 2 * w + 2) & (-uu >= -w) & (-uu <= ln + w)
+        ok &= (np.hypot(*(x - P[nd]).T) <= 2 * w + 2) & (uu >= -w) & (uu <= ln + w)
         ok &= np.array([i != ci for i in kept])
         if ok.any():
             j = np.flatnonzero(ok)[np.argmin(np.hypot(*(x[ok] - P[nd]).T))]
