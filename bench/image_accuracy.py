@@ -28,6 +28,10 @@ from _results import table, update_section  # noqa: E402
 DRAWS = (1, 5, 7, 11, 13)
 #: draws no rule was tuned on
 HELD_OUT = (17, 19, 23, 29, 31, 37)
+#: Poisson-line draws for the straight-crack reader (reader="lines"): looked at while it was built,
+#: and never looked at
+LINES_TUNING = (3, 5, 7, 11, 13, 17, 19, 23, 29)
+LINES_HELD_OUT = (31, 37, 41, 43, 47, 53)
 NOISY = dict(blur=1.0, noise=0.05, texture=0.08, uneven=0.5)
 #: (mosaic, px/unit) whose node-by-node diagnosis is tabulated
 DIAG = {("Voronoi", 300), ("Poisson lines", 700), ("Poisson lines", 1400), ("breakup", 300), ("breakup", 450)}
@@ -266,6 +270,7 @@ def main() -> None:
                                ", ".join(map(str, draws)), f"{dv.mean():+.3f}", f"{np.abs(dv).max():.3f}",
                                f"{int((np.abs(dv) <= 0.2).sum())} of {len(draws)}"])
             print(noisy_rows[-1])
+    lines_rows, lines_main = _lines_tables(NOISY)
     node_tabs = ""
     for (name, px), (tab, pairs) in sorted(diag.items()):
         node_tabs += (f"\n\n{name} node by node at {px} px/unit (clean, balanced; interior truth n → image n: "
@@ -302,6 +307,18 @@ def main() -> None:
             "Δv̄ and the draws meeting the noisy target |Δv̄| ≤ 0.2:\n\n"
             + table(["mosaic", "px/unit", "px per mean edge (first draw)", "seeds", "mean Δv̄", "largest |Δv̄|",
                      "target met"], noisy_rows)
+            + "\n\nThe straight-crack reader (`reader=\"lines\"`, `--reader lines`: straight cracks fitted whole, "
+            "joined across the junction clusters that cut them, noded exactly; for mosaics of straight cracks "
+            "running through their crossings). Poisson lines over the draws looked at while it was built "
+            f"(seeds {', '.join(map(str, LINES_TUNING))}) and over draws never looked at "
+            f"(seeds {', '.join(map(str, LINES_HELD_OUT))}); clean renders, balanced preset; mean error (largest "
+            "|error|), draws meeting all four clean targets, draws meeting the noisy target (|Δv̄| ≤ 0.2 on "
+            "noisy renders of the same draws), and the time against the graph reader on the same images:\n\n"
+            + table(["draws", "px/unit", "px per mean edge (first draw)", "Δn̄", "Δv̄", "Δp", "Δcells",
+                     "targets met", "noisy target met", "time / graph reader"], lines_rows)
+            + "\n\nThe bench's main draws (seed 3) through the straight-crack reader, clean, balanced (for "
+            "comparison: it is not meant for Voronoi or breakup mosaics, whose cracks end at every junction):\n\n"
+            + table(["mosaic", "px/unit", "Δn̄", "Δv̄", "Δp", "Δcells"], lines_main)
             + node_tabs
             + "\n\nNode by node: interior image nodes and exact vertices are matched one to one within 8 px "
             "(least total distance); image nodes left over go to the nearest vertex within 8 px (a vertex read "
@@ -310,6 +327,51 @@ def main() -> None:
             "vertex within 4 crack widths (close), else isolated. 'effect on N·n̄' = corners gained − n̄ × "
             "nodes gained: the class's share of Δn̄ times the number of nodes.")
     update_section("image_accuracy", body)
+
+
+def _lines_tables(noisy):
+    """The straight-crack reader on Poisson lines (tuning and held-out draws) and on the main draws."""
+    import numpy as np
+
+    from mosaic2d.image import analyze_image
+    from mosaic2d.synthetic import breakup, poisson_lines, render, voronoi
+
+    rows = []
+    for group, draws in (("tuning", LINES_TUNING), ("held out", LINES_HELD_OUT)):
+        for px in (300, 450, 700, 1400):
+            errs, nv, t_lines, t_graph = [], [], 0.0, 0.0
+            for seed in draws:
+                syn = poisson_lines(28, rng=seed)
+                truth = syn.truth().report()
+                img = render(syn, px_per_unit=px, line_width=3, rng=0)
+                t0 = time.perf_counter()
+                r = analyze_image(img, reader="lines").report(bootstrap=0)
+                t1 = time.perf_counter()
+                analyze_image(img).report(bootstrap=0)
+                t_lines, t_graph = t_lines + t1 - t0, t_graph + time.perf_counter() - t1
+                errs.append((r.n_mean - truth.n_mean, r.v_mean - truth.v_mean, r.p - truth.p,
+                             (r.n_cells - truth.n_cells) / truth.n_cells))
+                rn = analyze_image(render(syn, px_per_unit=px, line_width=3, rng=seed, **noisy),
+                                   reader="lines").report(bootstrap=0)
+                nv.append(abs(rn.v_mean - truth.v_mean) <= 0.2)
+            e = np.array(errs)
+            ok = ((np.abs(e[:, 0]) <= 0.1) & (np.abs(e[:, 1]) <= 0.1) & (np.abs(e[:, 2]) <= 0.05)
+                  & (np.abs(e[:, 3]) <= 0.05))
+            rows.append([group, px, round(mean_edge(poisson_lines(28, rng=draws[0])) * px, 1)]
+                        + [f"{e[:, k].mean():+.3f} ({np.abs(e[:, k]).max():.3f})" for k in range(3)]
+                        + [f"{100 * e[:, 3].mean():+.1f}% ({100 * np.abs(e[:, 3]).max():.1f}%)",
+                           f"{int(ok.sum())} of {len(draws)}", f"{int(sum(nv))} of {len(draws)}",
+                           f"{t_lines / t_graph:.2f}"])
+            print(rows[-1])
+    main_rows = []
+    for name, syn in (("Voronoi", voronoi(150, rng=3)), ("breakup", breakup(150, rng=3))):
+        truth = syn.truth().report()
+        for px in (300, 700):
+            r = analyze_image(render(syn, px_per_unit=px, line_width=3, rng=0), reader="lines").report(bootstrap=0)
+            main_rows.append([name, px, round(r.n_mean - truth.n_mean, 3), round(r.v_mean - truth.v_mean, 3),
+                              round(r.p - truth.p, 3), f"{100 * (r.n_cells - truth.n_cells) / truth.n_cells:+.1f}%"])
+            print(main_rows[-1])
+    return rows, main_rows
 
 
 if __name__ == "__main__":

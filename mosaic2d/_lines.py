@@ -17,8 +17,9 @@ junction. The reader
    line holds both its ends best (within ``offset``·w + 1 px, at most ``merge_deg``° or the
    angle that offset allows over the piece's length) when the gap between them is crack in the
    mask (``coverage`` of the points along it);
-4. drops short pieces (under ``short``·w + 2 px) lying within the crack bands (w + 1 px) of the
-   longer ones: the inside of a junction cluster, not cracks of their own;
+4. drops short pieces (under ``short``·w + 2 px) between two junctions that cracks pass through
+   and lying within the crack bands (w + 1 px) of the longer ones: the inside of a junction
+   cluster, not cracks of their own;
 5. extends each crack to the frame where it ends on it, a stem by w + 1 px through the crack it
    ends on (the stub is pruned), and ends it at its junction elsewhere (Y's share the point);
 
@@ -189,7 +190,7 @@ def straight_cracks(graph, mask, width: float, *, straight_tol: float, tol: dict
     for nodes, edges in chains:
         emit(nodes, edges)
     groups, stats["joined"] = _join(pieces, P, mask, w, t)
-    cracks, stems = [], []
+    cracks, stems, end_nodes = [], [], []
     margin = 3 * w + 2
     for members in groups:
         pts = np.vstack([pieces[i][1] for i in members])
@@ -207,13 +208,15 @@ def straight_cracks(graph, mask, width: float, *, straight_tol: float, tol: dict
             else:
                 seg.append(P[nd].copy())                     # Y, tip: the junction, shared
         cracks.append(np.array(seg))
+        end_nodes.append((ends[int(np.argmin(tn))], ends[int(np.argmax(tn))]))
     stats["pieces"] = len(pieces)
     # short pieces inside longer cracks' bands: the inside of a junction cluster
     order = sorted(range(len(cracks)), key=lambda i: -float(np.hypot(*(cracks[i][-1] - cracks[i][0]))))
     kept, dropped = [], 0
     for i in order:
         s = cracks[i]
-        if kept and np.hypot(*(s[-1] - s[0])) < t["short"] * w + 2:
+        inside = all(through[nd] or frame[nd] for nd in end_nodes[i])   # between crossings, not Y's
+        if kept and inside and np.hypot(*(s[-1] - s[0])) < t["short"] * w + 2:
             near = shapely.MultiLineString([cracks[j] for j in kept])
             sample = shapely.points(s[0] + np.linspace(0, 1, 5)[:, None] * (s[-1] - s[0]))
             if np.all(shapely.distance(near, sample) <= w + 1):
