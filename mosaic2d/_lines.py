@@ -17,9 +17,9 @@ junction. The reader
    line holds both its ends best (within ``offset``·w + 1 px, at most ``merge_deg``° or the
    angle that offset allows over the piece's length) when the gap between them is crack in the
    mask (``coverage`` of the points along it);
-4. drops short pieces (under ``short``·w + 2 px) between two junctions that cracks pass through
-   and lying within the crack bands (w + 1 px) of the longer ones: the inside of a junction
-   cluster, not cracks of their own;
+4. drops pieces between two junctions that cracks pass through and lying within the crack bands
+   (w + 1 px) of longer ones all along: the inside of a junction cluster or of an acute crossing's
+   overlap (the skeleton runs along its bisector there), not cracks of their own;
 5. extends each crack to the frame where it ends on it, a stem by w + 1 px through the crack it
    ends on (the stub is pruned), and ends it at its junction elsewhere (Y's share the point);
 
@@ -41,7 +41,7 @@ LINE_TOL = {
     "merge_deg": 3.0,  # ... and their directions agree within this (degrees; more for short pieces)
     "max_gap": None,   # ... across a gap of at most this·w + 2 px (None: any; the coverage decides)
     "coverage": 0.95,  # ... that is crack in the mask (share of points along it, mask dilated by 1 px)
-    "short": 4.0,      # pieces shorter than this·w + 2 px inside longer cracks' bands are dropped
+    "short": None,     # pieces (shorter than this·w + 2 px; None: any) inside longer cracks' bands are dropped
     "snap": 0.5,       # px: the noding's snapping tolerance
 }
 
@@ -190,6 +190,9 @@ def straight_cracks(graph, mask, width: float, *, straight_tol: float, tol: dict
     for nodes, edges in chains:
         emit(nodes, edges)
     groups, stats["joined"] = _join(pieces, P, mask, w, t)
+    import cv2
+
+    covered = cv2.dilate(mask.astype(np.uint8), np.ones((3, 3), np.uint8)) > 0
     cracks, stems, end_nodes = [], [], []
     margin = 3 * w + 2
     for members in groups:
@@ -206,7 +209,15 @@ def straight_cracks(graph, mask, width: float, *, straight_tol: float, tol: dict
                 seg.append(c + d * (tp + sgn * (w + 1)))     # a stem: on to the crack it ends on (below)
                 stems.append((len(cracks), k, nd))
             else:
-                seg.append(P[nd].copy())                     # Y, tip: the junction, shared
+                # a dead end: on along the line while the mask is crack (a crack cut short by a
+                # cluster near the frame, say); at a Y the mask ends at once and the junction stays
+                end = _grow(P[nd], sgn * d, covered)
+                if end is None:
+                    seg.append(P[nd].copy())                 # Y, tip: the junction, shared
+                elif _at_frame(end, H, W, w):
+                    seg.append(end + sgn * d * margin)
+                else:
+                    seg.append(end)
         cracks.append(np.array(seg))
         end_nodes.append((ends[int(np.argmin(tn))], ends[int(np.argmax(tn))]))
     stats["pieces"] = len(pieces)
@@ -215,10 +226,11 @@ def straight_cracks(graph, mask, width: float, *, straight_tol: float, tol: dict
     kept, dropped = [], 0
     for i in order:
         s = cracks[i]
-        inside = all(through[nd] or frame[nd] for nd in end_nodes[i])   # between crossings, not Y's
-        if kept and inside and np.hypot(*(s[-1] - s[0])) < t["short"] * w + 2:
+        inside = any(through[nd] for nd in end_nodes[i])   # at a crossing (a Y–Y edge is a crack)
+        length = float(np.hypot(*(s[-1] - s[0])))
+        if kept and inside and (t["short"] is None or length < t["short"] * w + 2):
             near = shapely.MultiLineString([cracks[j] for j in kept])
-            sample = shapely.points(s[0] + np.linspace(0, 1, 5)[:, None] * (s[-1] - s[0]))
+            sample = shapely.points(s[0] + np.linspace(0, 1, max(5, int(length / 2)))[:, None] * (s[-1] - s[0]))
             if np.all(shapely.distance(near, sample) <= w + 1):
                 dropped += 1
                 continue
@@ -227,6 +239,25 @@ def straight_cracks(graph, mask, width: float, *, straight_tol: float, tol: dict
     stats["dropped"] = dropped
     stats["cracks"] = len(kept)
     return [cracks[i] for i in kept] + traces, stats
+
+
+def _grow(p, d, covered, step=0.7, least=None):
+    """How far the line from ``p`` along unit ``d`` stays on crack pixels: the last such point, or
+    None when it leaves them within ``least`` (default 2) steps."""
+    H, W = covered.shape
+    least = 2 if least is None else least
+    k = 0
+    while True:
+        q = p + (k + 1) * step * d
+        c, r = int(round(q[0])), int(round((H - 1) - q[1]))
+        if not (0 <= c < W and 0 <= r < H) or not covered[r, c]:
+            break
+        k += 1
+    return None if k <= least else p + k * step * d
+
+
+def _at_frame(p, H, W, w):
+    return min(p[0], p[1], W - 1 - p[0], H - 1 - p[1]) <= 1.0
 
 
 def _end_stems(cracks, kept, stems, P, w):
