@@ -209,9 +209,12 @@ def straight_cracks(graph, mask, width: float, *, straight_tol: float, tol: dict
                 seg.append(c + d * (tp + sgn * (w + 1)))     # a stem: on to the crack it ends on (below)
                 stems.append((len(cracks), k, nd))
             else:
-                # a dead end: on along the line while the mask is crack (a crack cut short by a
-                # cluster near the frame, say); at a Y the mask ends at once and the junction stays
-                end = _grow(P[nd], sgn * d, covered)
+                # a dead end: on along the line while the mask is crack, where the junction is a
+                # cluster (four or more branches: the crack's pair there was not found) or the crack
+                # then reaches the frame (a crack cut short near it); at a Y the junction stays
+                end = _grow(P[nd], sgn * d, covered, least=int(np.ceil((w + 1) / 0.7)))
+                if end is not None and degree[nd] < 4 and not _at_frame(end, H, W, w):
+                    end = None                               # a Y's own blob, or on along a branch of it
                 if end is None:
                     seg.append(P[nd].copy())                 # Y, tip: the junction, shared
                 elif _at_frame(end, H, W, w):
