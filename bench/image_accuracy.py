@@ -211,9 +211,10 @@ def main() -> None:
                     res = analyze_image(img, preset=preset)
                     r = res.report(bootstrap=0)
                     dt = time.perf_counter() - t0
+                    used = res.info["reader"]["chosen"]
                     if preset == "balanced" and cond == "clean" and (name, px) in DIAG:
                         diag[(name, px)] = node_by_node(syn, px, res)
-                    rows.append([name, px, round(edge * px, 1), cond, preset, truth.n_cells,
+                    rows.append([name, px, round(edge * px, 1), cond, preset, used, truth.n_cells,
                                  round(r.n_mean - truth.n_mean, 3), round(r.v_mean - truth.v_mean, 3),
                                  round(r.p - truth.p, 3),
                                  f"{100 * (r.n_cells - truth.n_cells) / truth.n_cells:+.1f}%",
@@ -279,13 +280,14 @@ def main() -> None:
                                            "their corners", "effect on N·n̄"], tab))
     body = ("## Image accuracy vs scale and preset (bench/image_accuracy.py)\n\n"
             "Errors (image − exact truth from the geometry) on interior n̄, v̄, p and the interior cell "
-            "count; 3 px cracks; `noisy` adds texture, uneven light, blur σ = 1 px and noise σ = 0.05. "
+            "count, with the default reader (`auto`: the straight-crack reader where a fifth or more of the "
+            "junctions are crossings, the graph reader elsewhere; the column says which it took); 3 px cracks; `noisy` adds texture, uneven light, blur σ = 1 px and noise σ = 0.05. "
             "Issue targets on clean renders: |Δv̄| ≤ 0.1, |Δn̄| ≤ 0.1, |Δp| ≤ 0.05, cells within 5%; "
             "noisy: |Δv̄| ≤ 0.2. The columns marked ′ compare with a softer truth, the exact mosaic with "
             "every edge shorter than the crack width (3 px) contracted to a point (two Y's become an X): "
             "what a raster cannot resolve. It is a yardstick for the cause of an error, not the figure "
             "the targets are stated on (the strict columns are).\n\n"
-            + table(["mosaic", "px/unit", "px per mean edge", "render", "preset", "truth cells", "Δn̄", "Δv̄",
+            + table(["mosaic", "px/unit", "px per mean edge", "render", "preset", "reader", "truth cells", "Δn̄", "Δv̄",
                      "Δp", "Δcells", "Δn̄′", "Δv̄′", "Δp′", "time s"], rows)
             + "\n\nWhat no raster with 3 px cracks can show at each scale (from the exact geometry): interior "
             "cells whose inradius is under half the crack width (covered by the cracks: a floor on the cell "
@@ -293,7 +295,8 @@ def main() -> None:
             "3 crack widths of the frame (their cracks merge with the frame line).\n\n"
             + table(["mosaic", "px/unit", "interior cells", "covered by cracks", "interior nodes",
                      "< 3w from a vertex", "< 3w from the frame"], res_rows)
-            + "\n\nPoisson lines of other seeds at 1400 px/unit (clean, balanced):\n\n"
+            + "\n\nPoisson lines of other seeds at 1400 px/unit (clean, balanced, default reader: auto, which "
+            "reads straight cracks on all of them):\n\n"
             + table(["seed", "px per mean edge", "truth cells", "covered by cracks", "Δn̄", "Δv̄", "Δp", "Δcells"],
                     seeds_rows)
             + f"\n\nVoronoi and breakup over other draws (clean, balanced): seeds {', '.join(map(str, DRAWS))} "
@@ -303,7 +306,8 @@ def main() -> None:
             + table(["mosaic", "draws", "px/unit", "px per mean edge (first draw)", "Δn̄", "Δv̄", "Δp", "Δcells",
                      "targets met"], draw_rows)
             + "\n\nNoisy renders (texture, uneven light, blur, noise; the noise drawn with the mosaic's seed) "
-            "over the held-out draws of Voronoi and breakup and the other Poisson-line draws (balanced): "
+            "over the held-out draws of Voronoi and breakup and the other Poisson-line draws (balanced, default "
+            "reader: the graph reader for Voronoi and breakup, straight cracks for the lines): "
             "Δv̄ and the draws meeting the noisy target |Δv̄| ≤ 0.2:\n\n"
             + table(["mosaic", "px/unit", "px per mean edge (first draw)", "seeds", "mean Δv̄", "largest |Δv̄|",
                      "target met"], noisy_rows)
@@ -315,7 +319,8 @@ def main() -> None:
             "|error|), draws meeting all four clean targets, draws meeting the noisy target (|Δv̄| ≤ 0.2 on "
             "noisy renders of the same draws), and the time against the graph reader on the same images:\n\n"
             + table(["draws", "px/unit", "px per mean edge (first draw)", "Δn̄", "Δv̄", "Δp", "Δcells",
-                     "targets met", "noisy target met", "time / graph reader"], lines_rows)
+                     "targets met", "noisy target met", "time / graph reader", "graph reader: Δn̄",
+                     "graph: Δcells", "graph: targets met", "auto reads lines"], lines_rows)
             + "\n\nThe bench's main draws (seed 3) through the straight-crack reader, clean, balanced (for "
             "comparison: it is not meant for Voronoi or breakup mosaics, whose cracks end at every junction):\n\n"
             + table(["mosaic", "px/unit", "Δn̄", "Δv̄", "Δp", "Δcells"], lines_main)
@@ -339,7 +344,7 @@ def _lines_tables(noisy):
     rows = []
     for group, draws in (("tuning", LINES_TUNING), ("held out", LINES_HELD_OUT)):
         for px in (300, 450, 700, 1400):
-            errs, nv, t_lines, t_graph = [], [], 0.0, 0.0
+            errs, gerrs, nv, t_lines, t_graph, auto = [], [], [], 0.0, 0.0, 0
             for seed in draws:
                 syn = poisson_lines(28, rng=seed)
                 truth = syn.truth().report()
@@ -347,21 +352,25 @@ def _lines_tables(noisy):
                 t0 = time.perf_counter()
                 r = analyze_image(img, reader="lines").report(bootstrap=0)
                 t1 = time.perf_counter()
-                analyze_image(img).report(bootstrap=0)
+                g = analyze_image(img, reader="graph").report(bootstrap=0)
                 t_lines, t_graph = t_lines + t1 - t0, t_graph + time.perf_counter() - t1
+                gerrs.append((g.n_mean - truth.n_mean, g.v_mean - truth.v_mean, g.p - truth.p,
+                              (g.n_cells - truth.n_cells) / truth.n_cells))
+                auto += analyze_image(img).info["reader"]["chosen"] == "lines"
                 errs.append((r.n_mean - truth.n_mean, r.v_mean - truth.v_mean, r.p - truth.p,
                              (r.n_cells - truth.n_cells) / truth.n_cells))
                 rn = analyze_image(render(syn, px_per_unit=px, line_width=3, rng=seed, **noisy),
                                    reader="lines").report(bootstrap=0)
                 nv.append(abs(rn.v_mean - truth.v_mean) <= 0.2)
-            e = np.array(errs)
-            ok = ((np.abs(e[:, 0]) <= 0.1) & (np.abs(e[:, 1]) <= 0.1) & (np.abs(e[:, 2]) <= 0.05)
-                  & (np.abs(e[:, 3]) <= 0.05))
+            e, ge = np.array(errs), np.array(gerrs)
+            met = lambda a: int(((np.abs(a[:, 0]) <= 0.1) & (np.abs(a[:, 1]) <= 0.1) & (np.abs(a[:, 2]) <= 0.05)
+                                 & (np.abs(a[:, 3]) <= 0.05)).sum())
             rows.append([group, px, round(mean_edge(poisson_lines(28, rng=draws[0])) * px, 1)]
                         + [f"{e[:, k].mean():+.3f} ({np.abs(e[:, k]).max():.3f})" for k in range(3)]
                         + [f"{100 * e[:, 3].mean():+.1f}% ({100 * np.abs(e[:, 3]).max():.1f}%)",
-                           f"{int(ok.sum())} of {len(draws)}", f"{int(sum(nv))} of {len(draws)}",
-                           f"{t_lines / t_graph:.2f}"])
+                           f"{met(e)} of {len(draws)}", f"{int(sum(nv))} of {len(draws)}",
+                           f"{t_lines / t_graph:.2f}", f"{ge[:, 0].mean():+.3f}", f"{100 * ge[:, 3].mean():+.1f}%",
+                           f"{met(ge)} of {len(draws)}", f"{auto} of {len(draws)}"])
             print(rows[-1])
     main_rows = []
     for name, syn in (("Voronoi", voronoi(150, rng=3)), ("breakup", breakup(150, rng=3))):

@@ -392,3 +392,29 @@ def lines_mosaic(graph, mask, width: float, *, mode: str, straight_tol: float, t
         cv2.fillPoly(labels, [np.round(pts).astype(np.int32)], int(k + 1))
     stats.update({k: v for k, v in vstats.items() if k.startswith("n_")})
     return mos, labels, traces, stats
+
+
+def read_lines(m, g, wid, mode, straight_tol, fit_len, convex, timings):
+    """The ``reader="lines"`` :class:`~mosaic2d.image.ImageAnalysis` of a crack graph ``g`` of mask ``m``."""
+    import time
+
+    from globalchart.errors import MosaicInputError
+
+    from .image import ImageAnalysis
+
+    t = time.perf_counter()
+    mos, labels, traces, stats = lines_mosaic(g, m, wid, mode=mode, straight_tol=straight_tol)
+    timings["lines"] = time.perf_counter() - t
+    g.stats["lines"] = stats
+    warnings = []
+    if g.stats["free_tips"]:
+        warnings.append(f"{g.stats['free_tips']} free crack tip(s) (dangling ends) found; they are not "
+                        "mosaic nodes")
+    if not mos.interior_nodes.any() and not mos.interior_cells.any():
+        raise MosaicInputError("no crack network: the cracks never meet inside the image (a single crack "
+                               "or unconnected ones), so there is no node or cell to measure")
+    return ImageAnalysis(mosaic=mos, mask=m, graph=g, labels=labels, scale=1.0,
+                         info={"graph": g.stats, "reader": {"asked": "lines", "chosen": "lines"}},
+                         params={"straight_tol": float(straight_tol), "mode": mode, "fit_len": float(fit_len),
+                                 "convex": bool(convex), "reader": "lines"},
+                         timings={k: round(v, 4) for k, v in timings.items()}, warnings=warnings, traces=traces)

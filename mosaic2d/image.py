@@ -47,8 +47,13 @@ MIN_SIDE = 16
 #: they are kept, but the craquelure photo then keeps 10 loops of 9–21 w² with 0–2 corners
 #: (v̄ 1.8 instead of 3.1), so the rule stays at 5.
 SMALL_CELL = 5.0
-#: How corners are read: at the crack graph's junctions, or from straight cracks noded exactly.
-READERS = ("graph", "lines")
+#: How corners are read: at the crack graph's junctions, from straight cracks noded exactly, or
+#: either, by the share of interior junctions with four or more branches (crossings).
+READERS = ("auto", "graph", "lines")
+#: ``reader="auto"`` reads straight cracks when at least this share of the (at least 10) interior
+#: junctions of the graph reading are crossings: 0.28–0.95 on Poisson-line renders at 20–94 px per
+#: edge, ≤ 0.05 on Voronoi and breakup renders and on the mud-crack and craquelure photos.
+AUTO_X_SHARE = 0.2
 
 
 @dataclass
@@ -164,7 +169,7 @@ def analyze_image(image, *, mask: bool = False, cracks: str = "auto", threshold:
                   straight_tol: float = DEFAULT_STRAIGHT_TOL, mode: str = "geometric",
                   preset: str = "balanced", max_pixels: int = MAX_PIXELS,
                   crack_width_px: float | None = None, convex: bool = True,
-                  reader: str = "graph") -> ImageAnalysis:
+                  reader: str = "auto") -> ImageAnalysis:
     """Analyze a crack photo (or, with ``mask=True``, a binary crack mask).
 
     Parameters
@@ -187,12 +192,14 @@ def analyze_image(image, *, mask: bool = False, cracks: str = "auto", threshold:
         widths, :data:`mosaic2d.skeleton.GRAPH_TOL`) between two junctions: such an edge takes the
         direction that keeps the four cells around it farthest from 180° at both ends, so two
         close Y's stay Y's (docs/images.md). ``False`` for mosaics whose cells need not be convex.
-    reader : {"graph", "lines"}
-        ``"graph"`` (default): corners from the branch directions at each junction of the crack
-        graph. ``"lines"``: for mosaics of straight cracks that run through their crossings
-        (joint sets, line mosaics): the graph's straight cracks are fitted over their whole length,
-        joined across the junction clusters that cut them, and noded exactly, so crossings a few
-        pixels apart and the cells the cracks cover are recovered (:mod:`mosaic2d._lines`).
+    reader : {"auto", "graph", "lines"}
+        ``"graph"``: corners from the branch directions at each junction of the crack graph.
+        ``"lines"``: for mosaics of straight cracks that run through their crossings (joint sets,
+        line mosaics): the graph's straight cracks are fitted over their whole length, joined
+        across the junction clusters that cut them, and noded exactly, so crossings a few pixels
+        apart and the cells the cracks cover are recovered (:mod:`mosaic2d._lines`). ``"auto"``
+        (default): ``"lines"`` when at least :data:`AUTO_X_SHARE` of the graph's interior
+        junctions are crossings, else ``"graph"``; the choice is in ``info["reader"]``.
 
     Returns
     -------
@@ -290,7 +297,9 @@ def analyze_mask(mask, *, straight_tol: float = DEFAULT_STRAIGHT_TOL, mode: str 
     g = crack_graph(skel, wid, dt=dt, tol=tol, straight_tol=straight_tol)
     timings["graph"] = time.perf_counter() - t
     if reader == "lines":
-        return _read_lines(m, g, wid, mode, straight_tol, fit_len, convex, timings)
+        from ._lines import read_lines
+
+        return read_lines(m, g, wid, mode, straight_tol, fit_len, convex, timings)
     t = time.perf_counter()
     labels, n_cells, c_area, c_cent = cell_labels_stats(g.skel)
     cells = cell_table(labels, n_cells, g.skel, area=c_area, centroid=c_cent)
@@ -336,6 +345,13 @@ def analyze_mask(mask, *, straight_tol: float = DEFAULT_STRAIGHT_TOL, mode: str 
     g.stats["small_cell_px"] = round(float((SMALL_CELL * wid) ** 2), 1)
     timings["corners"] = time.perf_counter() - t
     inner_nodes = mos.interior_nodes
+    x_share = float(np.mean(mos.nodes["n_branches"][inner_nodes] >= 4)) if inner_nodes.any() else 0.0
+    if reader == "auto" and outside is None and inner_nodes.sum() >= 10 and x_share >= AUTO_X_SHARE:
+        from ._lines import read_lines
+
+        res = read_lines(m, g, wid, mode, straight_tol, fit_len, convex, timings)
+        res.info["reader"] = {"asked": "auto", "chosen": "lines", "x_share": round(x_share, 3)}
+        return res
     if not inner_nodes.any() and not mos.interior_cells.any():
         raise MosaicInputError("no crack network: the cracks never meet inside the image (a single crack "
                                "or unconnected ones), so there is no node or cell to measure")
@@ -347,32 +363,11 @@ def analyze_mask(mask, *, straight_tol: float = DEFAULT_STRAIGHT_TOL, mode: str 
     if g.stats["free_tips"]:
         warnings.append(f"{g.stats['free_tips']} free crack tip(s) (dangling ends) found; they are not "
                         "mosaic nodes")
-    info = {"graph": g.stats}
+    info = {"graph": g.stats, "reader": {"asked": reader, "chosen": "graph", "x_share": round(x_share, 3)}}
     return ImageAnalysis(mosaic=mos, mask=m, graph=g, labels=labels, scale=1.0, info=info,
                          params={"straight_tol": float(straight_tol), "mode": mode, "fit_len": float(fit_len),
                                  "convex": bool(convex), "reader": "graph"},
                          timings={k: round(v, 4) for k, v in timings.items()}, warnings=warnings)
-
-
-def _read_lines(m, g, wid, mode, straight_tol, fit_len, convex, timings):
-    """The ``reader="lines"`` analysis of a crack graph (:mod:`mosaic2d._lines`)."""
-    from ._lines import lines_mosaic
-
-    t = time.perf_counter()
-    mos, labels, traces, stats = lines_mosaic(g, m, wid, mode=mode, straight_tol=straight_tol)
-    timings["lines"] = time.perf_counter() - t
-    g.stats["lines"] = stats
-    warnings = []
-    if g.stats["free_tips"]:
-        warnings.append(f"{g.stats['free_tips']} free crack tip(s) (dangling ends) found; they are not "
-                        "mosaic nodes")
-    if not mos.interior_nodes.any() and not mos.interior_cells.any():
-        raise MosaicInputError("no crack network: the cracks never meet inside the image (a single crack "
-                               "or unconnected ones), so there is no node or cell to measure")
-    return ImageAnalysis(mosaic=mos, mask=m, graph=g, labels=labels, scale=1.0, info={"graph": g.stats},
-                         params={"straight_tol": float(straight_tol), "mode": mode, "fit_len": float(fit_len),
-                                 "convex": bool(convex), "reader": "lines"},
-                         timings={k: round(v, 4) for k, v in timings.items()}, warnings=warnings, traces=traces)
 
 
 def _drop_dangling(bnode, bangle, bcell, n_nodes):

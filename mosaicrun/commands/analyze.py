@@ -61,10 +61,11 @@ def add_arguments(parser) -> None:
     img.add_argument("--no-convex", dest="convex", action="store_false",
                      help="no convexity prior for edges too short to measure between two junctions "
                           "(by default they keep the cells around them convex: docs/images.md)")
-    img.add_argument("--reader", choices=("graph", "lines"), default="graph",
-                     help="how corners are read: at the crack graph's junctions (graph, default), or "
-                          "from straight cracks fitted whole and noded exactly (lines: joint sets and "
-                          "other mosaics of straight cracks running through their crossings)")
+    img.add_argument("--reader", choices=("auto", "graph", "lines"), default="auto",
+                     help="how corners are read: at the crack graph's junctions (graph), from straight "
+                          "cracks fitted whole and noded exactly (lines: joint sets and other mosaics of "
+                          "straight cracks running through their crossings), or lines when a fifth or "
+                          "more of the junctions are crossings (auto, default)")
     img.add_argument("--max-megapixels", type=positive_float, default=100.0, metavar="MP",
                      help="refuse larger images, checked before decoding (default 100)")
     cap = parser.add_argument_group("planetary surfaces")
@@ -121,7 +122,7 @@ def _analyze(path, args):
                          straight_tol=args.straight_tol, mode=args.mode, preset=args.preset,
                          max_pixels=int(args.max_megapixels * 1e6), crack_width_px=args.crack_width,
                          convex=getattr(args, "convex", True) is not False,
-                         reader=getattr(args, "reader", "graph") or "graph")
+                         reader=getattr(args, "reader", "auto") or "auto")
 
 
 def _report(res, path, args):

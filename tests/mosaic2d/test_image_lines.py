@@ -44,7 +44,7 @@ def test_covered_triangle_recovered():
     small = min(p.area for p in syn.polygons)
     assert small < (1.5 / 300) ** 2 * 3 * np.sqrt(3)       # the raster cannot show it
     img = render(syn, px_per_unit=300, line_width=3)
-    g = analyze_image(img).report(bootstrap=0)
+    g = analyze_image(img, reader="graph").report(bootstrap=0)
     r = analyze_image(img, reader="lines").report(bootstrap=0)
     assert g.n_cells < truth.n_cells
     assert (r.n_nodes, r.n_cells) == (truth.n_nodes, truth.n_cells)
@@ -57,7 +57,7 @@ def test_poisson_lines_within_targets():
     syn = poisson_lines(28, rng=41)
     e, r = _errors(syn, 1400, reader="lines")
     assert abs(e[0]) <= 0.1 and abs(e[1]) <= 0.1 and abs(e[2]) <= 0.05 and abs(e[3]) <= 0.05, e
-    g, _ = _errors(syn, 1400)
+    g, _ = _errors(syn, 1400, reader="graph")
     assert abs(e[0]) < abs(g[0]) and abs(e[3]) < abs(g[3])
     assert r.extra["image"]["graph"]["lines"]["cracks"] >= 25      # of the 28 lines, some clip a corner
 
@@ -78,3 +78,15 @@ def test_bad_reader():
         analyze_image(img, reader="curves")
     with pytest.raises(MosaicValueError, match="outside"):
         analyze_mask(img < 128, reader="lines", outside=np.zeros(img.shape, bool))
+
+
+def test_auto_reader_choice():
+    """auto reads straight cracks where crossings abound, the graph elsewhere, and says which."""
+    from mosaic2d.synthetic import voronoi
+
+    lines = analyze_image(render(poisson_lines(28, rng=41), px_per_unit=700, line_width=3, rng=0))
+    vor = analyze_image(render(voronoi(60, rng=2), px_per_unit=300, line_width=3, rng=0))
+    assert lines.info["reader"]["chosen"] == "lines" and lines.params["reader"] == "lines"
+    assert lines.info["reader"]["x_share"] >= 0.2 > vor.info["reader"]["x_share"]
+    assert vor.info["reader"] == {"asked": "auto", "chosen": "graph", "x_share": vor.info["reader"]["x_share"]}
+    assert vor.traces is None and lines.traces is not None
