@@ -297,7 +297,7 @@ def analyze_mask(mask, *, straight_tol: float = DEFAULT_STRAIGHT_TOL, mode: str 
     g = crack_graph(skel, wid, dt=dt, tol=tol, straight_tol=straight_tol)
     timings["graph"] = time.perf_counter() - t
     if reader == "lines":
-        from ._lines import read_lines
+        from ._lines_mosaic import read_lines
 
         return read_lines(m, g, wid, mode, straight_tol, fit_len, convex, timings)
     t = time.perf_counter()
@@ -347,7 +347,7 @@ def analyze_mask(mask, *, straight_tol: float = DEFAULT_STRAIGHT_TOL, mode: str 
     inner_nodes = mos.interior_nodes
     x_share = float(np.mean(mos.nodes["n_branches"][inner_nodes] >= 4)) if inner_nodes.any() else 0.0
     if reader == "auto" and outside is None and inner_nodes.sum() >= 10 and x_share >= AUTO_X_SHARE:
-        from ._lines import read_lines
+        from ._lines_mosaic import read_lines
 
         res = read_lines(m, g, wid, mode, straight_tol, fit_len, convex, timings)
         res.info["reader"] = {"asked": "auto", "chosen": "lines", "x_share": round(x_share, 3)}
