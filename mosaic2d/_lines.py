@@ -1,8 +1,9 @@
 """The straight-crack reader: a crack graph read as straight cracks, then noded exactly.
 
 Private to :mod:`mosaic2d.image` (``reader="lines"``; noded in :mod:`mosaic2d._lines_mosaic`).
-Where cracks are straight and run through their junctions (joint sets, Poisson-like line mosaics), a junction cluster of the
-skeleton is where the raster fails: crossings a few pixels apart merge into one blob, the
+Where cracks are straight and run through their junctions (joint sets, Poisson-like line
+mosaics), a junction cluster of the skeleton is where the raster fails: crossings a few pixels
+apart merge into one blob, the
 cells between them are covered, and each branch's short fit is bent by its neighbours. The
 cracks themselves are long and straight, so they can be measured far better than any one
 junction. The reader
