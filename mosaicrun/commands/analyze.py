@@ -157,6 +157,10 @@ def _run_image(path, args) -> int:
     emit_report(report, args.json)
     for w in report.warnings:
         _note(f"note: {w}")
+    choice = res.info.get("reader", {})
+    if choice.get("asked") == "auto" and choice.get("chosen") == "lines":
+        _note(f"note: read as straight cracks ({100 * choice['x_share']:.0f}% of the junctions are crossings); "
+              "--reader graph reads it junction by junction")
     return 0
 
 
@@ -235,14 +239,15 @@ def _run_folder(folder, args) -> int:
             write_report(rep, outs["json"] / f"{f.stem}.json")
         print(summary_line(rep))
         rows.append({"file": f.name, "n_mean": rep.n_mean, "v_mean": rep.v_mean, "v_formula": rep.v_formula,
-                     "p": rep.p, "n_nodes": rep.n_nodes, "n_cells": rep.n_cells, "intervals": rep.intervals})
+                     "p": rep.p, "n_nodes": rep.n_nodes, "n_cells": rep.n_cells, "intervals": rep.intervals,
+                     "reader": rep.params.get("reader", "")})
     summary = {"folder": str(folder), "analyzed": len(rows), "failed": failed, "reports": rows,
                "tasks": {"reused": res.n_reused, "computed": res.n_computed, "failed": res.n_failed}}
     if "json" in outs:
         atomic_write_text(outs["json"] / "summary.json", json.dumps(summary, indent=2) + "\n")
-        head = "file,n_mean,v_mean,v_formula,p,n_nodes,n_cells\n"
+        head = "file,n_mean,v_mean,v_formula,p,n_nodes,n_cells,reader\n"
         body = "".join(f"{r['file']},{r['n_mean']:.6g},{r['v_mean']:.6g},{r['v_formula']:.6g},{r['p']:.6g},"
-                       f"{r['n_nodes']},{r['n_cells']}\n" for r in rows)
+                       f"{r['n_nodes']},{r['n_cells']},{r['reader']}\n" for r in rows)
         atomic_write_text(outs["json"] / "summary.csv", head + body)
     print(f"{len(rows)} of {len(files)} image(s) analyzed" + (f"; {len(failed)} skipped" if failed else ""))
     if not rows:

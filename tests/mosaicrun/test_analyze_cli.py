@@ -64,6 +64,8 @@ def test_folder(photo, tmp_path, capsys):
     summary = json.loads((out / "summary.json").read_text())
     assert summary["analyzed"] == 2 and summary["failed"][0]["file"] == "broken.png"
     assert (out / "a.json").exists() and (out / "b.json").exists() and (out / "summary.csv").exists()
+    assert (out / "summary.csv").read_text().splitlines()[0].endswith(",reader")
+    assert all(line.endswith(",graph") for line in (out / "summary.csv").read_text().splitlines()[1:])
     assert (tmp_path / "ov" / "a_overlay.png").exists()
 
 
@@ -194,5 +196,9 @@ def test_reader_lines(tmp_path, capsys):
     rep = json.loads(capsys.readouterr().out)
     assert rep["params"]["reader"] == "lines" and rep["image"]["graph"]["lines"]["cracks"] == 7
     assert (rep["n_mean"], rep["v_mean"], rep["p"]) == (4.0, 4.0, 1.0) and ov.exists()
+    assert main(["analyze", str(path), "--json", "-", "--bootstrap", "0"]) == 0     # auto: crossings only
+    assert json.loads(capsys.readouterr().out)["params"]["reader"] == "lines"
+    assert main(["analyze", str(path), "--bootstrap", "0"]) == 0
+    assert "read as straight cracks (100% of the junctions are crossings)" in capsys.readouterr().err
     assert main(["analyze", str(path), "--reader", "curves"]) == 2
     assert "invalid choice: 'curves'" in capsys.readouterr().err
