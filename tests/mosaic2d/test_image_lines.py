@@ -90,3 +90,11 @@ def test_auto_reader_choice():
     assert lines.info["reader"]["x_share"] >= 0.2 > vor.info["reader"]["x_share"]
     assert vor.info["reader"] == {"asked": "auto", "chosen": "graph", "x_share": vor.info["reader"]["x_share"]}
     assert vor.traces is None and lines.traces is not None
+
+
+def test_auto_keeps_the_graph_reader_on_real_photos(shared_data):
+    """The mud cracks (Y's) and the craquelure (T's) have almost no crossings: auto reads them junction
+    by junction, as before the straight-crack reader existed."""
+    for name in ("mudcrack_yellow_river.png", "craquelure_image_3.jpg"):
+        res = analyze_image(shared_data / "photos" / name)
+        assert res.info["reader"]["chosen"] == "graph" and res.info["reader"]["x_share"] < 0.1, name
