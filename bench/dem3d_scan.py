@@ -31,6 +31,8 @@ EXPECTED = {**EXPECTED, "f5c": "primitive"}
 
 #: A broken bond counts as an open crack from this gap (mean particle diameter 1).
 OPEN = 0.02
+#: Neighbours of a broken bond whose spread measures the planarity of the damage (damage_structure).
+NEIGHBOURS = 12
 #: Where measure() saves the state it measured (--save; the last checkpoint wins).
 SAVE = None
 NOTES = ("Reading: under tension in two directions neither the drag (η 0.3–30) nor its saturation (v_c 0.01, "
@@ -97,6 +99,53 @@ def _survey(x, box, labels, min_fragment):
     return pattern, ev, survey
 
 
+def damage_structure(sim, *, radius=2.5, centres=1500, rng=0) -> dict | None:
+    """Where the broken bonds lie: clustering and planarity of their midpoints against a random draw.
+
+    ``cluster``: pairs of broken-bond midpoints closer than ``radius`` over the number expected if the
+    broken bonds were a random subset of all bonds (1: no clustering). ``planarity``: for up to
+    ``centres`` broken bonds, the smallest eigenvalue of the separation covariance of their
+    ``NEIGHBOURS`` nearest broken neighbours over its trace (0: on a plane, 1/3: a ball), median, the
+    same for a random subset of the bonds of the same size (``planarity_random``), and the mean squared
+    components of the local planes' normals (``normals``; 1/3 each if they point every way).
+    """
+    import numpy as np
+    from scipy.spatial import cKDTree
+
+    from dem._vec import minimum_image
+
+    b = sim.bonds
+    broken = np.setdiff1d(np.arange(b.n_bonds), b.id)
+    if broken.size < 50 or b.id.size < 50:
+        return None
+    d = minimum_image(sim.x[b.all_j] - sim.x[b.all_i], sim.box)
+    mid = np.mod(sim.x[b.all_i] + 0.5 * d, sim.box)
+    box = np.asarray(sim.box, float)
+    gen = np.random.default_rng(rng)
+
+    def pairs(points):
+        return cKDTree(points, boxsize=box).count_neighbors(cKDTree(points, boxsize=box), radius) - len(points)
+
+    na, nb = b.n_bonds, broken.size
+    expected = pairs(mid) * nb * (nb - 1) / (na * (na - 1))
+    cluster = pairs(mid[broken]) / expected
+
+    def planarity(sel):
+        # the k nearest neighbours (not a radius) so that a sparse random draw has as many as the broken set
+        pts = mid[sel]
+        tree = cKDTree(pts, boxsize=box)
+        pick = gen.choice(len(pts), size=min(centres, len(pts)), replace=False)
+        _, nbrs = tree.query(pts[pick], k=NEIGHBOURS + 1)
+        sep = minimum_image(pts[nbrs[:, 1:]] - pts[pick][:, None, :], box)
+        w, v = np.linalg.eigh(np.einsum("cki,ckj->cij", sep, sep))
+        return float(np.median(w[:, 0] / w.sum(axis=1))), np.mean(v[:, :, 0] ** 2, axis=0).round(3).tolist()
+
+    p_b, normals = planarity(broken)
+    p_r, _ = planarity(gen.choice(na, size=nb, replace=False))
+    return {"cluster": round(float(cluster), 3), "planarity": round(p_b, 3), "planarity_random": round(p_r, 3),
+            "normals": normals}
+
+
 def measure(sim, min_fragment=8) -> dict:
     import numpy as np
 
@@ -128,7 +177,11 @@ def measure(sim, min_fragment=8) -> dict:
     if SAVE:
         np.savez_compressed(SAVE, x=sim.x, box=sim.box, all_i=b.all_i, all_j=b.all_j, all_L0=b.all_L0,
                             intact=b.intact, radius=sim.radius)
-    return {**slab, "open_fragments": int(np.sum(s_open >= min_fragment)), "open_pattern": pat_open,
+    hist = np.array([np.diag(st) for st in sim.history.stress]) if sim.history.stress else None
+    stress = np.diag(sim.stress())
+    return {**slab, "damage": damage_structure(sim), "stress": stress.round(4).tolist(),
+            "stress_peak": None if hist is None else hist[np.argmax(np.abs(hist).sum(axis=1))].round(4).tolist(),
+            "open_fragments": int(np.sum(s_open >= min_fragment)), "open_pattern": pat_open,
             "open_y_share": ev_open.get("y_share"),
             "opening_p50_p99": np.percentile(opening[broken], [50, 99]).round(4).tolist() if broken.size else None,
             "strain": sim.strain.round(5).tolist(), "broken": sim.broken_fraction,

@@ -101,11 +101,18 @@ def bond_pass(k, sl, d, L, vrel, S, f_out, ti_out, tj_out, tres_out):
     vrel[1] -= S * n[0]
     f_j = np.multiply(fn, n, out=f_out)
     np.subtract(fsh, f_j, out=f_j)
+    soft = c.get("soft")  # a softening bond's remaining stiffness 1 − D (DEMConfig.softening)
+    if soft is not None:
+        f_j *= soft
+        t_i *= soft
+        t_j *= soft
     sel, ft = _glued_contacts(c, cm, L, n, vrel, f_j)
     lever = None  # forces acting at the glue/contact points r n: friction and dashpot
     virial = -(d @ f_j.T)  # the stress leaves the dashpots out, as dem.bonds.bond_forces does
     if k.zeta > 0:
         lever = c["ngam"] * vrel  # the dashpot, −γ v_rel
+        if soft is not None:
+            lever *= soft
         f_j += lever
     if sel.size:
         if lever is None:

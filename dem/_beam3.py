@@ -90,12 +90,18 @@ def bond_pass3(k, sl, D, S, F, f_out, t_out, tres_out):
     fn = b.kn[sl] * (L - b.L0[sl])
     f_j = np.multiply(fn, n, out=f_out)
     np.subtract(fsh, f_j, out=f_j)
+    soft = c.get("soft")  # a softening bond's remaining stiffness 1 − D (DEMConfig.softening)
+    if soft is not None:
+        f_j *= soft
+        T *= soft
     sel, ft = _glued_contacts(c, cm, L, n, vrel, f_j)
     lever = None  # forces acting at the glue/contact points r n: friction and dashpot
     virial = -(d @ f_j.T)  # the stress leaves the dashpots out, as dem.bonds.bond_forces does
     if k.zeta > 0:
         lever = vrel
         lever *= c["ngam"]  # the dashpot, −γ v_rel
+        if soft is not None:
+            lever *= soft
         f_j += lever
     if sel.size:
         if lever is None:

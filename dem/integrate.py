@@ -15,7 +15,7 @@ import numpy as np
 
 from globalchart.errors import MosaicValueError
 
-__all__ = ["mass_inertia", "stable_dt", "kick"]
+__all__ = ["mass_inertia", "stable_dt", "kick", "drag_decay"]
 
 
 def mass_inertia(radius, dim: int, density: float = 1.0):
@@ -78,12 +78,25 @@ def kick(v, w, force, torque, mass, inertia, half_dt, decay=None, cap=None):
     else:
         wt = w.T
         wt += (half_dt / inertia) * torque.T
-    if decay is not None and cap is None:
+    if decay is not None:
+        drag_decay(vt, decay, cap)
+
+
+def drag_decay(vt, decay, cap=None) -> None:
+    """The drag's exact decay of the (d, N) velocity rows ``vt`` over half a kick, in place.
+
+    ``decay`` per particle exp(−η half_dt / m); ``cap`` (optional) the largest speed change the drag
+    may make (a drag force saturating at η v_c).
+
+    >>> vt = np.array([[0.1, 2.0]]); drag_decay(vt, np.full(2, 0.5), np.full(2, 0.25)); vt.tolist()
+    [[0.05, 1.75]]
+    """
+    if cap is None:
         vt *= decay
-    elif decay is not None:
-        speed = np.sqrt(np.sum(vt * vt, axis=0))
-        loss = np.minimum(speed * (1.0 - decay), cap)  # the linear drag's speed change, saturated at the cap
-        vt *= np.where(speed > 0, 1.0 - loss / np.where(speed > 0, speed, 1.0), 1.0)
+        return
+    speed = np.sqrt(np.sum(vt * vt, axis=0))
+    loss = np.minimum(speed * (1.0 - decay), cap)  # the linear drag's speed change, saturated at the cap
+    vt *= np.where(speed > 0, 1.0 - loss / np.where(speed > 0, speed, 1.0), 1.0)
 
 
 def check_finite(v, dt, rmin) -> None:

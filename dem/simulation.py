@@ -20,11 +20,15 @@ from ._vec import minimum_image, norm
 from .bonds import BondModel, Bonds, bond_energy
 from ._failure import make_rule
 from .contacts import ContactModel, contact_energy
+from ._localize import fragment_drag, soften
 from .integrate import check_finite, kick, mass_inertia, stable_dt
 from .neighbors import NeighborList
 from .sample import Sample
 
-__all__ = ["DEMConfig", "Simulation"]
+__all__ = ["DEMConfig", "Simulation", "DRAG_FRAMES"]
+
+#: What the drag pulls each particle's velocity towards (``DEMConfig.drag_frame``, ``--drag-frame``).
+DRAG_FRAMES = ("affine", "fragment")
 
 
 @dataclass(frozen=True)
@@ -68,6 +72,17 @@ class DEMConfig:
     in parallel with the glue, from the overlap it was glued at); False: it touches only once its
     bond has broken, as bonded pairs skip the pair style in LAMMPS' BPM, so the bond alone carries
     compression and its failure softens the material there;
+    ``drag_frame`` what the drag pulls towards: ``"affine"`` (default) the affine flow, F = −η v
+    (v peculiar); ``"fragment"`` the mass-weighted mean velocity of the particle's fragment (its
+    component of intact bonds, found again every ``dem._localize.FRAGMENT_EVERY`` steps while bonds break),
+    F = −η (v − v̄_fragment): a fragment's internal motion is damped as before, while its motion as a
+    whole is free, so blocks may slide past each other (one piece: the same as ``"affine"`` up to the
+    sample's mean velocity, which stays 0);
+    ``softening`` s ≥ 0 (default 0: brittle) makes a bond soften before it breaks: with κ the largest
+    ratio of its failure stress (as if undamaged, i.e. its deformation) to its limit so far, its
+    stiffness (beam forces, moments and dashpot; not the glued pair's contact) is scaled by
+    1 − D = (1 + s − κ) / (s κ) for 1 ≤ κ ≤ 1 + s, so the stress it carries falls linearly from the
+    limit at κ = 1 to 0 at κ = 1 + s, where it breaks (the damage acts from the next step on);
     ``bond_damping`` the fraction of critical damping of each bond's dashpot
     (0 for energy-conserving runs); ``record_every`` the spacing of the history in steps.
     """
@@ -92,6 +107,8 @@ class DEMConfig:
     dt: float = 1.0e-3
     drag: float = 30.0
     drag_speed: float | None = None
+    drag_frame: str = "affine"
+    softening: float = 0.0
     skin: float = 0.3
     record_every: int = 100
 
@@ -110,6 +127,10 @@ class DEMConfig:
             raise MosaicValueError(f"drag must be a non-negative number; got {self.drag}")
         if self.drag_speed is not None and not (np.isfinite(self.drag_speed) and self.drag_speed > 0):
             raise MosaicValueError(f"drag_speed must be a positive number (or None); got {self.drag_speed}")
+        if self.drag_frame not in DRAG_FRAMES:
+            raise MosaicValueError(f"drag_frame must be one of {', '.join(DRAG_FRAMES)}; got {self.drag_frame!r}")
+        if not (np.isfinite(self.softening) and self.softening >= 0):
+            raise MosaicValueError(f"softening must be a non-negative number; got {self.softening}")
         if int(self.record_every) != self.record_every or self.record_every < 1:
             raise MosaicValueError(f"record_every must be a positive integer; got {self.record_every}")
         self.bond_model()
@@ -220,6 +241,8 @@ class Simulation:
         self.drag_cap = (config.drag * config.drag_speed * 0.5 * config.dt / self.mass
                          if config.drag > 0 and config.drag_speed is not None else None)
         self.break_time = np.full(self.bonds.n_bonds, np.nan)
+        self.kappa = np.zeros(self.bonds.n_bonds)  # softening: the largest stress / limit so far (original ids)
+        self._frag = None  # drag_frame "fragment": (labels, masses of the fragments, intact bonds, step)
         self._force = None
         b = self.bonds
         bi, bj = np.minimum(b.all_i, b.all_j), np.maximum(b.all_i, b.all_j)
@@ -230,6 +253,8 @@ class Simulation:
         self._kernel = ForceKernel(self.bonds, self.radius, self.mass, self.contact, config.bond_damping,
                                    self.neighbors, self._glued_keys, self._glued_overlap)
         self._kernel.failure = make_rule(config)
+        if config.softening > 0:
+            self._kernel.c["soft"] = np.ones(self.bonds.n_intact)
         if not config.glued_contact:  # the glued pairs' contacts start when their bonds break
             c = self._kernel.c
             c["rs0_pair"], c["rs0"] = c["rs0"], np.full_like(c["rs0"], -np.inf)
@@ -284,6 +309,8 @@ class Simulation:
             short = norm(minimum_image(self.x[b.j[k]] - self.x[b.i[k]], self.box)) < b.L0[k]
             k = k[short]
             breaking[k] = tres[k] > self.config.compression_strength * self.tresca_limit[b.id[k]]
+        if self.config.softening > 0 and np.any(breaking):
+            breaking = soften(self, tres, breaking)
         if np.any(breaking):
             ids = self._kernel.break_bonds(breaking)
             self.break_time[ids] = self.t
@@ -316,7 +343,11 @@ class Simulation:
         if self._force is None:
             self._force = self.forces()
         f, tq = self._force
-        kick(self.v, self.w, f, tq, self.mass, self.inertia, 0.5 * dt, self.decay, self.drag_cap)
+        affine = self.config.drag_frame == "affine"
+        kick(self.v, self.w, f, tq, self.mass, self.inertia, 0.5 * dt, *((self.decay, self.drag_cap) if affine
+                                                                          else (None, None)))
+        if not affine and self.decay is not None:
+            fragment_drag(self)
         self.x += self.v * dt
         self._kernel.rotate(self.w, dt, lazy=True)  # applied in forces() below, slice by slice
         self.t += dt
@@ -327,7 +358,10 @@ class Simulation:
         self.x *= new_box / self.box
         self.box = new_box
         self._force = f, tq = self.forces()
-        kick(self.v, self.w, f, tq, self.mass, self.inertia, 0.5 * dt, self.decay, self.drag_cap)
+        kick(self.v, self.w, f, tq, self.mass, self.inertia, 0.5 * dt, *((self.decay, self.drag_cap) if affine
+                                                                          else (None, None)))
+        if not affine and self.decay is not None:
+            fragment_drag(self)
         self.step_count += 1
         if self.step_count % 64 == 0:
             check_finite(self.v, dt, self.radius.min())

@@ -52,11 +52,17 @@ def add_arguments(parser) -> None:
                                 ("--drag", None, "viscous drag η towards the affine flow"),
                                 ("--drag-speed", None, "peculiar speed above which the drag stops growing "
                                                        "(default: linear drag at every speed)"),
+                                ("--softening", None, "softening range s of a bond past its limit: its stiffness "
+                                                      "falls so that its stress drops linearly to 0 at (1+s) times "
+                                                      "the failure deformation (0: brittle, default)"),
                                 ("--bond-damping", None, "bond dashpot, fraction of critical")):
         g.add_argument(flag, type=float, default=default, help=text)
     g.add_argument("--no-glued-contact", dest="glued_contact", action="store_const", const=False, default=None,
                    help="a glued pair touches only once its bond breaks (as in LAMMPS' BPM); default: the pair's "
                         "Hertz contact acts in parallel with the glue")
+    g.add_argument("--drag-frame", choices=("affine", "fragment"), default=None,
+                   help="what the drag pulls towards: affine (default: the affine flow) or fragment (each "
+                        "fragment's mean velocity: fragments move freely as wholes, their inner motion is damped)")
     g.add_argument("--failure", choices=("tresca", "ratio"), default=None,
                    help="bond breaking rule: tresca (default: largest shear stress over the section) or ratio "
                         "(sum of tensile, shear, bending, twist stress ratios; tension only in the normal term)")
@@ -81,7 +87,7 @@ def add_arguments(parser) -> None:
 
 _CONFIG_FLAGS = ("young", "poisson", "tresca", "compression_strength", "failure", "tensile_strength",
                  "shear_strength", "bending_strength", "compression_relief", "glued_contact", "tresca_disorder", "radius_ratio", "kn", "friction", "density", "dt", "drag",
-                 "drag_speed", "bond_damping")
+                 "drag_speed", "drag_frame", "softening", "bond_damping")
 
 
 def config_from_args(args):
