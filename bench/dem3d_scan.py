@@ -268,6 +268,10 @@ def run(args) -> None:
             fh.write(json.dumps(rec) + "\n")
 
 
+def _num(v):
+    return "-" if v is None else f"{v:.3f}"
+
+
 def _decide(shares):
     """The pattern of recorded per-orientation Y shares at the current threshold (as dem.pattern.decide_pattern)."""
     from dem.pattern import Y_SHARE
@@ -333,6 +337,26 @@ def report() -> str:
     body += table(["state", "particles", "seed", "η", "v_c", "compr.", "other", "steps", "strain %", "fragments", "largest",
                    "broken %", "broken dir x / y / z", "Y share x / y / z (n)", "pattern",
                    "crack maps: Y share x / y / z (n)", "crack-map pattern", "paper"], rows)
+    dm = [r for r in recs if r.get("damage") and "error" not in r]
+    if dm:
+        body += ("\n\nWhere the broken bonds lie (runs measured since this was recorded; "
+                 "`damage_structure`): clustering = pairs of broken-bond midpoints closer than 2.5 over the number "
+                 "if the broken bonds were a random subset of the bonds (1: none); planarity = median, over up to "
+                 f"1500 broken bonds, of the smallest eigenvalue of the spread of their {NEIGHBOURS} nearest broken "
+                 "neighbours over its trace (0: on a plane; in brackets the same for a random subset of the bonds "
+                 "of the same size); plane normals = mean squared x / y / z components of those local planes' "
+                 "normals (1/3 each: no preferred orientation); virial stress (tension positive) now and at the "
+                 "recorded point of largest |stress|.\n\n")
+        body += table(["state", "particles", "other", "strain %", "broken %", "clustering", "planarity (random)",
+                       "plane normals x / y / z", "stress x / y / z", "peak stress x / y / z"],
+                      [[STATES[r["state"]][0], r["particles"],
+                        ", ".join(f"{k} {v}" for k, v in r.get("set", {}).items()) or "-",
+                        ", ".join(f"{100 * e:.2g}" for e in r["strain"]), f"{100 * r['broken']:.0f}",
+                        f"{r['damage']['cluster']:.2f}",
+                        f"{r['damage']['planarity']:.3f} ({_num(r['damage']['planarity_random'])})",
+                        " / ".join(f"{v:.2f}" for v in r["damage"]["normals"]),
+                        " / ".join(f"{v:.2f}" for v in r["stress"]),
+                        " / ".join(f"{v:.2f}" for v in r["stress_peak"])] for r in dm])
     if el:
         body += ("\n\nWhy the damage is diffuse: the same sample with unbreakable glue (default drag and rate), the "
                  "two parts of each bond's normal stress at the rim, axial |F_n|/A and bending M_b r_b/I "
