@@ -31,6 +31,8 @@ EXPECTED = {**EXPECTED, "f5c": "primitive"}
 
 #: A broken bond counts as an open crack from this gap (mean particle diameter 1).
 OPEN = 0.02
+#: A particle that has lost this share of its bonds counts as part of a crushed band (the damage-zone reading).
+CRUSHED = 0.5
 #: Neighbours of a broken bond whose spread measures the planarity of the damage (damage_structure).
 NEIGHBOURS = 12
 #: Where measure() saves the state it measured (--save; the last checkpoint wins).
@@ -168,8 +170,14 @@ def measure(sim, min_fragment=8) -> dict:
     s_open = fragment_sizes(lab_open)
     pat_open, ev_open, _ = _survey(sim.x, sim.box, lab_open, min_fragment)
     from dem.pattern import crack_survey, decide_pattern
+    # damage zones as cracks: a particle that has lost at least CRUSHED of its bonds belongs to a crushed
+    # band, and its remaining bonds are dropped (a band of diffuse damage reads as a crack)
+    lost = (np.bincount(b.all_i[broken], minlength=sim.n) + np.bincount(b.all_j[broken], minlength=sim.n))
+    total = np.bincount(b.all_i, minlength=sim.n) + np.bincount(b.all_j, minlength=sim.n)
+    sound = lost < CRUSHED * np.maximum(total, 1)
+    zone = b.intact & sound[b.all_i] & sound[b.all_j]
     slab = {}
-    for key, mask in (("slab", b.intact), ("slab_open", keep)):
+    for key, mask in (("slab", b.intact), ("slab_open", keep), ("slab_damage", zone)):
         sv = crack_survey(sim.x, sim.box, b.all_i[mask], b.all_j[mask], min_fragment=min_fragment)
         pat, ev_slab = decide_pattern(sv)
         slab[key] = {"pattern": pat, "y_share": ev_slab.get("y_share"),
@@ -179,7 +187,7 @@ def measure(sim, min_fragment=8) -> dict:
                             intact=b.intact, radius=sim.radius)
     hist = np.array([np.diag(st) for st in sim.history.stress]) if sim.history.stress else None
     stress = np.diag(sim.stress())
-    return {**slab, "damage": damage_structure(sim), "stress": stress.round(4).tolist(),
+    return {**slab, "crushed": float(np.mean(~sound)), "damage": damage_structure(sim), "stress": stress.round(4).tolist(),
             "stress_peak": None if hist is None else hist[np.argmax(np.abs(hist).sum(axis=1))].round(4).tolist(),
             "open_fragments": int(np.sum(s_open >= min_fragment)), "open_pattern": pat_open,
             "open_y_share": ev_open.get("y_share"),
@@ -346,17 +354,20 @@ def report() -> str:
                  "neighbours over its trace (0: on a plane; in brackets the same for a random subset of the bonds "
                  "of the same size); plane normals = mean squared x / y / z components of those local planes' "
                  "normals (1/3 each: no preferred orientation); virial stress (tension positive) now and at the "
-                 "recorded point of largest |stress|.\n\n")
-        body += table(["state", "particles", "other", "strain %", "broken %", "clustering", "planarity (random)",
-                       "plane normals x / y / z", "stress x / y / z", "peak stress x / y / z"],
-                      [[STATES[r["state"]][0], r["particles"],
+                 "recorded point of largest |stress|; crushed = particles that have lost at least half their bonds, whose remaining bonds the damage-zone reading drops (a band of diffuse damage then reads as a crack; `-`: runs measured before this reading existed).\n\n")
+        body += table(["state", "particles", "η", "compr.", "other", "strain %", "broken %", "clustering",
+                       "planarity (random)", "plane normals x / y / z", "stress x / y / z", "peak stress x / y / z",
+                       "crushed %", "damage zones as cracks: Y share x / y / z (n)", "its pattern"],
+                      [[STATES[r["state"]][0], r["particles"], f"{r['drag']:g}", f"{r['compression_strength']:g}",
                         ", ".join(f"{k} {v}" for k, v in r.get("set", {}).items()) or "-",
                         ", ".join(f"{100 * e:.2g}" for e in r["strain"]), f"{100 * r['broken']:.0f}",
                         f"{r['damage']['cluster']:.2f}",
                         f"{r['damage']['planarity']:.3f} ({_num(r['damage']['planarity_random'])})",
                         " / ".join(f"{v:.2f}" for v in r["damage"]["normals"]),
                         " / ".join(f"{v:.2f}" for v in r["stress"]),
-                        " / ".join(f"{v:.2f}" for v in r["stress_peak"])] for r in dm])
+                        " / ".join(f"{v:.2f}" for v in r["stress_peak"]),
+                        "-" if r.get("crushed") is None else f"{100 * r['crushed']:.0f}",
+                        *_crack_cells(r.get("slab_damage"))] for r in dm])
     if el:
         body += ("\n\nWhy the damage is diffuse: the same sample with unbreakable glue (default drag and rate), the "
                  "two parts of each bond's normal stress at the rim, axial |F_n|/A and bending M_b r_b/I "
