@@ -77,7 +77,19 @@ NOTES = ("Reading: under tension in two directions neither the drag (η 0.3–30
          "Without the glued pairs' parallel contacts (glued_contact 0: the bond alone carries compression, as in "
          "LAMMPS' BPM) the avalanche is sharper (0.8 % at −0.375 %, 69 % at −0.5 %, debris at −1 %); with "
          "tension-only failure as well nothing breaks to −1 %, then 37 % at −1.5 % and debris at −2 %. "
-         "No variant gave a primitive mosaic under compression.")
+         "No variant gave a primitive mosaic under compression.\n\n"
+         "Issue 7's compression scan (4,000 particles unless said; the damage-structure table above): softening "
+         "bonds (softening 1) delay the avalanche (12 % broken at −0.375 %, 40 % at −0.5 % with a few T/X cracks on "
+         "the x sections) and then crush the same (75 % at −0.75 %, debris at −1 %); the fragment-frame drag "
+         "(drag_frame fragment) changes nothing (the avalanche happens while the sample is one piece). At the SI's "
+         "kn = 1e5 a glued pair's Hertz contact is 14× stiffer than its glue, so a bond broken in compression "
+         "does not soften the material and the damage stays diffuse (clustering 1.2–1.6, planarity close to a "
+         "random draw). With kn = 3000 and glued_contact 0 (a broken pair 0.43× as stiff as its glue) the damage "
+         "localizes on planes normal to x, the strongest compression (planarity 0.063 against 0.17, normals "
+         "0.73 / 0.12 / 0.15 at 1.4 % broken), but spreads to 62–71 % and Voronoi-like pieces by −2 % (η 30 or "
+         "0.3, softening 0 or 2); with compression strength 10 as well it stays in two parallel bands normal to x "
+         "(22 % broken at −2 %, one piece, no cracks on the sections; 20,000 particles: 20.5 %, five fragments, "
+         "no crack mosaic): localized, but neither crossing nor through-going, so not primitive.")
 RECORD = Path(__file__).resolve().parent / "dem3d_scan.jsonl"
 
 

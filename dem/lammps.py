@@ -76,6 +76,9 @@ def write_lammps(sample: Sample, folder, *, config=None, strain=None, steps: int
     from .simulation import DEMConfig, check_strain
 
     config = config or DEMConfig()
+    if config.softening > 0 or config.drag_frame != "affine":
+        raise MosaicValueError("LAMMPS' bpm/rotational has no softening bonds and fix viscous drags towards the "
+                               "affine flow only; write the LAMMPS files without --softening / --drag-frame")
     dim = sample.dim
     e = check_strain(np.zeros(dim) if strain is None else strain, dim)
     if int(steps) != steps or steps < 1:

@@ -96,3 +96,11 @@ def test_fragment_drag_damps_relative_motion_as_the_affine_drag():
     np.testing.assert_allclose(a.v, b.v, rtol=0, atol=1e-15)
     np.testing.assert_allclose(a.x, b.x, rtol=0, atol=1e-15)
     assert np.abs(a.v).max() < 0.5 * np.abs(u).max()  # and it is damped
+
+
+def test_lammps_export_refuses_what_bpm_lacks(tmp_path):
+    from dem.lammps import write_lammps
+
+    for kw in ({"softening": 1.0}, {"drag_frame": "fragment"}):
+        with pytest.raises(MosaicValueError, match="bpm/rotational"):
+            write_lammps(_pair(3), tmp_path, config=DEMConfig(**kw))
