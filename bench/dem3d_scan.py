@@ -394,6 +394,38 @@ def report() -> str:
     return body + "\n\n" + NOTES + "\n"
 
 
+def draw(states, out) -> None:
+    """Broken bonds (red) among the intact ones (grey) in the mid slab (±1 diameter) normal to x, y and z
+    of each saved state (``--save``), one row per state: where the damage lies."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    import numpy as np
+
+    from globalchart._io import atomic_path
+
+    fig, axes = plt.subplots(len(states), 3, figsize=(12, 4 * len(states)), squeeze=False)
+    for row, (path, title) in zip(axes, states):
+        z = np.load(path)
+        x, box, i, j, intact = z["x"], z["box"], z["all_i"], z["all_j"], z["intact"]
+        d = x[j] - x[i]
+        d -= box * np.round(d / box)
+        mid = np.mod(x[i] + 0.5 * d, box)
+        for a, ax in enumerate(row):
+            u, v = [k for k in range(3) if k != a]
+            sl = np.abs(mid[:, a] - box[a] / 2) < 1.0
+            ax.scatter(mid[sl & intact, u], mid[sl & intact, v], s=1.5, c="0.85", linewidths=0)
+            ax.scatter(mid[sl & ~intact, u], mid[sl & ~intact, v], s=3, c="r", linewidths=0)
+            ax.set_title(f"{title}: normal to {'xyz'[a]} ({100 * np.mean(~intact[sl]):.0f} % broken)", fontsize=8)
+            ax.set_xlabel("xyz"[u])
+            ax.set_ylabel("xyz"[v])
+            ax.set_aspect("equal")
+    fig.tight_layout()
+    with atomic_path(out) as tmp:
+        fig.savefig(tmp, dpi=80)
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--state", default="c3", choices=["h3", "c3", "p3", "f5c"])
@@ -409,7 +441,13 @@ def main(argv=None) -> int:
     ap.add_argument("--elastic", action="store_true", help="unbreakable glue: the axial and bending stresses")
     ap.add_argument("--report", action="store_true")
     ap.add_argument("--save", default=None, help="save the final state (positions, bonds) as .npz")
+    ap.add_argument("--draw", nargs=2, action="append", metavar=("NPZ", "TITLE"), default=None,
+                    help="draw the broken bonds of saved states (repeat for rows) into --picture")
+    ap.add_argument("--picture", default=str(Path(__file__).resolve().parent / "dem3d_bands.png"))
     args = ap.parse_args(argv)
+    if args.draw:
+        draw(args.draw, args.picture)
+        return 0
     global SAVE
     SAVE = args.save
     if not args.report:
