@@ -88,7 +88,9 @@ NOTES = ("Reading: under tension in two directions neither the drag (η 0.3–30
          "0.73 / 0.12 / 0.15 at 1.4 % broken), but spreads to 62–71 % and Voronoi-like pieces by −2 % (η 30 or "
          "0.3, softening 0 or 2); with compression strength 10 as well it stays in two parallel bands normal to x "
          "(22 % broken at −2 %, one piece, no cracks on the sections; 20,000 particles: 20.5 %, five fragments, "
-         "no crack mosaic): localized, but neither crossing nor through-going, so not primitive.")
+         "no crack mosaic): localized, but neither crossing nor through-going, so not primitive. Compression "
+         "strength 8 reads primitive at 4,000 (0.12 / 0.24 / 0.33 on 8 / 17 / 15 junctions) but columnar at "
+         "20,000 (0.23 / 0.14 / 0.46 on 22 / 36 / 78): noise of few junctions.")
 RECORD = Path(__file__).resolve().parent / "dem3d_scan.jsonl"
 
 
