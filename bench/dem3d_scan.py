@@ -20,6 +20,7 @@ from pathlib import Path
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
+from _dem3d_damage import NEIGHBOURS, damage_structure, draw  # noqa: E402
 from _results import table, update_section  # noqa: E402
 from dem_patterns import EXPECTED, STATES, default_steps  # noqa: E402
 
@@ -31,6 +32,8 @@ EXPECTED = {**EXPECTED, "f5c": "primitive"}
 
 #: A broken bond counts as an open crack from this gap (mean particle diameter 1).
 OPEN = 0.02
+#: A particle that has lost this share of its bonds counts as part of a crushed band (the damage-zone reading).
+CRUSHED = 0.5
 #: Where measure() saves the state it measured (--save; the last checkpoint wins).
 SAVE = None
 NOTES = ("Reading: under tension in two directions neither the drag (η 0.3–30) nor its saturation (v_c 0.01, "
@@ -73,7 +76,21 @@ NOTES = ("Reading: under tension in two directions neither the drag (η 0.3–30
          "Without the glued pairs' parallel contacts (glued_contact 0: the bond alone carries compression, as in "
          "LAMMPS' BPM) the avalanche is sharper (0.8 % at −0.375 %, 69 % at −0.5 %, debris at −1 %); with "
          "tension-only failure as well nothing breaks to −1 %, then 37 % at −1.5 % and debris at −2 %. "
-         "No variant gave a primitive mosaic under compression.")
+         "No variant gave a primitive mosaic under compression.\n\n"
+         "Issue 7's compression scan (4,000 particles unless said; the damage-structure table above): softening "
+         "bonds (softening 1) delay the avalanche (12 % broken at −0.375 %, 40 % at −0.5 % with a few T/X cracks on "
+         "the x sections) and then crush the same (75 % at −0.75 %, debris at −1 %); the fragment-frame drag "
+         "(drag_frame fragment) changes nothing (the avalanche happens while the sample is one piece). At the SI's "
+         "kn = 1e5 a glued pair's Hertz contact is 14× stiffer than its glue, so a bond broken in compression "
+         "does not soften the material and the damage stays diffuse (clustering 1.2–1.6, planarity close to a "
+         "random draw). With kn = 3000 and glued_contact 0 (a broken pair 0.43× as stiff as its glue) the damage "
+         "localizes on planes normal to x, the strongest compression (planarity 0.063 against 0.17, normals "
+         "0.73 / 0.12 / 0.15 at 1.4 % broken), but spreads to 62–71 % and Voronoi-like pieces by −2 % (η 30 or "
+         "0.3, softening 0 or 2); with compression strength 10 as well it stays in two parallel bands normal to x "
+         "(22 % broken at −2 %, one piece, no cracks on the sections; 20,000 particles: 20.5 %, five fragments, "
+         "no crack mosaic): localized, but neither crossing nor through-going, so not primitive. Compression "
+         "strength 8 reads primitive at 4,000 (0.12 / 0.24 / 0.33 on 8 / 17 / 15 junctions) but columnar at "
+         "20,000 (0.23 / 0.14 / 0.46 on 22 / 36 / 78): noise of few junctions.")
 RECORD = Path(__file__).resolve().parent / "dem3d_scan.jsonl"
 
 
@@ -119,8 +136,14 @@ def measure(sim, min_fragment=8) -> dict:
     s_open = fragment_sizes(lab_open)
     pat_open, ev_open, _ = _survey(sim.x, sim.box, lab_open, min_fragment)
     from dem.pattern import crack_survey, decide_pattern
+    # damage zones as cracks: a particle that has lost at least CRUSHED of its bonds belongs to a crushed
+    # band, and its remaining bonds are dropped (a band of diffuse damage reads as a crack)
+    lost = (np.bincount(b.all_i[broken], minlength=sim.n) + np.bincount(b.all_j[broken], minlength=sim.n))
+    total = np.bincount(b.all_i, minlength=sim.n) + np.bincount(b.all_j, minlength=sim.n)
+    sound = lost < CRUSHED * np.maximum(total, 1)
+    zone = b.intact & sound[b.all_i] & sound[b.all_j]
     slab = {}
-    for key, mask in (("slab", b.intact), ("slab_open", keep)):
+    for key, mask in (("slab", b.intact), ("slab_open", keep), ("slab_damage", zone)):
         sv = crack_survey(sim.x, sim.box, b.all_i[mask], b.all_j[mask], min_fragment=min_fragment)
         pat, ev_slab = decide_pattern(sv)
         slab[key] = {"pattern": pat, "y_share": ev_slab.get("y_share"),
@@ -128,7 +151,11 @@ def measure(sim, min_fragment=8) -> dict:
     if SAVE:
         np.savez_compressed(SAVE, x=sim.x, box=sim.box, all_i=b.all_i, all_j=b.all_j, all_L0=b.all_L0,
                             intact=b.intact, radius=sim.radius)
-    return {**slab, "open_fragments": int(np.sum(s_open >= min_fragment)), "open_pattern": pat_open,
+    hist = np.array([np.diag(st) for st in sim.history.stress]) if sim.history.stress else None
+    stress = np.diag(sim.stress())
+    return {**slab, "crushed": float(np.mean(~sound)), "damage": damage_structure(sim), "stress": stress.round(4).tolist(),
+            "stress_peak": None if hist is None else hist[np.argmax(np.abs(hist).sum(axis=1))].round(4).tolist(),
+            "open_fragments": int(np.sum(s_open >= min_fragment)), "open_pattern": pat_open,
             "open_y_share": ev_open.get("y_share"),
             "opening_p50_p99": np.percentile(opening[broken], [50, 99]).round(4).tolist() if broken.size else None,
             "strain": sim.strain.round(5).tolist(), "broken": sim.broken_fraction,
@@ -215,6 +242,10 @@ def run(args) -> None:
             fh.write(json.dumps(rec) + "\n")
 
 
+def _num(v):
+    return "-" if v is None else f"{v:.3f}"
+
+
 def _decide(shares):
     """The pattern of recorded per-orientation Y shares at the current threshold (as dem.pattern.decide_pattern)."""
     from dem.pattern import Y_SHARE
@@ -280,6 +311,29 @@ def report() -> str:
     body += table(["state", "particles", "seed", "η", "v_c", "compr.", "other", "steps", "strain %", "fragments", "largest",
                    "broken %", "broken dir x / y / z", "Y share x / y / z (n)", "pattern",
                    "crack maps: Y share x / y / z (n)", "crack-map pattern", "paper"], rows)
+    dm = [r for r in recs if r.get("damage") and "error" not in r]
+    if dm:
+        body += ("\n\nWhere the broken bonds lie (runs measured since this was recorded; "
+                 "`damage_structure`): clustering = pairs of broken-bond midpoints closer than 2.5 over the number "
+                 "if the broken bonds were a random subset of the bonds (1: none); planarity = median, over up to "
+                 f"1500 broken bonds, of the smallest eigenvalue of the spread of their {NEIGHBOURS} nearest broken "
+                 "neighbours over its trace (0: on a plane; in brackets the same for a random subset of the bonds "
+                 "of the same size); plane normals = mean squared x / y / z components of those local planes' "
+                 "normals (1/3 each: no preferred orientation); virial stress (tension positive) now and at the "
+                 "recorded point of largest |stress|; crushed = particles that have lost at least half their bonds, whose remaining bonds the damage-zone reading drops (a band of diffuse damage then reads as a crack; `-`: runs measured before this reading existed).\n\n")
+        body += table(["state", "particles", "η", "compr.", "other", "strain %", "broken %", "clustering",
+                       "planarity (random)", "plane normals x / y / z", "stress x / y / z", "peak stress x / y / z",
+                       "crushed %", "damage zones as cracks: Y share x / y / z (n)", "its pattern"],
+                      [[STATES[r["state"]][0], r["particles"], f"{r['drag']:g}", f"{r['compression_strength']:g}",
+                        ", ".join(f"{k} {v}" for k, v in r.get("set", {}).items()) or "-",
+                        ", ".join(f"{100 * e:.2g}" for e in r["strain"]), f"{100 * r['broken']:.0f}",
+                        f"{r['damage']['cluster']:.2f}",
+                        f"{r['damage']['planarity']:.3f} ({_num(r['damage']['planarity_random'])})",
+                        " / ".join(f"{v:.2f}" for v in r["damage"]["normals"]),
+                        " / ".join(f"{v:.2f}" for v in r["stress"]),
+                        " / ".join(f"{v:.2f}" for v in r["stress_peak"]),
+                        "-" if r.get("crushed") is None else f"{100 * r['crushed']:.0f}",
+                        *_crack_cells(r.get("slab_damage"))] for r in dm])
     if el:
         body += ("\n\nWhy the damage is diffuse: the same sample with unbreakable glue (default drag and rate), the "
                  "two parts of each bond's normal stress at the rim, axial |F_n|/A and bending M_b r_b/I "
@@ -309,7 +363,13 @@ def main(argv=None) -> int:
     ap.add_argument("--elastic", action="store_true", help="unbreakable glue: the axial and bending stresses")
     ap.add_argument("--report", action="store_true")
     ap.add_argument("--save", default=None, help="save the final state (positions, bonds) as .npz")
+    ap.add_argument("--draw", nargs=2, action="append", metavar=("NPZ", "TITLE"), default=None,
+                    help="draw the broken bonds of saved states (repeat for rows) into --picture")
+    ap.add_argument("--picture", default=str(Path(__file__).resolve().parent / "dem3d_bands.png"))
     args = ap.parse_args(argv)
+    if args.draw:
+        draw(args.draw, args.picture)
+        return 0
     global SAVE
     SAVE = args.save
     if not args.report:
