@@ -29,6 +29,7 @@ from ._directions import _continue_short, _fit_directions, _refine_nodes
 from ._convex import convex_short
 from ._junctions import fit_points, split_nodes
 from ._kinks import dissolve_kinks
+from ._tprior import MIN_RESOLVED, resolved_t_share
 from ._xclusters import line_clusters, split_arrangements
 from ._xpairs import _bar_pairs, _pair_outer, _stem_pairs, _x_pairs, fork_merges
 
@@ -52,6 +53,8 @@ GRAPH_TOL = {
     "x_tol": 0.5,     # two close junctions merge into an X when their outer branches are straight
                       # within x_tol·θ_straight (stricter than θ_straight: two close Y's rarely pass)
     "offset": 0.5,    # a straight crack runs through two close junctions when within offset·w + 1 px
+    "offset_rare": 0.0,  # ... within offset_rare·w + 1 px where T's are rare (under t_common of the
+    "t_common": 0.5,     # resolved junctions: mosaic2d._tprior) for the two-T's-on-one-crack tests
     "x_cluster": 1.0,  # one four-branch junction cluster is an X when opposite branches are straight
                        # within x_cluster·θ_straight and their fitted lines within offset·w + 1 px
     "stem_cont": 25.0,  # degrees: a short branch from a T's stem continues a branch of the junction at its
@@ -254,12 +257,15 @@ def crack_graph(skel: np.ndarray, width: float, *, dt: np.ndarray | None = None,
     # twice: in a chain of close T's along one crack, the crack's half at a junction is itself the
     # short branch to the next T, straightened only by the first pass
     pairs = _pair_outer(res, cand_left, ne)
+    t_share, n_resolved = resolved_t_share(res, w, straight_tol)
+    t_rare = n_resolved >= MIN_RESOLVED and t_share < t["t_common"]
+    pair_off = (t["offset_rare"] if t_rare else t["offset"]) * w + 1
     n_tpairs = n_stems = 0
     straightened = np.zeros(res["bangle"].size, bool)
     for _ in range(BAR_PASSES):
         before = res["bangle"]
         res["bangle"], k1 = _bar_pairs(res, cand_left, ne, np.radians(t["x_tol"] * straight_tol),
-                                       t["offset"] * w + 1, pairs=pairs)
+                                       pair_off, pairs=pairs)
         res["bangle"], k2 = _stem_pairs(res, cand_left, ne, np.radians(t["x_tol"] * straight_tol),
                                         np.radians(t["stem_cont"]), pairs=pairs)
         n_tpairs, n_stems = n_tpairs + k1, n_stems + k2
@@ -290,9 +296,10 @@ def crack_graph(skel: np.ndarray, width: float, *, dt: np.ndarray | None = None,
         fitted_part = {**res, "bnode": res["bnode"][:nfit]}
         res["bangle"], n_convex = convex_short(res["bangle"], be_r, res["bnode"], short, node_ok,
                                                np.radians(straight_tol), fit_xy=fit_points(fitted_part),
-                                               max_offset=t["offset"] * w + 1)
+                                               max_offset=pair_off)
     stats = {"junction_clusters": int(nj - 1), "junctions_merged": int(nj - 1 - ng), "spurs_pruned": n_spurs,
              "x_merges": n_pairs, "fork_merges": int(forks.sum()), "x_clusters": n_xcl, "x_crossings_split": n_cross, "close_junctions_kept": int(cand.sum()) - n_pairs, "bar_pairs": n_tpairs, "stem_pairs": n_stems, "clusters_split": n_split, "convex_short_edges": n_convex,
+             "t_share_resolved": round(t_share, 3), "resolved_junctions": n_resolved, "t_rare": bool(t_rare),
              "free_tips": int(nt), "branches": int(np.unique(res["be"]).size),
              "merge_len_px": round(float(cand_len), 3), "spur_len_factor": t["spur"],
              "fit_radius_px": [t["fit_inner"] * w, (t["fit_inner"] + t["fit_len"]) * w]}

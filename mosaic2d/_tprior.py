@@ -1,0 +1,41 @@
+"""How common T's are among a crack graph's resolved junctions: the prior for close pairs.
+
+Private to :mod:`mosaic2d.skeleton`. Two junctions a few pixels apart with one outer branch
+each on one line can be two T's on one crack or two Y's whose edge the raster cannot measure;
+the pixels cannot tell, so the evidence asked for (how close to one line the two branches must
+lie) should follow how common T's are in the image. That is read from the junctions the raster
+does resolve: three-branch junctions with no other junction within 4w + 2 px, a T when one of
+their wedges is within θ_straight of 180°. In T-dominated mosaics (breakup, craquelure: 80–95 %
+T's) close pairs are straightened as two T's within ``offset``·w + 1 px of one line; where T's
+are rare (Voronoi, mud cracks: 5–20 %) only within ``offset_rare``·w + 1 px.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+#: Fewer resolved junctions than this: no evidence, the T-dominated tolerance stays.
+MIN_RESOLVED = 10
+
+
+def resolved_t_share(res, w: float, straight_tol: float):
+    """(share of T's among the resolved three-branch junctions, their number) of an assembled graph."""
+    from scipy.spatial import cKDTree
+
+    ng = int(res["ng"])
+    bnode, bangle = res["bnode"], res["bangle"]
+    if ng < 2:
+        return 0.0, 0
+    xy = np.asarray(res["node_rc"][:ng], float)
+    d = cKDTree(xy).query(xy, k=2)[0][:, 1]
+    deg = np.bincount(bnode, minlength=ng)[:ng]
+    ok = (deg == 3) & (d > 4 * w + 2) & ~np.asarray(res["node_frame"][:ng]) & ~np.asarray(res["node_tip"][:ng])
+    sel = np.flatnonzero(ok)
+    if sel.size == 0:
+        return 0.0, 0
+    keep = np.isin(bnode, sel)
+    order = np.lexsort((np.mod(bangle[keep], 2 * np.pi), bnode[keep]))
+    a = np.mod(bangle[keep], 2 * np.pi)[order].reshape(-1, 3)
+    gaps = np.diff(np.concatenate([a, a[:, :1] + 2 * np.pi], axis=1), axis=1)
+    is_t = np.any(np.abs(gaps - np.pi) <= np.radians(straight_tol), axis=1)
+    return float(is_t.mean()), int(sel.size)
