@@ -143,6 +143,7 @@ def straight_cracks(graph, mask, width: float, *, straight_tol: float, tol: dict
     stats : dict
         ``chains``, ``pieces`` (straight), ``joined``, ``dropped``, ``curved``, ``cracks``.
     """
+    import cv2
     import shapely
 
     t = {**LINE_TOL, **(tol or {})}
@@ -153,13 +154,14 @@ def straight_cracks(graph, mask, width: float, *, straight_tol: float, tol: dict
     px_of = _edge_pixels(graph.edge_labels)
     frame, tip = graph.node_frame, graph.node_tip
     # the frame line of the skeleton is no crack: the mapped area's boundary closes the cells
-    labels = np.unique(be)
-    border = np.zeros(int(labels.max()) + 1 if labels.size else 1, bool)
-    for e in labels:
-        p = px_of(int(e))
-        if p.size:
-            x, y = p[:, 0], p[:, 1]
-            border[e] = np.mean((x <= 0) | (x >= W - 1) | (y <= 0) | (y >= H - 1)) > 0.5
+    lab = graph.edge_labels
+    rim = np.zeros(lab.shape, bool)
+    rim[0, :] = rim[-1, :] = rim[:, 0] = rim[:, -1] = True
+    n_lab = max(int(lab.max()), int(be.max()) if be.size else 0) + 1
+    on = lab > 0
+    total = np.bincount(lab[on], minlength=n_lab)
+    border = np.bincount(lab[on & rim], minlength=n_lab) > 0.5 * np.maximum(total, 1)
+    border &= total > 0
     usable = ~border[be]
     node_ok = ~frame & ~tip
     partner, through = _pairs(bn, ba, usable, node_ok, np.radians(straight_tol))
@@ -190,10 +192,8 @@ def straight_cracks(graph, mask, width: float, *, straight_tol: float, tol: dict
 
     for nodes, edges in chains:
         emit(nodes, edges)
-    groups, stats["joined"] = _join(pieces, P, mask, w, t)
-    import cv2
-
-    covered = cv2.dilate(mask.astype(np.uint8), np.ones((3, 3), np.uint8)) > 0
+    covered = cv2.dilate(mask.astype(np.uint8), np.ones((3, 3), np.uint8)) > 0   # crack, give or take a pixel
+    groups, stats["joined"] = _join(pieces, P, covered, w, t)
     cracks, stems, end_nodes = [], [], []
     margin = 3 * w + 2
     for members in groups:
@@ -225,20 +225,25 @@ def straight_cracks(graph, mask, width: float, *, straight_tol: float, tol: dict
         cracks.append(np.array(seg))
         end_nodes.append((ends[int(np.argmin(tn))], ends[int(np.argmax(tn))]))
     stats["pieces"] = len(pieces)
-    # short pieces inside longer cracks' bands: the inside of a junction cluster
-    order = sorted(range(len(cracks)), key=lambda i: -float(np.hypot(*(cracks[i][-1] - cracks[i][0]))))
+    # pieces inside longer cracks' bands: the inside of a junction cluster
+    lengths = np.array([float(np.hypot(*(s[-1] - s[0]))) for s in cracks])
+    order = np.argsort(-lengths, kind="stable")
+    tree = shapely.STRtree(shapely.linestrings(cracks)) if cracks else None
+    is_kept = np.zeros(len(cracks), bool)
     kept, dropped = [], 0
     for i in order:
-        s = cracks[i]
+        s, length = cracks[i], lengths[i]
         inside = any(through[nd] for nd in end_nodes[i])   # at a crossing (a Y–Y edge is a crack)
-        length = float(np.hypot(*(s[-1] - s[0])))
         if kept and inside and (t["short"] is None or length < t["short"] * w + 2):
-            near = shapely.MultiLineString([cracks[j] for j in kept])
             sample = shapely.points(s[0] + np.linspace(0, 1, max(5, int(length / 2)))[:, None] * (s[-1] - s[0]))
-            if np.all(shapely.distance(near, sample) <= w + 1):
+            hit_s, hit_c = tree.query(sample, predicate="dwithin", distance=w + 1)
+            near = np.zeros(len(sample), bool)
+            near[hit_s[is_kept[hit_c]]] = True
+            if near.all():
                 dropped += 1
                 continue
-        kept.append(i)
+        kept.append(int(i))
+        is_kept[i] = True
     _end_stems(cracks, kept, stems, P, w)
     stats["dropped"] = dropped
     stats["cracks"] = len(kept)
@@ -301,16 +306,33 @@ def _end_stems(cracks, kept, stems, P, w):
             cracks[ci][k] = x[j] + sgn * 0.5 * d
 
 
-def _join(pieces, P, mask, w, t):
-    """Groups of straight pieces that are one crack (module docstring, step 3)."""
-    import cv2
+def _line_candidates(C, D, A0, A1, rank, tol_d, rows: int = 256):
+    """Pairs (i, j), i the longer, whose j has both ends within ``tol_d`` of i's line (in row blocks:
+    the k × k distances never all at once)."""
+    k = len(C)
+    nrm = np.column_stack([-D[:, 1], D[:, 0]])
+    out_i, out_j = [], []
+    for s0 in range(0, k, rows):
+        blk = slice(s0, min(k, s0 + rows))
+        c, n = C[blk], nrm[blk]
+        d0 = np.abs((A0[None, :, 0] - c[:, None, 0]) * n[:, None, 0] + (A0[None, :, 1] - c[:, None, 1]) * n[:, None, 1])
+        d1 = np.abs((A1[None, :, 0] - c[:, None, 0]) * n[:, None, 0] + (A1[None, :, 1] - c[:, None, 1]) * n[:, None, 1])
+        ok = (d0 <= tol_d) & (d1 <= tol_d) & (rank[blk][:, None] > rank[None, :])
+        a, b = np.nonzero(ok)
+        out_i.append(a + s0)
+        out_j.append(b)
+    return np.concatenate(out_i), np.concatenate(out_j)
+
+
+def _join(pieces, P, covered, w, t):
+    """Groups of straight pieces that are one crack (module docstring, step 3); ``covered``: the
+    crack mask dilated by a pixel."""
     import shapely
 
     k = len(pieces)
     if k == 0:
         return [], 0
-    H, W = mask.shape
-    covered = cv2.dilate(mask.astype(np.uint8), np.ones((3, 3), np.uint8)) > 0
+    H, W = covered.shape
     fits = [_fit(pts) for _, pts in pieces]
     C = np.array([f[0] for f in fits])
     D = np.array([f[1] for f in fits])
@@ -321,11 +343,11 @@ def _join(pieces, P, mask, w, t):
     rank = np.empty(k, int)
     rank[np.lexsort((np.arange(k), length))] = np.arange(k)     # a piece joins a longer one
     tol_d = t["offset"] * w + 1
-    gap = float(H + W) if t["max_gap"] is None else t["max_gap"] * w + 2
-    tree = shapely.STRtree(shapely.linestrings(np.stack([A0, A1], axis=1)))
-    jj, ii = tree.query(shapely.linestrings(np.stack([A0, A1], axis=1)), predicate="dwithin", distance=gap)
-    sel = rank[ii] > rank[jj]
-    ii, jj = ii[sel], jj[sel]
+    ii, jj = _line_candidates(C, D, A0, A1, rank, tol_d)
+    if t["max_gap"] is not None and ii.size:
+        segs = shapely.linestrings(np.stack([A0, A1], axis=1))
+        near = shapely.dwithin(segs[ii], segs[jj], t["max_gap"] * w + 2)
+        ii, jj = ii[near], jj[near]
     nrm = np.column_stack([-D[ii, 1], D[ii, 0]])
     d0 = np.abs(np.einsum("ij,ij->i", nrm, A0[jj] - C[ii]))
     d1 = np.abs(np.einsum("ij,ij->i", nrm, A1[jj] - C[ii]))
