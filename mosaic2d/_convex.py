@@ -35,6 +35,10 @@ from ._directions import _node_table
 #: test straightened Voronoi Y's into T's (bench draw, Δp −0.05 at 18 and −0.06 at 27 px per edge).
 THROUGH_TOL = 0.5
 THROUGH_OFFSET = 1.0
+#: The same where T's are common among the image's resolved junctions (mosaic2d._tprior): the prior
+#: then favours two T's on one crack, so less evidence is asked (breakup held out at 18 px per edge:
+#: 1 → 3 of 6 draws within the clean targets, noisy Δv̄ +0.36 → +0.28).
+THROUGH_COMMON = (1.5, 3.0)
 #: An edge that is the stem of a T (the junction at one end has a straight crack through it) goes on
 #: through the junction at its other end along the outer branch there on the stem's side within
 #: STEM_DEV of its measured direction (a short edge's direction is off by up to ~50°; the 25° of
@@ -69,7 +73,8 @@ def _stem_through(bangle, meas, o_t, o_o):
     return np.isfinite(best), out
 
 
-def convex_short(bangle, be, bnode, short, node_ok, straight_tol, fit_xy=None, max_offset=np.inf):
+def convex_short(bangle, be, bnode, short, node_ok, straight_tol, fit_xy=None, max_offset=np.inf,
+                 tight_tol=(THROUGH_TOL, THROUGH_OFFSET)):
     """New branch angles: short edges joining two 3-branch junctions point mid-range (see module docstring).
 
     Parameters
@@ -89,8 +94,9 @@ def convex_short(bangle, be, bnode, short, node_ok, straight_tol, fit_xy=None, m
     max_offset : float
         An outer branch at one end anti-parallel (within ``straight_tol``) to one at the other,
         their fitted lines within ``max_offset`` of each other, may be one crack running through both
-        junctions (two T's on it): the edge takes no convexity prior; within THROUGH_TOL and
-        THROUGH_OFFSET it is a piece of that crack and takes its direction.
+        junctions (two T's on it): the edge takes no convexity prior; within ``tight_tol``
+        (θ_straight factor, pixels; default THROUGH_TOL, THROUGH_OFFSET) it is a piece of that
+        crack and takes its direction.
 
     Returns
     -------
@@ -154,7 +160,7 @@ def convex_short(bangle, be, bnode, short, node_ok, straight_tol, fit_xy=None, m
                              + np.abs(dd[:, 0] * np.sin(bangle[eb]) - dd[:, 1] * np.cos(bangle[eb])))
                 off = np.where(has, off, np.inf)
             through |= (dev <= straight_tol) & (off <= max_offset)
-            hit = (dev <= THROUGH_TOL * straight_tol) & (off <= THROUGH_OFFSET) & ~tight
+            hit = (dev <= tight_tol[0] * straight_tol) & (off <= tight_tol[1]) & ~tight
             crack_dir = np.where(hit, bangle[eb], crack_dir)   # from A towards B, along the crack
             tight |= hit
     d = _wrap(cb - ca)

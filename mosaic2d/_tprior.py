@@ -5,9 +5,12 @@ each on one line can be two T's on one crack or two Y's whose edge the raster ca
 the pixels cannot tell, so the evidence asked for (how close to one line the two branches must
 lie) should follow how common T's are in the image. That is read from the junctions the raster
 does resolve: three-branch junctions with no other junction within 4w + 2 px, a T when one of
-their wedges is within θ_straight of 180°. In T-dominated mosaics (breakup, craquelure: 80–95 %
-T's) close pairs are straightened as two T's within ``offset``·w + 1 px of one line; where T's
-are rare (Voronoi, mud cracks: 5–20 %) only within ``offset_rare``·w + 1 px.
+their wedges is within θ_straight of 180°. Where T's are common (at least ``t_common`` of them:
+breakup, craquelure, 80–100 %) two close junctions are two T's on one crack within
+``offset_common``·w + 1 px of one line, and an unmeasurably short edge between them takes the
+crack's direction within :data:`mosaic2d._convex.THROUGH_COMMON`; where they are rare (Voronoi, mud
+cracks: 0–25 %) only within ``offset_rare``·w + 1 px; with too few resolved junctions to tell
+(fewer than :data:`MIN_RESOLVED`) within ``offset``·w + 1 px.
 """
 
 from __future__ import annotations

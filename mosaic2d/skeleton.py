@@ -26,7 +26,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ._directions import _continue_short, _fit_directions, _refine_nodes
-from ._convex import convex_short
+from ._convex import THROUGH_COMMON, THROUGH_OFFSET, THROUGH_TOL, convex_short
 from ._junctions import fit_points, split_nodes
 from ._kinks import dissolve_kinks
 from ._tprior import MIN_RESOLVED, resolved_t_share
@@ -54,7 +54,9 @@ GRAPH_TOL = {
                       # within x_tol·θ_straight (stricter than θ_straight: two close Y's rarely pass)
     "offset": 0.5,    # a straight crack runs through two close junctions when within offset·w + 1 px
     "offset_rare": 0.0,  # ... within offset_rare·w + 1 px where T's are rare (under t_common of the
-    "t_common": 0.5,     # resolved junctions: mosaic2d._tprior) for the two-T's-on-one-crack tests
+    "t_common": 0.5,     # resolved junctions: mosaic2d._tprior) for the two-T's-on-one-crack tests,
+    "offset_common": 1.0,  # ... within offset_common·w + 1 px where they dominate (t_dominant or more)
+    "t_dominant": 0.8,
     "x_cluster": 1.0,  # one four-branch junction cluster is an X when opposite branches are straight
                        # within x_cluster·θ_straight and their fitted lines within offset·w + 1 px
     "stem_cont": 25.0,  # degrees: a short branch from a T's stem continues a branch of the junction at its
@@ -259,7 +261,8 @@ def crack_graph(skel: np.ndarray, width: float, *, dt: np.ndarray | None = None,
     pairs = _pair_outer(res, cand_left, ne)
     t_share, n_resolved = resolved_t_share(res, w, straight_tol)
     t_rare = n_resolved >= MIN_RESOLVED and t_share < t["t_common"]
-    pair_off = (t["offset_rare"] if t_rare else t["offset"]) * w + 1
+    t_common = n_resolved >= MIN_RESOLVED and t_share >= t["t_dominant"]
+    pair_off = (t["offset_rare"] if t_rare else t["offset_common"] if t_common else t["offset"]) * w + 1
     n_tpairs = n_stems = 0
     straightened = np.zeros(res["bangle"].size, bool)
     for _ in range(BAR_PASSES):
@@ -296,7 +299,8 @@ def crack_graph(skel: np.ndarray, width: float, *, dt: np.ndarray | None = None,
         fitted_part = {**res, "bnode": res["bnode"][:nfit]}
         res["bangle"], n_convex = convex_short(res["bangle"], be_r, res["bnode"], short, node_ok,
                                                np.radians(straight_tol), fit_xy=fit_points(fitted_part),
-                                               max_offset=pair_off)
+                                               max_offset=pair_off,
+                                               tight_tol=THROUGH_COMMON if t_common else (THROUGH_TOL, THROUGH_OFFSET))
     stats = {"junction_clusters": int(nj - 1), "junctions_merged": int(nj - 1 - ng), "spurs_pruned": n_spurs,
              "x_merges": n_pairs, "fork_merges": int(forks.sum()), "x_clusters": n_xcl, "x_crossings_split": n_cross, "close_junctions_kept": int(cand.sum()) - n_pairs, "bar_pairs": n_tpairs, "stem_pairs": n_stems, "clusters_split": n_split, "convex_short_edges": n_convex,
              "t_share_resolved": round(t_share, 3), "resolved_junctions": n_resolved, "t_rare": bool(t_rare),

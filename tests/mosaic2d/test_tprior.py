@@ -27,3 +27,21 @@ def test_voronoi_close_pairs_stay_ys(monkeypatch):
     assert abs(r.v_mean - truth.v_mean) <= 0.1 and abs(r.p - truth.p) <= 0.05
     assert abs(r.v_mean - truth.v_mean) < abs(old.v_mean - truth.v_mean)
     assert r.n_cells == pytest.approx(truth.n_cells, rel=0.05)
+
+
+def test_breakup_close_pairs_are_two_ts(monkeypatch):
+    """Where T's dominate, two close junctions on one crack are two T's on less evidence: a breakup
+    draw the rule was not tuned on comes within the clean targets at 18 px per edge, closer than
+    with the default evidence."""
+    from mosaic2d.synthetic import breakup
+
+    syn = breakup(150, rng=23)
+    truth = syn.truth().report()
+    img = render(syn, px_per_unit=300, line_width=3, rng=0)
+    res = analyze_image(img, reader="graph")
+    r = res.report(bootstrap=0)
+    monkeypatch.setitem(skeleton.GRAPH_TOL, "t_dominant", 2.0)       # never dominant
+    old = analyze_image(img, reader="graph").report(bootstrap=0)
+    assert res.info["graph"]["t_share_resolved"] >= 0.8
+    assert abs(r.n_mean - truth.n_mean) <= 0.1 and abs(r.v_mean - truth.v_mean) <= 0.1
+    assert abs(r.p - truth.p) <= 0.05 < abs(old.p - truth.p)
