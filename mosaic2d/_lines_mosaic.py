@@ -48,21 +48,14 @@ def read_lines(m, g, wid, mode, straight_tol, fit_len, convex, timings):
     """The ``reader="lines"`` :class:`~mosaic2d.image.ImageAnalysis` of a crack graph ``g`` of mask ``m``."""
     import time
 
-    from globalchart.errors import MosaicInputError
-
-    from .image import ImageAnalysis
+    from .image import ImageAnalysis, _check_network, _tip_warnings
 
     t = time.perf_counter()
     mos, labels, traces, stats = lines_mosaic(g, m, wid, mode=mode, straight_tol=straight_tol)
     timings["lines"] = time.perf_counter() - t
     g.stats["lines"] = stats
-    warnings = []
-    if g.stats["free_tips"]:
-        warnings.append(f"{g.stats['free_tips']} free crack tip(s) (dangling ends) found; they are not "
-                        "mosaic nodes")
-    if not mos.interior_nodes.any() and not mos.interior_cells.any():
-        raise MosaicInputError("no crack network: the cracks never meet inside the image (a single crack "
-                               "or unconnected ones), so there is no node or cell to measure")
+    warnings = _tip_warnings(g)
+    _check_network(mos)
     return ImageAnalysis(mosaic=mos, mask=m, graph=g, labels=labels, scale=1.0,
                          info={"graph": g.stats, "reader": {"asked": "lines", "chosen": "lines"}},
                          params={"straight_tol": float(straight_tol), "mode": mode, "fit_len": float(fit_len),

@@ -352,22 +352,30 @@ def analyze_mask(mask, *, straight_tol: float = DEFAULT_STRAIGHT_TOL, mode: str 
         res = read_lines(m, g, wid, mode, straight_tol, fit_len, convex, timings)
         res.info["reader"] = {"asked": "auto", "chosen": "lines", "x_share": round(x_share, 3)}
         return res
-    if not inner_nodes.any() and not mos.interior_cells.any():
-        raise MosaicInputError("no crack network: the cracks never meet inside the image (a single crack "
-                               "or unconnected ones), so there is no node or cell to measure")
+    _check_network(mos)
     warnings = []
     v_in = mos.cells["v"][mos.interior_cells]
     if v_in.size and np.any(v_in < 3):
         warnings.append(f"{int(np.sum(v_in < 3))} interior cell(s) have fewer than 3 corners (curved or "
                         "incomplete cracks)")
-    if g.stats["free_tips"]:
-        warnings.append(f"{g.stats['free_tips']} free crack tip(s) (dangling ends) found; they are not "
-                        "mosaic nodes")
+    warnings += _tip_warnings(g)
     info = {"graph": g.stats, "reader": {"asked": reader, "chosen": "graph", "x_share": round(x_share, 3)}}
     return ImageAnalysis(mosaic=mos, mask=m, graph=g, labels=labels, scale=1.0, info=info,
                          params={"straight_tol": float(straight_tol), "mode": mode, "fit_len": float(fit_len),
                                  "convex": bool(convex), "reader": "graph"},
                          timings={k: round(v, 4) for k, v in timings.items()}, warnings=warnings)
+
+
+def _check_network(mos) -> None:
+    """One clear line when the mosaic has neither an interior node nor an interior cell."""
+    if not mos.interior_nodes.any() and not mos.interior_cells.any():
+        raise MosaicInputError("no crack network: the cracks never meet inside the image (a single crack "
+                               "or unconnected ones), so there is no node or cell to measure")
+
+
+def _tip_warnings(g) -> list:
+    n = g.stats["free_tips"]
+    return [f"{n} free crack tip(s) (dangling ends) found; they are not mosaic nodes"] if n else []
 
 
 def _drop_dangling(bnode, bangle, bcell, n_nodes):
