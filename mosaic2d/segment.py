@@ -33,7 +33,10 @@ SEG_TOL = {
     "noise_floor": 4.0,       # no threshold below the ground's median top-hat + this × its robust σ
                               # (from the lower half): Otsu splits the ground's noise where cracks are sparse
     "denoise": 0.02,          # pixel noise above this (of the gray range) is smoothed before the top-hat ...
-    "half_max": 0.5,          # ... and then the threshold is at least this × the cracks' typical peak
+    "half_max": 0.7,          # ... and then the threshold is at least this × the cracks' typical peak:
+                              # the smoothing, on top of an image blur of about 1 px, lowers a 3 px
+                              # crack's peak to 0.71 of its contrast, whose half is at 0.7 of the
+                              # peak (a cut at half the peak widened such cracks to 4.6–5 px)
     "denoise_sigma": 1.0,     # ... by a Gaussian of this σ in pixels (the closing of a noisy ground picks
                               # its noise maxima, and the top-hat of the ground then rivals faint cracks)
 }
@@ -259,8 +262,8 @@ def segment(gray, *, cracks: str = "auto", threshold: str = "auto", width_hint: 
     floor = _noise_floor(ts)
     thr_g = max(_otsu(ts), floor)
     if smooth:
-        # smoothing widens the cracks' profile and lowers Otsu's cut on it: cut at half their
-        # typical peak instead, where the width of a line wider than the blur is kept
+        # smoothing widens the cracks' profile and lowers Otsu's cut on it: cut where a thin
+        # crack's own edge lies, at SEG_TOL["half_max"] of the typical peak, instead
         thr_g = max(thr_g, SEG_TOL["half_max"] * _crack_peak(t, thr_g))
     thr_map, spread = _local_threshold(t, 8, floor)
     method = threshold

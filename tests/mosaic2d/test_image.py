@@ -183,3 +183,14 @@ def test_analyze_labels_finds_the_outside_of_a_round_sample():
     # the fragments cut by the disc's rim are frame cells; the interior statistics hold
     assert m.counts()["frame_cells"] > 20 and r.n_cells >= 20
     assert abs(r.v_mean - full.v_mean) < 0.3 and abs(r.n_mean - full.n_mean) < 0.15
+
+
+@pytest.mark.parametrize("seed", [17, 19, 23, 29, 31, 37])
+def test_noisy_breakup_at_18_px_keeps_width_and_t_junctions(seed):
+    # ~18 px per mean edge: blur and noise once widened the thresholded cracks to 4.6-5 px (the
+    # smoothing's cut at half the peak), and close T's then read as Y's (Δv̄ up to +0.43)
+    syn = breakup(150, rng=seed)
+    res = analyze_image(render(syn, px_per_unit=300, line_width=3, rng=seed, **NOISY))
+    assert abs(res.info["segmentation"]["crack_width"] - 3.0) <= 0.5
+    r, t = res.report(bootstrap=0), syn.truth().report()
+    assert abs(r.v_mean - t.v_mean) <= 0.2
