@@ -42,7 +42,8 @@ def line_offset(pts, u, i, j):
                   + np.abs(d[:, 0] * u[:, j, 1] - d[:, 1] * u[:, j, 0]))
 
 
-def split_clusters(node_xy, bnode, bangle, fit_xy, n_junctions, node_frame, *, tol, max_offset):
+def split_clusters(node_xy, bnode, bangle, fit_xy, n_junctions, node_frame, *, tol, max_offset, reach=None,
+                   t_pairs=None):
     """Split four-branch junctions that are not an X (see the module docstring).
 
     Parameters
@@ -61,6 +62,12 @@ def split_clusters(node_xy, bnode, bangle, fit_xy, n_junctions, node_frame, *, t
         Opposite branches of an X are anti-parallel within ``tol`` radians.
     max_offset : float
         ... and their fitted lines within ``max_offset`` pixels of each other.
+    reach : float, optional
+        The split nodes lie within this many pixels of the old one (default ``2 max_offset + 2``).
+    t_pairs : float, optional
+        Where T's dominate the image: a cluster with one straight crack through it (one opposite
+        pair anti-parallel within ``tol``, its two lines within ``t_pairs`` pixels) and the other
+        pair not is two T's on that crack, split even where the stems meet it at one point.
 
     Returns
     -------
@@ -94,6 +101,10 @@ def split_clusters(node_xy, bnode, bangle, fit_xy, n_junctions, node_frame, *, t
     is_x = angles_x & o02 & o13
     # two straight cracks of which one has its two halves apart: two T's on the sides of the other
     crack = np.where(angles_x & o02 & ~o13, 0, np.where(angles_x & o13 & ~o02, 1, -1))
+    if t_pairs is not None:
+        # ... and, where T's dominate, one straight crack with a stem on either side
+        s02, s13 = (dev02 <= tol) & (off(0, 2) <= t_pairs), (dev13 <= tol) & (off(1, 3) <= t_pairs)
+        crack = np.where(s02 & ~s13, 0, np.where(s13 & ~s02, 1, -1))
     split = ~is_x
     if not split.any():
         return empty
@@ -136,9 +147,15 @@ def split_clusters(node_xy, bnode, bangle, fit_xy, n_junctions, node_frame, *, t
     # crosses (coincident halves: too little evidence, stays one node), and within a few pixels of
     # the old node (fits of branches too short to be straight can meet far away)
     ctr = node_xy[cand]
-    near = (best_score > 0) & (np.hypot(*(best_p[:, 0] - ctr).T) <= 2 * max_offset + 2) & \
-           (np.hypot(*(best_p[:, 1] - ctr).T) <= 2 * max_offset + 2)
+    reach = 2 * max_offset + 2 if reach is None else reach
+    near = (best_score > 0) & (np.hypot(*(best_p[:, 0] - ctr).T) <= reach) & \
+           (np.hypot(*(best_p[:, 1] - ctr).T) <= reach)
     best_p = np.where(near[:, None, None], best_p, ctr[:, None, :])
+    if t_pairs is not None:
+        forced = ~near & (crack >= 0)
+        if forced.any():
+            best[forced], best_p[forced] = _two_t_split(pts[forced], u[forced], crack[forced], ctr[forced], reach)
+            near |= forced
     k = int(near.sum())
     tab, best, best_p, best_phi, cand = tab[near], best[near], best_p[near], best_phi[near], cand[near]
     ang, crack = ang[near], crack[near]
@@ -164,23 +181,58 @@ def split_clusters(node_xy, bnode, bangle, fit_xy, n_junctions, node_frame, *, t
     return best_p[:, 1], cand, bnode, ends
 
 
+def _two_t_split(pts, u, crack, ctr, reach):
+    """Pairing and node positions of clusters read as two T's on one straight crack.
+
+    Branches ``crack`` and ``crack + 2`` are the crack's halves, the other two the stems. Each node
+    keeps one half and one stem, where the stem's line meets the crack's; of the two pairings, the
+    one whose second node lies farther along the crack (towards its second half); nodes closer
+    than half a pixel are set half a pixel apart along the crack, about their midpoint.
+    """
+    rows = np.arange(crack.size)
+    c0, c2 = crack, (crack + 2) % 4
+    best = np.zeros(crack.size, np.int64)
+    best_p = np.zeros((crack.size, 2, 2))
+    best_proj = np.full(crack.size, -np.inf)
+    ahead = u[rows, c2]
+    for s in (0, 1):  # s = 0: pairing {c0, c0+1} / {c0+2, c0+3}; s = 1: {c0+3, c0} / {c0+1, c0+2}
+        stem_a = (c0 + (1 if s == 0 else 3)) % 4
+        stem_b = (c0 + (3 if s == 0 else 1)) % 4
+        pa = _meet(pts[rows, stem_a], u[rows, stem_a], pts[rows, c0], u[rows, c0])
+        pb = _meet(pts[rows, stem_b], u[rows, stem_b], pts[rows, c2], u[rows, c2])
+        ok = np.isfinite(pa).all(axis=1) & np.isfinite(pb).all(axis=1)
+        ok &= (np.hypot(*(pa - ctr).T) <= reach) & (np.hypot(*(pb - ctr).T) <= reach)
+        pa, pb = np.where(ok[:, None], pa, ctr), np.where(ok[:, None], pb, ctr)
+        proj = np.einsum("ij,ij->i", pb - pa, ahead)
+        take = proj > best_proj
+        best = np.where(take, c0 if s == 0 else (c0 + 3) % 4, best)
+        best_p[take, 0], best_p[take, 1] = pa[take], pb[take]
+        best_proj = np.where(take, proj, best_proj)
+    tight = best_proj < 0.5
+    mid = best_p[tight].mean(axis=1)
+    best_p[tight, 0] = mid - 0.25 * ahead[tight]
+    best_p[tight, 1] = mid + 0.25 * ahead[tight]
+    return best, best_p
+
+
 def fit_points(res):
     """A point on each branch end's fitted line (mean of its fit pixels), (x, y) = (col, −row)."""
     px, b = res["node_px"], res["bnode"]
     return np.column_stack([px[b, 1] + res["fit_mx"], -px[b, 0] + res["fit_my"]])
 
 
-def split_nodes(res, tol, max_offset, ne):
+def split_nodes(res, tol, max_offset, ne, reach=None, t_pairs=None):
     """Split the four-branch junctions of an assembled graph ``res`` that are not an X (in place).
 
     Appends the new nodes and the two ends of each hidden edge (branch label ``ne + i``);
-    returns the number of splits.
+    returns the number of splits. ``reach``, ``t_pairs``: as in :func:`split_clusters`.
     """
     rc, bnode = res["node_rc"], res["bnode"]
     xy = np.column_stack([rc[:, 1], -rc[:, 0]])               # any y-up frame will do
     fit = fit_points(res)
     new_xy, parent, bnode, ends = split_clusters(xy, bnode, res["bangle"], fit, res["ng"], res["node_frame"],
-                                                 tol=tol, max_offset=max_offset)
+                                                 tol=tol, max_offset=max_offset, reach=reach,
+                                                 t_pairs=t_pairs)
     k = parent.size
     if k == 0:
         return 0

@@ -58,7 +58,10 @@ GRAPH_TOL = {
     "offset_common": 1.0,  # ... within offset_common·w + 1 px where they dominate (t_dominant or more)
     "t_dominant": 0.8,
     "x_cluster": 1.0,  # one four-branch junction cluster is an X when opposite branches are straight
-                       # within x_cluster·θ_straight and their fitted lines within offset·w + 1 px
+                       # within x_cluster·θ_straight and their fitted lines within offset·w + 1 px ...
+    "x_offset_common": 0.0,  # ... or within x_offset_common·w + 1 px where T's dominate (t_dominant):
+                             # two T's on the two sides of a crack, stems a pixel or two apart, share
+                             # one cluster there far more often than two cracks cross
     "stem_cont": 25.0,  # degrees: a short branch from a T's stem continues a branch of the junction at its
                         # other end when within stem_cont of straight (see _xpairs._stem_pairs)
     "x_link_far": 3.5,  # ... first tried with links up to x_link_far·w + 2 px (chains of crossings)
@@ -280,7 +283,10 @@ def crack_graph(skel: np.ndarray, width: float, *, dt: np.ndarray | None = None,
     ng, nt = res["ng"], res["nt"]
     # one junction cluster of four branches is an X only if they pair into two straight cracks
     # (x_cluster·θ_straight) whose fitted lines coincide; otherwise two close Y's or T's
-    n_split = split_nodes(res, np.radians(t["x_cluster"] * straight_tol), t["offset"] * w + 1, ne)
+    x_off = (t["x_offset_common"] if t_common else t["offset"]) * w + 1
+    n_split = split_nodes(res, np.radians(t["x_cluster"] * straight_tol), x_off, ne,
+                          reach=2 * (t["offset"] * w + 1) + 2,
+                          t_pairs=x_off if t_common else None)
     # clusters whose straight cracks cross at several points around a resolved cell: a node at each
     n_cross = split_arrangements(res, arrangements, w)
     n_convex = 0

@@ -58,3 +58,29 @@ def test_two_ts_with_stems_apart_are_split():
 def test_stems_in_line_cannot_be_told_from_an_x():
     lines = [_ray(0, (0, 0)), _ray(90, (0, 0)), _ray(180, (1, 0)), _ray(270, (1, 0))]
     assert _split(lines, centre=(0.5, 0.0))[2].size == 0
+
+
+def test_where_ts_dominate_a_crack_with_stems_at_one_point_is_two_ts():
+    # a straight crack along y = 0 with a stem on either side meeting it at the same point, the
+    # stems 25° off one line: no X (angles), and the halves' lines meet at one point, so without
+    # the prior the cluster stays one node of four corners
+    lines = [_ray(0, (0, 0)), _ray(80, (0, 0)), _ray(180, (0, 0)), _ray(285, (0, 0))]
+    xy, bnode, ang, fit = _cluster(lines, centre=(0.0, 0.0))
+    kw = dict(tol=np.radians(15), max_offset=1.0)
+    assert split_clusters(xy.copy(), bnode, ang, fit, 1, np.zeros(1, bool), **kw)[1].size == 0
+    new_xy, parent, bnode2, ends = split_clusters(xy, bnode, ang, fit, 1, np.zeros(1, bool), t_pairs=1.0, **kw)
+    assert parent.tolist() == [0]
+    # each node keeps one half of the crack and one stem ...
+    for node in (0, 1):
+        mine = set(np.flatnonzero(bnode2 == node).tolist())
+        assert len(mine & {0, 2}) == 1 and len(mine & {1, 3}) == 1
+    # ... half a pixel apart on the crack, joined by a hidden edge along it: two T's
+    assert abs(xy[0, 1]) < 1e-9 and abs(new_xy[0, 1]) < 1e-9 and abs(new_xy[0, 0] - xy[0, 0]) == pytest.approx(0.5)
+    assert np.abs(np.sin(ends[0, :, 1])).max() < 1e-9
+
+
+def test_where_ts_dominate_an_x_stays_an_x():
+    lines = [_ray(a, (1, 0)) for a in (0, 70, 180, 250)]
+    xy, bnode, ang, fit = _cluster(lines)
+    out = split_clusters(xy, bnode, ang, fit, 1, np.zeros(1, bool), tol=np.radians(15), max_offset=1.0, t_pairs=1.0)
+    assert out[1].size == 0
