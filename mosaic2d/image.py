@@ -35,7 +35,7 @@ __all__ = ["analyze_image", "analyze_mask", "ImageAnalysis", "PRESETS", "MIN_SID
 #: upsampling of thin cracks, and bootstrap resamples.
 PRESETS = {
     "fast": {"max_megapixels": 4.0, "fit_len": 2.5, "upsample_below": None, "bootstrap": 200},
-    "balanced": {"max_megapixels": 16.0, "fit_len": 3.0, "upsample_below": None, "bootstrap": 1000},
+    "balanced": {"max_megapixels": 16.0, "fit_len": 3.0, "upsample_below": 2.5, "bootstrap": 1000},
     "accurate": {"max_megapixels": None, "fit_len": 4.0, "upsample_below": 3.0, "bootstrap": 2000},
 }
 #: Images with a side shorter than this (pixels) hold no measurable mosaic.
@@ -250,7 +250,11 @@ def analyze_image(image, *, mask: bool = False, cracks: str = "auto", threshold:
         hint = None if crack_width_px is None else float(crack_width_px) * scale
         m, seg = segment(gray, cracks=cracks, threshold=threshold, width_hint=hint)
     up = cfg["upsample_below"]
-    if up and seg["crack_width"] < up and h * w * 4 <= max_pixels:
+    thin = bool(up) and seg["crack_width"] < up
+    # the doubled image stays within the preset's working resolution and the pixel limit
+    room = min(max_pixels, cfg["max_megapixels"] * 1e6 if cfg["max_megapixels"] else max_pixels)
+    upsampled = thin and 4 * m.size <= room
+    if upsampled:
         scale *= 2.0
         m = _resample(m, 2.0, binary=True)
         gray = None if gray is None else _resample(gray, 2.0, binary=False)
@@ -258,12 +262,16 @@ def analyze_image(image, *, mask: bool = False, cracks: str = "auto", threshold:
     timings["segment"] = time.perf_counter() - t1
     res = analyze_mask(m, straight_tol=straight_tol, mode=mode, width=seg["crack_width"],
                        fit_len=cfg["fit_len"], convex=convex, reader=reader, _timings=timings)
+    if thin and not upsampled:
+        res.warnings.append(f"cracks are {seg['crack_width']:.1f} px wide and the image too large to read at "
+                            f"twice the resolution within {room / 1e6:.0f} MP: corners are less accurate "
+                            f"below {up} px (--preset accurate reads it at twice the resolution)")
     res.gray = gray
     res.scale = scale
     res.info = {"file": name, "shape": [int(h), int(w)], "scale": scale, "segmentation": seg, **res.info}
     res.params.update({"preset": preset, "cracks": cracks, "threshold": threshold, "mask_input": bool(mask),
                        "max_pixels": int(max_pixels), "bootstrap": cfg["bootstrap"],
-                       "crack_width_px": crack_width_px})
+                       "crack_width_px": crack_width_px, "upsampled": bool(upsampled)})
     return res
 
 

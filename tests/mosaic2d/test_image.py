@@ -194,3 +194,28 @@ def test_noisy_breakup_at_18_px_keeps_width_and_t_junctions(seed):
     assert abs(res.info["segmentation"]["crack_width"] - 3.0) <= 0.5
     r, t = res.report(bootstrap=0), syn.truth().report()
     assert abs(r.v_mean - t.v_mean) <= 0.2
+
+
+def test_thin_cracks_are_read_at_twice_the_resolution():
+    # 2 px cracks at ~18 px per mean edge: at their own resolution the direction fits span a few
+    # pixels and Voronoi's v̄ erred by -0.08 on average (-0.16 at 12 px per edge); the balanced
+    # preset now doubles the resolution below 2.5 px
+    dv = []
+    for seed in (17, 19, 23, 29):
+        syn = breakup(150, rng=seed)
+        res = analyze_image(render(syn, px_per_unit=300, line_width=2, rng=0))
+        assert res.params["upsampled"] and res.info["scale"] == 2.0
+        r, t = res.report(bootstrap=0), syn.truth().report()
+        assert abs(r.n_mean - t.n_mean) <= 0.1 and abs(r.v_mean - t.v_mean) <= 0.1
+        assert abs(r.p - t.p) <= 0.05 and abs(r.n_cells - t.n_cells) <= 0.05 * t.n_cells
+        syn = voronoi(150, rng=seed)
+        r, t = analyze_image(render(syn, px_per_unit=300, line_width=2, rng=0)).report(bootstrap=0), syn.truth().report()
+        dv.append(r.v_mean - t.v_mean)
+    assert np.mean(np.abs(dv)) <= 0.1
+
+
+def test_thin_cracks_in_a_large_image_are_read_as_given_with_a_warning():
+    img = render(breakup(40, rng=1), px_per_unit=150, line_width=2, rng=0)
+    res = analyze_image(img, max_pixels=2 * img.size)  # room for the image, not for twice its side
+    assert not res.params["upsampled"] and res.info["scale"] == 1.0
+    assert any("twice the resolution" in w for w in res.warnings)
