@@ -265,7 +265,9 @@ def analyze_image(image, *, mask: bool = False, cracks: str = "auto", threshold:
     if thin and not upsampled:
         res.warnings.append(f"cracks are {seg['crack_width']:.1f} px wide and the image too large to read at "
                             f"twice the resolution within {room / 1e6:.0f} MP: corners are less accurate "
-                            f"below {up} px (--preset accurate reads it at twice the resolution)")
+                            f"below {up} px ("
+                            + ("raise --max-megapixels" if preset == "accurate" else "--preset accurate")
+                            + " to read it at twice the resolution)")
     res.gray = gray
     res.scale = scale
     res.info = {"file": name, "shape": [int(h), int(w)], "scale": scale, "segmentation": seg, **res.info}
