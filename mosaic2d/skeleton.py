@@ -57,12 +57,17 @@ GRAPH_TOL = {
     "offset_rare": 0.0,  # ... within offset_rare·w + 1 px where T's are rare (under t_common of the
     "t_common": 0.5,     # resolved junctions: mosaic2d._tprior) for the two-T's-on-one-crack tests,
     "offset_common": 1.0,  # ... within offset_common·w + 1 px where they dominate (t_dominant or more)
+                           # and crossings are rare (t_pairs_share, below)
     "t_dominant": 0.8,
     "x_cluster": 1.0,  # one four-branch junction cluster is an X when opposite branches are straight
                        # within x_cluster·θ_straight and their fitted lines within offset·w + 1 px ...
-    "x_offset_common": 0.0,  # ... or within x_offset_common·w + 1 px where T's dominate (t_dominant):
-                             # two T's on the two sides of a crack, stems a pixel or two apart, share
-                             # one cluster there far more often than two cracks cross
+    "x_offset_common": 0.0,  # ... or within x_offset_common·w + 1 px where T's dominate (t_dominant,
+                             # t_pairs_share): two T's on the two sides of a crack, stems a pixel or
+                             # two apart, then share one cluster far more often than two cracks cross
+    "t_pairs_share": 0.8,  # ... and X's rare: of the close junctions read as two T's on one crack
+                           # (at the neutral offset) or as a crossing (X merges, X clusters), this
+                           # share or more are T's (breakup at 18-27 px per edge, clean and noisy:
+                           # 0.86-1.0; a real joint network, KB11 drawn at 40-240 px/m: 0.21-0.68)
     "stem_cont": 25.0,  # degrees: a short branch from a T's stem continues a branch of the junction at its
                         # other end when within stem_cont of straight (see _xpairs._stem_pairs)
     "x_link_far": 3.5,  # ... first tried with links up to x_link_far·w + 2 px (chains of crossings)
@@ -271,6 +276,17 @@ def crack_graph(skel: np.ndarray, width: float, *, dt: np.ndarray | None = None,
     t_share, n_resolved = resolved_t_share(res, w, straight_tol)
     t_rare = n_resolved >= MIN_RESOLVED and t_share < t["t_common"]
     t_common = n_resolved >= MIN_RESOLVED and t_share >= t["t_dominant"]
+    x_rare = False
+    if t_common:
+        # are crossings rare too? Count the close junctions that the neutral tolerance reads as two T's
+        # on one crack, against those merged into crossings (a dry pass: directions unchanged)
+        _, k0 = _bar_pairs(res, cand_left, ne, np.radians(t["x_tol"] * straight_tol), t["offset"] * w + 1,
+                           pairs=pairs)
+        n_close = k0 + n_pairs + n_xcl
+        x_rare = n_close >= MIN_RESOLVED and k0 >= t["t_pairs_share"] * n_close
+    # the priors of T-dominated images (two close junctions on one crack are two T's on less evidence,
+    # a four-branch cluster is an X only on more) hold where crossings are rare as well
+    t_common = t_common and x_rare
     pair_off = (t["offset_rare"] if t_rare else t["offset_common"] if t_common else t["offset"]) * w + 1
     n_tpairs = n_stems = 0
     straightened = np.zeros(res["bangle"].size, bool)
@@ -289,6 +305,7 @@ def crack_graph(skel: np.ndarray, width: float, *, dt: np.ndarray | None = None,
     ng, nt = res["ng"], res["nt"]
     # one junction cluster of four branches is an X only if they pair into two straight cracks
     # (x_cluster·θ_straight) whose fitted lines coincide; otherwise two close Y's or T's
+    # there, a four-branch cluster is two T's unless its lines all but coincide
     x_off = (t["x_offset_common"] if t_common else t["offset"]) * w + 1
     n_split = split_nodes(res, np.radians(t["x_cluster"] * straight_tol), x_off, ne,
                           reach=2 * (t["offset"] * w + 1) + 2,
@@ -335,7 +352,7 @@ def crack_graph(skel: np.ndarray, width: float, *, dt: np.ndarray | None = None,
                                                tight_tol=THROUGH_COMMON if t_common else (THROUGH_TOL, THROUGH_OFFSET))
     stats = {"junction_clusters": int(nj - 1), "junctions_merged": int(nj - 1 - ng), "spurs_pruned": n_spurs,
              "x_merges": n_pairs, "fork_merges": int(forks.sum()), "x_clusters": n_xcl, "x_crossings_split": n_cross, "close_junctions_kept": int(cand.sum()) - n_pairs, "bar_pairs": n_tpairs, "stem_pairs": n_stems, "clusters_split": n_split, "convex_short_edges": n_convex, "chord_edges": n_chords,
-             "t_share_resolved": round(t_share, 3), "resolved_junctions": n_resolved, "t_rare": bool(t_rare),
+             "t_share_resolved": round(t_share, 3), "x_rare": bool(x_rare), "resolved_junctions": n_resolved, "t_rare": bool(t_rare),
              "free_tips": int(nt), "branches": int(np.unique(res["be"]).size),
              "merge_len_px": round(float(cand_len), 3), "spur_len_factor": t["spur"],
              "fit_radius_px": [t["fit_inner"] * w, (t["fit_inner"] + t["fit_len"]) * w]}
