@@ -28,9 +28,9 @@ from ._beam import _glued_contacts
 
 def cross(a, b, out=None):
     """a × b over the component axis −2 of broadcastable (..., 3, B) arrays."""
-    if out is None:
-        out = np.empty(a.shape if a.ndim >= b.ndim else b.shape)  # (np.broadcast_shapes is slow)
-    tmp = np.empty(out.shape[:-2] + out.shape[-1:])
+    if out is None:  # (np.broadcast_shapes is slow)
+        out = np.empty(a.shape if a.ndim >= b.ndim else b.shape, dtype=np.result_type(a, b))
+    tmp = np.empty(out.shape[:-2] + out.shape[-1:], dtype=out.dtype)
     for k in range(3):
         p, q = (k + 1) % 3, (k + 2) % 3
         o = out[..., k, :]
@@ -52,19 +52,31 @@ def bond_pass3(k, sl, D, S, F, f_out, t_out, tres_out):
     ``f_out`` (3, b), ``t_out`` (2, 3, b) (torque on i, on j), ``tres_out`` (b,) receive the results.
     Returns the virial (3, 3) and the number of glued pairs in contact.
     """
-    b, cm = k.bonds, k.contact
+    b = k.bonds
     c = {key: value[..., sl] for key, value in k.c.items()}
     d, vrel = D[:3], D[3:]
     L = np.sqrt(_dot(d, d))
     inv_l = 1.0 / L
-    n = d * inv_l
+    return beam3(k, c, d, L, d * inv_l, inv_l, L - b.L0[sl], b.kn[sl], b.kt[sl], vrel, S, F, f_out, t_out,
+                 tres_out)
+
+
+def beam3(k, c, d, L, n, inv_l, stretch, kn, kt, vrel, S, F, f_out, t_out, tres_out):
+    """The body of :func:`bond_pass3` on the slice's geometry, in the precision of its arrays.
+
+    ``c``: the slice's per-bond constants; ``d``, ``n``, ``inv_l``: bond vectors, unit axes,
+    1 / L; ``L`` the lengths and ``stretch`` L − L0 (float64 also in mixed precision: the
+    glued contact's overlap and the normal force are differences of nearly equal lengths);
+    ``kn``, ``kt``: normal and twisting stiffness. ``vrel`` is overwritten.
+    """
+    cm = k.contact
     P = c["P"]
     A = np.einsum("fkb,kb->fb", F, n)  # ui·n, uj·n, pi·n, pj·n
     psi = cross(n, F[0:2])  # ψi, ψj
     m = psi + (psi[0] + psi[1])  # mi = P (2ψi + ψj), mj = P (ψi + 2ψj)
     m *= P
     pij = cross(F[2], F[3])
-    s = b.kt[sl] * _dot(n, pij)
+    s = kt * _dot(n, pij)
     # shear force on j: −g⊥ / L (module docstring)
     ab = A[0:2] + (A[0] + A[1])
     ab *= -P
@@ -87,7 +99,7 @@ def bond_pass3(k, sl, D, S, F, f_out, t_out, tres_out):
     T += coef[2:4, None, :] * F[3:1:-1]
     # relative velocity of the glue points (= of the contact points)
     vrel += cross(n, S)
-    fn = b.kn[sl] * (L - b.L0[sl])
+    fn = kn * stretch
     f_j = np.multiply(fn, n, out=f_out)
     np.subtract(fsh, f_j, out=f_j)
     soft = c.get("soft")  # a softening bond's remaining stiffness 1 − D (DEMConfig.softening)

@@ -26,9 +26,14 @@ import numpy as np
 
 from ._beam import bond_pass, dot, pair_pass
 from ._beam3 import bond_pass3
-from ._frames import Frames3, new_frames2, rotation_rows, turn_frames2, turn_in_place
+from ._frames import Frames3, new_frames2, rotation_rows, turn_frames2, turn_in_place, turn_into
+from ._mixed import MARGIN, Cast32, bonds3_mixed, rotation_delta_rows
 
-__all__ = ["ForceKernel"]
+__all__ = ["ForceKernel", "PRECISIONS"]
+
+#: Arithmetic of the 3D bond pass (``DEMConfig.precision``): float64 throughout, or float32 per bond on a
+#: float64 state (:mod:`dem._mixed`).
+PRECISIONS = ("double", "mixed")
 
 CHUNK = 8192  # bonds per slice of the bond pass: its ~50 temporary rows stay in a core's cache
 
@@ -97,6 +102,9 @@ class ForceKernel:
     glued_keys, glued_overlap : ndarray
         Sorted keys ``min(i, j) N + max(i, j)`` of every pair glued at the start and the
         overlap each was glued at.
+    precision : {"double", "mixed"}
+        ``"mixed"``: the 3D bond pass in float32 on the float64 state (:mod:`dem._mixed`; 2D
+        runs in double either way).
 
     Examples
     --------
@@ -112,7 +120,10 @@ class ForceKernel:
     (True, True, (16, 2), (16,))
     """
 
-    def __init__(self, bonds, radius, mass, contact, zeta, neighbors, glued_keys, glued_overlap):
+    def __init__(self, bonds, radius, mass, contact, zeta, neighbors, glued_keys, glued_overlap, *,
+                 precision="double"):
+        if precision not in PRECISIONS:
+            raise ValueError(f"precision must be one of {', '.join(PRECISIONS)}; got {precision!r}")
         self.bonds, self.radius, self.mass, self.contact = bonds, radius, mass, contact
         self.zeta = float(zeta)
         self.failure = None  # breaking rule other than Tresca: a dem._failure hook writing into ``tres``
@@ -126,7 +137,10 @@ class ForceKernel:
         self.p_rs0 = self.p_kh = self._p_gap = np.zeros(0)
         self._shift_p = None
         self._frames = Frames3(bonds) if self.dim == 3 else None
-        self._tables = {}  # 3D gather tables by width
+        self._tables = {}  # 3D gather tables by width (and dtype)
+        self.mixed = precision == "mixed" and self.dim == 3
+        self._cast32 = Cast32() if self.mixed else None
+        self._state = None  # mixed: the last compute's rows, for refine()
 
     def _derive(self):
         b, r = self.bonds, self.radius
@@ -203,7 +217,11 @@ class ForceKernel:
         virial = np.zeros((dim, dim))
         tres, contacts = np.zeros(0), 0
         nb, rows = b.n_intact, dim + (1 if dim == 2 else 3)
-        if nb and dim == 3:
+        if nb and dim == 3 and self.mixed:
+            self._state = X, V, RW, box, rate
+            acc, vir, tres, contacts = bonds3_mixed(self, X, V, RW, box, rate, CHUNK)
+            virial += vir
+        elif nb and dim == 3:
             acc, vir, tres, contacts = self._bonds3(X, V, RW, box, rate)
             virial += vir
         elif nb:
@@ -283,12 +301,40 @@ class ForceKernel:
             self._ends = np.concatenate([self.bonds.i, self.bonds.j])
         return np.stack([np.bincount(self._ends, weights=ends[r], minlength=self.n) for r in range(len(ends))])
 
-    def _table(self, width):
-        """The (width, N) gather table: rows x, v, r ω (9), then the pending rotations (9)."""
-        t = self._tables.get(width)
+    def _table(self, width, dtype=np.float64):
+        """The (width, N) gather table: rows x, v, r ω (9), then the pending rotations (9); mixed
+        (float32): v, r ω (6), then R − I (9)."""
+        t = self._tables.get((width, dtype))
         if t is None:
-            t = self._tables[width] = np.empty((width, self.n))
+            t = self._tables[width, dtype] = np.empty((width, self.n), dtype)
         return t
+
+    def _table32(self, width):
+        return self._table(width, np.float32)
+
+    def refine(self, tres, limit):
+        """Mixed precision: the failure stresses ``tres`` of the last :meth:`compute` that lie within
+        ``dem._mixed.MARGIN`` of their ``limit`` computed again in float64, in place (double: as is)."""
+        if not self.mixed or self._state is None or tres.size != self.bonds.n_intact:
+            return tres
+        idx = np.flatnonzero(tres > limit * (1.0 - MARGIN))
+        if idx.size:
+            X, V, RW, box, rate = self._state
+            b = self.bonds
+            D = np.concatenate([X.take(b.j[idx], axis=1) - X.take(b.i[idx], axis=1),
+                                V.take(b.j[idx], axis=1) - V.take(b.i[idx], axis=1)])
+            if self._kb_exact:
+                D[:3] -= box[:, None] * self._kb[:, idx]
+            else:
+                D[:3] -= box[:, None] * np.round(D[:3] / box[:, None])
+            if rate is not None:
+                D[3:] += np.asarray(rate, dtype=float)[:, None] * D[:3]
+            S = RW.take(b.j[idx], axis=1) + RW.take(b.i[idx], axis=1)
+            out = np.empty(idx.size)
+            bond_pass3(self, idx, D, S, self._frames.current()[:, :, idx], np.empty((3, idx.size)),
+                       np.empty((2, 3, idx.size)), out)
+            tres[idx] = out
+        return tres
 
     def _bonds3(self, X, V, RW, box, rate):
         """The 3D bond pass: per-particle force and torque rows (6, N), virial, Tresca stresses, contacts."""
@@ -368,6 +414,8 @@ class ForceKernel:
         if self.dim == 2:
             a = w * dt
             self._turn = np.stack([np.cos(a), np.sin(a)])
+        elif self.mixed:  # R − I into the float32 gather table, read by the bond pass (dem._mixed)
+            self._turn = rotation_delta_rows(_rows(w), dt, out=self._table32(15)[6:])
         else:  # into the gather table's rotation rows, read by the bond pass
             self._turn = rotation_rows(_rows(w), dt, out=self._table(18)[9:])
         if not lazy:
@@ -385,7 +433,12 @@ class ForceKernel:
             for start in range(0, b.n_intact, CHUNK):
                 sl = slice(start, start + CHUNK)
                 R_i, R_j = (turn.take(idx, axis=1).reshape(3, 3, -1) for idx in (b.i[sl], b.j[sl]))
-                turn_in_place(R_i, R_j, frames[:, :, sl], scratch[:, :, :R_i.shape[-1]])
+                if self.mixed:  # u += (R − I) u (dem._mixed)
+                    inc = scratch[:, :, :R_i.shape[-1]]
+                    turn_into(R_i.astype(float), R_j.astype(float), frames[:, :, sl], inc)
+                    frames[:, :, sl] += inc
+                else:
+                    turn_in_place(R_i, R_j, frames[:, :, sl], scratch[:, :, :R_i.shape[-1]])
             return
         new = new_frames2(b)
         for start in range(0, b.n_intact, CHUNK):

@@ -15,7 +15,7 @@ import numpy as np
 
 from globalchart.errors import MosaicValueError
 
-from ._fast import ForceKernel
+from ._fast import PRECISIONS, ForceKernel
 from ._vec import minimum_image, norm
 from .bonds import BondModel, Bonds, bond_energy
 from ._failure import make_rule
@@ -111,6 +111,7 @@ class DEMConfig:
     softening: float = 0.0
     skin: float = 0.3
     record_every: int = 100
+    precision: str = "double"
 
     def __post_init__(self):
         if not (np.isfinite(self.bond_damping) and self.bond_damping >= 0):
@@ -131,6 +132,8 @@ class DEMConfig:
             raise MosaicValueError(f"drag_frame must be one of {', '.join(DRAG_FRAMES)}; got {self.drag_frame!r}")
         if not (np.isfinite(self.softening) and self.softening >= 0):
             raise MosaicValueError(f"softening must be a non-negative number; got {self.softening}")
+        if self.precision not in PRECISIONS:
+            raise MosaicValueError(f"precision must be one of {', '.join(PRECISIONS)}; got {self.precision!r}")
         if int(self.record_every) != self.record_every or self.record_every < 1:
             raise MosaicValueError(f"record_every must be a positive integer; got {self.record_every}")
         self.bond_model()
@@ -251,7 +254,8 @@ class Simulation:
         self._glued_keys = keys[order]
         self._glued_overlap = np.maximum(self.radius[bi] + self.radius[bj] - b.all_L0, 0.0)[order]
         self._kernel = ForceKernel(self.bonds, self.radius, self.mass, self.contact, config.bond_damping,
-                                   self.neighbors, self._glued_keys, self._glued_overlap)
+                                   self.neighbors, self._glued_keys, self._glued_overlap,
+                                   precision=config.precision)
         self._kernel.failure = make_rule(config)
         if config.softening > 0:
             self._kernel.c["soft"] = np.ones(self.bonds.n_intact)
@@ -301,7 +305,8 @@ class Simulation:
         """Forces and torques now (bonds, their dashpots, contacts: dem._fast); breaks the overstressed bonds."""
         f, tq, self._virial, tres, self._n_contacts = self._kernel.compute(self.x, self.v, self.w, self.box,
                                                                            self.rate)
-        breaking = tres > self.tresca_limit[self.bonds.id]
+        limit = self.tresca_limit[self.bonds.id]
+        breaking = self._kernel.refine(tres, limit) > limit  # mixed: near-limit bonds again in float64
         if self.config.failure == "tresca" and self.config.compression_strength != 1.0 and np.any(breaking):
             # only candidates can break; a shortened one holds up to compression_strength × its limit
             b = self.bonds
