@@ -168,7 +168,6 @@ class ForceKernel:
         self._builds = self.neighbors.builds
         b, n, skin = self.bonds, self.n, self.neighbors.skin
         self._kb, self._kb_exact = _image(X.take(b.j, axis=1) - X.take(b.i, axis=1), box, skin)
-        self._kb_nz = np.any(self._kb != 0, axis=0)
         self._kb_split()
         pi, pj = pairs[:, 0], pairs[:, 1]
         keys = pi * n + pj
@@ -199,11 +198,12 @@ class ForceKernel:
         self._shift_p = _Shift(X.take(self.p_j, axis=1) - X.take(self.p_i, axis=1), box, skin)
 
     def _kb_split(self):
-        """The bonds with a nonzero image shift, per slice of the bond pass (slice-local indices)."""
-        where = np.flatnonzero(self._kb_nz)
-        chunk = where // CHUNK
-        bounds = np.searchsorted(chunk, np.arange(-(-self._kb.shape[1] // CHUNK) + 1))
-        self._kb_where = [where[a:e] - q * CHUNK for q, (a, e) in enumerate(zip(bounds[:-1], bounds[1:]))]
+        """The nonzero image shifts per slice of the bond pass and component: (slice-local indices, counts)
+        (one 1D fancy index per row is ~10× cheaper than a 2D one over the bonds with any shift)."""
+        self._kb_where = []
+        for start in range(0, self._kb.shape[1], CHUNK):
+            kb = self._kb[:, start:start + CHUNK]
+            self._kb_where.append([(ix, kb[r, ix]) for r in range(kb.shape[0]) for ix in [np.flatnonzero(kb[r])]])
 
     # -- forces ----------------------------------------------------------
     def compute(self, x, v, w, box, rate=None):
@@ -289,9 +289,10 @@ class ForceKernel:
     def _shift_bonds(self, d, start, box):
         """Minimum images of the bond vectors ``d`` of the slice from ``start`` (fixed shifts or rounding)."""
         if self._kb_exact:
-            sub = self._kb_where[start // CHUNK]
-            if sub.size:
-                d[:, sub] -= box[:, None] * self._kb[:, start + sub]
+            for r, (ix, kr) in enumerate(self._kb_where[start // CHUNK]):
+                if ix.size:
+                    row = d[r]
+                    row[ix] -= box[r] * kr
         else:
             d -= box[:, None] * np.round(d / box[:, None])
 
@@ -392,7 +393,7 @@ class ForceKernel:
         self.c = {key: value.take(kept, axis=-1) for key, value in self.c.items()}
         self._ends = None
         if self._kb is not None:
-            self._kb, self._kb_nz = self._kb.take(kept, axis=1), self._kb_nz.take(kept)
+            self._kb = self._kb.take(kept, axis=1)
             self._kb_split()
         if self._shift_p is not None:
             self._shift_p = _Shift.join(self._shift_p, shift_new, self.p_i.size)
