@@ -27,7 +27,8 @@ import numpy as np
 from ._beam import bond_pass, dot, pair_pass
 from ._beam3 import bond_pass3
 from ._frames import Frames3, new_frames2, rotation_rows, turn_frames2, turn_in_place, turn_into
-from ._mixed import MARGIN, Cast32, bonds3_mixed, rotation_delta_rows
+from ._images import _image, _Shift
+from ._mixed import Cast32, bonds3_mixed, refine, rotation_delta_rows
 
 __all__ = ["ForceKernel", "PRECISIONS"]
 
@@ -41,50 +42,6 @@ CHUNK = 8192  # bonds per slice of the bond pass: its ~50 temporary rows stay in
 def _rows(a):
     """The (d, N) component rows of an (N, d) array (no copy if it is in Fortran order); (N,) as is."""
     return a if a.ndim == 1 else np.ascontiguousarray(a.T)
-
-
-def _image(d, box, skin):
-    """Image counts ``k`` of separations ``d`` (d, P) and whether they stay valid until the next rebuild."""
-    k = np.rint(d / box[:, None])
-    frac = np.abs(d / box[:, None] - k)
-    # between rebuilds no separation changes by more than the skin (in box-scaled coordinates)
-    return k, bool(frac.size == 0 or np.all(frac.max(axis=1) + skin / box < 0.45))
-
-
-class _Shift:
-    """Fixed minimum-image shifts of the separations of index pairs (see the module docstring)."""
-
-    def __init__(self, d, box, skin):
-        k, self.exact = _image(d, box, skin)
-        self.n = d.shape[1]
-        self.idx = np.flatnonzero(np.any(k != 0, axis=0))
-        self.k = k[:, self.idx]
-
-    def apply(self, d, box):
-        """Shift the separations ``d`` (d, P') of the first P' pairs."""
-        if not self.exact:
-            d -= box[:, None] * np.round(d / box[:, None])
-        elif self.idx.size:
-            q = self.idx.size if d.shape[1] >= self.n else int(np.searchsorted(self.idx, d.shape[1]))
-            if q:
-                d[:, self.idx[:q]] -= box[:, None] * self.k[:, :q]
-
-    @staticmethod
-    def of(k, exact):
-        """Shifts from the image counts ``k`` (d, P)."""
-        out = _Shift.__new__(_Shift)
-        out.exact, out.idx, out.n = exact, np.flatnonzero(np.any(k != 0, axis=0)), k.shape[1]
-        out.k = k[:, out.idx]
-        return out
-
-    @staticmethod
-    def join(a, b, n_a):
-        out = _Shift.__new__(_Shift)
-        out.exact = a.exact and b.exact
-        out.n = a.n + b.n
-        out.idx = np.concatenate([a.idx, b.idx + n_a])
-        out.k = np.concatenate([a.k, b.k], axis=1)
-        return out
 
 
 class ForceKernel:
@@ -316,26 +273,7 @@ class ForceKernel:
     def refine(self, tres, limit):
         """Mixed precision: the failure stresses ``tres`` of the last :meth:`compute` that lie within
         ``dem._mixed.MARGIN`` of their ``limit`` computed again in float64, in place (double: as is)."""
-        if not self.mixed or self._state is None or tres.size != self.bonds.n_intact:
-            return tres
-        idx = np.flatnonzero(tres > limit * (1.0 - MARGIN))
-        if idx.size:
-            X, V, RW, box, rate = self._state
-            b = self.bonds
-            D = np.concatenate([X.take(b.j[idx], axis=1) - X.take(b.i[idx], axis=1),
-                                V.take(b.j[idx], axis=1) - V.take(b.i[idx], axis=1)])
-            if self._kb_exact:
-                D[:3] -= box[:, None] * self._kb[:, idx]
-            else:
-                D[:3] -= box[:, None] * np.round(D[:3] / box[:, None])
-            if rate is not None:
-                D[3:] += np.asarray(rate, dtype=float)[:, None] * D[:3]
-            S = RW.take(b.j[idx], axis=1) + RW.take(b.i[idx], axis=1)
-            out = np.empty(idx.size)
-            bond_pass3(self, idx, D, S, self._frames.current()[:, :, idx], np.empty((3, idx.size)),
-                       np.empty((2, 3, idx.size)), out)
-            tres[idx] = out
-        return tres
+        return refine(self, tres, limit) if self.mixed else tres
 
     def _bonds3(self, X, V, RW, box, rate):
         """The 3D bond pass: per-particle force and torque rows (6, N), virial, Tresca stresses, contacts."""

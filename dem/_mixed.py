@@ -25,7 +25,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ._beam3 import beam3
+from ._beam3 import beam3, bond_pass3
 from ._frames import turn_into
 
 F32 = np.float32
@@ -68,13 +68,13 @@ def rotation_delta_rows(W, dt, out):
     The same matrices as :func:`dem._frames.rotation_rows` less the identity, with 1 − cos θ as
     2 sin²(θ/2), so the small increments are not differences of numbers near 1.
     """
-    phi = W * dt
+    phi = np.multiply(W, dt, dtype=F32)  # float32 throughout: the increments need float32's relative precision only
     ang = np.sqrt(np.einsum("kn,kn->n", phi, phi))
     k = phi
-    k /= np.where(ang > 0, ang, 1.0)
+    k /= np.where(ang > 0, ang, F32(1.0))
     s = np.sin(ang)
-    h = np.sin(0.5 * ang)
-    omc = 2.0 * h * h  # 1 − cos θ
+    h = np.sin(F32(0.5) * ang)
+    omc = F32(2.0) * h * h  # 1 − cos θ
     a = omc * k
     sk = np.multiply(-s, k)
     np.multiply(a, k, out=out[0::4])  # the diagonal: −(1 − c)(1 − k_r²)
@@ -149,3 +149,28 @@ def bonds3_mixed(k, X, V, RW, box, rate, chunk):
                     out=acc[r])
     acc[3:] = k._scatter_ends(ends)
     return acc, virial, tres, contacts
+
+
+def refine(k, tres, limit):
+    """The failure stresses ``tres`` of the kernel ``k``'s last compute that lie within :data:`MARGIN`
+    of their ``limit`` computed again in float64 (:func:`dem._beam3.bond_pass3`), in place; returns them."""
+    if not k.mixed or k._state is None or tres.size != k.bonds.n_intact:
+        return tres
+    idx = np.flatnonzero(tres > limit * (1.0 - MARGIN))
+    if idx.size:
+        X, V, RW, box, rate = k._state
+        b = k.bonds
+        D = np.concatenate([X.take(b.j[idx], axis=1) - X.take(b.i[idx], axis=1),
+                            V.take(b.j[idx], axis=1) - V.take(b.i[idx], axis=1)])
+        if k._kb_exact:
+            D[:3] -= box[:, None] * k._kb[:, idx]
+        else:
+            D[:3] -= box[:, None] * np.round(D[:3] / box[:, None])
+        if rate is not None:
+            D[3:] += np.asarray(rate, dtype=float)[:, None] * D[:3]
+        S = RW.take(b.j[idx], axis=1) + RW.take(b.i[idx], axis=1)
+        out = np.empty(idx.size)
+        bond_pass3(k, idx, D, S, k._frames.current()[:, :, idx], np.empty((3, idx.size)),
+                   np.empty((2, 3, idx.size)), out)
+        tres[idx] = out
+    return tres

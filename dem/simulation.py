@@ -84,7 +84,10 @@ class DEMConfig:
     1 − D = (1 + s − κ) / (s κ) for 1 ≤ κ ≤ 1 + s, so the stress it carries falls linearly from the
     limit at κ = 1 to 0 at κ = 1 + s, where it breaks (the damage acts from the next step on);
     ``bond_damping`` the fraction of critical damping of each bond's dashpot
-    (0 for energy-conserving runs); ``record_every`` the spacing of the history in steps.
+    (0 for energy-conserving runs); ``record_every`` the spacing of the history in steps;
+    ``precision`` the arithmetic of the 3D bond pass, ``"double"`` (default) or ``"mixed"``
+    (:mod:`dem._mixed`: float32 per bond on the float64 state, with the stretch, the glued
+    contacts' overlaps and the bonds near their limit in float64; 2D runs in double either way).
     """
 
     young: float = 1.0e3

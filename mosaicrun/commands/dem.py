@@ -66,6 +66,9 @@ def add_arguments(parser) -> None:
     g.add_argument("--failure", choices=("tresca", "ratio"), default=None,
                    help="bond breaking rule: tresca (default: largest shear stress over the section) or ratio "
                         "(sum of tensile, shear, bending, twist stress ratios; tension only in the normal term)")
+    g.add_argument("--precision", choices=("double", "mixed"), default=None,
+                   help="3D bond arithmetic: double (default) or mixed (float32 per bond on the float64 state, "
+                        "≈ 1.3× faster; bonds near their limit are checked in float64; see docs/dem.md)")
     a = parser.add_argument_group("analysis")
     a.add_argument("--sections", type=positive_int, default=3, help="3D: parallel sections per axis (default 3)")
     a.add_argument("--reading", choices=("cracks", "fragments"), default="cracks",
@@ -87,7 +90,7 @@ def add_arguments(parser) -> None:
 
 _CONFIG_FLAGS = ("young", "poisson", "tresca", "compression_strength", "failure", "tensile_strength",
                  "shear_strength", "bending_strength", "compression_relief", "glued_contact", "tresca_disorder", "radius_ratio", "kn", "friction", "density", "dt", "drag",
-                 "drag_speed", "drag_frame", "softening", "bond_damping")
+                 "drag_speed", "drag_frame", "softening", "bond_damping", "precision")
 
 
 def config_from_args(args):
