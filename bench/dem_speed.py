@@ -2,6 +2,9 @@
 
     python bench/dem_speed.py [--n2d 10000] [--n3d 20000] [--steps 200] [--rounds 5] [--full] [--quick]
 
+3D runs the kernel in both precisions (DEMConfig.precision "double" and "mixed"), a row each;
+LAMMPS runs in double.
+
 Both codes run in this one process, one thread each (BLAS/OpenMP pinned to one
 thread), on the same prepared bonded sample under the same elastic loading,
 alternately for ``--rounds`` rounds of ``--steps`` steps each; each side's best round counts. Per core
@@ -35,11 +38,11 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 from _results import table, update_section  # noqa: E402
 
 
-def native(sample, steps, strain):
+def native(sample, steps, strain, precision="double"):
     """(CPU seconds, wall seconds) per particle-step of the native run, and the simulation."""
     from dem.simulation import DEMConfig, Simulation
 
-    sim = Simulation(sample, DEMConfig(), strain=strain, steps=8000)
+    sim = Simulation(sample, DEMConfig(precision=precision), strain=strain, steps=8000)
     sim.run(5)
     c, w = time.process_time(), time.perf_counter()
     sim.run(steps)
@@ -115,7 +118,8 @@ def stage_profile(sim, steps=10):
     st = pstats.Stats(pr).stats
     out = {}
     for (file, _, name), (_, _, tottime, cumtime, _) in st.items():
-        if file.endswith(("_fast.py", "_beam.py", "_beam3.py", "_frames.py", "integrate.py", "neighbors.py")):
+        if file.endswith(("_fast.py", "_beam.py", "_beam3.py", "_frames.py", "_mixed.py", "integrate.py",
+                          "neighbors.py")):
             key = "bincount" if name == "<listcomp>" else name  # the kernel's scatter: one bincount a row
             out[key] = out.get(key, 0.0) + tottime / steps
         elif name == "<method 'take' of 'numpy.ndarray' objects>":
@@ -145,25 +149,28 @@ def main(argv=None) -> int:
         s = prepare_sample(n, dim=dim, rng=0)
         prep = time.perf_counter() - t
         strain = [0.0005] * dim  # elastic: no bond breaks within the timed steps
-        ours, theirs, sim = [], [], None
+        # 3D: both precisions of the bond pass (DEMConfig.precision; 2D runs in double either way)
+        precisions = ("double", "mixed") if dim == 3 else ("double",)
+        ours, theirs, sims = {p: [] for p in precisions}, [], {}
         for _ in range(args.rounds):
-            c, w, sim = native(s, args.steps, strain)
-            ours.append((c, w))
+            for p in precisions:
+                c, w, sims[p] = native(s, args.steps, strain, p)
+                ours[p].append((c, w))
             lt = lammps_times(s, args.steps, strain)
             if lt is not None:
                 theirs.append(lt)
-        oc, ow = min(c for c, _ in ours), min(w for _, w in ours)
         rc = reference(s, max(args.steps // 4, 5), strain)
-        prof = stage_profile(sim)
-        profiles.append((dim, prof))
-        row = [f"{dim}D", n, len(s.bonds), f"{prep:.1f}", f"{1 / rc:.3g}", f"{1 / oc:.3g}"]
-        if theirs:
-            lc, lw = min(c for c, _ in theirs), min(w for _, w in theirs)
-            row += [f"{1 / lc:.3g}", f"{lc / oc:.2f}", f"{lw / ow:.2f}"]
-        else:
-            row += ["n/a", "n/a", "n/a"]
-        rows.append(row)
-        print(row, flush=True)
+        for p in precisions:
+            oc, ow = min(c for c, _ in ours[p]), min(w for _, w in ours[p])
+            profiles.append((f"{dim}D {p}", stage_profile(sims[p])))
+            row = [f"{dim}D", p, n, len(s.bonds), f"{prep:.1f}", f"{1 / rc:.3g}", f"{1 / oc:.3g}"]
+            if theirs:
+                lc, lw = min(c for c, _ in theirs), min(w for _, w in theirs)
+                row += [f"{1 / lc:.3g}", f"{lc / oc:.2f}", f"{lw / ow:.2f}"]
+            else:
+                row += ["n/a", "n/a", "n/a"]
+            rows.append(row)
+            print(row, flush=True)
     body = ("Bonded sample, elastic loading, one process, one thread each, LAMMPS (pip wheel: bond_style "
             "bpm/rotational + pair granular hertz, same sample, bonds, skin, dt, drag, deform) and numpy "
             f"alternately in {args.rounds} rounds of {args.steps} steps, best round each (LAMMPS: its loop "
@@ -171,17 +178,20 @@ def main(argv=None) -> int:
             "its % CPU use): the machine is shared, so wall times stretch with the load; the wall-time "
             "ratio is in the last column. 'reference' is the same model through the straightforward "
             "functions (dem.bonds.bond_forces, dem.contacts.contact_forces, Bonds.rotate: the code before "
-            "dem._fast), one round of a quarter of the steps; 'numpy' the simulation's kernel.\n\n")
-    body += table(["dim", "particles", "bonds", "prep s", "reference p-steps/cpu-s", "numpy p-steps/cpu-s",
+            "dem._fast), one round of a quarter of the steps, in double; 'numpy' the simulation's kernel, "
+            "in 3D in both precisions of its bond pass (DEMConfig.precision: 'double' float64 throughout, "
+            "'mixed' float32 per bond on the float64 state, dem._mixed), each timed in every round; LAMMPS "
+            "runs in double.\n\n")
+    body += table(["dim", "precision", "particles", "bonds", "prep s", "reference p-steps/cpu-s", "numpy p-steps/cpu-s",
                    "LAMMPS p-steps/cpu-s",
                    "numpy/LAMMPS (CPU)", "numpy/LAMMPS (wall)"], rows)
     body += "\n\nWhere the numpy step spends its CPU time (ms per step, cProfile self time):\n\n"
-    keys = ["bond_pass", "bond_pass3", "cross3", "cross", "dot", "einsum", "_friction", "take", "bincount",
-            "turn_frames2", "turn_into", "turn_in_place", "rotation_rows", "compute", "_bonds3", "_refresh",
-            "pair_pass", "kick", "needs_rebuild"]
-    body += table(["dim"] + keys + ["total"],
-                  [[f"{dim}D"] + [f"{1e3 * p.get(k, 0.0):.2f}" for k in keys] + [f"{1e3 * sum(p.values()):.1f}"]
-                   for dim, p in profiles])
+    keys = ["bond_pass", "bond_pass3", "beam3", "cross3", "cross", "dot", "einsum", "_friction", "take",
+            "bincount", "turn_frames2", "turn_into", "turn_in_place", "rotation_rows", "rotation_delta_rows",
+            "compute", "_bonds3", "bonds3_mixed", "_shift_bonds", "_refresh", "pair_pass", "kick", "needs_rebuild"]
+    body += table(["run"] + keys + ["total"],
+                  [[label] + [f"{1e3 * p.get(k, 0.0):.2f}" for k in keys] + [f"{1e3 * sum(p.values()):.1f}"]
+                   for label, p in profiles])
     if args.full:
         from dem.run import run_dem
 
