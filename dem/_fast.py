@@ -24,6 +24,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from globalchart.errors import MosaicValueError
+
 from ._beam import bond_pass, dot, pair_pass
 from ._beam3 import bond_pass3
 from ._frames import Frames3, new_frames2, rotation_rows, turn_frames2, turn_in_place, turn_into
@@ -80,7 +82,7 @@ class ForceKernel:
     def __init__(self, bonds, radius, mass, contact, zeta, neighbors, glued_keys, glued_overlap, *,
                  precision="double"):
         if precision not in PRECISIONS:
-            raise ValueError(f"precision must be one of {', '.join(PRECISIONS)}; got {precision!r}")
+            raise MosaicValueError(f"precision must be one of {', '.join(PRECISIONS)}; got {precision!r}")
         self.bonds, self.radius, self.mass, self.contact = bonds, radius, mass, contact
         self.zeta = float(zeta)
         self.failure = None  # breaking rule other than Tresca: a dem._failure hook writing into ``tres``

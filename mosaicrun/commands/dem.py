@@ -66,9 +66,9 @@ def add_arguments(parser) -> None:
     g.add_argument("--failure", choices=("tresca", "ratio"), default=None,
                    help="bond breaking rule: tresca (default: largest shear stress over the section) or ratio "
                         "(sum of tensile, shear, bending, twist stress ratios; tension only in the normal term)")
-    g.add_argument("--precision", choices=("double", "mixed"), default=None,
-                   help="3D bond arithmetic: double (default) or mixed (float32 per bond on the float64 state, "
-                        "≈ 1.3× faster; bonds near their limit are checked in float64; see docs/dem.md)")
+    g.add_argument("--precision", choices=("mixed", "double"), default=None,
+                   help="3D bond arithmetic: mixed (default: float32 per bond on the float64 state, ≈ 1.4× "
+                        "faster, bonds near their limit checked in float64; see docs/dem.md) or double")
     a = parser.add_argument_group("analysis")
     a.add_argument("--sections", type=positive_int, default=3, help="3D: parallel sections per axis (default 3)")
     a.add_argument("--reading", choices=("cracks", "fragments"), default="cracks",

@@ -7,6 +7,8 @@ work; it must agree to rounding on a random bonded sample with turned frames,
 random velocities and spins, some broken bonds, touching contacts and a strain rate.
 """
 
+from functools import partial
+
 import numpy as np
 import pytest
 
@@ -14,6 +16,8 @@ from dem.bonds import bond_forces
 from dem.contacts import contact_forces
 from dem.sample import prepare_sample
 from dem.simulation import DEMConfig, Simulation
+
+Double = partial(DEMConfig, precision="double")  # the double path (test_mixed.py: mixed)
 
 
 def _reference(sim):
@@ -41,7 +45,7 @@ def prepared(request):
 def _state(sample, rng):
     g = np.random.default_rng(rng)
     dim = sample.dim
-    sim = Simulation(sample, DEMConfig(bond_damping=0.3, tresca=1e12), strain=[0.01, -0.004, 0.002][:dim],
+    sim = Simulation(sample, Double(bond_damping=0.3, tresca=1e12), strain=[0.01, -0.004, 0.002][:dim],
                      steps=50)
     sim.t = 3 * sim.config.dt  # a nonzero strain rate history
     # turned frames (bending and twist), random velocities and spins, compressed contacts

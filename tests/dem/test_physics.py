@@ -1,11 +1,15 @@
 """Physics checks of the bonded-particle model: conservation laws, elastic moduli, Tresca breaking."""
 
+from functools import partial
+
 import numpy as np
 import pytest
 
 from dem.bonds import BondModel, Bonds, bond_forces
 from dem.sample import Sample, lattice_sample, prepare_sample
 from dem.simulation import DEMConfig, Simulation
+
+Double = partial(DEMConfig, precision="double")  # the double path (test_mixed.py: mixed)
 
 
 @pytest.fixture(scope="module")
@@ -28,7 +32,7 @@ def _kick(sim, rng, scale=0.05):
 def test_momentum_conserved_without_drag(which, request):
     sample = request.getfixturevalue(which)
     # weak glue: bonds break and broken pairs turn into frictional Hertz contacts on the way
-    sim = Simulation(sample, DEMConfig(drag=0.0, tresca=1.0, young=1e3, bond_damping=0.2))
+    sim = Simulation(sample, Double(drag=0.0, tresca=1.0, young=1e3, bond_damping=0.2))
     _kick(sim, 1, scale=0.5)
     p0 = (sim.mass[:, None] * sim.v).sum(axis=0)
     sim.run(400)
@@ -41,7 +45,7 @@ def test_momentum_conserved_without_drag(which, request):
 @pytest.mark.parametrize("which", ["small2d", "small3d"])
 def test_energy_conserved_without_damping(which, request):
     sample = request.getfixturevalue(which)
-    sim = Simulation(sample, DEMConfig(drag=0.0, tresca=1e12, young=1e3, friction=0.0, bond_damping=0.0, dt=1e-4,
+    sim = Simulation(sample, Double(drag=0.0, tresca=1e12, young=1e3, friction=0.0, bond_damping=0.0, dt=1e-4,
                                    record_every=1000))
     _kick(sim, 2, scale=0.02)
     e = sim.energy()
@@ -69,7 +73,7 @@ def _affine_moduli(directions, k, kt, volume_per_bond):
 
 def _measure(sample, young):
     e = 2e-5
-    sim = Simulation(sample, DEMConfig(young=young, tresca=1e12), strain=[e] + [0] * (sample.dim - 1),
+    sim = Simulation(sample, Double(young=young, tresca=1e12), strain=[e] + [0] * (sample.dim - 1),
                      steps=2000)
     sim.run(2000)
     s = sim.stress()
@@ -109,7 +113,7 @@ def _pair(dim):
 @pytest.mark.parametrize("dim", [2, 3])
 def test_single_bond_breaks_at_tresca_stress(dim):
     tau_c = 7.0
-    cfg = DEMConfig(young=1e4, tresca=tau_c, drag=0.0, bond_damping=0.0)
+    cfg = Double(young=1e4, tresca=tau_c, drag=0.0, bond_damping=0.0)
     # pure tension: τ_max = σ/2 = kN δ / (2A) = E δ / (2 L0)
     crit = 2 * tau_c / cfg.young
     for factor, breaks in ((1 - 1e-6, False), (1 + 1e-6, True)):
@@ -122,7 +126,7 @@ def test_single_bond_breaks_at_tresca_stress(dim):
 @pytest.mark.parametrize("dim", [2, 3])
 def test_shortened_bond_breaks_at_compression_strength(dim):
     tau_c, factor_c = 7.0, 3.0
-    cfg = DEMConfig(young=1e4, tresca=tau_c, compression_strength=factor_c, drag=0.0, bond_damping=0.0)
+    cfg = Double(young=1e4, tresca=tau_c, compression_strength=factor_c, drag=0.0, bond_damping=0.0)
     crit = 2 * tau_c / cfg.young  # pure axial stress: τ_max = E δ / (2 L0)
     for sign, limit in ((1.0, 1.0), (-1.0, factor_c)):
         for factor, breaks in ((1 - 1e-6, False), (1 + 1e-6, True)):
@@ -133,12 +137,12 @@ def test_shortened_bond_breaks_at_compression_strength(dim):
 
 
 def test_tresca_disorder_spreads_limits_reproducibly(small2d):
-    cfg = DEMConfig(tresca=2.0, tresca_disorder=0.4)
+    cfg = Double(tresca=2.0, tresca_disorder=0.4)
     a = Simulation(small2d, cfg, rng=5).tresca_limit
     b = Simulation(small2d, cfg, rng=5).tresca_limit
     assert np.array_equal(a, b) and a.min() >= 2.0 * 0.6 and a.max() <= 2.0 * 1.4
     assert a.std() == pytest.approx(2.0 * 0.4 / np.sqrt(3), rel=0.25)  # uniform on tresca·[1 − w, 1 + w]
-    assert np.all(Simulation(small2d, DEMConfig(tresca=2.0)).tresca_limit == 2.0)
+    assert np.all(Simulation(small2d, Double(tresca=2.0)).tresca_limit == 2.0)
 
 
 @pytest.mark.parametrize("dim", [2, 3])
@@ -164,7 +168,7 @@ def test_chain_breaks_when_strain_reaches_tresca_limit():
     x = np.stack([np.arange(n) + 0.5, np.full(n, 2.0)], 1)
     bonds = np.array([[k, k + 1] for k in range(n - 1)] + [[0, n - 1]])
     s = Sample(x, np.full(n, 0.5), np.array([n, 6.0]), bonds)
-    cfg = DEMConfig(young=1e4, tresca=5.0)
+    cfg = Double(young=1e4, tresca=5.0)
     crit = 2 * 5.0 / 1e4
     steps = 4000
     sim = Simulation(s, cfg, strain=[2 * crit, 0.0], steps=steps)
@@ -177,7 +181,7 @@ def test_chain_breaks_when_strain_reaches_tresca_limit():
 def test_bond_dashpot_dissipates_and_keeps_momentum(small2d):
     from dem.bonds import bond_damping
 
-    sim = Simulation(small2d, DEMConfig(drag=0.0, tresca=1e12, bond_damping=0.5))
+    sim = Simulation(small2d, Double(drag=0.0, tresca=1e12, bond_damping=0.5))
     _kick(sim, 4, scale=0.05)
     f, t = bond_damping(sim.bonds, sim.x, sim.v, sim.w, sim.radius, sim.box, 0.5, sim.mass)
     np.testing.assert_allclose(f.sum(axis=0), 0.0, atol=1e-12)
@@ -191,11 +195,11 @@ def test_bond_dashpot_dissipates_and_keeps_momentum(small2d):
 
 def test_largest_stable_time_step_is_stable(small2d):
     # dt just below the network's limit: an undamped run stays bounded; above it it is refused
-    probe = Simulation(small2d, DEMConfig(drag=0.0, tresca=1e12, friction=0.0, bond_damping=0.0, dt=1e-5))
+    probe = Simulation(small2d, Double(drag=0.0, tresca=1e12, friction=0.0, bond_damping=0.0, dt=1e-5))
     limit = probe.dt_limit
     with pytest.raises(ValueError, match="stability limit"):
-        Simulation(small2d, DEMConfig(dt=limit * 1.0001))
-    sim = Simulation(small2d, DEMConfig(drag=0.0, tresca=1e12, friction=0.0, bond_damping=0.0, dt=0.95 * limit,
+        Simulation(small2d, Double(dt=limit * 1.0001))
+    sim = Simulation(small2d, Double(drag=0.0, tresca=1e12, friction=0.0, bond_damping=0.0, dt=0.95 * limit,
                                         record_every=10**6))
     _kick(sim, 5, scale=0.02)
     e0 = sum(sim.energy().values())
@@ -219,7 +223,7 @@ def test_glued_pair_touches_only_after_its_bond_breaks_without_glued_contact(dim
     push = 1e-3
     forces = {}
     for glued in (True, False):
-        sim = Simulation(_pair(dim), DEMConfig(young=1e4, tresca=1e12, drag=0.0, bond_damping=0.0,
+        sim = Simulation(_pair(dim), Double(young=1e4, tresca=1e12, drag=0.0, bond_damping=0.0,
                                                glued_contact=glued))
         sim.x[1, 0] -= push
         forces[glued] = sim.forces()[0][1, 0]
@@ -228,7 +232,7 @@ def test_glued_pair_touches_only_after_its_bond_breaks_without_glued_contact(dim
     hertz = 1e5 * np.sqrt(0.25) * push**1.5  # kn √R* δ^{3/2}, R* = 1/4
     assert forces[True] == pytest.approx(kN * push + hertz, rel=1e-9)
     # once broken, the pair is a contact from the overlap it was glued at
-    sim = Simulation(_pair(dim), DEMConfig(young=1e4, tresca=1e-9, drag=0.0, bond_damping=0.0, glued_contact=False))
+    sim = Simulation(_pair(dim), Double(young=1e4, tresca=1e-9, drag=0.0, bond_damping=0.0, glued_contact=False))
     sim.x[1, 0] -= push
     sim.forces()
     assert not sim.bonds.intact[0]

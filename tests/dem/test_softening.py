@@ -14,6 +14,10 @@ from dem.simulation import DEMConfig, Simulation
 from globalchart.errors import MosaicValueError
 
 E, NU, L0, TRESCA = 1e4, 0.3, 1.0, 2.0
+# (dim, precision, relative tolerances of the elastic and the softened force): to rounding in double;
+# mixed (3D) carries float32 forces
+RUNS = pytest.mark.parametrize("dim, precision, tol", [(2, "double", (1e-12, 1e-9)), (3, "double", (1e-12, 1e-9)),
+                                                       (3, "mixed", (1e-6, 1e-6))], ids=["2d", "3d", "3d-mixed"])
 
 
 def _pair(dim):
@@ -35,30 +39,30 @@ def _axial(sim, delta):
     return -f[1, 0]
 
 
-@pytest.mark.parametrize("dim", [2, 3])
-def test_softening_law_of_a_pulled_bond(dim):
+@RUNS
+def test_softening_law_of_a_pulled_bond(dim, precision, tol):
     s = 1.5
-    sim = _sim(dim, softening=s)
+    sim = _sim(dim, softening=s, precision=precision)
     kn = sim.bonds.kn[0]
     crit = 2.0 * TRESCA * sim.bonds.area[0] / kn  # τ_max = σ/2 = F / 2A reaches the limit
-    assert _axial(sim, 0.9 * crit) == pytest.approx(kn * 0.9 * crit, rel=1e-12)  # elastic below the peak
+    assert _axial(sim, 0.9 * crit) == pytest.approx(kn * 0.9 * crit, rel=tol[0])  # elastic below the peak
     for kappa in (1.2, 1.8, 2.4):
-        assert _axial(sim, kappa * crit) == pytest.approx(kn * crit * (1 + s - kappa) / s, rel=1e-9)
+        assert _axial(sim, kappa * crit) == pytest.approx(kn * crit * (1 + s - kappa) / s, rel=tol[1])
     # unloading keeps the damage: the secant stiffness of κ = 2.4
-    assert _axial(sim, 1.0 * crit) == pytest.approx(kn * crit * (1 + s - 2.4) / (s * 2.4), rel=1e-9)
+    assert _axial(sim, 1.0 * crit) == pytest.approx(kn * crit * (1 + s - 2.4) / (s * 2.4), rel=tol[1])
     assert sim.bonds.intact[0]
     _axial(sim, (1 + s) * (1 + 1e-6) * crit)
     assert not sim.bonds.intact[0]
 
 
-@pytest.mark.parametrize("dim", [2, 3])
-def test_squeezed_bond_softens_from_its_compressive_strength(dim):
+@RUNS
+def test_squeezed_bond_softens_from_its_compressive_strength(dim, precision, tol):
     s, cs = 1.0, 3.5
-    sim = _sim(dim, softening=s, compression_strength=cs)
+    sim = _sim(dim, softening=s, compression_strength=cs, precision=precision)
     kn = sim.bonds.kn[0]
     crit = cs * 2.0 * TRESCA * sim.bonds.area[0] / kn
-    assert _axial(sim, -0.95 * crit) == pytest.approx(-kn * 0.95 * crit, rel=1e-12)
-    assert _axial(sim, -1.5 * crit) == pytest.approx(-kn * crit * (1 + s - 1.5) / s, rel=1e-9)
+    assert _axial(sim, -0.95 * crit) == pytest.approx(-kn * 0.95 * crit, rel=tol[0])
+    assert _axial(sim, -1.5 * crit) == pytest.approx(-kn * crit * (1 + s - 1.5) / s, rel=tol[1])
 
 
 def test_brittle_by_default():
