@@ -15,10 +15,12 @@ what a bond's forces are computed from is formed in float64 and cast:
   rounding touches only the small increment (≈ 1e-7 of |ω dt|) and the frames keep
   float64 accuracy over any number of steps;
 - float32 resolves a bond's turn against its frames to ≈ 1e-7 rad, so the bending and
-  shear stresses carry an absolute error ≈ 1e-7 E: a bond whose float32 failure stress comes
-  within :data:`MARGIN` of its limit is computed again in float64
+  shear stresses carry an absolute error of up to ≈ 1.7e-7 E (measured, E the glue's Young
+  modulus, whatever the deformation): a bond whose float32 failure stress comes within
+  :data:`MARGIN` of its limit plus :data:`RESOLUTION` × E is computed again in float64
   (:meth:`dem._fast.ForceKernel.refine`) before the breaking test, so bonds break exactly
-  where they do in double.
+  where they do in double (with a very stiff glue, failure strains τ_c/E near 1e-6, that is most
+  bonds near failure and mixed runs at double's pace).
 """
 
 from __future__ import annotations
@@ -29,9 +31,10 @@ from ._beam3 import beam3, bond_pass3
 from ._frames import turn_into
 
 F32 = np.float32
-#: Relative band below a bond's limit in which its float32 failure stress is recomputed in float64
-#: (float32's geometric resolution gives ≈ 1e-4 of the limit at E = 1e4; ten times that).
+#: The band below a bond's limit in which its float32 failure stress is recomputed in float64:
+#: MARGIN × limit + RESOLUTION × E (float32's failure stresses are off by up to ≈ 1.7e-7 E; six times that)
 MARGIN = 1e-3
+RESOLUTION = 1e-6
 # per-bond constants kept float64: the glued contact's reach and Hertz factor (an overlap is a small difference)
 KEEP64 = ("rs0", "rs0_pair", "kh")
 
@@ -152,11 +155,12 @@ def bonds3_mixed(k, X, V, RW, box, rate, chunk):
 
 
 def refine(k, tres, limit):
-    """The failure stresses ``tres`` of the kernel ``k``'s last compute that lie within :data:`MARGIN`
-    of their ``limit`` computed again in float64 (:func:`dem._beam3.bond_pass3`), in place; returns them."""
+    """The failure stresses ``tres`` of the kernel ``k``'s last compute that lie within the band of
+    their ``limit`` (:data:`MARGIN`, :data:`RESOLUTION`) computed again in float64
+    (:func:`dem._beam3.bond_pass3`), in place; returns them."""
     if not k.mixed or k._state is None or tres.size != k.bonds.n_intact:
         return tres
-    idx = np.flatnonzero(tres > limit * (1.0 - MARGIN))
+    idx = np.flatnonzero(tres > limit * (1.0 - MARGIN) - RESOLUTION * k.bonds.model.young)
     if idx.size:
         X, V, RW, box, rate = k._state
         b = k.bonds

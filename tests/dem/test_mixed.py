@@ -4,6 +4,7 @@ it follows double to float32 rounding, and bonds break exactly where they do in 
 import numpy as np
 import pytest
 
+from dem._mixed import MARGIN, RESOLUTION
 from dem.sample import Sample, lattice_sample, prepare_sample
 from dem.simulation import DEMConfig, Simulation
 from globalchart.errors import MosaicValueError
@@ -142,15 +143,18 @@ def test_mixed_run_follows_double(medium3d):
 
 
 def test_mixed_refines_near_limit_bonds_in_double(medium3d):
-    """Bonds within MARGIN of their limit get their double-precision failure stress (to 1e-12), the rest
-    keep the float32 one; the breaking decision then is exactly double's."""
+    """float32's failure stresses lie within the refinement band of double's; bonds in the band below
+    their limit get double's failure stress (to 1e-12), the rest keep float32's; the breaking decision
+    then is exactly double's."""
     sims = {p: _turned(medium3d, p, rng=5) for p in ("double", "mixed")}
     tres = {p: sim._kernel.compute(sim.x, sim.v, sim.w, sim.box, sim.rate)[3] for p, sim in sims.items()}
     ref = tres["double"]
+    young = sims["mixed"].config.young
+    assert np.max(np.abs(tres["mixed"] - ref)) < RESOLUTION * young / 3  # measured ≈ 1.2e-7 E
     limit = ref * np.where(np.arange(ref.size) % 2 == 0, 1 + 1e-7, 1 - 1e-7)  # every bond right at its limit
     limit[::5] = 10 * ref.max()  # some far below it
     got = sims["mixed"]._kernel.refine(tres["mixed"].copy(), limit)
-    near = ref > limit * (1 - 1e-3)
+    near = ref > limit * (1 - MARGIN) - RESOLUTION * young
     assert near.sum() > 0.5 * ref.size
     np.testing.assert_allclose(got[near], ref[near], rtol=1e-12)
     assert np.array_equal(got > limit, ref > limit)
