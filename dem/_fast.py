@@ -39,6 +39,7 @@ __all__ = ["ForceKernel", "PRECISIONS"]
 PRECISIONS = ("double", "mixed")
 
 CHUNK = 8192  # bonds per slice of the bond pass: its ~50 temporary rows stay in a core's cache
+CHUNK_MIXED = 16384  # the same bytes in float32 (≈ 5 % faster than 8192 there: half the calls)
 
 
 def _rows(a):
@@ -98,6 +99,7 @@ class ForceKernel:
         self._frames = Frames3(bonds) if self.dim == 3 else None
         self._tables = {}  # 3D gather tables by width (and dtype)
         self.mixed = precision == "mixed" and self.dim == 3
+        self.chunk = CHUNK_MIXED if self.mixed else CHUNK  # the slices of the bond pass (and of _kb_where)
         self._cast32 = Cast32() if self.mixed else None
         self._state = None  # mixed: the last compute's rows, for refine()
 
@@ -160,8 +162,8 @@ class ForceKernel:
         """The nonzero image shifts per slice of the bond pass and component: (slice-local indices, counts)
         (one 1D fancy index per row is ~10× cheaper than a 2D one over the bonds with any shift)."""
         self._kb_where = []
-        for start in range(0, self._kb.shape[1], CHUNK):
-            kb = self._kb[:, start:start + CHUNK]
+        for start in range(0, self._kb.shape[1], self.chunk):
+            kb = self._kb[:, start:start + self.chunk]
             self._kb_where.append([(ix, kb[r, ix]) for r in range(kb.shape[0]) for ix in [np.flatnonzero(kb[r])]])
 
     # -- forces ----------------------------------------------------------
@@ -178,7 +180,7 @@ class ForceKernel:
         nb, rows = b.n_intact, dim + (1 if dim == 2 else 3)
         if nb and dim == 3 and self.mixed:
             self._state = X, V, RW, box, rate
-            acc, vir, tres, contacts = bonds3_mixed(self, X, V, RW, box, rate, CHUNK)
+            acc, vir, tres, contacts = bonds3_mixed(self, X, V, RW, box, rate, self.chunk)
             virial += vir
         elif nb and dim == 3:
             acc, vir, tres, contacts = self._bonds3(X, V, RW, box, rate)
@@ -193,8 +195,8 @@ class ForceKernel:
             turn, self._turn = self._turn, None
             turned = new_frames2(b) if turn is not None else None
             # in slices that keep the pass's temporaries in cache
-            for start in range(0, nb, CHUNK):
-                sl = slice(start, start + CHUNK)
+            for start in range(0, nb, self.chunk):
+                sl = slice(start, start + self.chunk)
                 if turn is not None:
                     turn_frames2(b, sl, turn, turned)
                 i, j = b.i[sl], b.j[sl]
@@ -248,7 +250,7 @@ class ForceKernel:
     def _shift_bonds(self, d, start, box):
         """Minimum images of the bond vectors ``d`` of the slice from ``start`` (fixed shifts or rounding)."""
         if self._kb_exact:
-            for r, (ix, kr) in enumerate(self._kb_where[start // CHUNK]):
+            for r, (ix, kr) in enumerate(self._kb_where[start // self.chunk]):
                 if ix.size:
                     row = d[r]
                     row[ix] -= box[r] * kr
@@ -284,7 +286,7 @@ class ForceKernel:
         H = self._table(18 if turn is not None else 9)  # the rotations are in rows 9–17 already
         H[0:3], H[3:6], H[6:9] = X, V, RW
         frames = self._frames.current()
-        scratch = np.empty((4, 3, min(CHUNK, nb))) if turn is not None else None
+        scratch = np.empty((4, 3, min(self.chunk, nb))) if turn is not None else None
         gbuf = None
         f_j = np.empty((3, nb))  # force on j (−f_j on i)
         ends = np.empty((3, 2 * nb))  # [t_i | t_j] side by side: one bincount per component
@@ -293,9 +295,9 @@ class ForceKernel:
         rate_col = None if rate is None else np.asarray(rate, dtype=float)[:, None]
         virial, contacts = np.zeros((3, 3)), 0
         # in slices that keep the pass's temporaries in cache
-        for start in range(0, nb, CHUNK):
-            sl = slice(start, start + CHUNK)
-            m = min(CHUNK, nb - start)
+        for start in range(0, nb, self.chunk):
+            sl = slice(start, start + self.chunk)
+            m = min(self.chunk, nb - start)
             if gbuf is None or gbuf.shape[2] != m:
                 gbuf = np.empty((2, H.shape[0], m))  # reused by the slices (the indices are in range)
             Gi = H.take(b.i[sl], axis=1, out=gbuf[0], mode="clip")
@@ -370,9 +372,9 @@ class ForceKernel:
         b = self.bonds
         if self.dim == 3:
             frames = self._frames.current()
-            scratch = np.empty((4, 3, min(CHUNK, b.n_intact)))
-            for start in range(0, b.n_intact, CHUNK):
-                sl = slice(start, start + CHUNK)
+            scratch = np.empty((4, 3, min(self.chunk, b.n_intact)))
+            for start in range(0, b.n_intact, self.chunk):
+                sl = slice(start, start + self.chunk)
                 R_i, R_j = (turn.take(idx, axis=1).reshape(3, 3, -1) for idx in (b.i[sl], b.j[sl]))
                 if self.mixed:  # u += (R − I) u (dem._mixed)
                     inc = scratch[:, :, :R_i.shape[-1]]
@@ -382,8 +384,8 @@ class ForceKernel:
                     turn_in_place(R_i, R_j, frames[:, :, sl], scratch[:, :, :R_i.shape[-1]])
             return
         new = new_frames2(b)
-        for start in range(0, b.n_intact, CHUNK):
-            turn_frames2(b, slice(start, start + CHUNK), turn, new)
+        for start in range(0, b.n_intact, self.chunk):
+            turn_frames2(b, slice(start, start + self.chunk), turn, new)
 
 
 def _scatter(force, torque, i, j, f_j, t_i, t_j):

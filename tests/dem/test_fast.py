@@ -140,3 +140,18 @@ def test_kernel_contact_prefix_after_moves(prepared):
     for a, b in ((f, rf), (t, rt), (vir, rvir), (tres, rtres)):
         _close(a, b)
     assert nc == rnc > 0
+
+
+def test_kernel_in_many_slices_matches_reference(prepared):
+    """Slices of 64 bonds (image shifts and a pending turn of the frames in each slice) give the
+    reference forces, on the frames the pass turned."""
+    sim, g = _state(prepared, 6)
+    k = sim._kernel
+    k.chunk = 64
+    k.rotate(g.normal(0, 30.0, sim.w.shape), 1e-3, lazy=True)  # turned slice by slice inside compute
+    f, t, vir, tres, nc = k.compute(sim.x, sim.v, sim.w, sim.box, sim.rate)
+    assert len(k._kb_where) > 3 and sum(ix.size for per in k._kb_where for ix, _ in per) > 0
+    rf, rt, rvir, rtres, rnc = _reference(sim)
+    for a, b in ((f, rf), (t, rt), (vir, rvir), (tres, rtres)):
+        _close(a, b)
+    assert nc == rnc

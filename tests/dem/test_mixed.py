@@ -159,3 +159,21 @@ def test_mixed_refines_near_limit_bonds_in_double(medium3d):
     np.testing.assert_allclose(got[near], ref[near], rtol=1e-12)
     assert np.array_equal(got > limit, ref > limit)
     assert np.array_equal(got[::5], tres["mixed"][::5])  # far from the limit: left as float32 gave them
+
+
+def test_mixed_slices_change_nothing_per_bond(medium3d):
+    """Mixed precision in slices of 64 bonds (shifts and frame turns per slice) gives the same forces,
+    torques, failure stresses and turned frames as in one slice, bit for bit (the virial to rounding)."""
+    sims = [_turned(medium3d, "mixed") for _ in range(2)]
+    sims[1]._kernel.chunk = 64
+    w = np.random.default_rng(7).normal(0, 30.0, sims[0].w.shape)
+    out = []
+    for sim in sims:
+        sim._kernel.rotate(w, 1e-3, lazy=True)
+        out.append(sim._kernel.compute(sim.x, sim.v, sim.w, sim.box, sim.rate))
+    assert sims[0].bonds.n_intact > 8 * 64 and len(sims[1]._kernel._kb_where) > 8
+    for q in (0, 1, 3):  # force, torque, failure stress
+        assert np.array_equal(out[0][q], out[1][q])
+    np.testing.assert_allclose(out[1][2], out[0][2], rtol=1e-5, atol=1e-6 * np.abs(out[0][2]).max())
+    for name in ("ui", "uj", "pi", "pj"):
+        assert np.array_equal(getattr(sims[0].bonds, name), getattr(sims[1].bonds, name))
