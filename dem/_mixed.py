@@ -70,6 +70,16 @@ def rotation_delta_rows(W, dt, out):
 
     The same matrices as :func:`dem._frames.rotation_rows` less the identity, with 1 − cos θ as
     2 sin²(θ/2), so the small increments are not differences of numbers near 1.
+
+    Examples
+    --------
+    >>> from dem._frames import rotation_rows
+    >>> W = np.random.default_rng(0).normal(size=(3, 5))
+    >>> delta = rotation_delta_rows(W, 1e-3, np.empty((9, 5), np.float32))
+    >>> R = rotation_rows(W, 1e-3)
+    >>> R[0::4] -= 1.0
+    >>> bool(np.max(np.abs(delta - R)) < 1e-6 * np.max(np.abs(R)))
+    True
     """
     phi = np.multiply(W, dt, dtype=F32)  # float32 throughout: the increments need float32's relative precision only
     ang = np.sqrt(np.einsum("kn,kn->n", phi, phi))

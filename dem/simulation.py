@@ -25,7 +25,7 @@ from .integrate import check_finite, kick, mass_inertia, stable_dt
 from .neighbors import NeighborList
 from .sample import Sample
 
-__all__ = ["DEMConfig", "Simulation", "DRAG_FRAMES"]
+__all__ = ["DEMConfig", "Simulation", "DRAG_FRAMES", "PRECISIONS"]
 
 #: What the drag pulls each particle's velocity towards (``DEMConfig.drag_frame``, ``--drag-frame``).
 DRAG_FRAMES = ("affine", "fragment")
