@@ -177,3 +177,25 @@ def test_mixed_slices_change_nothing_per_bond(medium3d):
     np.testing.assert_allclose(out[1][2], out[0][2], rtol=1e-5, atol=1e-6 * np.abs(out[0][2]).max())
     for name in ("ui", "uj", "pi", "pj"):
         assert np.array_equal(getattr(sims[0].bonds, name), getattr(sims[1].bonds, name))
+
+
+@pytest.mark.parametrize("lazy", [False, True], ids=["now", "in-pass"])
+def test_mixed_frames_turn_by_float32_increments(medium3d, lazy):
+    """The frames turned by float32 increments R − I (at once, or slice by slice inside the pass) match the
+    reference Rodrigues rotation in float64 to ≈ 1e-7 of the turn (its float32 rounding), below the 6e-8 to
+    which float32 frames would be held at every step."""
+    sim = _turned(medium3d, "mixed")
+    b, names = sim.bonds, ("ui", "uj", "pi", "pj")
+    before = {name: getattr(b, name).copy() for name in names}
+    w = np.random.default_rng(8).normal(0, 30.0, sim.w.shape)  # |ω dt| ≈ 0.05
+    b.rotate(w, 1e-3)
+    ref = {name: getattr(b, name).copy() for name in names}
+    for name in names:
+        setattr(b, name, np.asfortranarray(before[name]))
+    sim._kernel.rotate(w, 1e-3, lazy=lazy)
+    if lazy:
+        sim._kernel.compute(sim.x, sim.v, sim.w, sim.box, sim.rate)
+    turn = np.max(np.linalg.norm(w, axis=1)) * 1e-3
+    for name in names:
+        err = np.max(np.abs(getattr(b, name) - ref[name]))
+        assert 0 < err < min(3e-7 * turn, 3e-8)
