@@ -24,62 +24,27 @@ from __future__ import annotations
 
 import numpy as np
 
+from globalchart.errors import MosaicValueError
+
 from ._beam import bond_pass, dot, pair_pass
 from ._beam3 import bond_pass3
-from ._frames import Frames3, new_frames2, rotation_rows, turn_frames2, turn_in_place
+from ._frames import Frames3, new_frames2, rotation_rows, turn_frames2, turn_in_place, turn_into
+from ._images import _image, _Shift
+from ._mixed import Cast32, bonds3_mixed, refine, rotation_delta_rows
 
-__all__ = ["ForceKernel"]
+__all__ = ["ForceKernel", "PRECISIONS"]
+
+#: Arithmetic of the 3D bond pass (``DEMConfig.precision``): float64 throughout, or float32 per bond on a
+#: float64 state (:mod:`dem._mixed`).
+PRECISIONS = ("double", "mixed")
 
 CHUNK = 8192  # bonds per slice of the bond pass: its ~50 temporary rows stay in a core's cache
+CHUNK_MIXED = 16384  # the same bytes in float32 (≈ 5 % faster than 8192 there: half the calls)
 
 
 def _rows(a):
     """The (d, N) component rows of an (N, d) array (no copy if it is in Fortran order); (N,) as is."""
     return a if a.ndim == 1 else np.ascontiguousarray(a.T)
-
-
-def _image(d, box, skin):
-    """Image counts ``k`` of separations ``d`` (d, P) and whether they stay valid until the next rebuild."""
-    k = np.rint(d / box[:, None])
-    frac = np.abs(d / box[:, None] - k)
-    # between rebuilds no separation changes by more than the skin (in box-scaled coordinates)
-    return k, bool(frac.size == 0 or np.all(frac.max(axis=1) + skin / box < 0.45))
-
-
-class _Shift:
-    """Fixed minimum-image shifts of the separations of index pairs (see the module docstring)."""
-
-    def __init__(self, d, box, skin):
-        k, self.exact = _image(d, box, skin)
-        self.n = d.shape[1]
-        self.idx = np.flatnonzero(np.any(k != 0, axis=0))
-        self.k = k[:, self.idx]
-
-    def apply(self, d, box):
-        """Shift the separations ``d`` (d, P') of the first P' pairs."""
-        if not self.exact:
-            d -= box[:, None] * np.round(d / box[:, None])
-        elif self.idx.size:
-            q = self.idx.size if d.shape[1] >= self.n else int(np.searchsorted(self.idx, d.shape[1]))
-            if q:
-                d[:, self.idx[:q]] -= box[:, None] * self.k[:, :q]
-
-    @staticmethod
-    def of(k, exact):
-        """Shifts from the image counts ``k`` (d, P)."""
-        out = _Shift.__new__(_Shift)
-        out.exact, out.idx, out.n = exact, np.flatnonzero(np.any(k != 0, axis=0)), k.shape[1]
-        out.k = k[:, out.idx]
-        return out
-
-    @staticmethod
-    def join(a, b, n_a):
-        out = _Shift.__new__(_Shift)
-        out.exact = a.exact and b.exact
-        out.n = a.n + b.n
-        out.idx = np.concatenate([a.idx, b.idx + n_a])
-        out.k = np.concatenate([a.k, b.k], axis=1)
-        return out
 
 
 class ForceKernel:
@@ -97,6 +62,9 @@ class ForceKernel:
     glued_keys, glued_overlap : ndarray
         Sorted keys ``min(i, j) N + max(i, j)`` of every pair glued at the start and the
         overlap each was glued at.
+    precision : {"double", "mixed"}
+        ``"mixed"``: the 3D bond pass in float32 on the float64 state (:mod:`dem._mixed`; 2D
+        runs in double either way).
 
     Examples
     --------
@@ -112,7 +80,10 @@ class ForceKernel:
     (True, True, (16, 2), (16,))
     """
 
-    def __init__(self, bonds, radius, mass, contact, zeta, neighbors, glued_keys, glued_overlap):
+    def __init__(self, bonds, radius, mass, contact, zeta, neighbors, glued_keys, glued_overlap, *,
+                 precision="double"):
+        if precision not in PRECISIONS:
+            raise MosaicValueError(f"precision must be one of {', '.join(PRECISIONS)}; got {precision!r}")
         self.bonds, self.radius, self.mass, self.contact = bonds, radius, mass, contact
         self.zeta = float(zeta)
         self.failure = None  # breaking rule other than Tresca: a dem._failure hook writing into ``tres``
@@ -126,7 +97,11 @@ class ForceKernel:
         self.p_rs0 = self.p_kh = self._p_gap = np.zeros(0)
         self._shift_p = None
         self._frames = Frames3(bonds) if self.dim == 3 else None
-        self._tables = {}  # 3D gather tables by width
+        self._tables = {}  # 3D gather tables by width (and dtype)
+        self.mixed = precision == "mixed" and self.dim == 3
+        self.chunk = CHUNK_MIXED if self.mixed else CHUNK  # the slices of the bond pass (and of _kb_where)
+        self._cast32 = Cast32() if self.mixed else None
+        self._state = None  # mixed: the last compute's rows, for refine()
 
     def _derive(self):
         b, r = self.bonds, self.radius
@@ -154,7 +129,6 @@ class ForceKernel:
         self._builds = self.neighbors.builds
         b, n, skin = self.bonds, self.n, self.neighbors.skin
         self._kb, self._kb_exact = _image(X.take(b.j, axis=1) - X.take(b.i, axis=1), box, skin)
-        self._kb_nz = np.any(self._kb != 0, axis=0)
         self._kb_split()
         pi, pj = pairs[:, 0], pairs[:, 1]
         keys = pi * n + pj
@@ -185,11 +159,12 @@ class ForceKernel:
         self._shift_p = _Shift(X.take(self.p_j, axis=1) - X.take(self.p_i, axis=1), box, skin)
 
     def _kb_split(self):
-        """The bonds with a nonzero image shift, per slice of the bond pass (slice-local indices)."""
-        where = np.flatnonzero(self._kb_nz)
-        chunk = where // CHUNK
-        bounds = np.searchsorted(chunk, np.arange(-(-self._kb.shape[1] // CHUNK) + 1))
-        self._kb_where = [where[a:e] - q * CHUNK for q, (a, e) in enumerate(zip(bounds[:-1], bounds[1:]))]
+        """The nonzero image shifts per slice of the bond pass and component: (slice-local indices, counts)
+        (one 1D fancy index per row is ~10× cheaper than a 2D one over the bonds with any shift)."""
+        self._kb_where = []
+        for start in range(0, self._kb.shape[1], self.chunk):
+            kb = self._kb[:, start:start + self.chunk]
+            self._kb_where.append([(ix, kb[r, ix]) for r in range(kb.shape[0]) for ix in [np.flatnonzero(kb[r])]])
 
     # -- forces ----------------------------------------------------------
     def compute(self, x, v, w, box, rate=None):
@@ -203,7 +178,11 @@ class ForceKernel:
         virial = np.zeros((dim, dim))
         tres, contacts = np.zeros(0), 0
         nb, rows = b.n_intact, dim + (1 if dim == 2 else 3)
-        if nb and dim == 3:
+        if nb and dim == 3 and self.mixed:
+            self._state = X, V, RW, box, rate
+            acc, vir, tres, contacts = bonds3_mixed(self, X, V, RW, box, rate, self.chunk)
+            virial += vir
+        elif nb and dim == 3:
             acc, vir, tres, contacts = self._bonds3(X, V, RW, box, rate)
             virial += vir
         elif nb:
@@ -216,8 +195,8 @@ class ForceKernel:
             turn, self._turn = self._turn, None
             turned = new_frames2(b) if turn is not None else None
             # in slices that keep the pass's temporaries in cache
-            for start in range(0, nb, CHUNK):
-                sl = slice(start, start + CHUNK)
+            for start in range(0, nb, self.chunk):
+                sl = slice(start, start + self.chunk)
                 if turn is not None:
                     turn_frames2(b, sl, turn, turned)
                 i, j = b.i[sl], b.j[sl]
@@ -271,9 +250,10 @@ class ForceKernel:
     def _shift_bonds(self, d, start, box):
         """Minimum images of the bond vectors ``d`` of the slice from ``start`` (fixed shifts or rounding)."""
         if self._kb_exact:
-            sub = self._kb_where[start // CHUNK]
-            if sub.size:
-                d[:, sub] -= box[:, None] * self._kb[:, start + sub]
+            for r, (ix, kr) in enumerate(self._kb_where[start // self.chunk]):
+                if ix.size:
+                    row = d[r]
+                    row[ix] -= box[r] * kr
         else:
             d -= box[:, None] * np.round(d / box[:, None])
 
@@ -283,12 +263,21 @@ class ForceKernel:
             self._ends = np.concatenate([self.bonds.i, self.bonds.j])
         return np.stack([np.bincount(self._ends, weights=ends[r], minlength=self.n) for r in range(len(ends))])
 
-    def _table(self, width):
-        """The (width, N) gather table: rows x, v, r ω (9), then the pending rotations (9)."""
-        t = self._tables.get(width)
+    def _table(self, width, dtype=np.float64):
+        """The (width, N) gather table: rows x, v, r ω (9), then the pending rotations (9); mixed
+        (float32): v, r ω (6), then R − I (9)."""
+        t = self._tables.get((width, dtype))
         if t is None:
-            t = self._tables[width] = np.empty((width, self.n))
+            t = self._tables[width, dtype] = np.empty((width, self.n), dtype)
         return t
+
+    def _table32(self, width):
+        return self._table(width, np.float32)
+
+    def refine(self, tres, limit):
+        """Mixed precision: the failure stresses ``tres`` of the last :meth:`compute` that lie within
+        ``dem._mixed.MARGIN`` of their ``limit`` computed again in float64, in place (double: as is)."""
+        return refine(self, tres, limit) if self.mixed else tres
 
     def _bonds3(self, X, V, RW, box, rate):
         """The 3D bond pass: per-particle force and torque rows (6, N), virial, Tresca stresses, contacts."""
@@ -297,7 +286,7 @@ class ForceKernel:
         H = self._table(18 if turn is not None else 9)  # the rotations are in rows 9–17 already
         H[0:3], H[3:6], H[6:9] = X, V, RW
         frames = self._frames.current()
-        scratch = np.empty((4, 3, min(CHUNK, nb))) if turn is not None else None
+        scratch = np.empty((4, 3, min(self.chunk, nb))) if turn is not None else None
         gbuf = None
         f_j = np.empty((3, nb))  # force on j (−f_j on i)
         ends = np.empty((3, 2 * nb))  # [t_i | t_j] side by side: one bincount per component
@@ -306,9 +295,9 @@ class ForceKernel:
         rate_col = None if rate is None else np.asarray(rate, dtype=float)[:, None]
         virial, contacts = np.zeros((3, 3)), 0
         # in slices that keep the pass's temporaries in cache
-        for start in range(0, nb, CHUNK):
-            sl = slice(start, start + CHUNK)
-            m = min(CHUNK, nb - start)
+        for start in range(0, nb, self.chunk):
+            sl = slice(start, start + self.chunk)
+            m = min(self.chunk, nb - start)
             if gbuf is None or gbuf.shape[2] != m:
                 gbuf = np.empty((2, H.shape[0], m))  # reused by the slices (the indices are in range)
             Gi = H.take(b.i[sl], axis=1, out=gbuf[0], mode="clip")
@@ -346,7 +335,7 @@ class ForceKernel:
         self.c = {key: value.take(kept, axis=-1) for key, value in self.c.items()}
         self._ends = None
         if self._kb is not None:
-            self._kb, self._kb_nz = self._kb.take(kept, axis=1), self._kb_nz.take(kept)
+            self._kb = self._kb.take(kept, axis=1)
             self._kb_split()
         if self._shift_p is not None:
             self._shift_p = _Shift.join(self._shift_p, shift_new, self.p_i.size)
@@ -368,6 +357,8 @@ class ForceKernel:
         if self.dim == 2:
             a = w * dt
             self._turn = np.stack([np.cos(a), np.sin(a)])
+        elif self.mixed:  # R − I into the float32 gather table, read by the bond pass (dem._mixed)
+            self._turn = rotation_delta_rows(_rows(w), dt, out=self._table32(15)[6:])
         else:  # into the gather table's rotation rows, read by the bond pass
             self._turn = rotation_rows(_rows(w), dt, out=self._table(18)[9:])
         if not lazy:
@@ -381,15 +372,20 @@ class ForceKernel:
         b = self.bonds
         if self.dim == 3:
             frames = self._frames.current()
-            scratch = np.empty((4, 3, min(CHUNK, b.n_intact)))
-            for start in range(0, b.n_intact, CHUNK):
-                sl = slice(start, start + CHUNK)
+            scratch = np.empty((4, 3, min(self.chunk, b.n_intact)))
+            for start in range(0, b.n_intact, self.chunk):
+                sl = slice(start, start + self.chunk)
                 R_i, R_j = (turn.take(idx, axis=1).reshape(3, 3, -1) for idx in (b.i[sl], b.j[sl]))
-                turn_in_place(R_i, R_j, frames[:, :, sl], scratch[:, :, :R_i.shape[-1]])
+                if self.mixed:  # u += (R − I) u (dem._mixed)
+                    inc = scratch[:, :, :R_i.shape[-1]]
+                    turn_into(R_i.astype(float), R_j.astype(float), frames[:, :, sl], inc)
+                    frames[:, :, sl] += inc
+                else:
+                    turn_in_place(R_i, R_j, frames[:, :, sl], scratch[:, :, :R_i.shape[-1]])
             return
         new = new_frames2(b)
-        for start in range(0, b.n_intact, CHUNK):
-            turn_frames2(b, slice(start, start + CHUNK), turn, new)
+        for start in range(0, b.n_intact, self.chunk):
+            turn_frames2(b, slice(start, start + self.chunk), turn, new)
 
 
 def _scatter(force, torque, i, j, f_j, t_i, t_j):

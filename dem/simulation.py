@@ -15,7 +15,7 @@ import numpy as np
 
 from globalchart.errors import MosaicValueError
 
-from ._fast import ForceKernel
+from ._fast import PRECISIONS, ForceKernel
 from ._vec import minimum_image, norm
 from .bonds import BondModel, Bonds, bond_energy
 from ._failure import make_rule
@@ -25,7 +25,7 @@ from .integrate import check_finite, kick, mass_inertia, stable_dt
 from .neighbors import NeighborList
 from .sample import Sample
 
-__all__ = ["DEMConfig", "Simulation", "DRAG_FRAMES"]
+__all__ = ["DEMConfig", "Simulation", "DRAG_FRAMES", "PRECISIONS"]
 
 #: What the drag pulls each particle's velocity towards (``DEMConfig.drag_frame``, ``--drag-frame``).
 DRAG_FRAMES = ("affine", "fragment")
@@ -84,7 +84,12 @@ class DEMConfig:
     1 − D = (1 + s − κ) / (s κ) for 1 ≤ κ ≤ 1 + s, so the stress it carries falls linearly from the
     limit at κ = 1 to 0 at κ = 1 + s, where it breaks (the damage acts from the next step on);
     ``bond_damping`` the fraction of critical damping of each bond's dashpot
-    (0 for energy-conserving runs); ``record_every`` the spacing of the history in steps.
+    (0 for energy-conserving runs); ``record_every`` the spacing of the history in steps;
+    ``precision`` the arithmetic of the 3D bond pass, ``"mixed"`` (default; :mod:`dem._mixed`:
+    float32 per bond on the float64 state, with the stretch, the glued contacts' overlaps and the
+    bonds near their limit in float64, ≈ 1.4× faster; every physics check holds, forces agree with
+    double to ≈ 1e-6 relative) or ``"double"`` (float64 throughout, the reference functions' to
+    rounding); 2D runs in double either way.
     """
 
     young: float = 1.0e3
@@ -111,6 +116,7 @@ class DEMConfig:
     softening: float = 0.0
     skin: float = 0.3
     record_every: int = 100
+    precision: str = "mixed"
 
     def __post_init__(self):
         if not (np.isfinite(self.bond_damping) and self.bond_damping >= 0):
@@ -131,6 +137,8 @@ class DEMConfig:
             raise MosaicValueError(f"drag_frame must be one of {', '.join(DRAG_FRAMES)}; got {self.drag_frame!r}")
         if not (np.isfinite(self.softening) and self.softening >= 0):
             raise MosaicValueError(f"softening must be a non-negative number; got {self.softening}")
+        if self.precision not in PRECISIONS:
+            raise MosaicValueError(f"precision must be one of {', '.join(PRECISIONS)}; got {self.precision!r}")
         if int(self.record_every) != self.record_every or self.record_every < 1:
             raise MosaicValueError(f"record_every must be a positive integer; got {self.record_every}")
         self.bond_model()
@@ -251,7 +259,8 @@ class Simulation:
         self._glued_keys = keys[order]
         self._glued_overlap = np.maximum(self.radius[bi] + self.radius[bj] - b.all_L0, 0.0)[order]
         self._kernel = ForceKernel(self.bonds, self.radius, self.mass, self.contact, config.bond_damping,
-                                   self.neighbors, self._glued_keys, self._glued_overlap)
+                                   self.neighbors, self._glued_keys, self._glued_overlap,
+                                   precision=config.precision)
         self._kernel.failure = make_rule(config)
         if config.softening > 0:
             self._kernel.c["soft"] = np.ones(self.bonds.n_intact)
@@ -301,7 +310,8 @@ class Simulation:
         """Forces and torques now (bonds, their dashpots, contacts: dem._fast); breaks the overstressed bonds."""
         f, tq, self._virial, tres, self._n_contacts = self._kernel.compute(self.x, self.v, self.w, self.box,
                                                                            self.rate)
-        breaking = tres > self.tresca_limit[self.bonds.id]
+        limit = self.tresca_limit[self.bonds.id]
+        breaking = self._kernel.refine(tres, limit) > limit  # mixed: near-limit bonds again in float64
         if self.config.failure == "tresca" and self.config.compression_strength != 1.0 and np.any(breaking):
             # only candidates can break; a shortened one holds up to compression_strength × its limit
             b = self.bonds

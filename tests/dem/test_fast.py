@@ -7,6 +7,8 @@ work; it must agree to rounding on a random bonded sample with turned frames,
 random velocities and spins, some broken bonds, touching contacts and a strain rate.
 """
 
+from functools import partial
+
 import numpy as np
 import pytest
 
@@ -14,6 +16,8 @@ from dem.bonds import bond_forces
 from dem.contacts import contact_forces
 from dem.sample import prepare_sample
 from dem.simulation import DEMConfig, Simulation
+
+Double = partial(DEMConfig, precision="double")  # the double path (test_mixed.py: mixed)
 
 
 def _reference(sim):
@@ -41,7 +45,7 @@ def prepared(request):
 def _state(sample, rng):
     g = np.random.default_rng(rng)
     dim = sample.dim
-    sim = Simulation(sample, DEMConfig(bond_damping=0.3, tresca=1e12), strain=[0.01, -0.004, 0.002][:dim],
+    sim = Simulation(sample, Double(bond_damping=0.3, tresca=1e12), strain=[0.01, -0.004, 0.002][:dim],
                      steps=50)
     sim.t = 3 * sim.config.dt  # a nonzero strain rate history
     # turned frames (bending and twist), random velocities and spins, compressed contacts
@@ -136,3 +140,18 @@ def test_kernel_contact_prefix_after_moves(prepared):
     for a, b in ((f, rf), (t, rt), (vir, rvir), (tres, rtres)):
         _close(a, b)
     assert nc == rnc > 0
+
+
+def test_kernel_in_many_slices_matches_reference(prepared):
+    """Slices of 64 bonds (image shifts and a pending turn of the frames in each slice) give the
+    reference forces, on the frames the pass turned."""
+    sim, g = _state(prepared, 6)
+    k = sim._kernel
+    k.chunk = 64
+    k.rotate(g.normal(0, 30.0, sim.w.shape), 1e-3, lazy=True)  # turned slice by slice inside compute
+    f, t, vir, tres, nc = k.compute(sim.x, sim.v, sim.w, sim.box, sim.rate)
+    assert len(k._kb_where) > 3 and sum(ix.size for per in k._kb_where for ix, _ in per) > 0
+    rf, rt, rvir, rtres, rnc = _reference(sim)
+    for a, b in ((f, rf), (t, rt), (vir, rvir), (tres, rtres)):
+        _close(a, b)
+    assert nc == rnc
