@@ -26,7 +26,6 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ._directions import _continue_short, _fit_directions, _refine_nodes
-from ._chords import chord_short
 from ._convex import THROUGH_COMMON, THROUGH_OFFSET, THROUGH_TOL, convex_short
 from ._junctions import fit_points, split_nodes
 from ._kinks import dissolve_kinks
@@ -75,11 +74,6 @@ GRAPH_TOL = {
                       # when its outer branches pair into straight cracks crossing at one point
     "convex_len": 2.0,  # edges between two junctions shorter than convex_len·w take the direction that
                         # keeps the cells around them convex (mosaic2d._convex; 0 or convex=False: off)
-    "chord_from": 2.0,  # edges of chord_from·w to chord_len·w between two Y's take the chord between
-    "chord_len": 6.0,   # where each junction's outer lines meet (mosaic2d._chords; 0: off; shorter
-                        # edges' chords, from lines a pixel or two apart, are worse than the prior) ...
-    "chord_outer": 2.0,  # ... when those outer branches are at least chord_outer·w long
-    "chord_min": 1.5,   # ... and the chord at least this long (pixels)
 }
 
 BAR_PASSES = 2  # passes of the tests of two close junctions on one crack (chains of T's, crack_graph)
@@ -312,25 +306,6 @@ def crack_graph(skel: np.ndarray, width: float, *, dt: np.ndarray | None = None,
                           t_pairs=x_off if t_common else None)
     # clusters whose straight cracks cross at several points around a resolved cell: a node at each
     n_cross = split_arrangements(res, arrangements, w)
-    # edges of 2w to chord_len·w between two Y's (T's on a crack were straightened above): the
-    # chord between where each junction's two outer lines meet
-    chorded = np.zeros(res["bangle"].size, bool)
-    n_chords = 0
-    if t["chord_len"] > 0:
-        be_r = res["be"]
-        nfit = res["fit_mx"].size
-        known = be_r < ne
-        ln = np.zeros(be_r.size)
-        ln[known] = elen[be_r[known]]
-        sel = known & (ln >= t["chord_from"] * w) & (ln < t["chord_len"] * w)
-        sel[:straightened.size] &= ~straightened
-        outer_ok = known & (ln >= t["chord_outer"] * w)
-        outer_ok[nfit:] = False
-        fitted_part = {**res, "bnode": res["bnode"][:nfit]}
-        res["bangle"], chorded = chord_short(res["bangle"], be_r, res["bnode"], fit_points(fitted_part), sel,
-                                             ~res["node_frame"] & ~res["node_tip"], np.radians(straight_tol),
-                                             outer_ok=outer_ok, min_chord=t["chord_min"])
-        n_chords = int(chorded.sum()) // 2
     n_convex = 0
     if t["convex_len"] > 0:
         # edges too short to measure between two junctions that are not T's on a straight crack
@@ -341,7 +316,6 @@ def crack_graph(skel: np.ndarray, width: float, *, dt: np.ndarray | None = None,
         short[known] = elen[be_r[known]] < t["convex_len"] * w
         short[~known] = True                      # hidden edges of split clusters: inside one blob
         short[:straightened.size] &= ~straightened
-        short &= ~chorded
 
         node_ok = ~res["node_frame"] & ~res["node_tip"]
         nfit = res["fit_mx"].size                 # ends appended by the splits have no fit
@@ -351,7 +325,7 @@ def crack_graph(skel: np.ndarray, width: float, *, dt: np.ndarray | None = None,
                                                max_offset=pair_off,
                                                tight_tol=THROUGH_COMMON if t_common else (THROUGH_TOL, THROUGH_OFFSET))
     stats = {"junction_clusters": int(nj - 1), "junctions_merged": int(nj - 1 - ng), "spurs_pruned": n_spurs,
-             "x_merges": n_pairs, "fork_merges": int(forks.sum()), "x_clusters": n_xcl, "x_crossings_split": n_cross, "close_junctions_kept": int(cand.sum()) - n_pairs, "bar_pairs": n_tpairs, "stem_pairs": n_stems, "clusters_split": n_split, "convex_short_edges": n_convex, "chord_edges": n_chords,
+             "x_merges": n_pairs, "fork_merges": int(forks.sum()), "x_clusters": n_xcl, "x_crossings_split": n_cross, "close_junctions_kept": int(cand.sum()) - n_pairs, "bar_pairs": n_tpairs, "stem_pairs": n_stems, "clusters_split": n_split, "convex_short_edges": n_convex,
              "t_share_resolved": round(t_share, 3), "x_rare": bool(x_rare), "resolved_junctions": n_resolved, "t_rare": bool(t_rare),
              "free_tips": int(nt), "branches": int(np.unique(res["be"]).size),
              "merge_len_px": round(float(cand_len), 3), "spur_len_factor": t["spur"],

@@ -198,7 +198,7 @@ def test_noisy_breakup_at_18_px_keeps_width_and_t_junctions(seed):
 
 def test_thin_cracks_are_read_at_twice_the_resolution():
     # 2 px cracks at ~18 px per mean edge: at their own resolution the direction fits span a few
-    # pixels and Voronoi's v̄ erred by -0.07 on average (-0.16 at 12 px per edge); the balanced
+    # pixels and Voronoi's v̄ erred by -0.08 on average (-0.16 at 12 px per edge); the balanced
     # preset now doubles the resolution below 2.5 px
     dv = []
     for seed in (17, 19, 23, 29):
