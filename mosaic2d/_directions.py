@@ -47,6 +47,14 @@ def _node_table(bnode, n_nodes, width=8):
 def _fit_directions(pixels, be, bnode, node_rc, w, dt, t, node_rad, ne, end_rc=None, end_rad=None):
     """Direction of each branch end: principal axis of its pixels in an annulus around the node.
 
+    :func:`_raw_fits` then :func:`_finish_fits`; returns (theta, mx, my, n).
+    """
+    return _finish_fits(_raw_fits(pixels, be, bnode, node_rc, w, dt, t, node_rad, ne, end_rc, end_rad), bnode, t)
+
+
+def _raw_fits(pixels, be, bnode, node_rc, w, dt, t, node_rad, ne, end_rc=None, end_rad=None):
+    """Each branch end's own fit: principal axis of its pixels in an annulus around the node.
+
     Each branch pixel belongs to the nearer of its branch's two end nodes, so a
     short branch is split in the middle. The principal axis does not depend on
     where inside the junction the node centre falls (Lee's skeleton pulls it
@@ -57,10 +65,16 @@ def _fit_directions(pixels, be, bnode, node_rc, w, dt, t, node_rad, ne, end_rc=N
     several junctions (an X, a chain of crossings) is wide; an annulus around its centre would
     cut a branch leaving from its far side in a few pixels. The returned means (mx, my) and
     the fits' moment sums are relative to the node (``node_rc``) all the same.
+
+    Returns a dict of per-end arrays: ``theta`` (before the node-level corrections of
+    :func:`_finish_fits`), ``mx``, ``my``, the moment sums ``n, sx, sy, sxx, sxy, syy`` and the
+    local crack width ``lw``. An end's entries depend only on its branch's pixels and on the
+    junction pixel clusters at the branch's two ends.
     """
     B = be.size
     if B == 0:
-        return np.zeros(0)
+        z = np.zeros(0)
+        return {k: z for k in ("theta", "mx", "my", "n", "sx", "sy", "sxx", "sxy", "syy", "lw")}
     # per edge: first and second branch-end index
     first = np.full(ne, -1)
     second = np.full(ne, -1)
@@ -138,10 +152,22 @@ def _fit_directions(pixels, be, bnode, node_rc, w, dt, t, node_rad, ne, end_rc=N
             syy + 2 * dy * sy + n * dy * dy
         sx, sy = sx + n * dx, sy + n * dy
         mx, my = np.where(n > 0, mx + dx, mx), np.where(n > 0, my + dy, my)
+    return {"theta": theta, "mx": mx, "my": my, "n": n, "sx": sx, "sy": sy, "sxx": sxx, "sxy": sxy,
+            "syy": syy, "lw": lw}
+
+
+def _finish_fits(raw, bnode, t):
+    """The node-level corrections of the raw fits: short branches anchored where their junction's
+    longer branches meet, the straightest pair of longer branches read as one crack when one line
+    fits both. Returns (theta, mx, my, n)."""
+    theta, mx, my, n, lw = raw["theta"], raw["mx"], raw["my"], raw["n"], raw["lw"]
+    if theta.size == 0:
+        return theta, mx, my, n
+    sums = tuple(raw[k] for k in ("n", "sx", "sy", "sxx", "sxy", "syy"))
     # "short": fitted on fewer pixels than a few, or than half the fit length in crack widths
     short = n < np.maximum(DIR_TOL["short_px"], DIR_TOL["short_frac"] * t["fit_len"] * lw)
     theta = _anchor_short(theta, bnode, mx, my, short, DIR_TOL["anchor_reach"] * lw)
-    theta = _straight_pairs(theta, bnode, (n, sx, sy, sxx, sxy, syy), t.get("straight_tol"), short)
+    theta = _straight_pairs(theta, bnode, sums, t.get("straight_tol"), short)
     return np.mod(theta, 2 * np.pi), mx, my, n
 
 

@@ -25,7 +25,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ._directions import _continue_short, _fit_directions, _refine_nodes
+from ._directions import _continue_short, _finish_fits, _raw_fits, _refine_nodes
 from ._convex import THROUGH_COMMON, THROUGH_OFFSET, THROUGH_TOL, convex_short
 from ._junctions import fit_points, split_nodes
 from ._kinks import dissolve_kinks
@@ -260,7 +260,8 @@ def crack_graph(skel: np.ndarray, width: float, *, dt: np.ndarray | None = None,
     # the junction at one end of a shallow crossing's overlap whose other end another crack
     # crosses (a junction of more branches): merged into it (else a node of one corner)
     forks, fork_j = fork_merges(first, cand, elen, wide, short2, xcl, arrangements, nj, t, w, ne)
-    res = _assemble(topo, short2 | xcl | forks, w, dt, t, H, W, cand_len, off_centre=(forks, fork_j))
+    res = _assemble(topo, short2 | xcl | forks, w, dt, t, H, W, cand_len, off_centre=(forks, fork_j),
+                    reuse=first)
     # close junctions left apart: where one outer branch of each lies on one straight crack, that
     # crack runs through both (two T's on its sides); their joining branch takes its direction
     cand_left = cand & ~short2 & (elen <= 2 * w + 2)  # longer joins are fitted well on their own
@@ -335,11 +336,15 @@ def crack_graph(skel: np.ndarray, width: float, *, dt: np.ndarray | None = None,
                       edge_labels=elab, stats=stats)
 
 
-def _assemble(topo, merge_edges, w, dt, t, H, W, cand_len, final=True, fit_edges=None, off_centre=None):
+def _assemble(topo, merge_edges, w, dt, t, H, W, cand_len, final=True, fit_edges=None, off_centre=None,
+              reuse=None):
     """Nodes (merged junction groups, then tips), branch ends and their directions.
 
     ``fit_edges`` (bool per branch, optional): fit directions of these branches only (the others
     get meaningless directions; for a first pass that looks at a few junctions).
+    ``reuse`` (optional): the result of a pass without merges; the raw fits of its ends whose
+    branch has no end at a merged or two-branch node here are taken over instead of refitted (they
+    depend only on the branch's pixels and the junction clusters at its ends: the same numbers).
     ``off_centre`` (optional: bool per branch, bool per junction): merged branches and junctions
     left out of their node's centre (forks of shallow crossings: the node stays at the crossing
     the fork was merged into, where the cells around it are probed; its radius still covers them).
@@ -421,9 +426,32 @@ def _assemble(topo, merge_edges, w, dt, t, H, W, cand_len, final=True, fit_edges
     o = np.argsort(be, kind="stable")
     be, bnode, end_rc, end_rad = be[o], bnode[o], end_rc[o], end_rad[o]
     node_rad = np.concatenate([grad[:ng], np.zeros(nt)])
-    use = ~inl if fit_edges is None else ~inl & fit_edges[el]
-    bangle, mx, my, npx = _fit_directions((er[use], ec[use], el[use]), be, bnode, node_rc, w, dt, t,
-                                          node_rad, ne, end_rc=end_rc, end_rad=end_rad)
+    # an end's key: its branch and the junction (or, for a free tip, the pixel) it leaves from
+    end_id = np.concatenate([ej, nj + tr.astype(np.int64) * W + tc])[o]
+    end_key = be.astype(np.int64) * (nj + H * W + 1) + end_id
+    fit_e = np.ones(ne, bool) if fit_edges is None else fit_edges.copy()
+    take = None
+    if reuse is not None:
+        deg = np.bincount(bnode, minlength=ng + nt)
+        gsize = np.bincount(node_of_j[1:], minlength=ng)
+        odd = np.concatenate([gsize > 1, np.zeros(nt, bool)]) | (deg == 2)
+        bad_e = np.bincount(be[odd[bnode]], minlength=ne) > 0
+        rk, rraw, rfit = reuse["end_key"], reuse["fit_raw"], reuse["fit_e"]
+        take = np.zeros(be.size, bool)
+        pos = np.zeros(be.size, np.int64)
+        if rk.size:
+            ro = np.argsort(rk)
+            at = np.minimum(np.searchsorted(rk[ro], end_key), rk.size - 1)
+            pos = ro[at]
+            take = (rk[pos] == end_key) & ~bad_e[be] & rfit[be]
+        fit_e &= np.bincount(be[~take], minlength=ne) > 0   # refit only the other branches
+    use = ~inl & fit_e[el]
+    raw = _raw_fits((er[use], ec[use], el[use]), be, bnode, node_rc, w, dt, t, node_rad, ne,
+                    end_rc=end_rc, end_rad=end_rad)
+    if take is not None and take.any():
+        for k in raw:
+            raw[k][take] = rraw[k][pos[take]]
+    bangle, mx, my, npx = _finish_fits(raw, bnode, t)
     # a branch too short to fit (a few pixels): its direction is the chord between its two nodes,
     # placed where the fitted lines of their other branches meet
     cntb = np.bincount(be, minlength=ne)
@@ -445,4 +473,4 @@ def _assemble(topo, merge_edges, w, dt, t, H, W, cand_len, final=True, fit_edges
         bangle = _continue_short(bangle, be, bnode, elen, t["fit_len"] * w, ne)
     return {"ng": ng, "nt": nt, "node_rc": node_rc, "node_px": node_px, "node_rad": node_rad, "node_frame": node_frame, "node_tip": node_tip,
             "be": be, "bnode": bnode, "bangle": bangle, "fit_mx": mx, "fit_my": my, "elen": elen, "node_of_j": node_of_j, "short_edges": short_edges,
-            "short_a": sa, "short_b": sb}
+            "short_a": sa, "short_b": sb, "fit_raw": raw, "end_key": end_key, "fit_e": fit_e}

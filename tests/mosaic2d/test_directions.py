@@ -91,3 +91,20 @@ def test_noisy_voronoi_within_the_target():
     truth, r = _errors(voronoi(150, rng=3), 450, **NOISY)
     assert truth.n_cells >= 100
     assert abs(r.v_mean - truth.v_mean) <= 0.2
+
+
+@pytest.mark.parametrize("make", ["voronoi", "lines", "breakup"])
+def test_the_final_pass_reuses_the_first_pass_fits_exactly(monkeypatch, make):
+    # the final assembly takes over the first pass's fits of branches away from merged nodes;
+    # refitting everything must give the same numbers
+    from mosaic2d import skeleton
+    from mosaic2d.synthetic import breakup, poisson_lines
+
+    syn = {"voronoi": lambda: voronoi(150, rng=3), "lines": lambda: poisson_lines(28, rng=43),
+           "breakup": lambda: breakup(150, rng=3)}[make]()
+    img = render(syn, px_per_unit=300, line_width=3, rng=0)
+    g1 = analyze_image(img, reader="graph").graph
+    orig = skeleton._assemble
+    monkeypatch.setattr(skeleton, "_assemble", lambda *a, reuse=None, **k: orig(*a, **k))
+    g0 = analyze_image(img, reader="graph").graph
+    assert np.array_equal(g0.branch_angle, g1.branch_angle) and np.array_equal(g0.node_rc, g1.node_rc)
