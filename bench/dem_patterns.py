@@ -1,7 +1,7 @@
 """DEM patterns: 2D hydrostatic tension vs pure shear, 3D uniform / two-direction tension and compression.
 
-    python bench/dem_patterns.py --store DIR [--dim 2] [--n 5000] [--states h,s] [--seed 1]
-    python bench/dem_patterns.py --store DIR --dim 3 --n 20000 --states h3      # one 3D state
+    python bench/dem_patterns.py --store DIR [--n 5000] [--states h,s] [--seed 1]
+    python bench/dem_patterns.py --store DIR --n 20000 --states h3              # one 3D state
     python bench/dem_patterns.py --store DIR --report                          # tables only
 
 Targets (issue 7): 2D hydrostatic tension v̄ ≥ 5.3 and pure shear v̄ ≤ 4.6 with ≥ 5,000 particles;
@@ -40,7 +40,10 @@ NOTES_3D = ("Every stored final state is re-read with the current junction reade
             "default rate the fragments are twice as big and Y dominates more clearly. Tension in two "
             "directions at 20,000 particles reads columnar on both seeds; seed 2 is flagged ambiguous (y at 0.35, "
             "just over the threshold 0.34 since the junction reader's prior on close T pairs, x 0.02 under it), "
-            "its z sections holding 2.3–2.9 times the junctions of the others. Off-table variants at 4,000 particles (same "
+            "its z sections holding 2.3–2.9 times the junctions of the others. The seed-3 rows at 20,000 particles ran in "
+            "mixed precision (the 3D default since the bond pass's float32 arithmetic, docs/dem.md), the others in "
+            "double: uniform tension reads voronoi and tension in two directions columnar, again with a thin margin "
+            "(x at 0.36, over the threshold; z with 3.0–3.8 times the junctions of x or y). Off-table variants at 4,000 particles (same "
             "sample and defaults, run outside the store): tension in two directions strained twice as far (2 %, 2 %, "
             "−0.6 %, 32000 steps) broke into 36 fragments of irregular shape, Y shares 0.24 / 0.29 / 0.31 "
             "(primitive, not columnar); compression at half the SI's strains (−1 %, −0.5 %, −0.25 %) is "
@@ -78,6 +81,7 @@ def run_one(store: Path, key: str, n: int, seed: int, steps: int) -> dict:
     else:
         r = res.report
         x = r.extra
+        rec["precision"] = r.params.get("precision", "double")
         rec.update(pattern=r.pattern, broken=x["broken_fraction"], fragments=x["fragments"],
                    fragment_size=x["fragment_size_mean"], evidence=x["pattern_evidence"],
                    timings={k: round(v, 1) for k, v in r.timings.items()})
