@@ -43,7 +43,7 @@ def line_offset(pts, u, i, j):
 
 
 def split_clusters(node_xy, bnode, bangle, fit_xy, n_junctions, node_frame, *, tol, max_offset, reach=None,
-                   t_pairs=None):
+                   t_pairs=False):
     """Split four-branch junctions that are not an X (see the module docstring).
 
     Parameters
@@ -64,10 +64,10 @@ def split_clusters(node_xy, bnode, bangle, fit_xy, n_junctions, node_frame, *, t
         ... and their fitted lines within ``max_offset`` pixels of each other.
     reach : float, optional
         The split nodes lie within this many pixels of the old one (default ``2 max_offset + 2``).
-    t_pairs : float, optional
-        Where T's dominate the image: a cluster with one straight crack through it (one opposite
-        pair anti-parallel within ``tol``, its two lines within ``t_pairs`` pixels) and the other
-        pair not is two T's on that crack, split even where the stems meet it at one point.
+    t_pairs : bool
+        T's dominate the image: a cluster with one straight crack through it (one opposite pair
+        anti-parallel within ``tol``, its two lines within ``max_offset``) and the other pair not
+        is two T's on that crack, split even where the stems meet it at one point.
 
     Returns
     -------
@@ -101,9 +101,9 @@ def split_clusters(node_xy, bnode, bangle, fit_xy, n_junctions, node_frame, *, t
     is_x = angles_x & o02 & o13
     # two straight cracks of which one has its two halves apart: two T's on the sides of the other
     crack = np.where(angles_x & o02 & ~o13, 0, np.where(angles_x & o13 & ~o02, 1, -1))
-    if t_pairs is not None:
+    if t_pairs:
         # ... and, where T's dominate, one straight crack with a stem on either side
-        s02, s13 = (dev02 <= tol) & (off(0, 2) <= t_pairs), (dev13 <= tol) & (off(1, 3) <= t_pairs)
+        s02, s13 = (dev02 <= tol) & o02, (dev13 <= tol) & o13
         crack = np.where(s02 & ~s13, 0, np.where(s13 & ~s02, 1, -1))
     split = ~is_x
     if not split.any():
@@ -151,7 +151,7 @@ def split_clusters(node_xy, bnode, bangle, fit_xy, n_junctions, node_frame, *, t
     near = (best_score > 0) & (np.hypot(*(best_p[:, 0] - ctr).T) <= reach) & \
            (np.hypot(*(best_p[:, 1] - ctr).T) <= reach)
     best_p = np.where(near[:, None, None], best_p, ctr[:, None, :])
-    if t_pairs is not None:
+    if t_pairs:
         forced = ~near & (crack >= 0)
         if forced.any():
             best[forced], best_p[forced] = _two_t_split(pts[forced], u[forced], crack[forced], ctr[forced], reach)
@@ -221,7 +221,7 @@ def fit_points(res):
     return np.column_stack([px[b, 1] + res["fit_mx"], -px[b, 0] + res["fit_my"]])
 
 
-def split_nodes(res, tol, max_offset, ne, reach=None, t_pairs=None):
+def split_nodes(res, tol, max_offset, ne, reach=None, t_pairs=False):
     """Split the four-branch junctions of an assembled graph ``res`` that are not an X (in place).
 
     Appends the new nodes and the two ends of each hidden edge (branch label ``ne + i``);

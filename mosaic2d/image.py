@@ -263,7 +263,7 @@ def analyze_image(image, *, mask: bool = False, cracks: str = "auto", threshold:
     res = analyze_mask(m, straight_tol=straight_tol, mode=mode, width=seg["crack_width"],
                        fit_len=cfg["fit_len"], convex=convex, reader=reader, _timings=timings)
     if thin and not upsampled:
-        res.warnings.append(f"cracks are {seg['crack_width']:.1f} px wide and the image too large to read at "
+        res.warnings.append(f"cracks are {seg['crack_width']:.1f} px wide and the image is too large to read at "
                             f"twice the resolution within {room / 1e6:.0f} MP: corners are less accurate "
                             f"below {up} px ("
                             + ("raise --max-megapixels" if preset == "accurate" else "--preset accurate")

@@ -304,7 +304,7 @@ def crack_graph(skel: np.ndarray, width: float, *, dt: np.ndarray | None = None,
     x_off = (t["x_offset_common"] if t_common else t["offset"]) * w + 1
     n_split = split_nodes(res, np.radians(t["x_cluster"] * straight_tol), x_off, ne,
                           reach=2 * (t["offset"] * w + 1) + 2,
-                          t_pairs=x_off if t_common else None)
+                          t_pairs=t_common)
     # clusters whose straight cracks cross at several points around a resolved cell: a node at each
     n_cross = split_arrangements(res, arrangements, w)
     n_convex = 0

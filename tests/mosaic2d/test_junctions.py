@@ -68,7 +68,7 @@ def test_where_ts_dominate_a_crack_with_stems_at_one_point_is_two_ts():
     xy, bnode, ang, fit = _cluster(lines, centre=(0.0, 0.0))
     kw = dict(tol=np.radians(15), max_offset=1.0)
     assert split_clusters(xy.copy(), bnode, ang, fit, 1, np.zeros(1, bool), **kw)[1].size == 0
-    new_xy, parent, bnode2, ends = split_clusters(xy, bnode, ang, fit, 1, np.zeros(1, bool), t_pairs=1.0, **kw)
+    new_xy, parent, bnode2, ends = split_clusters(xy, bnode, ang, fit, 1, np.zeros(1, bool), t_pairs=True, **kw)
     assert parent.tolist() == [0]
     # each node keeps one half of the crack and one stem ...
     for node in (0, 1):
@@ -82,5 +82,5 @@ def test_where_ts_dominate_a_crack_with_stems_at_one_point_is_two_ts():
 def test_where_ts_dominate_an_x_stays_an_x():
     lines = [_ray(a, (1, 0)) for a in (0, 70, 180, 250)]
     xy, bnode, ang, fit = _cluster(lines)
-    out = split_clusters(xy, bnode, ang, fit, 1, np.zeros(1, bool), tol=np.radians(15), max_offset=1.0, t_pairs=1.0)
+    out = split_clusters(xy, bnode, ang, fit, 1, np.zeros(1, bool), tol=np.radians(15), max_offset=1.0, t_pairs=True)
     assert out[1].size == 0
