@@ -206,6 +206,10 @@ def straight_cracks(graph, mask, width: float, *, straight_tol: float, tol: dict
             tp = (P[nd] - c) @ d
             if frame[nd]:
                 seg.append(c + d * (tp + sgn * margin))      # clipped by the frame
+            elif through[nd] and (end := _to_frame(P[nd], sgn * d, covered, w)) is not None:
+                # not a stem: the crack runs on to the frame inside another crack's band (a
+                # shallow crossing near the frame merges the two), so its stretch there is lost
+                seg.append(end + sgn * d * margin)
             elif through[nd]:
                 seg.append(c + d * (tp + sgn * (w + 1)))     # a stem: on to the crack it ends on (below)
                 stems.append((len(cracks), k, nd))
@@ -263,6 +267,13 @@ def _grow(p, d, covered, step=0.7, least=None):
             break
         k += 1
     return None if k <= least else p + k * step * d
+
+
+def _to_frame(p, d, covered, w):
+    """Where the line from ``p`` along ``d`` reaches the frame without leaving crack pixels, else None."""
+    H, W = covered.shape
+    end = _grow(p, d, covered, least=int(np.ceil((w + 1) / 0.7)))
+    return end if end is not None and _at_frame(end, H, W, w) else None
 
 
 def _at_frame(p, H, W, w):

@@ -62,6 +62,15 @@ def test_poisson_lines_within_targets():
     assert r.extra["image"]["graph"]["lines"]["cracks"] >= 25      # of the 28 lines, some clip a corner
 
 
+@pytest.mark.parametrize("seed, px", [(31, 450), (31, 700), (43, 450)])
+def test_crack_running_on_to_the_frame_is_not_a_stem(seed, px):
+    """Held-out draws at ~30 and ~47 px per mean edge where a shallow crossing near the frame merges two
+    cracks into one band: read as a stem ending on the other crack, the draw misses the targets (p by
+    0.06–0.07, or 11% of the cells); read on to the frame, it meets them."""
+    e, _ = _errors(poisson_lines(28, rng=seed), px, reader="lines")
+    assert abs(e[0]) <= 0.1 and abs(e[1]) <= 0.1 and abs(e[2]) <= 0.05 and abs(e[3]) <= 0.05, e
+
+
 def test_overlay_draws_the_cracks():
     syn = square_lattice(3, 3)
     img = render(syn, px_per_unit=40, line_width=3)
