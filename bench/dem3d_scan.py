@@ -246,11 +246,15 @@ def _num(v):
     return "-" if v is None else f"{v:.3f}"
 
 
-def _decide(shares):
+def _decide(shares, counts=None):
     """The pattern of recorded per-orientation Y shares at the current threshold (as dem.pattern.decide_pattern)."""
-    from dem.pattern import Y_SHARE
+    from dem.pattern import MIN_JUNCTIONS, Y_SHARE
 
-    k = sum(v is not None and v >= Y_SHARE for v in shares.values())
+    counts = counts or {}
+    if counts and all(n < MIN_JUNCTIONS for n in counts.values()):
+        return "undecided (too few junctions)"
+    k = sum(v is not None and v >= Y_SHARE and counts.get(a, MIN_JUNCTIONS) >= MIN_JUNCTIONS
+            for a, v in shares.items())
     return "voronoi" if k == 3 else "primitive" if k == 0 else "columnar"
 
 
@@ -261,7 +265,7 @@ def _crack_cells(slab):
     ys, nj = slab["y_share"] or {}, slab["junctions"]
     share = " / ".join(f"{ys[a]:.2f}" if ys.get(a) is not None else "-" for a in ("x", "y", "z"))
     n = " / ".join(str(nj.get(a, 0)) for a in ("x", "y", "z"))
-    return f"{share} ({n})", _decide(ys) if sum(nj.values()) else "no cracks on the sections"
+    return f"{share} ({n})", _decide(ys, nj) if sum(nj.values()) else "no cracks on the sections"
 
 
 def report() -> str:
@@ -288,7 +292,7 @@ def report() -> str:
         ys = r["y_share"] or {}
         share = " / ".join(f"{ys[a]:.2f}" if ys.get(a) is not None else "-" for a in ("x", "y", "z"))
         nj = " / ".join(str(r["junctions"].get(a, 0)) for a in ("x", "y", "z"))
-        pattern = _decide(ys) if sum(r["junctions"].values()) else "no cracks on the sections"
+        pattern = _decide(ys, r["junctions"]) if sum(r["junctions"].values()) else "no cracks on the sections"
         bd = " / ".join(f"{v:.2f}" for v in r["broken_dir"]) if r["broken_dir"] else "-"
         rows.append([STATES[r["state"]][0], r["particles"], r["seed"], f"{r['drag']:g}",
                      "-" if r["drag_speed"] is None else f"{r['drag_speed']:g}", f"{r['compression_strength']:g}",

@@ -131,10 +131,7 @@ def reread(store: Path) -> None:
                 read["cracks"] = crack_survey(x, box, z["bond_i"], z["bond_j"])
             decided = {}
             for how, survey in read.items():
-                pattern, ev = decide_pattern(survey)
-                if not any(r["n_junctions"] for rows in survey.values() for r in rows):
-                    pattern = None
-                decided[how] = pattern, ev
+                decided[how] = decide_pattern(survey)
             how = rec.get("reading") or "fragments"
             survey, (pattern, ev) = read[how], decided[how]
             rec.update(pattern=pattern, evidence=ev, fragment_pattern=decided["fragments"][0])

@@ -12,7 +12,11 @@ straight through, or four cells):
 - Y on one orientation only (or two: the closest, flagged) → ``"columnar"``;
 - Y on none → ``"primitive"``.
 
-An orientation "has Y junctions" when their share reaches ``y_share``. Exactly,
+An orientation "has Y junctions" when their share reaches ``y_share`` over at
+least ``MIN_JUNCTIONS`` interior junctions of its sections: sections along
+columnar walls show strips whose cracks rarely meet, and one Y among two
+junctions there is no evidence (a 600-particle two-direction tension run read
+x 1 Y of 2, z 13 of 29, and was called columnar about x). Exactly,
 a planar section of a Poisson–Voronoi mosaic has only Y junctions and one of a
 primitive mosaic none; through our rasters (particles of unit diameter, pixels
 of 0.25, borders smoothed over 1.5 diameters, two Y's closer than 1.5 diameters
@@ -42,6 +46,8 @@ __all__ = ["PATTERNS", "Y_SHARE", "crack_mosaic", "crack_survey", "junction_stat
 PATTERNS = ("primitive", "columnar", "voronoi")
 #: Share of Y among interior junctions from which a section counts as "Y" (calibrated, see module doc).
 Y_SHARE = 0.34
+#: Fewest interior junctions (pooled over an orientation's sections) whose Y share counts, in 3D.
+MIN_JUNCTIONS = 5
 
 
 #: Periodic margin of the pictures (fraction of the box) and the branch-direction fit length
@@ -240,8 +246,11 @@ def _pooled_share(rows) -> float:
     return y / tot if tot else 0.0
 
 
-def decide_pattern(survey: dict, *, y_share: float = Y_SHARE) -> tuple[str, dict]:
+def decide_pattern(survey: dict, *, y_share: float = Y_SHARE) -> tuple[str | None, dict]:
     """The pattern from a section survey (3D) or from one section's stats (2D), with the evidence.
+
+    In 3D the pattern is None (and ``evidence["undecided"]`` says why) when no orientation has
+    ``MIN_JUNCTIONS`` interior junctions.
 
     >>> s = {"junctions": {"Y": 8, "T": 2, "X": 0, "R": 0}, "n_junctions": 10}
     >>> decide_pattern({"x": [s], "y": [s], "z": [s]})[0]
@@ -251,10 +260,20 @@ def decide_pattern(survey: dict, *, y_share: float = Y_SHARE) -> tuple[str, dict
     ('columnar', 'primitive')
     """
     shares = {axis: _pooled_share(rows) for axis, rows in survey.items()}
-    y_axes = sorted(a for a, s in shares.items() if s >= y_share)
-    evidence = {"y_share": shares, "y_share_threshold": y_share, "y_planes": y_axes}
     if len(survey) == 1:
+        y_axes = sorted(a for a, s in shares.items() if s >= y_share)
+        evidence = {"y_share": shares, "y_share_threshold": y_share, "y_planes": y_axes}
         return ("voronoi" if y_axes else "primitive"), evidence
+    counts = {axis: sum(r["n_junctions"] for r in rows) for axis, rows in survey.items()}
+    few = sorted(a for a, n in counts.items() if n < MIN_JUNCTIONS)
+    y_axes = sorted(a for a, s in shares.items() if s >= y_share and a not in few)
+    evidence = {"y_share": shares, "y_share_threshold": y_share, "y_planes": y_axes}
+    if few:
+        evidence["too_few_junctions"] = {a: counts[a] for a in few}
+    if len(few) == len(survey):  # nothing to compare: no pattern is read off a handful of junctions
+        evidence["undecided"] = (f"fewer than {MIN_JUNCTIONS} interior junctions on every orientation "
+                                 f"({', '.join(f'{a} {counts[a]}' for a in sorted(counts))})")
+        return None, evidence
     k = len(y_axes)
     if k == 3:
         return "voronoi", evidence
@@ -262,7 +281,7 @@ def decide_pattern(survey: dict, *, y_share: float = Y_SHARE) -> tuple[str, dict
         return "primitive", evidence
     if k == 2:
         evidence["ambiguous"] = "Y junctions dominate on two orientations; called columnar"
-    evidence["columnar_axis"] = max(shares, key=shares.get)
+    evidence["columnar_axis"] = max(y_axes, key=shares.get)
     return "columnar", evidence
 
 

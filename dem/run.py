@@ -159,15 +159,13 @@ def run_dem(sample: Sample | int, *, dim: int = 2, strain=(0.005, 0.005), steps:
         cracks = crack_survey(sim.x, sim.box, b.i, b.j, slab=slab, sections=sections, pixel=pixel,
                               min_fragment=min_fragment, straight_tol=straight_tol)
         crack_pattern, crack_ev = decide_pattern(cracks, y_share=y_share)
-        if not any(r["n_junctions"] for rows in cracks.values() for r in rows):
-            crack_pattern = None
         extra.update(reading=reading, crack_pattern=crack_pattern)
         if reading == "cracks":
             if crack_pattern is not None:
                 why = ""
             elif not why:
-                why = ("no crack network on the sections: the cracks cut no section into pieces that meet at "
-                       "junctions; strain it further (--strain, --steps) or lower --tresca")
+                why = (f"no crack network on the sections to read a pattern from ({crack_ev['undecided']}); "
+                       "strain it further (--strain, --steps) or lower --tresca")
     if why:  # crushed or intact: report the run (history, broken bonds) instead of failing after it
         timings["analyze"] = time.perf_counter() - t0
         extra = {**extra, "pattern_evidence": {}, "no_mosaic": why}
@@ -194,16 +192,15 @@ def run_dem(sample: Sample | int, *, dim: int = 2, strain=(0.005, 0.005), steps:
         survey = section_survey(sim.x, sim.box, labels, sections=sections, pixel=pixel,
                                 min_fragment=min_fragment, straight_tol=straight_tol)
         pattern, evidence = decide_pattern(survey, y_share=y_share)
-        extra["fragment_pattern"] = pattern if any(r["n_junctions"] for rows in survey.values() for r in rows) \
-            else None
+        extra["fragment_pattern"] = pattern
         if reading == "cracks":  # the crack maps decide; the fragments' sections are kept as evidence
             extra["fragment_sections"], extra["fragment_pattern_evidence"] = survey, evidence
             pattern, evidence, survey = crack_pattern, crack_ev, cracks
         else:
             extra["crack_sections"], extra["crack_pattern_evidence"] = cracks, crack_ev
         timings["analyze"] = time.perf_counter() - t0
-        warnings = [] if any(r["n_junctions"] for rows in survey.values() for r in rows) else \
-            ["no junction found on any section: the sample barely fractured; strain it further"]
+        warnings = [] if pattern is not None else \
+            [f"pattern undecided: {evidence['undecided']}; the sample barely fractured, strain it further"]
         res.report = Report(kind="polyhedral", label=label, n_fragments=extra["fragments"], pattern=pattern,
                             params=params, timings=timings, warnings=tuple(warnings),
                             extra={**extra, "sections": survey, "pattern_evidence": evidence})

@@ -71,6 +71,20 @@ def test_decide_pattern_rules():
     assert decide_pattern({"x": [t], "y": [t], "z": [t]})[0] == "primitive"
 
 
+def test_too_few_junctions_are_no_evidence():
+    """Columnar walls seen side on: strips whose cracks meet once or twice; their Y share is noise."""
+    y = {"junctions": {"Y": 9, "T": 1, "X": 0, "R": 0}, "n_junctions": 10}
+    t = {"junctions": {"Y": 0, "T": 6, "X": 4, "R": 0}, "n_junctions": 10}
+    strip = {"junctions": {"Y": 1, "T": 1, "X": 0, "R": 0}, "n_junctions": 2}
+    pat, ev = decide_pattern({"x": [strip], "y": [t], "z": [y]})
+    assert pat == "columnar" and ev["columnar_axis"] == "z" and "ambiguous" not in ev
+    assert ev["y_share"]["x"] == 0.5 and ev["too_few_junctions"] == {"x": 2}
+    # pooled over the orientation's sections, enough junctions count again
+    assert decide_pattern({"x": [strip] * 3, "y": [t], "z": [y]})[1]["y_planes"] == ["x", "z"]
+    pat, ev = decide_pattern({"x": [strip], "y": [strip], "z": [strip]})
+    assert pat is None and "fewer than 5" in ev["undecided"]
+
+
 def test_small_run_reports_planar_mosaic(tmp_path):
     res = run_dem(400, dim=2, strain=(0.005, 0.005), steps=2500, rng=3, bootstrap=50)
     r = res.report
