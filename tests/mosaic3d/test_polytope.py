@@ -261,13 +261,23 @@ def _unit(v):
 
 
 def _hull_safe(cells):
-    """Qhull resolves neither slivers nor vertices closer than ~1e-9 of the cell: check the others."""
+    """Qhull resolves neither slivers nor vertices closer than ~1e-9 of the cell, and hull_counts merges
+    faces whose normals agree within COPLANAR (a cut tilted 1e-9 off a face): check the others."""
     ok = np.zeros(cells.n_cells, dtype=bool)
     for i in range(cells.n_cells):
         verts, loops = cells.polytope(i)
         ext = np.ptp(verts, axis=0).max()
         short = min(np.linalg.norm(verts[loop] - verts[np.roll(loop, -1)], axis=1).min() for loop in loops)
-        ok[i] = cells.volume[i] >= 1e-9 * cells.volume.max() and short > 1e-9 * ext
+        # Newell normals: two faces of a convex polytope never share one, so the closest pair is
+        # the merge the check would make
+        nrm = np.array([np.cross(verts[lp], verts[np.roll(lp, -1)]).sum(0) for lp in loops])
+        size = np.linalg.norm(nrm, axis=1, keepdims=True)    # twice the face's area
+        if size.min() <= 1e-18 * ext ** 2:
+            continue
+        nrm /= size
+        gap = np.abs(nrm[:, None] - nrm[None]).max(-1) + np.eye(len(nrm))
+        ok[i] = (cells.volume[i] >= 1e-9 * cells.volume.max() and short > 1e-9 * ext
+                 and gap.min() > 10 * _tol.COPLANAR)
     return ok
 
 
@@ -294,6 +304,8 @@ def _cell(pick):
 
 @settings(max_examples=60, deadline=None)
 @given(pick=cell_pick, normal=direction, vertex=st.integers(0, 100), log_gap=st.floats(-15, -11), sgn=sign)
+# a cut 1e-9 off the unit box's face: a 7-face part whose two near-coplanar faces the check merges
+@example(pick=(0, 0, 0), normal=(0.0, 1.0, -1e-9), vertex=0, log_gap=-11.0, sgn=-1.0)
 def test_planes_a_hair_off_a_vertex(pick, normal, vertex, log_gap, sgn):
     # within 1e-15..1e-11 (of the cell's size) of one of its vertices
     cell = _cell(pick)
