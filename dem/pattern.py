@@ -260,14 +260,12 @@ def decide_pattern(survey: dict, *, y_share: float = Y_SHARE) -> tuple[str | Non
     ('columnar', 'primitive')
     """
     shares = {axis: _pooled_share(rows) for axis, rows in survey.items()}
-    if len(survey) == 1:
-        y_axes = sorted(a for a, s in shares.items() if s >= y_share)
-        evidence = {"y_share": shares, "y_share_threshold": y_share, "y_planes": y_axes}
-        return ("voronoi" if y_axes else "primitive"), evidence
     counts = {axis: sum(r["n_junctions"] for r in rows) for axis, rows in survey.items()}
-    few = sorted(a for a, n in counts.items() if n < MIN_JUNCTIONS)
+    few = sorted(a for a, n in counts.items() if n < MIN_JUNCTIONS) if len(survey) > 1 else []
     y_axes = sorted(a for a, s in shares.items() if s >= y_share and a not in few)
     evidence = {"y_share": shares, "y_share_threshold": y_share, "y_planes": y_axes}
+    if len(survey) == 1:
+        return ("voronoi" if y_axes else "primitive"), evidence
     if few:
         evidence["too_few_junctions"] = {a: counts[a] for a in few}
     if len(few) == len(survey):  # nothing to compare: no pattern is read off a handful of junctions
