@@ -90,7 +90,16 @@ NOTES = ("Reading: under tension in two directions neither the drag (η 0.3–30
          "(22 % broken at −2 %, one piece, no cracks on the sections; 20,000 particles: 20.5 %, five fragments, "
          "no crack mosaic): localized, but neither crossing nor through-going, so not primitive. Compression "
          "strength 8 reads primitive at 4,000 (0.12 / 0.24 / 0.33 on 8 / 17 / 15 junctions) but columnar at "
-         "20,000 (0.23 / 0.14 / 0.46 on 22 / 36 / 78): noise of few junctions.")
+         "20,000 (0.23 / 0.14 / 0.46 on 22 / 36 / 78): noise of few junctions.\n\n"
+         "The harder glue (young 1e4 with tresca 15, the same failure strain; the main text's large runs are of "
+         "\"hard materials\") does not localize the damage either. Compression, 4,000 particles: damage starts at "
+         "−0.375 % on planes normal to x (4 % broken, broken bonds along x 0.58, planarity 0.115 against 0.171 "
+         "random), then spreads through the volume (15 / 46 / 77 % at −0.5 / −1 / −2 %, 3–9 fragments, crack maps "
+         "with 0–10 junctions: no mosaic). The Fig. 5C state at 1 %: 43–47 % broken, the broken bonds "
+         "along the tensile axis (0.49–0.50 of x) but on no planes (planarity as random); seed 1 reads primitive at 4,000 (0.24 / 0.28 on 21 / 36 junctions, x 1) but "
+         "columnar at 20,000 (0.26 / 0.31 / 0.36 on 23 / 62 / 83, 30 fragments) and seed 2 columnar at 4,000 "
+         "(0.29 / 0.23 / 0.38 on 7 / 22 / 8): noise on the threshold, not blocks. Uniform tension reads voronoi at "
+         "0.5 % and columnar from 0.75 % (z 0.26–0.31), tension in two directions columnar (z 0.47–0.58).")
 RECORD = Path(__file__).resolve().parent / "dem3d_scan.jsonl"
 
 
