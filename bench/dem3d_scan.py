@@ -99,7 +99,14 @@ NOTES = ("Reading: under tension in two directions neither the drag (η 0.3–30
          "along the tensile axis (0.49–0.50 of x) but on no planes (planarity as random); seed 1 reads primitive at 4,000 (0.24 / 0.28 on 21 / 36 junctions, x 1) but "
          "columnar at 20,000 (0.26 / 0.31 / 0.36 on 23 / 62 / 83, 30 fragments) and seed 2 columnar at 4,000 "
          "(0.29 / 0.23 / 0.38 on 7 / 22 / 8): noise on the threshold, not blocks. Uniform tension reads voronoi at "
-         "0.5 % and columnar from 0.75 % (z 0.26–0.31), tension in two directions columnar (z 0.47–0.58).")
+         "0.5 % and columnar from 0.75 % (z 0.26–0.31), tension in two directions columnar (z 0.47–0.58). "
+         "The Fig. 5C state with the default glue at 20,000 particles: 40 % broken at 0.5 % with the sample one "
+         "piece, damage as a random draw (clustering 1.0); at 0.75 % it reads primitive on the threshold (0.29 / "
+         "0.340 on 107 / 153 junctions, none normal to x; 51 % broken, 12 fragments) and at 1 % voronoi (0.38 / "
+         "0.38 / 0.41 on 61 / 180 / 194; 59 %, 51 fragments). With failure in tension only (ratio rule, shear and "
+         "bending limits 30; 4,000 particles) the bonds along the tensile axis break first (0.55 of x, planarity "
+         "0.122 against 0.170 at 0.7 % broken) but the damage then spreads (23 % at 1 %) and no crack reaches a "
+         "section.")
 RECORD = Path(__file__).resolve().parent / "dem3d_scan.jsonl"
 
 
