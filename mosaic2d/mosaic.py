@@ -103,7 +103,7 @@ def _fmt(x) -> str:
     if isinstance(x, (bool, np.bool_)):
         return "1" if x else "0"
     if isinstance(x, (float, np.floating)):
-        return f"{float(x):.6g}"
+        return repr(float(x))  # round-trips: UTM metres keep their millimetres
     return str(x)
 
 

@@ -93,6 +93,17 @@ def test_tables_written(tmp_path):
     assert len(paths[1].read_text().splitlines()) == 1 + 9
 
 
+def test_tables_keep_utm_coordinates_to_the_last_digit(tmp_path):
+    x0, y0 = 466003.123, 6691580.456  # an outcrop in UTM metres
+    segs = [[(x0 + a, y0 + b) for a, b in seg] for seg in _grid_segments(3)]
+    m = _mosaic_from_segments(segs, box(x0, y0, x0 + 3, y0 + 3))
+    nodes = m.write_tables(tmp_path / "t")[0].read_text().splitlines()
+    head = nodes[0].split(",")
+    xy = {(float(r.split(",")[head.index("x")]), float(r.split(",")[head.index("y")])) for r in nodes[1:]}
+    assert xy == {(float(x), float(y)) for x, y in zip(m.nodes["x"], m.nodes["y"])}
+    assert len(xy) == len(nodes) - 1  # every node its own place (6 digits gave 10 m steps)
+
+
 def test_bootstrap_brackets_the_mean():
     m = _mosaic_from_segments(_grid_segments(4) + [[(1.5, 1), (1.5, 2)]], box(0, 0, 4, 4))
     r = m.report(bootstrap=300, rng=1)
