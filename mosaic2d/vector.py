@@ -28,7 +28,8 @@ from ._vector_net import TOL, bbox_diagonal, network_mosaic
 from .corners import DEFAULT_STRAIGHT_TOL, MODES
 from .mosaic import PlanarMosaic
 
-__all__ = ["analyze_traces", "analyze_polygons", "analyze_vector_file", "topology_counts", "read_area"]
+__all__ = ["analyze_traces", "analyze_polygons", "analyze_vector_file", "vector_file_mosaic", "write_vector_outputs",
+           "topology_counts", "read_area"]
 
 
 def _check_snap(snap, default: float, floor: float) -> tuple[float, bool]:
@@ -304,14 +305,27 @@ def analyze_vector_file(path, *, area=None, mode: str = "geometric", snap=None,
     >>> r.extra["topology_counts"], r.n_nodes, r.n_cells_total
     ({'I': 1, 'K': 0, 'Y': 1, 'X': 1, 'E': 4}, 1, 4)
     """
-    from globalchart import __version__
     from globalchart._io import check_writable
-
-    from ._vector_io import read_vector
 
     check_choice(mode, MODES, "mode")
     if overlay is not None:
         check_writable(overlay)
+    report, m, geom = vector_file_mosaic(path, area=area, mode=mode, snap=snap, straight_tol=straight_tol,
+                                         bootstrap=bootstrap, seed=seed, label=label, dangles=dangles)
+    write_vector_outputs(report, m, geom, tables=tables, overlay=overlay)
+    return report
+
+
+def vector_file_mosaic(path, *, area=None, mode: str = "geometric", snap=None,
+                       straight_tol: float = DEFAULT_STRAIGHT_TOL, bootstrap: int = 0, seed=0,
+                       label: str | None = None, dangles: str = "prune"):
+    """:func:`analyze_vector_file` without writing anything: (report, mosaic, geometry) for
+    :func:`write_vector_outputs`, so a caller can check the report before any file exists."""
+    from globalchart import __version__
+
+    from ._vector_io import read_vector
+
+    check_choice(mode, MODES, "mode")
     t0 = time.perf_counter()
     data = read_vector(path)
     area_geom = read_area(area) if area is not None else None
@@ -342,6 +356,11 @@ def analyze_vector_file(path, *, area=None, mode: str = "geometric", snap=None,
     timings = {"read": t_read, **timings}
     report = m.report(bootstrap=bootstrap, rng=seed, label=label or Path(path).stem, params=params,
                       timings=timings, extra=extra, warnings=warnings)
+    return report, m, geom
+
+
+def write_vector_outputs(report, m, geom, *, tables=None, overlay=None) -> None:
+    """The tables (nodes.csv, cells.csv, network_nodes.csv) and the overlay of a vector map's mosaic."""
     if tables is not None:
         m.write_tables(tables)
         if geom.get("n_pruned"):  # the whole network's nodes too, free ends included
@@ -354,4 +373,3 @@ def analyze_vector_file(path, *, area=None, mode: str = "geometric", snap=None,
         from ._vector_plot import plot_vector_overlay
 
         plot_vector_overlay(m, geom, overlay, title=report.label)
-    return report

@@ -256,17 +256,21 @@ def _run_folder(folder, args) -> int:
 
 
 def _run_vector(path, args) -> int:
-    from mosaic2d.vector import analyze_vector_file
+    from mosaic2d.vector import vector_file_mosaic, write_vector_outputs
 
     from .._common import emit_report
 
     _check_outputs(args)
     nb = 1000 if args.bootstrap is None else args.bootstrap
-    report = analyze_vector_file(path, area=args.area, mode=args.mode, snap=args.snap,
-                                 straight_tol=args.straight_tol, bootstrap=nb, seed=args.seed,
-                                 tables=args.tables, overlay=args.overlay, label=args.label or path.stem)
+    report, m, geom = vector_file_mosaic(path, area=args.area, mode=args.mode, snap=args.snap,
+                                         straight_tol=args.straight_tol, bootstrap=nb, seed=args.seed,
+                                         label=args.label or path.stem)
     report = _with_cap(report, args)
+    # everything is computed (the cap correction may refuse the map) before the first file is written
+    write_vector_outputs(report, m, geom, tables=args.tables, overlay=args.overlay)
     emit_report(report, args.json)
+    for w in report.warnings:
+        _note(f"note: {w}")
     return 0
 
 

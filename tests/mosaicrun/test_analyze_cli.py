@@ -93,6 +93,30 @@ def test_empty_vector_map_is_one_line(tmp_path, capsys):
     assert not (tmp_path / "r.json").exists()
 
 
+def test_vector_map_refused_by_the_cap_correction_writes_nothing(tmp_path, capsys):
+    # one crack, no cell: the cap correction refuses it, after the mosaic was built and before any output
+    f = tmp_path / "one.geojson"
+    f.write_text('{"type": "LineString", "coordinates": [[0, 0], [1, 1]]}')
+    outs = [tmp_path / "r.json", tmp_path / "o.png", tmp_path / "t"]
+    args = ["analyze", str(f), "--sphere-radius", "10", "--json", str(outs[0]), "--overlay", str(outs[1]),
+            "--tables", str(outs[2])]
+    assert main(args) == 2
+    err = capsys.readouterr().err.strip()
+    assert err.startswith("mosaic: error:") and "\n" not in err
+    assert not any(p.exists() for p in outs)
+
+
+def test_vector_map_warnings_reach_the_terminal(tmp_path, capsys):
+    segs = [[[i, 0], [i, 3]] for i in range(4)] + [[[0, i], [3, i]] for i in range(4)]
+    feats = [{"type": "Feature", "properties": {}, "geometry": {"type": "LineString", "coordinates": c}}
+             for c in segs]
+    f = tmp_path / "lonlat.geojson"
+    f.write_text(json.dumps({"type": "FeatureCollection", "features": feats,
+                             "crs": {"type": "name", "properties": {"name": "urn:ogc:def:crs:OGC:1.3:CRS84"}}}))
+    assert main(["analyze", str(f), "--bootstrap", "0"]) == 0
+    assert "lon/lat degrees distort" in capsys.readouterr().err
+
+
 def _bad_files(tmp_path):
     ok = render(voronoi(30, rng=1), px_per_unit=120, line_width=3)
     Image.fromarray(ok).save(tmp_path / "full.png")
