@@ -19,7 +19,7 @@ from pathlib import Path
 
 from .errors import MosaicInputError
 
-__all__ = ["atomic_path", "atomic_write_text", "atomic_write_bytes", "check_writable",
+__all__ = ["atomic_path", "atomic_write_text", "atomic_write_bytes", "check_writable", "check_picture",
            "read_text_bounded", "load_npz_safe", "check_image_header"]
 
 
@@ -34,6 +34,18 @@ def check_writable(path) -> Path:
     if path.is_dir():
         raise MosaicInputError(f"cannot write {path}: it is a folder")
     return path
+
+
+#: picture formats every plotted overlay and chart can be saved in (matplotlib's raster and vector ones)
+PICTURE_SUFFIXES = (".png", ".jpg", ".jpeg", ".svg", ".pdf")
+
+
+def check_picture(path, option: str = "--overlay", suffixes=PICTURE_SUFFIXES) -> Path:
+    """:func:`check_writable`, and the suffix one of ``suffixes``: one line before any work is done."""
+    path = Path(path)
+    if path.suffix.lower() not in suffixes:
+        raise MosaicInputError(f"{option} must end in {', '.join(suffixes[:-1])} or {suffixes[-1]}; got {str(path)!r}")
+    return check_writable(path)
 
 
 @contextlib.contextmanager

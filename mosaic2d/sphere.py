@@ -229,12 +229,12 @@ def analyze_sphere_file(path, *, cell_key: str | None = None, snap_km: float = D
     (8, 6, 12, 2, 4.0, 3.0, 3.0)
     """
     from globalchart import __version__
-    from globalchart._io import check_writable
+    from globalchart._io import check_picture
 
     from ._sphere_io import read_sphere_file
 
     if overlay is not None:
-        check_writable(overlay)
+        check_picture(overlay)
     t0 = time.perf_counter()
     cells, repairs = read_sphere_file(path, cell_key=cell_key)
     t1 = time.perf_counter()

@@ -305,11 +305,11 @@ def analyze_vector_file(path, *, area=None, mode: str = "geometric", snap=None,
     >>> r.extra["topology_counts"], r.n_nodes, r.n_cells_total
     ({'I': 1, 'K': 0, 'Y': 1, 'X': 1, 'E': 4}, 1, 4)
     """
-    from globalchart._io import check_writable
+    from globalchart._io import check_picture
 
     check_choice(mode, MODES, "mode")
     if overlay is not None:
-        check_writable(overlay)
+        check_picture(overlay)
     report, m, geom = vector_file_mosaic(path, area=area, mode=mode, snap=snap, straight_tol=straight_tol,
                                          bootstrap=bootstrap, seed=seed, label=label, dangles=dangles)
     write_vector_outputs(report, m, geom, tables=tables, overlay=overlay)

@@ -42,10 +42,15 @@ def add_arguments(parser) -> None:
 
 
 def run(args) -> int:
+    from globalchart._io import check_picture, check_writable
     from globalchart.errors import MosaicValueError
 
     from .._common import emit_report
 
+    if args.overlay:
+        check_picture(args.overlay)
+    if args.json and args.json != "-":
+        check_writable(args.json)
     if args.sphere_radius is None:
         from mosaic2d.sphere import DEFAULT_SNAP_KM, EARTH_RADIUS_KM, analyze_sphere_file
 
@@ -61,15 +66,16 @@ def run(args) -> int:
                                      overlay=args.overlay, label=args.label, allow_partial=args.partial)
     else:
         from mosaic2d.sphere import cap_report
-        from mosaic2d.vector import analyze_vector_file
+        from mosaic2d.vector import vector_file_mosaic, write_vector_outputs
 
         if args.cell_key or args.snap_km is not None or args.partial:
             raise MosaicValueError("--cell-key, --snap-km and --partial apply to cells on the sphere, "
                                    "not to a planar map with --sphere-radius")
-        base = analyze_vector_file(args.file, area=args.area, mode=args.mode or "geometric",
-                                   straight_tol=args.straight_tol,
-                                   tables=args.tables, overlay=args.overlay, label=args.label)
+        base, m, geom = vector_file_mosaic(args.file, area=args.area, mode=args.mode or "geometric",
+                                           straight_tol=args.straight_tol, label=args.label)
         report = cap_report(base, sphere_radius=args.sphere_radius, scale=args.scale)
+        # the correction may refuse the map: nothing is written before it stands
+        write_vector_outputs(base, m, geom, tables=args.tables, overlay=args.overlay)
     emit_report(report, args.json)
     if args.json != "-":
         _say_more(report)

@@ -337,3 +337,19 @@ def test_a_cell_with_a_hole_round_the_pole():
     r = m.report()
     assert r.n_nodes == 8 and m.defects["cells without nodes"] == 1  # the hole touches one cell only
     assert any("cells without nodes" in w for w in r.warnings)
+
+
+@pytest.mark.parametrize("case", ["overlay format", "cap refuses the map"])
+def test_cli_sphere_refusals_write_nothing(tmp_path, samples, capsys, case):
+    outs = [tmp_path / "r.json", tmp_path / "t"]
+    if case == "overlay format":
+        args = ["sphere", str(samples / "pb2002" / "PB2002_plates.dig.txt"), "--overlay", str(tmp_path / "x.txt")]
+    else:  # one crack, no cell: the cap correction has nothing to correct
+        f = tmp_path / "one.geojson"
+        f.write_text('{"type": "LineString", "coordinates": [[0, 0], [1, 1]]}')
+        outs.append(tmp_path / "o.png")
+        args = ["sphere", str(f), "--sphere-radius", "10", "--overlay", str(outs[-1])]
+    assert main(args + ["--json", str(outs[0]), "--tables", str(outs[1])]) == 2
+    err = capsys.readouterr().err.strip()
+    assert err.startswith("mosaic: error:") and "\n" not in err
+    assert not any(p.exists() for p in outs)
