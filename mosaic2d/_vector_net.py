@@ -52,8 +52,9 @@ def bbox_diagonal(geoms) -> float:
     return d if d > 0 else 1.0
 
 
-def _merge_endpoints(pts: np.ndarray, tol: float):
-    """Cluster (M, 2) points: those within ``tol`` of each other (transitively) are one node."""
+def _merge_endpoints(pts: np.ndarray, tol: float, pairs=None):
+    """Cluster (M, 2) points: those within ``tol`` of each other (transitively) are one node, and so
+    are the two points of each of ``pairs`` ((2, P) indices)."""
     if pts.shape[0] == 0:
         return np.zeros(0, np.int64), np.zeros((0, 2))
     geoms = shapely.points(pts)
@@ -62,6 +63,8 @@ def _merge_endpoints(pts: np.ndarray, tol: float):
         i, j = tree.query(geoms, predicate="dwithin", distance=tol)
     else:
         i, j = tree.query(geoms, predicate="intersects")
+    if pairs is not None:
+        i, j = np.concatenate([i, pairs[0]]), np.concatenate([j, pairs[1]])
     m = pts.shape[0]
     graph = coo_matrix((np.ones(i.size, np.int8), (i, j)), shape=(m, m))
     _, label = connected_components(graph, directed=False)
@@ -105,7 +108,7 @@ def _prune(ns: np.ndarray, ne: np.ndarray) -> np.ndarray:
 
 
 def network_mosaic(branches, *, snap: float, mode: str, straight_tol: float, origin=(0.0, 0.0),
-                   cell_source=None, params=None, extra_cell_columns=None, prune: bool = False):
+                   cell_source=None, params=None, extra_cell_columns=None, prune: bool = False, area=None):
     """Build the planar mosaic of a noded network of branches.
 
     Parameters
@@ -120,6 +123,9 @@ def network_mosaic(branches, *, snap: float, mode: str, straight_tol: float, ori
     cell_source : callable, optional
         ``cell_source(cells) -> (K,) int`` names the input polygon of each face;
         faces mapped to -1 are gaps and treated as outside the map.
+    area : Polygon or MultiPolygon, optional
+        The mapped area (shifted coordinates): faces outside it (the holes of an area
+        with holes) are gaps, outside the map, like ``cell_source``'s -1.
     prune : bool
         Remove dangling branches first (repeatedly), leaving the closed mosaic:
         a crack ending inside a cell does not split it, and the cell runs
@@ -134,12 +140,18 @@ def network_mosaic(branches, *, snap: float, mode: str, straight_tol: float, ori
     """
     br = shapely.remove_repeated_points(np.asarray(branches, dtype=object))
     br = br[~shapely.is_empty(br) & (shapely.get_num_coordinates(br) >= 2)]
-    br = br[shapely.length(br) > TOL.min_branch * snap]
     nb = br.size
     start = shapely.get_coordinates(shapely.get_point(br, 0))
     end = shapely.get_coordinates(shapely.get_point(br, -1))
-    label, node_xy = _merge_endpoints(np.vstack([start, end]), TOL.merge * snap)
+    # a branch too short to keep is contracted, not just dropped: its two ends become one node even
+    # when they lie a little over the merge distance apart (length up to min_branch·snap), else the
+    # ring it closed would stay open
+    tiny = np.flatnonzero(shapely.length(br) <= TOL.min_branch * snap)
+    label, node_xy = _merge_endpoints(np.vstack([start, end]), TOL.merge * snap, pairs=(tiny, tiny + nb))
     ns, ne = label[:nb], label[nb:]
+    keep = np.ones(nb, bool)
+    keep[tiny] = False
+    br, ns, ne, nb = br[keep], ns[keep], ne[keep], int(keep.sum())
     br = _rebuild(br, node_xy[ns], node_xy[ne])
     # drop what the merge collapsed into a point
     length = shapely.length(br)
@@ -163,6 +175,8 @@ def network_mosaic(branches, *, snap: float, mode: str, straight_tol: float, ori
     if cell_source is not None and cells.size:
         source = np.asarray(cell_source(cells), dtype=np.int64)
         gap = source < 0
+    if area is not None and cells.size:
+        gap |= ~shapely.covers(area, shapely.point_on_surface(cells))
     # faces that are gaps count as outside: renumber the others 0..K-1
     newid = np.where(gap, -1, np.cumsum(~gap) - 1)
     kept_cells = cells[~gap]

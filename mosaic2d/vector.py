@@ -145,6 +145,8 @@ DANGLES = ("prune", "keep")
 
 
 def _traces(traces, *, area, snap, mode, straight_tol, params, dangles="prune"):
+    import shapely
+
     check_choice(mode, MODES, "mode")
     check_choice(dangles, DANGLES, "dangles")
     t0 = time.perf_counter()
@@ -157,11 +159,14 @@ def _traces(traces, *, area, snap, mode, straight_tol, params, dangles="prune"):
     snap, default = _check_snap(snap, TOL.snap_traces * diag, TOL.snap_polygons * diag)
     from ._vector_snap import prepare_traces
 
+    if area_s is not None and not np.any(shapely.intersects(lines, area_s)):
+        raise MosaicInputError(_no_overlap("trace", area_s, lines, origin))
     branches, stats = prepare_traces(lines, area=area_s, snap=snap)
     t1 = time.perf_counter()
     p = {"snap": snap, "snap_default": default, "source": "traces", "dangles": dangles, **stats,
          **(params or {})}
-    kw = {"snap": snap, "mode": mode, "straight_tol": straight_tol, "origin": origin, "params": p}
+    kw = {"snap": snap, "mode": mode, "straight_tol": straight_tol, "origin": origin, "params": p,
+          "area": area_s}
     network, geom = network_mosaic(branches, **kw)
     # node counts from the whole network (free ends included); the means from the closed mosaic
     stats["network_node_counts"] = network.counts()
@@ -223,6 +228,8 @@ def _polygons(polygons, *, frame, mode, straight_tol, snap, params):
     snap, default = _check_snap(snap, TOL.snap_polygons * diag, TOL.snap_polygons * diag)
     grid = snap
     if frame_s is not None:
+        if not np.any(shapely.intersects(polys, frame_s)):
+            raise MosaicInputError(_no_overlap("polygon", frame_s, polys, origin))
         with np.errstate(divide="ignore", invalid="ignore"):  # spurious FP flags from GEOS on denormals
             polys = shapely.intersection(polys, frame_s, grid_size=grid)
         polys = shapely.get_parts(polys)
@@ -252,14 +259,35 @@ def _polygons(polygons, *, frame, mode, straight_tol, snap, params):
     return mosaic, geom, stats, {"node": t1 - t0, "mosaic": time.perf_counter() - t1}
 
 
-def read_area(area):
-    """An area polygon from a shapely (Multi)Polygon or a vector file holding one or more polygons."""
+def _no_overlap(what: str, area, geoms, origin) -> str:
+    """The one line for an area that misses the map (most often: the two in different CRSs or units)."""
     import shapely
 
+    ox, oy = origin
+    a = shapely.bounds(area) + [ox, oy, ox, oy]
+    g = shapely.total_bounds(geoms) + [ox, oy, ox, oy]
+    box = lambda b: f"x {b[0]:.6g}..{b[2]:.6g}, y {b[1]:.6g}..{b[3]:.6g}"
+    return (f"the area ({box(a)}) overlaps no {what} of the map ({box(g)}): are both in the same "
+            "coordinate system and units?")
+
+
+def read_area(area):
+    """An area polygon from a shapely (Multi)Polygon or a vector file holding one or more polygons."""
+    return _read_area(area)[0]
+
+
+def _read_area(area):
+    """(area polygon, the file's CRS or "") from a geometry or a vector file of polygons."""
+    import shapely
+
+    crs = ""
     if isinstance(area, (str, Path)):
         from ._vector_io import read_vector
 
+        if not Path(area).exists():
+            raise MosaicInputError(f"area file {area} does not exist")
         data = read_vector(area)
+        crs = data.crs
         if not data.polygons:
             raise MosaicInputError(f"area file {area} holds lines, not a polygon")
         area = shapely.union_all(data.polygons)
@@ -270,7 +298,7 @@ def read_area(area):
     if not area.is_valid:
         area = shapely.make_valid(area)
         area = shapely.union_all([g for g in shapely.get_parts(area) if g.geom_type == "Polygon"])
-    return area
+    return area, crs
 
 
 def analyze_vector_file(path, *, area=None, mode: str = "geometric", snap=None,
@@ -328,7 +356,7 @@ def vector_file_mosaic(path, *, area=None, mode: str = "geometric", snap=None,
     check_choice(mode, MODES, "mode")
     t0 = time.perf_counter()
     data = read_vector(path)
-    area_geom = read_area(area) if area is not None else None
+    area_geom, area_crs = _read_area(area) if area is not None else (None, "")
     t_read = time.perf_counter() - t0
     common = {"mode": mode, "straight_tol": straight_tol, "snap": snap}
     if data.lines:
@@ -342,6 +370,9 @@ def vector_file_mosaic(path, *, area=None, mode: str = "geometric", snap=None,
                         "crs": data.crs, "repairs": dict(data.repairs), **stats,
                         "n_branches": int(geom["branches"].size)}}
     warnings = [f"repaired: {n} {what}" for what, n in data.repairs.items()]
+    if area_crs and data.crs and area_crs != data.crs:
+        warnings.append(f"the area's CRS ({area_crs}) is not the map's ({data.crs}): they are compared "
+                        "as they are, not reprojected")
     if any(code in data.crs.upper() for code in ("4326", "CRS84", "4258")):
         warnings.append(f"the file's CRS is {data.crs}: lon/lat degrees distort lengths and angles; "
                         "reproject to a projected CRS, or use 'mosaic sphere' for cells on the globe")

@@ -5,7 +5,7 @@ import json
 import numpy as np
 import pytest
 import shapely
-from hypothesis import given, settings
+from hypothesis import example, given, settings
 from hypothesis import strategies as st
 from shapely.geometry import LineString, Polygon, box
 
@@ -29,6 +29,44 @@ def test_trace_grid_clipped_to_area_gives_x_nodes_and_frame_e_nodes():
     assert r.n_cells == 4 and r.v_mean == 4.0 and r.n_cells_total == 16
     assert topology_counts(m) == {"I": 0, "K": 0, "Y": 0, "X": 9, "E": 12}
     assert m.cells["area"].sum() == pytest.approx(16.0)
+
+
+def test_hole_in_the_area_is_outside_the_map():
+    # a 10 x 10 grid mapped around an unmapped 2 x 2 hole: the hole's edge is frame, like the outer one
+    holed = Polygon([(0, 0), (10, 0), (10, 10), (0, 10)], [[(4, 4), (6, 4), (6, 6), (4, 6)]])
+    m = analyze_traces(_grid_lines(10, overshoot=0.5), area=holed)
+    r = m.report()
+    assert (r.n_nodes, r.n_mean, r.p, r.n_cells, r.v_mean) == (72, 4.0, 1.0, 48, 4.0)
+    assert m.cells["area"].sum() == pytest.approx(96.0)        # the hole is no cell
+    on_hole = (np.abs(m.nodes["x"] - 5) <= 1) & (np.abs(m.nodes["y"] - 5) <= 1) & m.nodes["is_node"]
+    assert on_hole.sum() == 8 and m.nodes["frame"][on_hole].all()
+
+
+@pytest.mark.parametrize("kind", ["traces", "polygons"])
+def test_area_that_misses_the_map_is_one_line(kind):
+    x0, y0 = 5e5, 7e6                                          # the map in UTM metres, the area in local units
+    if kind == "traces":
+        lines = [shapely.affinity.translate(g, x0, y0) for g in _grid_lines(4, overshoot=0.5)]
+        call = lambda: analyze_traces(lines, area=box(0, 0, 4, 4))
+    else:
+        cells = [box(x0 + i, y0 + j, x0 + i + 1, y0 + j + 1) for i in range(3) for j in range(3)]
+        call = lambda: analyze_polygons(cells, frame=box(0, 0, 3, 3))
+    with pytest.raises(MosaicInputError, match=r"overlaps no .* same coordinate system"):
+        call()
+
+
+def test_area_file_crs_other_than_the_maps_is_warned_and_missing_file_named(tmp_path):
+    feats = [{"type": "Feature", "properties": {}, "geometry": json.loads(shapely.to_geojson(g))}
+             for g in _grid_lines(4, overshoot=0.5)]
+    crs = lambda code: {"type": "name", "properties": {"name": f"EPSG:{code}"}}
+    traces = _write(tmp_path / "t.geojson", json.dumps({"type": "FeatureCollection", "features": feats,
+                                                          "crs": crs(3067)}))
+    area = _write(tmp_path / "a.geojson", json.dumps({"type": "FeatureCollection", "crs": crs(4326), "features": [
+        {"type": "Feature", "properties": {}, "geometry": json.loads(shapely.to_geojson(box(0, 0, 4, 4)))}]}))
+    r = analyze_vector_file(traces, area=area)
+    assert r.n_nodes == 9 and any("area's CRS (EPSG:4326) is not the map's (EPSG:3067)" in w for w in r.warnings)
+    with pytest.raises(MosaicInputError, match="area file .*nope.geojson does not exist"):
+        analyze_vector_file(traces, area=tmp_path / "nope.geojson")
 
 
 def test_trace_ending_short_of_another_is_snapped_into_a_t():
@@ -72,11 +110,21 @@ def test_without_area_the_outer_boundary_is_the_frame():
 
 @settings(max_examples=15, deadline=None)
 @given(st.lists(st.tuples(*[st.floats(-1, 11, allow_nan=False)] * 4), min_size=1, max_size=25))
+# a piece of the frame just over the merge distance long (1e-6 plus rounding) between two trace ends:
+# it was dropped as too short without its ends being merged, the frame ring stayed open and no cell came
+@example([(0.0, 0.0, 0.0, 1.0), (1.0, 0.0, 1e-06, 0.0), (-0.5, 0.0, 0.0, 0.0)])
 def test_cells_tile_the_area_for_any_segments(segs):
     lines = [LineString([(a, b), (c, d)]) for a, b, c, d in segs if np.hypot(a - c, b - d) > 1e-3]
     if not lines:
         return
-    m = analyze_traces(lines, area=box(0, 0, 10, 10), snap=1e-6)
+    area = box(0, 0, 10, 10)
+    try:
+        m = analyze_traces(lines, area=area, snap=1e-6)
+    except MosaicInputError as exc:  # refused only when the area misses the map (up to rounding)
+        assert "overlaps no trace" in str(exc)
+        assert not any(g.intersects(area.buffer(-1e-9)) for g in lines)
+        return
+    assert any(g.intersects(area.buffer(1e-9)) for g in lines)
     # snapping may bend the frame through trace ends by at most the tolerance
     assert m.cells["area"].sum() == pytest.approx(100.0, rel=1e-6)
     assert np.all(m.cells["v"] >= 0)
