@@ -48,19 +48,24 @@ def _header(path: Path, max_pixels: int):
     """Open the header with Pillow (lazy: no pixel is decoded) and refuse oversize images."""
     from PIL import Image, UnidentifiedImageError
 
-    Image.MAX_IMAGE_PIXELS = None  # we apply our own limit, with a clearer message
+    # our own limit applies, with a clearer message; Pillow's global guard is lifted for this open only
+    # (the caller's other uses of Pillow keep theirs)
+    guard = Image.MAX_IMAGE_PIXELS
+    Image.MAX_IMAGE_PIXELS = None
     try:
         img = Image.open(path)
     except UnidentifiedImageError:
         return None
     except OSError as exc:
         raise MosaicInputError(f"cannot read image {path}: {exc}") from None
+    finally:
+        Image.MAX_IMAGE_PIXELS = guard
     w, h = img.size
     if w * h > max_pixels:
         img.close()
         raise MosaicInputError(f"image {path.name} is {w}x{h} = {w * h / 1e6:.1f} megapixels, above the "
                                f"limit of {max_pixels / 1e6:.0f} megapixels; crop or downscale it, or "
-                               "raise max_pixels")
+                               "raise the limit (--max-megapixels; max_pixels in the API)")
     if w == 0 or h == 0:
         img.close()
         raise MosaicInputError(f"image {path} has zero size ({w}x{h})")

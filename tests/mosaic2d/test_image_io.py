@@ -45,3 +45,17 @@ def test_truncated_jpeg(tmp_path):
     (tmp_path / "t.jpg").write_bytes(data[: len(data) // 3])
     with pytest.raises(MosaicInputError, match="truncated|damaged|cannot"):
         read_image(tmp_path / "t.jpg")
+
+
+
+def test_pillows_global_guard_is_restored(tmp_path):
+    from PIL import Image
+
+    from mosaic2d.image_io import read_image
+
+    p = tmp_path / "small.png"
+    Image.fromarray(np.zeros((10, 10), np.uint8)).save(p)
+    before = Image.MAX_IMAGE_PIXELS
+    assert before is not None
+    read_image(p)
+    assert Image.MAX_IMAGE_PIXELS == before
