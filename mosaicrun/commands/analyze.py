@@ -101,6 +101,11 @@ def _check_outputs(args, folder: bool = False):
     from globalchart._io import check_writable
     from globalchart.errors import MosaicInputError
 
+    src = Path(args.input).resolve()
+    for opt, out in (("--json", args.json), ("--overlay", args.overlay), ("--tables", args.tables)):
+        if out and out != "-" and not folder and Path(out).resolve() == src:
+            raise MosaicInputError(f"{opt} {out} is the input itself: it would be overwritten; name another file")
+
     if args.json and args.json != "-" and not folder:
         check_writable(args.json)
     if args.overlay and not folder:
@@ -209,6 +214,9 @@ def _run_folder(folder, args) -> int:
     from ..sweep import run_tasks
 
     files = sorted(p for p in folder.iterdir() if p.is_file() and p.suffix.lower() in IMAGE_SUFFIXES)
+    if args.overlay:  # overlays written into the folder itself are this command's output, not photos
+        made = {(Path(args.overlay) / f"{n}_overlay.png").resolve() for n in _output_names(files).values()}
+        files = [f for f in files if f.resolve() not in made]
     if not files:
         raise MosaicInputError(f"folder {folder} holds no images ({', '.join(IMAGE_SUFFIXES)})")
     if args.label:
@@ -221,13 +229,22 @@ def _run_folder(folder, args) -> int:
     for d in outs.values():
         d.mkdir(parents=True, exist_ok=True)
     options = {k: getattr(args, k, None) for k in _IMAGE_OPTIONS}
-    tasks = [{"file": str(f.resolve()), "options": options,
-              "tables": str((outs["tables"] / f.stem).resolve()) if "tables" in outs else None,
-              "overlay": str((outs["overlay"] / f"{f.stem}_overlay.png").resolve()) if "overlay" in outs else None}
+    names = _output_names(files)
+    # the file's content is part of the task: an image replaced under the same name is analysed again
+    tasks = [{"file": str(f.resolve()), "sha256": _digest(f), "options": options,
+              "tables": str((outs["tables"] / names[f]).resolve()) if "tables" in outs else None,
+              "overlay": str((outs["overlay"] / f"{names[f]}_overlay.png").resolve()) if "overlay" in outs
+              else None}
              for f in files]
     res = run_tasks(analyze_task, tasks, seed=args.seed, desc="images", **sweep_kwargs(args))
     if args.store:
         print_sweep_outcome(res, what="image")
+        # a task read back from the store wrote its tables and overlay when it ran; rebuild those since removed
+        redo = [t for t, err in zip(tasks, res.errors) if err is None and _outputs_missing(t)]
+        for t in redo:
+            analyze_task(t, args.seed)
+        if redo:
+            _note(f"note: rebuilt the tables or overlays of {len(redo)} image(s) read back from the store")
     rows, failed = [], []
     for f, result, err in zip(files, res.results, res.errors):
         if err is not None:
@@ -236,7 +253,7 @@ def _run_folder(folder, args) -> int:
             continue
         rep = Report.from_dict(result)
         if "json" in outs:
-            write_report(rep, outs["json"] / f"{f.stem}.json")
+            write_report(rep, outs["json"] / f"{names[f]}.json")
         print(summary_line(rep))
         rows.append({"file": f.name, "n_mean": rep.n_mean, "v_mean": rep.v_mean, "v_formula": rep.v_formula,
                      "p": rep.p, "n_nodes": rep.n_nodes, "n_cells": rep.n_cells, "intervals": rep.intervals,
@@ -253,6 +270,31 @@ def _run_folder(folder, args) -> int:
     if not rows:
         raise MosaicInputError(f"no image in {folder} could be analyzed (first: {failed[0]['error']})")
     return 0
+
+
+def _output_names(files) -> dict:
+    """Base name of each image's outputs: its stem, or its whole name where stems repeat (a.png, a.jpg)."""
+    from collections import Counter
+
+    stems = Counter(f.stem for f in files)
+    return {f: f.stem if stems[f.stem] == 1 else f.name.replace(".", "_") for f in files}
+
+
+def _digest(path) -> str:
+    import hashlib
+
+    h = hashlib.sha256()
+    with open(path, "rb") as fh:
+        for block in iter(lambda: fh.read(1 << 20), b""):
+            h.update(block)
+    return h.hexdigest()
+
+
+def _outputs_missing(task) -> bool:
+    from pathlib import Path
+
+    return bool((task["overlay"] and not Path(task["overlay"]).exists())
+                or (task["tables"] and not (Path(task["tables"]) / "cells.csv").exists()))
 
 
 def _run_vector(path, args) -> int:

@@ -209,6 +209,62 @@ def test_folder_resumes_from_store(photo, tmp_path, capsys):
     assert (out / "c1.json").read_text() == first
 
 
+def _grid_png(path, step):
+    a = np.full((240, 240), 255, np.uint8)
+    for x in range(step // 2, 240, step):
+        a[:, x - 1:x + 2] = 0
+        a[x - 1:x + 2, :] = 0
+    Image.fromarray(a).save(path)
+
+
+def test_folder_store_follows_the_files_content_and_rebuilds_removed_outputs(tmp_path, capsys):
+    folder, store, out, ov, tb = (tmp_path / k for k in ("imgs", "store", "rep", "ov", "tb"))
+    folder.mkdir()
+    _grid_png(folder / "v0.png", 40)
+    args = ["analyze", str(folder), "--json", str(out), "--overlay", str(ov), "--tables", str(tb),
+            "--store", str(store), "--bootstrap", "0"]
+    assert main(args) == 0
+    first = json.loads((out / "v0.json").read_text())
+    for p in [*ov.iterdir(), *(tb / "v0").iterdir()]:       # outputs removed by hand
+        p.unlink()
+    assert main(args) == 0
+    assert json.loads((out / "summary.json").read_text())["tasks"]["reused"] == 1
+    assert (ov / "v0_overlay.png").exists() and (tb / "v0" / "cells.csv").exists()
+    _grid_png(folder / "v0.png", 60)                         # the same name, another image
+    assert main(args) == 0
+    again = json.loads((out / "v0.json").read_text())
+    assert json.loads((out / "summary.json").read_text())["tasks"]["computed"] == 1
+    assert again["n_cells"] < first["n_cells"]
+
+
+def test_folder_images_sharing_a_stem_keep_their_own_reports(photo, tmp_path, capsys):
+    folder, out = tmp_path / "imgs", tmp_path / "rep"
+    folder.mkdir()
+    (folder / "a.png").write_bytes(photo.read_bytes())
+    _grid_png(folder / "a.tif", 40)
+    assert main(["analyze", str(folder), "--json", str(out), "--bootstrap", "0"]) == 0
+    grid = json.loads((out / "a_tif.json").read_text())
+    assert (out / "a_png.json").exists() and (grid["n_mean"], grid["p"]) == (4.0, 1.0)
+
+
+def test_overlay_in_the_input_folder_is_not_read_back_as_a_photo(photo, tmp_path, capsys):
+    folder = tmp_path / "imgs"
+    folder.mkdir()
+    (folder / "a.png").write_bytes(photo.read_bytes())
+    for _ in range(2):
+        assert main(["analyze", str(folder), "--overlay", str(folder), "--bootstrap", "0"]) == 0
+        assert "1 of 1 image(s) analyzed" in capsys.readouterr().out
+
+
+@pytest.mark.parametrize("opt", ["--overlay", "--json"])
+def test_an_output_that_is_the_input_is_refused(photo, tmp_path, capsys, opt):
+    p = tmp_path / "photo.png"
+    p.write_bytes(photo.read_bytes())
+    assert main(["analyze", str(p), opt, str(p)]) == 2
+    assert "is the input itself" in capsys.readouterr().err
+    assert p.read_bytes() == photo.read_bytes()
+
+
 def test_reader_lines(tmp_path, capsys):
     from mosaic2d.synthetic import square_lattice
 
