@@ -1,9 +1,9 @@
 """Snapping, clipping and noding of traced fracture maps (after fractopo's conventions).
 
 Hand-digitised traces end *near* the trace they abut, rarely exactly on it.
-Within the snapping tolerance an end point is made a vertex of the trace it
-nearly touches (that trace is bent through it, by at most the tolerance), so
-the noder then finds the junction exactly, with no offset probing; an end
+Within the snapping tolerance an end point is moved onto the trace it nearly
+touches (its nearest point, made a vertex of that trace), so the noder then
+finds the junction exactly, with no offset probing; an end
 point near the area boundary is extended onto it and becomes a frame (E) node.
 Duplicate traces (equal at the tolerance's precision) are dropped; after
 clipping, pieces shorter than about twice the tolerance are dropped as
@@ -49,25 +49,46 @@ def _insert(line: LineString, p) -> LineString:
 
 
 def _snap_to_traces(traces: list, snap: float) -> int:
-    """Make end points within ``snap`` of another trace vertices of it (in place); return the count."""
+    """Move end points within ``snap`` of another trace onto it (in place); return the count.
+
+    The end goes to the nearest point of the nearest other trace, which gets that point as a
+    vertex, so the noder finds the junction exactly. Moving the end, not bending the other trace
+    through it, is what makes two pieces digitised short of a through trace from either side meet
+    it at one point: one X, not two T's a gap apart.
+    """
     total = 0
     for _ in range(MAX_SNAP_ROUNDS):
         arr = np.asarray(traces, dtype=object)
+        n = arr.size
         ends = np.vstack([shapely.get_coordinates(shapely.get_point(arr, 0)),
                           shapely.get_coordinates(shapely.get_point(arr, -1))])
-        owner = np.concatenate([np.arange(arr.size)] * 2)
+        owner = np.concatenate([np.arange(n)] * 2)
         pts = shapely.points(ends)
         pi, ti = shapely.STRtree(arr).query(pts, predicate="dwithin", distance=snap)
         ok = owner[pi] != ti
         pi, ti = pi[ok], ti[ok]
         if pi.size:
             dist = shapely.distance(pts[pi], arr[ti])
-            pi, ti = pi[dist > 0], ti[dist > 0]
+            keep = dist > 0
+            pi, ti, dist = pi[keep], ti[keep], dist[keep]
         if not pi.size:
             break
-        for k, j in zip(pi.tolist(), ti.tolist()):
-            traces[j] = _insert(traces[j], ends[k])
-        total += int(pi.size)
+        # each end to its nearest other trace only
+        order = np.lexsort((dist, pi))
+        pi, ti = pi[order], ti[order]
+        first = np.concatenate([[True], pi[1:] != pi[:-1]])
+        for k, j in zip(pi[first].tolist(), ti[first].tolist()):
+            end = Point(ends[k])
+            q = shapely.get_coordinates(shapely.shortest_line(end, traces[j]))[1]
+            tc = shapely.get_coordinates(traces[j])
+            if not np.all(np.isfinite(q)) or min(np.hypot(*(q - tc[0])), np.hypot(*(q - tc[-1]))) <= 1e-9 * snap:
+                continue  # end to end: the node merge joins them, moving one would turn its trace
+            o = int(owner[k])
+            c = shapely.get_coordinates(traces[o]).copy()
+            c[0 if k < n else -1] = q
+            traces[o] = LineString(c)
+            traces[j] = _insert(traces[j], q)
+        total += int(first.sum())
     return total
 
 

@@ -31,6 +31,18 @@ def test_trace_grid_clipped_to_area_gives_x_nodes_and_frame_e_nodes():
     assert m.cells["area"].sum() == pytest.approx(16.0)
 
 
+@pytest.mark.parametrize("area", [None, box(0, 0, 4, 4)])
+def test_pieces_digitised_short_of_a_through_trace_from_both_sides_meet_in_one_x(area):
+    # a 4 x 4 grid whose vertical traces are pieces stopping 0.005 short of every horizontal line
+    g = 0.005
+    lines = ([LineString([(0, j), (4, j)]) for j in range(5)]
+             + [LineString([(i, j + g), (i, j + 1 - g)]) for i in range(5) for j in range(4)])
+    m = analyze_traces(lines, area=area, snap=0.006)
+    r = m.report()
+    assert (r.n_nodes, r.n_mean, r.p, r.n_cells, r.v_mean) == (9, 4.0, 1.0, 4, 4.0)
+    assert r.n_cells_total == 16 and topology_counts(m)["I"] == 0
+
+
 def test_hole_in_the_area_is_outside_the_map():
     # a 10 x 10 grid mapped around an unmapped 2 x 2 hole: the hole's edge is frame, like the outer one
     holed = Polygon([(0, 0), (10, 0), (10, 10), (0, 10)], [[(4, 4), (6, 4), (6, 6), (4, 6)]])
