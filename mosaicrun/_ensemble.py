@@ -12,6 +12,9 @@ import sys
 # Keys that describe the ensemble, not one realization: left out of each task's
 # parameters so that its store key (and seed) stays put when R grows.
 _ENSEMBLE_KEYS = ("realizations", "seed")
+# Keys that choose what a realization reports (cells kept, averaged over, sectioned), not the mosaic it
+# draws: out of the seeds, so --cells, --keep all or a section show the mosaic a plain run measured.
+_SEED_FREE = ("with_cells", "keep", "section", "straight_tol", "sweep_planes")
 
 
 def realization_seeds(seed: int, count: int):
@@ -34,7 +37,8 @@ def run_ensemble(func, params: dict, count: int, *, seed: int, workers: int = 1,
     from .sweep import run_tasks
 
     task = {k: v for k, v in params.items() if k not in _ENSEMBLE_KEYS}
-    res = run_tasks(func, [task] * count, seed=seed, store=store, workers=workers, dask=dask, desc=desc)
+    res = run_tasks(func, [task] * count, seed=seed, store=store, workers=workers, dask=dask, desc=desc,
+                    seed_free=_SEED_FREE)
     counts = {"tasks": count, "reused": res.n_reused, "computed": res.n_computed, "failed": res.n_failed}
     if store:
         sys.stderr.write(res.counts_line() + f" (store {store})\n")

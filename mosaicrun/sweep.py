@@ -13,7 +13,9 @@ Task ``i`` with parameters ``P`` gets the integer seed::
     SeedSequence(entropy=seed, spawn_key=(H(P), k)).generate_state(1, uint64)[0] >> 1
 
 where ``H(P)`` is the first 128 bits of the SHA-256 of ``P``'s canonical JSON and
-``k`` counts the earlier tasks with the same ``P`` (0 for the first). So a task's
+``k`` counts the earlier tasks with the same ``P`` (0 for the first); parameters named in
+``seed_free`` (what to keep or how to read a result, not what to draw) are left out of ``P``
+for the seed, so asking for more output does not change the random mosaic. So a task's
 seed depends on what it is, not on where it sits in the list: adding points to a
 grid or realizations to an ensemble (``k`` = 200, 201, … after the first 200)
 leaves every existing task's seed, and hence its stored result, unchanged. The
@@ -147,8 +149,13 @@ def task_seed(seed: int, params_json: str, occurrence: int = 0) -> int:
     return int(ss.generate_state(1, np.uint64)[0]) >> 1
 
 
-def plan_tasks(func, params_list, *, seed: int = 0) -> tuple[str, list[Task]]:
-    """The function's name and the tasks of a sweep, without running anything."""
+def plan_tasks(func, params_list, *, seed: int = 0, seed_free=()) -> tuple[str, list[Task]]:
+    """The function's name and the tasks of a sweep, without running anything.
+
+    ``seed_free`` names parameters that change what a task reports but not what it draws (which
+    outputs to keep, how to read the result): they are left out of the seed, so the same random
+    mosaic comes out with and without them, and stay in the store key.
+    """
     from globalchart import __version__
 
     name = function_name(func)
@@ -165,8 +172,9 @@ def plan_tasks(func, params_list, *, seed: int = 0) -> tuple[str, list[Task]]:
             pj = canonical_json(params, where=f"params_list[{i}]", allow_nan=False)
         except EncodeError as exc:
             raise MosaicTypeError(str(exc)) from None
-        s = task_seed(int(seed), pj, seen[pj])
-        seen[pj] += 1
+        sj = pj if not seed_free else canonical_json({k: v for k, v in params.items() if k not in seed_free})
+        s = task_seed(int(seed), sj, seen[sj])
+        seen[sj] += 1
         tasks.append(Task(i, decode_json(pj), s, task_key(name, pj, s, __version__)))
     return name, tasks
 
@@ -197,7 +205,7 @@ def _check_options(workers, dask):
 
 
 def run_tasks(func, params_list, *, seed: int = 0, store=None, workers: int = 1, dask: str | None = None,
-              desc: str = "", progress: bool = True) -> SweepResult:
+              desc: str = "", progress: bool = True, seed_free=()) -> SweepResult:
     """Run ``func(params, seed)`` for every dict in ``params_list``; resume from ``store``.
 
     Parameters
@@ -223,6 +231,8 @@ def run_tasks(func, params_list, *, seed: int = 0, store=None, workers: int = 1,
         Label of the progress bar and of the sweep in the store's manifest.
     progress : bool
         Show a progress bar (only on a terminal).
+    seed_free : tuple of str
+        Parameters left out of the task seeds (:func:`plan_tasks`).
 
     Returns
     -------
@@ -239,7 +249,7 @@ def run_tasks(func, params_list, *, seed: int = 0, store=None, workers: int = 1,
     [5, 8]
     """
     _check_options(workers, dask)
-    name, tasks = plan_tasks(func, params_list, seed=seed)
+    name, tasks = plan_tasks(func, params_list, seed=seed, seed_free=seed_free)
     if store is not None and not isinstance(store, SweepStore):
         store = SweepStore(Path(store))
     return _Run(func, name, int(seed), tasks, store, desc).run(int(workers), dask.strip() if dask else None,

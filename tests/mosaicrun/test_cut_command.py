@@ -42,6 +42,20 @@ def test_workers_do_not_change_the_result(tmp_path, capsys):
     assert ra["histograms"] == rb["histograms"] and ra["mass_distribution"] == rb["mass_distribution"]
 
 
+def test_output_options_do_not_change_the_mosaic(tmp_path, capsys):
+    # the same seed draws the same mosaics with or without --cells, and --keep all averages those mosaics
+    plain, cells, all_ = (tmp_path / f"{k}.json" for k in ("plain", "cells", "all"))
+    base = ["cut", "--planes", "14", "--realizations", "2", "--seed", "4"]
+    assert _run(base + ["--json", str(plain)], capsys)[0] == 0
+    assert _run(base + ["--json", str(cells), "--cells", str(tmp_path / "c.npz")], capsys)[0] == 0
+    assert _run(base + ["--json", str(all_), "--keep", "all", "--cells", str(tmp_path / "a.npz")], capsys)[0] == 0
+    rp, rc, ra = (json.loads(p.read_text()) for p in (plain, cells, all_))
+    assert rp["histograms"] == rc["histograms"] and rp["n_fragments"] == rc["n_fragments"]
+    assert ra["n_interior"] == rp["n_fragments"] and ra["n_cells_all"] == rp["n_cells_all"]
+    everything = load_cells(tmp_path / "a.npz")
+    assert everything.n_cells == ra["n_fragments"] == rp["n_cells_all"]
+
+
 @pytest.mark.parametrize("args, match", [
     (["--planes", "0"], "positive integer"),
     (["--planes", "3.5"], "positive integer"),
