@@ -20,6 +20,9 @@ __all__ = ["FragmentSet", "read_fragments", "read_mesh", "read_cells_file", "rea
            "MESH_SUFFIXES"]
 
 MESH_SUFFIXES = (".stl", ".obj", ".ply", ".off", ".glb", ".gltf")
+#: a stored coordinate is exact to half a quantum; two triangles of one face then disagree by up to a few
+#: quanta (rounded vertices, products in the plane equation), so faces merge within this many quanta
+QUANTA = 20.0
 _ID_COLUMNS = ("fragment", "id", "body", "cell")
 
 
@@ -30,27 +33,47 @@ class FragmentSet:
     hull_excess: list = field(default_factory=list)  # (hull volume − mesh volume) / mesh volume
     # False for model cells: a sliver too thin for a hull is skipped (and counted), not refused
     strict: list = field(default_factory=list)
+    # the coordinates' quantum as stored (float32 meshes, decimals of text files; 0: float64)
+    quantum: list = field(default_factory=list)
 
     def extend(self, other: "FragmentSet") -> None:
         self.points += other.points
         self.names += other.names
         self.hull_excess += other.hull_excess
         self.strict += other.strict or [True] * len(other.points)
+        self.quantum += other.quantum or [0.0] * len(other.points)
 
-    def polyhedra(self, *, tol: float, progress=None):
+    def tolerances(self, tol=None) -> np.ndarray:
+        """The coplanarity tolerance of each fragment: ``tol`` when given, else the default raised to
+        what the file's own precision needs (:data:`QUANTA` quanta of its coordinates over its size)."""
+        from ._desc_tol import COPLANAR
+
+        k = len(self.points)
+        if tol is not None:
+            return np.full(k, float(tol))
+        quantum = np.asarray(self.quantum or [0.0] * k, float)
+        size = np.array([float(np.linalg.norm(np.ptp(np.asarray(p, float).reshape(-1, 3), axis=0))) if len(p)
+                         else 0.0 for p in self.points])
+        with np.errstate(divide="ignore", invalid="ignore"):
+            need = np.where(size > 0, QUANTA * quantum / size, 0.0)
+        return np.maximum(COPLANAR, need)
+
+    def polyhedra(self, *, tol=None, progress=None):
         """Hulls of all fragments: (Polyhedra, names kept, hull_excess kept, number skipped).
 
-        A degenerate mesh or CSV body raises :class:`MosaicInputError` naming it; a
+        ``tol``: the coplanarity tolerance; None (default) for :meth:`tolerances`' choice per
+        fragment. A degenerate mesh or CSV body raises :class:`MosaicInputError` naming it; a
         degenerate model cell (a sliver) is skipped.
         """
         from .polyhedra import from_points
 
         strict = self.strict or [True] * len(self.points)
-        polys, kept = from_points(self.points, names=self.names, tol=tol, on_degenerate="skip",
+        tols = self.tolerances(tol)
+        polys, kept = from_points(self.points, names=self.names, tol=tols, on_degenerate="skip",
                                   progress=progress)
         for i in np.flatnonzero(~kept):
             if strict[i]:
-                from_points([self.points[i]], names=[self.names[i]], tol=tol)  # raises, naming it
+                from_points([self.points[i]], names=[self.names[i]], tol=tols[i])  # raises, naming it
         names = [n for n, k in zip(self.names, kept) if k]
         excess = [e for e, k in zip(self.hull_excess, kept) if k]
         return polys, names, excess, int((~kept).sum())
@@ -122,7 +145,33 @@ def read_mesh(path) -> FragmentSet:
         out.points.append(pts)
         out.names.append(name)
         out.hull_excess.append(excess)
+        out.quantum.append(coordinate_quantum(pts))
     return out
+
+
+def coordinate_quantum(pts) -> float:
+    """The spacing the coordinates were stored at: float32's (STL, most PLY and GLB files) or the
+    last decimal written (OBJ, OFF, CSV files of measured values), 0 when nothing was rounded.
+
+    Values with at most three decimals (a unit cube, 0.125) are taken as exact, not as rounded.
+
+    >>> coordinate_quantum(np.float32([[0.1, 0.2, 0.3]]).astype(float)) > 0
+    True
+    >>> coordinate_quantum(np.array([[0.123457, 1.5, 2.0]]))
+    1e-06
+    >>> coordinate_quantum(np.array([[0.125, 1.0, 0.0]])), coordinate_quantum(np.array([[np.pi, np.e, 0.3]]))
+    (0.0, 0.0)
+    """
+    p = np.asarray(pts, dtype=float)
+    if p.size == 0:
+        return 0.0
+    ulp = 4 * np.spacing(np.abs(p))
+    decimals = next((d for d in range(13) if np.all(np.abs(np.round(p, d) - p) <= ulp)), None)
+    if decimals is not None and decimals <= 3:
+        return 0.0
+    if np.array_equal(p.astype(np.float32).astype(float), p):
+        return float(np.max(np.abs(p))) * float(np.finfo(np.float32).eps)
+    return 10.0 ** -decimals if decimals is not None else 0.0
 
 
 def _bodies(verts, faces) -> list:

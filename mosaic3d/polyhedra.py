@@ -196,8 +196,9 @@ def from_points(points, offsets=None, *, tol: float = _desc_tol.COPLANAR,
         One array per polyhedron, or all points with ``offsets``.
     offsets : (K + 1,) array_like of int, optional
         Polyhedron i owns ``points[offsets[i]:offsets[i+1]]``.
-    tol : float
-        Coplanarity tolerance relative to each polyhedron's size (see ``_desc_tol``).
+    tol : float or (K,) array_like of float
+        Coplanarity tolerance relative to each polyhedron's size (see ``_desc_tol``), one for all or
+        one per polyhedron.
     names : sequence of str, optional
         Names used in error messages (``"cell 3"`` by default).
     on_degenerate : {"raise", "skip"}
@@ -233,6 +234,7 @@ def from_points(points, offsets=None, *, tol: float = _desc_tol.COPLANAR,
         pts = np.asarray(points, dtype=float)
         offsets = np.asarray(offsets, dtype=np.int64)
     k = len(offsets) - 1
+    tols = np.broadcast_to(np.asarray(tol, dtype=float), (k,))  # one tolerance, or one per polyhedron
     label = (lambda i: names[i]) if names is not None else (lambda i: f"cell {i}")
     kept = np.zeros(k, bool)
     tris, eqs, tcell = [], [], []
@@ -240,12 +242,12 @@ def from_points(points, offsets=None, *, tol: float = _desc_tol.COPLANAR,
     for i in it:
         s, e = offsets[i], offsets[i + 1]
         p = pts[s:e]
-        why = _degenerate(p, tol)
+        why = _degenerate(p, tols[i])
         h = None
         if why is None:
             size = float(np.linalg.norm(np.ptp(p, axis=0)))
             try:
-                h = ConvexHull(p.copy(), qhull_options=f"Qc C-{tol * size:.6e}")
+                h = ConvexHull(p.copy(), qhull_options=f"Qc C-{tols[i] * size:.6e}")
             except QhullError:
                 why = "is flat (all its points lie in one plane)"
             else:

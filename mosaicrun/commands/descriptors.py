@@ -22,7 +22,8 @@ def add_arguments(parser) -> None:
     parser.add_argument("--density", type=positive_float, default=1.0, help="mass per unit volume (default 1)")
     parser.add_argument("--tol", type=positive_float, default=None,
                         help="coplanarity tolerance relative to size for merging triangles into faces "
-                             "(default 1e-9; ~1e-3 for noisy scans)")
+                             "(default 1e-9, or what the file's float32 or decimal coordinates need; "
+                             "~1e-3 for noisy scans)")
     parser.add_argument("--tables", metavar="DIR", help="write fragments.csv (one row per fragment) here")
     parser.add_argument("--plot", metavar="PNG", help="histograms of f, v, S, U, y1, y2 and of all angles α, β")
     parser.add_argument("--class-plot", metavar="PNG",
@@ -60,9 +61,10 @@ def run(args) -> int:
     for f in files:
         frags.extend(read_fragments(f))
     t1 = time.perf_counter()
-    tol = _desc_tol.COPLANAR if args.tol is None else args.tol
+    tols = frags.tolerances(args.tol)
+    tol = float(tols.max()) if len(tols) else _desc_tol.COPLANAR
     polys, kept_names, excess, skipped = frags.polyhedra(
-        tol=tol, progress=lambda it, total: progress(it, total=total, desc="hulls", unit="fragment"))
+        tol=args.tol, progress=lambda it, total: progress(it, total=total, desc="hulls", unit="fragment"))
     if not len(polys):
         raise MosaicInputError("no fragment has a 3D convex hull (all cells are degenerate slivers)")
     t2 = time.perf_counter()

@@ -51,6 +51,23 @@ def test_export_meshes_are_watertight_with_the_same_volume(cells, tmp_path, fmt)
         assert abs(mesh.volume - cells.volume[i]) < 1e-9
 
 
+@pytest.mark.parametrize("fmt", ["stl", "ply", "obj"])
+def test_exported_meshes_measure_their_own_faces_and_vertices(tmp_path, fmt):
+    # float32 (STL, PLY) and 8-decimal (OBJ) coordinates: the default tolerance follows the file's
+    # precision, so the coplanar triangles of each face merge again (at 1e-9 they did not: f 41 for 14)
+    from mosaic3d.fragments_io import FragmentSet, read_fragments
+
+    cells = cut_model(30, rng=7, keep="all")
+    pick = np.random.default_rng(0).choice(cells.n_cells, 40, replace=False)
+    frags = FragmentSet()
+    for p in export_cells(cells, tmp_path, indices=pick, fmt=fmt):
+        frags.extend(read_fragments(p))
+    polys, _, _, skipped = frags.polyhedra()
+    assert skipped == 0
+    np.testing.assert_array_equal(polys.n_faces, cells.f[pick])
+    np.testing.assert_array_equal(polys.n_vertices, cells.v[pick])
+
+
 def test_take_and_concat(cells):
     part = cells.take(cells.interior)
     assert part.interior.all() and part.n_cells == int(cells.interior.sum())
