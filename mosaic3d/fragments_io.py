@@ -216,11 +216,18 @@ def read_cells_file(path) -> FragmentSet:
         raise MosaicInputError(f"cannot read cells file {path}: {exc}") from None
     if verts.ndim != 2 or verts.shape[1] != 3 or not np.issubdtype(verts.dtype, np.number):
         raise MosaicInputError(f"{path}: 'vertices' must be an (M, 3) numeric array; got shape {verts.shape}")
+    if off.ndim == 1 and off.size == 1 and np.issubdtype(off.dtype, np.integer) and off[0] == 0 == len(verts):
+        raise MosaicInputError(f"{path} holds no cells (a run that kept none)")
     if off.ndim != 1 or off.size < 2 or not np.issubdtype(off.dtype, np.integer):
         raise MosaicInputError(f"{path}: 'offsets' must be a 1-D integer array of K + 1 ≥ 2 entries")
     if off[0] != 0 or off[-1] != len(verts) or (np.diff(off) < 0).any():
         raise MosaicInputError(f"{path}: 'offsets' must rise from 0 to the number of vertices ({len(verts)})")
     verts = verts.astype(float)
+    bad = np.flatnonzero(~np.isfinite(verts).all(axis=1))
+    if bad.size:
+        cells = np.unique(np.searchsorted(off, bad, side="right") - 1)
+        raise MosaicInputError(f"{path}: cell {cells[0]} has NaN or infinite vertex coordinates"
+                               + (f" (and {cells.size - 1} more cells)" if cells.size > 1 else ""))
     out = FragmentSet()
     for i in range(off.size - 1):
         out.points.append(verts[off[i]:off[i + 1]])

@@ -87,6 +87,11 @@ def _bad(tmp_path):
     (tmp_path / "point.csv").write_text("x,y,z\n1,1,1\n1,1,1\n1,1,1\n1,1,1\n")
     np.savez(tmp_path / "nooff.npz", vertices=np.zeros((4, 3)))
     np.savez(tmp_path / "badoff.npz", vertices=np.zeros((4, 3)), offsets=np.array([0, 9]))
+    cube = np.array([[i, j, k] for i in (0, 1) for j in (0, 1) for k in (0, 1)], float)
+    twice = np.vstack([cube, cube + 2])
+    twice[9, 1] = np.nan                                       # a NaN in the second cell
+    np.savez(tmp_path / "nancell.npz", vertices=twice, offsets=np.array([0, 8, 16]))
+    np.savez(tmp_path / "nocells.npz", vertices=np.zeros((0, 3)), offsets=np.array([0]))
 
 
 @pytest.mark.parametrize("name,message", [
@@ -100,6 +105,8 @@ def _bad(tmp_path):
     ("point.csv", "point.csv is a single point"),
     ("nooff.npz", "needs 'vertices' and 'offsets'"),
     ("badoff.npz", "'offsets' must rise from 0"),
+    ("nancell.npz", "nancell.npz: cell 1 has NaN or infinite vertex coordinates"),
+    ("nocells.npz", "nocells.npz holds no cells"),
     ("missing.stl", "no such file"),
 ])
 def test_bad_input_one_line_exit_2(tmp_path, capsys, name, message):
