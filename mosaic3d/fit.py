@@ -52,7 +52,8 @@ def read_field_csv(path) -> dict:
     """Field measurements: a CSV with any of the columns m, f, v, y1, y2, S, U (one row per fragment).
 
     Every present column must be filled on every row: m > 0; f, v ≥ 4 and S, U ≥ 1
-    integers; 0 < y1, y2 ≤ 1. Errors name the file, row and column.
+    integers, f and v those of a polyhedron (v ≤ 2f − 4, f ≤ 2v − 4); 0 < y1, y2 ≤ 1. Errors
+    name the file, row and column.
     """
     import io
 
@@ -87,6 +88,12 @@ def read_field_csv(path) -> dict:
                 raise MosaicInputError(f"{path} row {line}: column {h} must be a number; got {cell!r}") from None
             _check_value(path, line, h, val)
             out[h][i] = val
+        if "f" in out and "v" in out:
+            f, v = out["f"][i], out["v"][i]
+            # every convex polyhedron has f ≤ 2v − 4 and v ≤ 2f − 4 (simple ones and their duals at equality)
+            if v > 2 * f - 4 or f > 2 * v - 4:
+                raise MosaicInputError(f"{path} row {line}: f = {f:g}, v = {v:g} is no polyhedron "
+                                       "(every convex polyhedron has v ≤ 2f − 4 and f ≤ 2v − 4)")
     return {h: (v.astype(np.int64) if h in _INTEGER else v) for h, v in out.items()}
 
 

@@ -54,15 +54,35 @@ def _params(args) -> dict:
             "version": __version__, "with_cells": bool(args.cells or args.export)}
 
 
+#: a high estimate of a fragment's break probability 1 − y1·y2 (cut cells: 0.5–0.7 on average),
+#: times --p-scale; the fragments that do not break stop, so the count grows by 2p a generation
+P_BREAK_HIGH = 0.7
+
+
 def estimate_cells(args) -> float:
-    """Upper estimate: every fragment breaking each generation, capped by the volume budget."""
+    """High estimate of the cells a run makes, capped by the volume budget.
+
+    Every fragment breaks with probability p = min(1, P_BREAK_HIGH · p_scale) and stops otherwise
+    (the model's rule): live fragments grow by 2p a generation, stopped ones stay. (Assuming that
+    every fragment breaks overestimated a 20-generation run 10⁴-fold and refused it.)
+
+    >>> from types import SimpleNamespace as A
+    >>> round(estimate_cells(A(planes=0, generations=3, p_scale=10.0, min_volume=0.0)))
+    8
+    """
     from mosaic3d.cut import expected_cells
 
     start = expected_cells(args.planes) if args.planes else 1.0
-    grown = start * 2.0 ** min(args.generations, 200)
+    p = min(1.0, P_BREAK_HIGH * args.p_scale)
+    live, stopped = start, 0.0
+    for _ in range(min(args.generations, 10_000)):
+        live, stopped = 2 * p * live, stopped + (1 - p) * live
+        if live < 1 or live + stopped > 1e30:
+            break
+    grown = live + stopped
     if args.min_volume > 0:
         grown = min(grown, start + 2.0 / args.min_volume)
-    return grown
+    return max(grown, start)
 
 
 def run(args) -> int:

@@ -27,10 +27,31 @@ def add_arguments(parser) -> None:
     parser.add_argument("--sigma0", default="0,0.02,0.05,0.1", metavar="LIST",
                         help="σ0 values (default 0,0.02,0.05,0.1)")
     parser.add_argument("--A0", default="0,0.05,0.1,0.2", metavar="LIST", help="A0 values (default 0,0.05,0.1,0.2)")
+    from ._solid import DEFAULT_MAX_CELLS, big_int
+
+    parser.add_argument("--max-cells", type=big_int, default=DEFAULT_MAX_CELLS, metavar="B",
+                        help=f"refuse model runs estimated above B cells in all (default {DEFAULT_MAX_CELLS:.0e})")
     parser.add_argument("--plot", metavar="PNG", help="field against fitted model histograms")
     parser.add_argument("--chart", metavar="PNG", help="the Euler plane with the field and the fitted models")
     add_seed_option(parser)
     add_json_option(parser)
+
+
+def _check_size(args, models) -> None:
+    """Refuse, before any work, model runs far beyond what a machine holds (as mosaic cut does)."""
+    from types import SimpleNamespace
+
+    from mosaic3d.cut import expected_cells
+
+    from ._solid import check_budget
+    from .break_ import estimate_cells
+
+    each = expected_cells(args.planes)
+    if "break" in models:
+        each += estimate_cells(SimpleNamespace(planes=args.planes, generations=args.generations, p_scale=1.0,
+                                               min_volume=0.0))
+    check_budget(each, SimpleNamespace(realizations=args.realizations, max_cells=args.max_cells, workers=1),
+                 f"--planes {args.planes}" + (f" --generations {args.generations}" if "break" in models else ""))
 
 
 def _grid(text: str, name: str, *, log_range: bool = False):
@@ -74,6 +95,7 @@ def run(args) -> int:
             check_writable(path)
     field = read_field_csv(args.field)
     models = ["cut", "break"] if args.model == "both" else [args.model]
+    _check_size(args, models)
     rng = np.random.default_rng(args.seed)
     fits, timings, reports = [], {}, []
     for name in models:

@@ -23,6 +23,8 @@ def test_read_field_csv_any_subset(tmp_path):
     ("m,f\n1,6\n2,\n", "row 3: missing value in column f"),
     ("m,f\n-1,6\n", "row 2: column m must be positive"),
     ("f,v\n6.5,8\n", "row 2: column f must be an integer ≥ 4"),
+    ("f,v\n6,8\n4,10\n", "row 3: f = 4, v = 10 is no polyhedron"),
+    ("v,f\n4,6\n", "row 2: f = 6, v = 4 is no polyhedron"),
     ("y1\n1.5\n", "row 2: column y1 must be in \\(0, 1\\]"),
     ("S\nabc\n", "row 2: column S must be a number"),
     ("m,f\n1\n", "row 2: expected 2 values, got 1"),

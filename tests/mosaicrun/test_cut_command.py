@@ -93,6 +93,20 @@ def test_break_command(tmp_path, capsys):
     assert rc == 2 and "max-cells" in err
 
 
+def test_break_size_estimate_is_high_but_not_absurd():
+    # the refusal guard must not pass runs far larger than it says, nor refuse cheap ones (it
+    # assumed every fragment breaks every generation: 10^4 times too many at 20 generations)
+    from types import SimpleNamespace
+
+    from mosaic3d import break_model
+    from mosaicrun.commands.break_ import estimate_cells
+
+    for planes, gens in ((10, 12), (0, 14)):
+        made = break_model(planes, generations=gens, rng=3, keep="all").n_cells
+        est = estimate_cells(SimpleNamespace(planes=planes, generations=gens, p_scale=1.0, min_volume=0.0))
+        assert made <= est <= 50 * made, (planes, gens, made, est)
+
+
 def test_sweep_planes_table_plot_and_report(tmp_path, capsys):
     table, plot, rep = tmp_path / "s.csv", tmp_path / "s.png", tmp_path / "s.json"
     rc, out, err = _run(["cut", "--sweep-planes", "6:18:6", "--realizations", "4", "--table", str(table),

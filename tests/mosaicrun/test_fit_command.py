@@ -54,6 +54,8 @@ def test_fit_same_seed_same_bytes(field_csv, tmp_path):
     (["--m0", "abc"], "--m0: expected a comma list"),
     (["--sigma0", "-1"], "--sigma0: values must be finite and ≥ 0"),
     (["--m0", "1:0.1:3"], "--m0: expected"),
+    (["--model", "cut", "--planes", "100000"], "would make about 5.3e+13 cells"),
+    (["--model", "break", "--planes", "20", "--generations", "80"], "above --max-cells"),
 ])
 def test_fit_bad_options(field_csv, capsys, extra, message):
     assert main(["fit", str(field_csv)] + extra) == 2
