@@ -55,14 +55,22 @@ def positive_float(text: str) -> float:
 
 
 def emit_report(report, json_path) -> None:
-    """Write the report where --json says, or a short summary on stdout."""
+    """Write the report where --json says, or a short summary on stdout; its warnings on stderr.
+
+    The warnings (no interior cell, free crack tips, a CRS in degrees ...) are what a user must see
+    even when the summary looks like numbers; they go to stderr as ``note:`` lines, so stdout and
+    ``--json -`` stay clean.
+    """
+    import sys
+
     from globalchart.report import write_report
 
     if json_path:
         write_report(report, json_path)
-        if json_path == "-":
-            return
-    print(summary_line(report))
+    if json_path != "-":
+        print(summary_line(report))
+    for w in report.warnings:
+        sys.stderr.write(f"note: {w}\n")
 
 
 def summary_line(report) -> str:

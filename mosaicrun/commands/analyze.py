@@ -160,8 +160,6 @@ def _run_image(path, args) -> int:
     if args.tables:
         res.mosaic.write_tables(Path(args.tables))
     emit_report(report, args.json)
-    for w in report.warnings:
-        _note(f"note: {w}")
     choice = res.info.get("reader", {})
     if choice.get("asked") == "auto" and choice.get("chosen") == "lines":
         _note(f"note: read as straight cracks ({100 * choice['x_share']:.0f}% of the junctions are crossings); "
@@ -311,8 +309,6 @@ def _run_vector(path, args) -> int:
     # everything is computed (the cap correction may refuse the map) before the first file is written
     write_vector_outputs(report, m, geom, tables=args.tables, overlay=args.overlay)
     emit_report(report, args.json)
-    for w in report.warnings:
-        _note(f"note: {w}")
     return 0
 
 

@@ -162,9 +162,12 @@ def demo(out_dir):
                                          for i in range(len(data["m"]))]
     path.write_text("\n".join(lines) + "\n")
 
+    from ._solid import DEFAULT_MAX_CELLS
+
     class A:  # mosaic fit fit_field_synthetic.csv --planes 20 ...
         field, model, planes, realizations, generations, trials = str(path), "both", 20, 1, 4, 50
         m0, sigma0, A0, seed = "1e-5:1e-3:9", "0,0.05,0.1", "0,0.1,0.2", 0
+        max_cells = DEFAULT_MAX_CELLS
         plot, chart, json = str(out_dir / "fit_histograms.png"), str(out_dir / "fit_euler.png"), \
             str(out_dir / "fit.json")
 

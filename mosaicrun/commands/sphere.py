@@ -87,9 +87,6 @@ def _say_more(report) -> None:
     if cap:
         print(f"sphere cap: {cap['fraction_of_sphere']:.4%} of the sphere, μ = {cap['mu']:.4g}; v_formula "
               f"planar {cap['v_formula_planar']:.3f}, corrected {cap['v_formula_spherical']:.3f}")
-        return
-    for line in report.warnings:
-        print(f"  {line}")
 
 
 def demo(out_dir):

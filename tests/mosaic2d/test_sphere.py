@@ -212,7 +212,7 @@ def test_pb2002_plates(shared_data, tmp_path, name, key, capsys):
     assert any(abs(s["lon"] - 126.43) < 0.01 and abs(s["lat"] - 1.71) < 0.01 for s in ms)
     assert any("spike removed from cell MS" in w for w in r["warnings"])
     assert (tmp_path / "plates.png").stat().st_size > 10_000
-    assert "spike removed from cell MS" in capsys.readouterr().out
+    assert "note: zero-width spike removed from cell MS" in capsys.readouterr().err
 
 
 def test_pb2002_boundaries_file_builds_the_same_plates(shared_data):
