@@ -87,7 +87,9 @@ def topology_counts(mosaic: PlanarMosaic) -> dict:
     """
     nb, frame = mosaic.nodes["n_branches"], mosaic.nodes["frame"]
     inner = ~frame
-    return {"I": int(np.sum(inner & (nb == 1))), "K": int(np.sum(inner & (nb == 2))),
+    # a free end is a free end wherever it lies: without an area every node of a network that
+    # closes no cell faces the unbounded face (the "frame"), and its tips went uncounted
+    return {"I": int(np.sum(nb == 1)), "K": int(np.sum(inner & (nb == 2))),
             "Y": int(np.sum(inner & (nb == 3))), "X": int(np.sum(inner & (nb >= 4))),
             "E": int(np.sum(frame & (nb >= 3)))}
 

@@ -43,6 +43,17 @@ def test_pieces_digitised_short_of_a_through_trace_from_both_sides_meet_in_one_x
     assert r.n_cells_total == 16 and topology_counts(m)["I"] == 0
 
 
+def test_free_ends_are_counted_when_nothing_closes_a_cell():
+    # without an area every node of an open network faces the unbounded face: its tips still count
+    one = analyze_traces([LineString([(0, 0), (1, 1)])], dangles="keep")
+    assert topology_counts(one)["I"] == 2
+    g = 0.005  # pieces stopping short of the lines, beyond the default tolerance: nothing meets
+    lines = ([LineString([(0, j), (10, j)]) for j in range(11)]
+             + [LineString([(i, j + g), (i, j + 1 - g)]) for i in range(11) for j in range(10)])
+    m = analyze_traces(lines, dangles="keep")
+    assert topology_counts(m) == {"I": 2 * len(lines), "K": 0, "Y": 0, "X": 0, "E": 0}
+
+
 def test_hole_in_the_area_is_outside_the_map():
     # a 10 x 10 grid mapped around an unmapped 2 x 2 hole: the hole's edge is frame, like the outer one
     holed = Polygon([(0, 0), (10, 0), (10, 10), (0, 10)], [[(4, 4), (6, 4), (6, 6), (4, 6)]])
