@@ -245,10 +245,18 @@ def build_topology(xyz_rings, ring_cell, ring_hole, names, *, snap_rad: float):
                "segments shared by more than two cells": int(np.sum(seg_cells > 2)),
                "branch points of fewer than three cells": int(np.sum((~is_node) & (deg > 2))),
                "cells without nodes": int(np.sum(v == 0))}
+    # a partial mosaic: cells with a segment that borders no other cell (the gap) are frame cells,
+    # and the nodes on such segments frame nodes (DESIGN.md: the means are over the interior)
+    gap = np.flatnonzero(seg_cells == 1)
+    on_gap = np.isin(pseg_b, gap)
+    cell_frame = np.bincount(pcell_b[on_gap], minlength=n_cells)[:n_cells] > 0
+    vert_frame = np.zeros(k, bool)
+    vert_frame[lo[gap]] = vert_frame[hi[gap]] = True
     area, conflicts, flip = _orient(rings, ring_cell, ring_hole, xyz)
     defects["rings that cannot be oriented consistently"] = conflicts
     cell_area = np.bincount(ring_cell, weights=area, minlength=n_cells)
     spikes = tips
     return {"xyz": xyz, "rings": rings, "node_ids": nodes, "n": n_at[nodes], "v": v, "cell_area": cell_area,
             "n_edges": n_edges, "euler": int(nodes.size - n_edges + n_cells), "cleaning": counts,
-            "spikes": spikes, "defects": defects, "flip": flip, "is_node": is_node, "n_at": n_at}
+            "spikes": spikes, "defects": defects, "flip": flip, "is_node": is_node, "n_at": n_at,
+            "cell_frame": cell_frame, "node_frame": vert_frame[nodes]}

@@ -75,6 +75,25 @@ class SphericalMosaic:
         total = float(self.cells["area"].sum())
         mu_areas = formulas.angle_excess_from_areas(self.cells["area"], total / nv)
         warns = list(warnings)
+        cf = np.asarray(self.cells.get("frame", np.zeros(nc, bool)), bool)
+        nf = np.asarray(self.nodes.get("frame", np.zeros(nv, bool)), bool)
+        partial = bool(cf.any())
+        if partial:
+            # cells bordering the gap are cut by it: the means over the interior, as on a planar map,
+            # and μ̄ from the interior's solid angles (4/(N_C + N_N) holds for the whole sphere only)
+            ic, inn = ~cf, ~nf
+            if not ic.any() or not inn.any():
+                raise MosaicInputError(f"the cells cover part of the sphere and every one of the {nc} borders "
+                                       "the uncovered part: no interior cell or node to average over")
+            # the solid angle per node from Σ v over cells = Σ n over nodes (N_C v̄ = N_N n̄), not from the
+            # interior node count, which the patch's edge inflates (a square grid: 81 nodes to 64 cells)
+            n_bar = float(np.mean(self.nodes["n"][inn]))
+            v_bar = float(np.mean(self.cells["v"][ic]))
+            omega_c = float(np.mean(self.cells["area"][ic]))
+            mu = formulas.angle_excess_from_areas(self.cells["area"][ic], omega_c * n_bar / v_bar)
+            warns.append(f"partial mosaic: the means are over the {int(ic.sum())} interior cells and "
+                         f"{int(inn.sum())} interior nodes ({int(cf.sum())} cells and {int(nf.sum())} nodes "
+                         "border the uncovered part); μ̄ from their solid angles")
         if self.euler != 2:
             warns.append(f"V − E + F = {self.euler}, not 2: the cells do not form a closed sphere")
         for what, n in self.cleaning.items():
@@ -98,7 +117,10 @@ class SphericalMosaic:
                  "defects": dict(self.defects), "spikes_removed": list(self.spikes),
                  "cells_by_v": {str(k): sorted(self.cells["name"][self.cells["v"] == k].tolist())
                                 for k in np.unique(self.cells["v"])}}
-        return spherical_report(self.nodes["n"], self.nodes["regular"], self.cells["v"], mu=mu,
+        sel_n = ~nf if partial else slice(None)
+        sel_c = ~cf if partial else slice(None)
+        extra["partial"] = {"frame_cells": int(cf.sum()), "frame_nodes": int(nf.sum())} if partial else None
+        return spherical_report(self.nodes["n"][sel_n], self.nodes["regular"][sel_n], self.cells["v"][sel_c], mu=mu,
                                 n_edges=self.n_edges, euler=self.euler, mode=self.mode, label=label,
                                 params={**self.params, **(params or {})}, timings=dict(timings or {}),
                                 warnings=warns, extra=extra)
@@ -192,9 +214,10 @@ def spherical_mosaic(cells, *, snap_km: float = DEFAULT_SNAP_KM, radius_km: floa
             raise MosaicValueError(f"straight_tol must be in [0, 90) degrees; got {straight_tol}")
         n, regular, v = corner_counts(topo["rings"], topo["flip"], ring_cell, xyz, topo["is_node"],
                                       topo["n_at"], len(cell_names), straight_tol)
-    nodes = {"lon": node_ll[:, 0], "lat": node_ll[:, 1], "n": n, "cells_meeting": meeting, "regular": regular}
+    nodes = {"lon": node_ll[:, 0], "lat": node_ll[:, 1], "n": n, "cells_meeting": meeting, "regular": regular,
+             "frame": topo["node_frame"]}
     cells_t = {"name": np.asarray(cell_names), "v": v, "area": topo["cell_area"],
-               "lon": cell_ll[:, 0], "lat": cell_ll[:, 1]}
+               "lon": cell_ll[:, 0], "lat": cell_ll[:, 1], "frame": topo["cell_frame"]}
     params = {"mode": mode, "snap_km": float(snap_km), "radius_km": float(radius_km)}
     if mode == "geometric":
         params["straight_tol"] = float(straight_tol)

@@ -139,6 +139,22 @@ def test_split_cells_are_merged_and_gaps_are_refused(tmp_path):
     assert any("not 2" in w for w in r.warnings) and any("gaps of" in w for w in r.warnings)
 
 
+def test_partial_mosaic_averages_its_interior(tmp_path):
+    # a 10 x 10 patch of 1° squares: the 36 cells on its edge border the uncovered sphere and are
+    # frame cells, as on a planar map; μ̄ comes from the patch's solid angles, not 4/(N_C + N_N)
+    feats = [{"type": "Feature", "properties": {}, "geometry": {"type": "Polygon", "coordinates": [
+        [[i, j], [i + 1, j], [i + 1, j + 1], [i, j + 1], [i, j]]]}} for i in range(10) for j in range(10)]
+    f = tmp_path / "patch.geojson"
+    f.write_text(json.dumps({"type": "FeatureCollection", "features": feats}))
+    r = analyze_sphere_file(f, allow_partial=True)
+    assert (r.n_cells, r.n_nodes, r.v_mean, r.n_mean, r.p) == (64, 81, 4.0, 4.0, 1.0)
+    sr = np.radians(1.0) ** 2                                    # a 1° square near the equator
+    assert r.mu == pytest.approx(sr / np.pi / 2, rel=0.01)       # Ω_C Ω_N / (π (Ω_C + Ω_N)), Ω_N = Ω_C n̄/v̄
+    # the patch's outline has no node (two cells at most meet there): only the 36 cells are frame
+    assert abs(r.v_formula - 4.0) < 1e-3 and r.extra["partial"] == {"frame_cells": 36, "frame_nodes": 0}
+    assert any("partial mosaic: the means are over the 64 interior cells" in w for w in r.warnings)
+
+
 def test_overlap_is_reported(tmp_path):
     cells = _as_lonlat(_voronoi_cells(_random_points(20, 5)))
     feats = [{"type": "Feature", "properties": {"id": k % 20},
