@@ -286,7 +286,7 @@ def analyze_sphere_file(path, *, cell_key: str | None = None, snap_km: float = D
 
 
 def cap_correction(cell_areas, *, n_mean: float, p: float, n_nodes: int, sphere_radius: float,
-                   scale: float = 1.0) -> dict:
+                   scale: float = 1.0, v_mean: float | None = None) -> dict:
     """Angle-excess correction of a planar mosaic measured on part of a sphere.
 
     A planar image of a planetary surface shows cells whose areas ``A`` (in
@@ -294,8 +294,8 @@ def cap_correction(cell_areas, *, n_mean: float, p: float, n_nodes: int, sphere_
     ``sphere_radius`` (same length unit as ``scale``). Each cell's angle excess is
     its solid angle Ω = A·scale²/R²; the harmonic angle excess of the mosaic is
     μ̄ = Ω_C Ω_N / (π (Ω_C + Ω_N)) with Ω_C the mean cell solid angle and Ω_N the
-    solid angle per node (total over the number of nodes), and the spherical
-    formula gives the corrected v̄.
+    solid angle per node (Ω_C n̄ / v̄ when ``v_mean`` is given, else the total over the number of
+    nodes), and the spherical formula gives the corrected v̄.
 
     Returns
     -------
@@ -322,7 +322,10 @@ def cap_correction(cell_areas, *, n_mean: float, p: float, n_nodes: int, sphere_
     if total > 4 * np.pi * (1 + 1e-9):
         raise MosaicValueError(f"the cells cover {total / (4 * np.pi):.3g} spheres: check --sphere-radius and "
                                "the scale (same length unit)")
-    mu = formulas.angle_excess_from_areas(omega, total / n_nodes)
+    # the solid angle per node: with v̄, from N_C v̄ = N_N n̄ (a map's interior node count is inflated
+    # by its edge: a square grid of 64 interior cells has 81 interior nodes); else total / nodes
+    per_node = total / omega.size * n_mean / v_mean if v_mean and n_mean > 0 else total / n_nodes
+    mu = formulas.angle_excess_from_areas(omega, per_node)
     return {"mu": float(mu), "v_formula_planar": float(formulas.v_planar(n_mean, p)),
             "v_formula_spherical": float(formulas.v_spherical(n_mean, p, mu)),
             "cell_solid_angles": omega.tolist(), "fraction_of_sphere": total / (4 * np.pi)}
@@ -346,7 +349,7 @@ def cap_report(mosaic, *, sphere_radius: float, scale: float = 1.0, **report_kw)
         base = mosaic.report(**report_kw)
         areas = mosaic.cells["area"][mosaic.interior_cells]
     cap = cap_correction(areas, n_mean=base.n_mean, p=base.p, n_nodes=base.n_nodes,
-                         sphere_radius=sphere_radius, scale=scale)
+                         sphere_radius=sphere_radius, scale=scale, v_mean=base.v_mean)
     cap.pop("cell_solid_angles")
     extra = {**base.extra, "sphere_cap": {**cap, "sphere_radius": sphere_radius, "scale": scale}}
     params = {**base.params, "sphere_radius": sphere_radius, "scale": scale}

@@ -65,7 +65,7 @@ def run(args) -> int:
                                      tables=args.tables,
                                      overlay=args.overlay, label=args.label, allow_partial=args.partial)
     else:
-        from mosaic2d.sphere import cap_report
+        from mosaic2d.sphere import cap_report_if_needed
         from mosaic2d.vector import vector_file_mosaic, write_vector_outputs
 
         if args.cell_key or args.snap_km is not None or args.partial:
@@ -73,7 +73,8 @@ def run(args) -> int:
                                    "not to a planar map with --sphere-radius")
         base, m, geom = vector_file_mosaic(args.file, area=args.area, mode=args.mode or "geometric",
                                            straight_tol=args.straight_tol, label=args.label)
-        report = cap_report(base, sphere_radius=args.sphere_radius, scale=args.scale)
+        # as 'mosaic analyze --sphere-radius': the corrected v_formula in place when it exceeds the error
+        report = cap_report_if_needed(base, sphere_radius=args.sphere_radius, scale=args.scale)
         # the correction may refuse the map: nothing is written before it stands
         write_vector_outputs(base, m, geom, tables=args.tables, overlay=args.overlay)
     emit_report(report, args.json)

@@ -139,6 +139,17 @@ def test_split_cells_are_merged_and_gaps_are_refused(tmp_path):
     assert any("not 2" in w for w in r.warnings) and any("gaps of" in w for w in r.warnings)
 
 
+def test_cap_correction_counts_nodes_per_cell_not_the_maps_edge():
+    # 64 interior squares of a grid have 81 interior nodes; per node they hold one cell's area
+    # (N_C v̄ = N_N n̄), so μ̄ = Ω_C / (2π) whatever the map's size
+    area = 1.0
+    with_v = cap_correction([area] * 64, n_mean=4, p=1, n_nodes=81, sphere_radius=100.0, v_mean=4)
+    counted = cap_correction([area] * 64, n_mean=4, p=1, n_nodes=81, sphere_radius=100.0)
+    omega = area / 100.0 ** 2
+    assert with_v["mu"] == pytest.approx(omega / (2 * np.pi), rel=1e-12)
+    assert counted["mu"] < 0.95 * with_v["mu"]                   # the edge's nodes dilute it
+
+
 def test_partial_mosaic_averages_its_interior(tmp_path):
     # a 10 x 10 patch of 1° squares: the 36 cells on its edge border the uncovered sphere and are
     # frame cells, as on a planar map; μ̄ comes from the patch's solid angles, not 4/(N_C + N_N)
