@@ -41,14 +41,14 @@ TOL = 1e-9
 def _check_p(p) -> np.ndarray:
     p = as_float_array(p, "p")
     if np.any(p > 1):
-        raise MosaicValueError(f"p must lie in [0, 1], got {np.max(p)!r}")
+        raise MosaicValueError(f"p must lie in [0, 1], got {float(np.max(p)):g}")
     return p
 
 
 def _positive_denominator(den: np.ndarray, what: str) -> None:
     # Exactly zero (n = p + 1) has no value; below zero the mosaic cannot exist.
     if np.any(den <= 0):
-        raise MosaicValueError(f"{what} (got {np.min(den)!r}); the formula has no value there")
+        raise MosaicValueError(f"{what} (got {float(np.min(den)):.4g}); the formula has no value there")
 
 
 def v_planar(n, p):
@@ -182,7 +182,7 @@ def v_spherical(n, p, mu):
     p = _check_p(p)
     mu = as_float_array(mu, "mu")
     if np.any(mu >= 2):
-        raise MosaicValueError(f"mu must be below 2, got {np.max(mu)!r}")
+        raise MosaicValueError(f"mu must be below 2, got {float(np.max(mu)):g}")
     den = n + mu - 1 - p
     _positive_denominator(den, "n + mu - 1 - p must be positive")
     return scalar_or_array((2 - mu) * n / den)

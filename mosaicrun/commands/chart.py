@@ -30,8 +30,27 @@ def run(args) -> int:
     out = Path(args.out)
     if out.suffix.lower() not in (".png", ".svg"):
         raise MosaicValueError(f"--out must end in .png or .svg; got {out.name!r}")
-    reports = [read_report(p) for p in args.reports]
-    labels = [r.label or Path(p).stem for r, p in zip(reports, args.reports)]
+    import json
+    import sys
+
+    reports, paths = [], []
+    for p in args.reports:
+        try:
+            head = json.loads(Path(p).read_text(encoding="utf-8")) if Path(p).is_file() else None
+        except (OSError, ValueError):
+            head = None
+        if isinstance(head, dict) and "kind" not in head and {"reports", "analyzed"} <= set(head):
+            sys.stderr.write(f"note: skipped {p}: the summary of a folder, not a report\n")
+            continue
+        r = read_report(p)
+        if r.attractor is None:  # means over no interior node or cell: placeholder zeros
+            sys.stderr.write(f"note: skipped {p}: no interior nodes or cells, nothing to place\n")
+            continue
+        reports.append(r)
+        paths.append(p)
+    if not reports and args.reports:
+        raise MosaicValueError("none of the reports has anything to place on the chart")
+    labels = [r.label or Path(p).stem for r, p in zip(reports, paths)]
     if args.labels:
         given = args.labels.split(",")
         if len(given) != len(reports):

@@ -38,6 +38,19 @@ def test_bad_arguments_one_line_exit_2(capsys):
     assert capsys.readouterr().err.count("\n") == 1
 
 
+def test_chart_skips_folder_summaries_and_empty_reports(tmp_path, capsys):
+    # `mosaic chart reports/*.json` on a folder run: its summary.json, and a mosaic with no interior
+    # cell (placeholder zeros), are skipped with a note, the real report placed
+    a, empty, summary = tmp_path / "a.json", tmp_path / "cross.json", tmp_path / "summary.json"
+    write_report(planar_report([3, 3, 3, 2], [1, 1, 1, 0], [6, 5], mode="geometric"), a)
+    write_report(planar_report([4], [1], [], mode="geometric"), empty)
+    summary.write_text(json.dumps({"folder": "x", "analyzed": 1, "failed": [], "reports": []}))
+    assert main(["chart", str(a), str(empty), str(summary), "--out", str(tmp_path / "c.png")]) == 0
+    out = capsys.readouterr()
+    assert "(1 report(s))" in out.out
+    assert "skipped" in out.err and "summary of a folder" in out.err and "nothing to place" in out.err
+
+
 def test_chart_on_two_reports(tmp_path):
     a = tmp_path / "mud.json"
     b = tmp_path / "cut.json"
