@@ -90,8 +90,12 @@ def run(args) -> int:
         raise MosaicInputError(f"{path} does not exist")
     if path.is_dir():
         return _run_folder(path, args)
+    if getattr(args, "store", None) or getattr(args, "dask", None) or (getattr(args, "workers", 1) or 1) > 1:
+        _note("note: --store, --workers and --dask apply to a folder of images; one file is analysed directly")
     if path.suffix.lower() in VECTOR_SUFFIXES:
         return _run_vector(path, args)
+    if args.area or args.snap is not None:
+        raise MosaicInputError("--area and --snap apply to vector maps (.geojson/.json/.wkt/.csv), not to images")
     return _run_image(path, args)
 
 

@@ -165,6 +165,15 @@ def test_bad_input_one_line_exit_2_no_files(case, tmp_path, capsys):
     assert not [p for p in tmp_path.iterdir() if p.name.startswith(".out")]  # no temp leftovers
 
 
+def test_options_of_other_inputs_are_not_silently_ignored(photo, tmp_path, capsys):
+    area = tmp_path / "a.geojson"
+    area.write_text('{"type": "Polygon", "coordinates": [[[0, 0], [9, 0], [9, 9], [0, 0]]]}')
+    assert main(["analyze", str(photo), "--area", str(area)]) == 2
+    assert "apply to vector maps" in capsys.readouterr().err
+    assert main(["analyze", str(photo), "--store", str(tmp_path / "st"), "--bootstrap", "0"]) == 0
+    assert "apply to a folder of images" in capsys.readouterr().err and not (tmp_path / "st").exists()
+
+
 def test_demo_step(tmp_path):
     from mosaicrun.commands import analyze
 
