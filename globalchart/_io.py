@@ -19,7 +19,7 @@ from pathlib import Path
 
 from .errors import MosaicInputError
 
-__all__ = ["atomic_path", "atomic_write_text", "atomic_write_bytes", "check_writable", "check_picture",
+__all__ = ["atomic_path", "atomic_write_text", "atomic_write_bytes", "check_writable", "check_picture", "check_folder",
            "read_text_bounded", "load_npz_safe", "check_image_header"]
 
 
@@ -33,6 +33,25 @@ def check_writable(path) -> Path:
         raise MosaicInputError(f"cannot write {path}: folder {parent} is not writable")
     if path.is_dir():
         raise MosaicInputError(f"cannot write {path}: it is a folder")
+    return path
+
+
+def check_folder(path, option: str) -> Path:
+    """Fail early, with one line, when folder ``path`` could not be made or written; make nothing.
+
+    An output folder is created only when something is written into it, so a run refused later
+    leaves no empty folder behind.
+    """
+    path = Path(path)
+    if path.exists() and not path.is_dir():
+        raise MosaicInputError(f"cannot write {option} {path}: it is a file, not a folder")
+    base = path
+    while not base.exists():
+        if base.parent == base:
+            break
+        base = base.parent
+    if not base.is_dir() or not os.access(base, os.W_OK):
+        raise MosaicInputError(f"cannot create {option} folder {path}: {base} is not a writable folder")
     return path
 
 

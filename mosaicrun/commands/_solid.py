@@ -66,12 +66,9 @@ def check_outputs(args) -> None:
             raise MosaicValueError(f"--cells must end in .npz; got {args.cells!r}")
         check_writable(args.cells)
     if args.export:
-        out = Path(args.export)
-        try:
-            out.mkdir(parents=True, exist_ok=True)
-        except OSError as exc:
-            raise MosaicInputError(f"cannot create --export folder {out}: {exc.strerror or exc}") from None
-        check_writable(out / f"probe.{args.format}")
+        from globalchart._io import check_folder
+
+        check_folder(Path(args.export), "--export")  # made when the meshes are written
 
 
 def check_budget(cells_each: float, args, what: str) -> None:
@@ -102,6 +99,8 @@ def unpack(parts: list, realizations) -> "object":
 
 def write_cells_and_meshes(results: list, args) -> dict:
     """--cells and --export from the realizations' packed cells; returns what was written."""
+    from pathlib import Path
+
     import numpy as np
 
     from mosaic3d.cells import export_cells, save_cells
@@ -121,6 +120,7 @@ def write_cells_and_meshes(results: list, args) -> dict:
             idx = np.sort(np.random.default_rng(args.seed).choice(cells.n_cells, k, replace=False))
         else:
             idx = np.arange(k)
+        Path(args.export).mkdir(parents=True, exist_ok=True)
         paths = export_cells(cells, args.export, indices=idx, fmt=args.format, prefix="fragment")
         written["exported"] = [str(p) for p in paths]
     return written

@@ -107,14 +107,9 @@ def _check_tables(path):
         return None
     from pathlib import Path
 
-    from globalchart.errors import MosaicInputError
+    from globalchart._io import check_folder
 
-    p = Path(path)
-    try:
-        p.mkdir(parents=True, exist_ok=True)
-    except OSError as exc:
-        raise MosaicInputError(f"cannot create --tables folder {p}: {exc.strerror or exc}") from None
-    return p
+    return check_folder(Path(path), "--tables")  # made when the table is written
 
 
 def _write_table(path, table: dict, names) -> None:
@@ -136,6 +131,7 @@ def _write_table(path, table: dict, names) -> None:
             v = a[i]
             row.append(f"{v:.10g}" if isinstance(v, (float, np.floating)) else str(v))
         w.writerow(row)
+    path.parent.mkdir(parents=True, exist_ok=True)
     atomic_write_text(path, buf.getvalue())
 
 

@@ -111,11 +111,11 @@ def _bad(tmp_path):
 ])
 def test_bad_input_one_line_exit_2(tmp_path, capsys, name, message):
     _bad(tmp_path)
-    out = tmp_path / "r.json"
-    assert main(["descriptors", str(tmp_path / name), "--json", str(out)]) == 2
+    out, tables = tmp_path / "r.json", tmp_path / "tables"
+    assert main(["descriptors", str(tmp_path / name), "--json", str(out), "--tables", str(tables)]) == 2
     err = capsys.readouterr().err
     assert message in err and len(err.strip().splitlines()) == 1
-    assert not out.exists()
+    assert not out.exists() and not tables.exists()  # no empty folder left behind either
 
 
 def test_unknown_descriptor_and_no_input(capsys):

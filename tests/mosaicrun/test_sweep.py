@@ -71,7 +71,9 @@ def test_killed_and_resumed_sweep_is_byte_identical(tmp_path, reference):
         proc.wait()
         proc.stderr.close()
     assert kills >= 3, "the sweep finished before it could be killed; make the tasks heavier"
-    assert not summary.exists()
+    # the last run may outrun its kill and finish (summary written): resuming a finished store must
+    # give the same bytes too, so that is no failure (it flaked on a fast machine)
+    assert kills == 4 or summary.exists()
     partial = n_finished(store)
     # a kill can land after the last task but before the summary: that store must resume too
     assert 0 < partial <= N_TASKS
