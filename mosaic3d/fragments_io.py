@@ -105,17 +105,20 @@ def read_mesh(path) -> FragmentSet:
     if path.is_file() and path.stat().st_size > MAX_MESH_BYTES:
         raise MosaicInputError(f"mesh {path} is {path.stat().st_size / 2**20:.0f} MiB, over the limit of "
                                f"{MAX_MESH_BYTES // 2**20} MiB; split it into smaller files")
+    _check_binary_stl(path)
     try:
         loaded = trimesh.load(str(path), process=False)
+    except ImportError:  # trimesh reached for an optional decoder: what it read was no mesh it knows
+        raise MosaicInputError(f"cannot read mesh {path}: the file is damaged or truncated") from None
     except Exception as exc:  # trimesh raises many kinds for a broken file
-        raise MosaicInputError(f"cannot read mesh {path}: {exc}") from None
+        raise MosaicInputError(f"cannot read mesh {path}: {exc} (damaged or truncated?)") from None
     if isinstance(loaded, trimesh.Scene):
         meshes = [g for g in loaded.dump()] if loaded.geometry else []
     else:
         meshes = [loaded]
     meshes = [m for m in meshes if isinstance(m, trimesh.Trimesh)]
     if not meshes or all(len(m.faces) == 0 for m in meshes):
-        raise MosaicInputError(f"{path}: the mesh is empty (no triangles)")
+        raise MosaicInputError(f"{path}: the mesh holds no triangles (empty or truncated)")
     out = FragmentSet()
     bodies = []
     for m in meshes:
@@ -130,6 +133,10 @@ def read_mesh(path) -> FragmentSet:
         name = f"{path.name} body {i}" if many else path.name
         verts, faces = body
         if not _closed(faces):
+            if _edge_uses(faces).max(initial=0) > 2:
+                raise MosaicInputError(f"{name} is not one closed surface: edges shared by more than two "
+                                       "triangles (bodies touching along a face or an edge); give touching "
+                                       "fragments as separate meshes or files")
             raise MosaicInputError(f"{name} is an open surface (not watertight); close the scan's holes "
                                    "or give its vertices as a CSV to use their convex hull")
         pts = verts[np.unique(faces)]
@@ -174,6 +181,24 @@ def coordinate_quantum(pts) -> float:
     return 10.0 ** -decimals if decimals is not None else 0.0
 
 
+def _check_binary_stl(path: Path) -> None:
+    """A binary STL is 84 bytes of header and count, then 50 bytes a triangle: a shorter file is cut."""
+    if path.suffix.lower() != ".stl":
+        return
+    with open(path, "rb") as fh:
+        head = fh.read(84)
+    start = path.read_bytes()[:512]
+    if head[:5].lower() == b"solid" and all(32 <= c < 127 or c in b"\t\r\n" for c in start):
+        return  # ASCII STL (a binary header may start with "solid" too, but not be text throughout)
+    size = path.stat().st_size
+    if size < 84:
+        raise MosaicInputError(f"{path}: a binary STL needs 84 bytes of header, the file has {size}: truncated")
+    count = int.from_bytes(head[80:84], "little")
+    if size < 84 + 50 * count:
+        raise MosaicInputError(f"{path}: the header announces {count} triangles ({84 + 50 * count} bytes), the "
+                               f"file has {size} bytes: truncated")
+
+
 def _bodies(verts, faces) -> list:
     """Connected pieces of a triangle mesh, as (vertices, faces) pairs (faces index ``verts``)."""
     from scipy.sparse import coo_matrix
@@ -191,13 +216,17 @@ def _mesh_volume(verts, faces) -> float:
     return float(np.einsum("ij,ij->i", a, np.cross(b, c)).sum() / 6.0)
 
 
+def _edge_uses(faces) -> np.ndarray:
+    """How many triangles use each distinct edge."""
+    e = np.sort(np.concatenate([faces[:, [0, 1]], faces[:, [1, 2]], faces[:, [2, 0]]]), axis=1)
+    return np.unique(e, axis=0, return_counts=True)[1]
+
+
 def _closed(faces) -> bool:
     """Every edge of the triangles shared by exactly two of them (a closed surface)."""
     if len(faces) < 4:
         return False
-    e = np.sort(np.concatenate([faces[:, [0, 1]], faces[:, [1, 2]], faces[:, [2, 0]]]), axis=1)
-    _, counts = np.unique(e, axis=0, return_counts=True)
-    return bool((counts == 2).all())
+    return bool((_edge_uses(faces) == 2).all())
 
 
 def read_cells_file(path) -> FragmentSet:

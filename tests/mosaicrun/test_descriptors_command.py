@@ -79,6 +79,10 @@ def _bad(tmp_path):
     m = trimesh.creation.box()
     trimesh.Trimesh(m.vertices, m.faces[:-2], process=False).export(tmp_path / "open.stl")
     (tmp_path / "empty.stl").write_text("solid x\nendsolid x\n")
+    box = trimesh.creation.box(extents=(1, 1, 1))
+    box.export(tmp_path / "whole.stl")
+    (tmp_path / "cut.stl").write_bytes((tmp_path / "whole.stl").read_bytes()[:200])
+    trimesh.util.concatenate([box, box.copy().apply_translation([1, 0, 0])]).export(tmp_path / "touching.stl")
     (tmp_path / "nan.csv").write_text("x,y,z\n0,0,0\n1,0,0\n0,1,0\nnan,0,1\n")
     (tmp_path / "neg.csv").write_text("x,y,z\n0,0,0\n1,0,oops\n")
     (tmp_path / "cols.csv").write_text("x,y,w\n0,0,0\n")
@@ -96,7 +100,9 @@ def _bad(tmp_path):
 
 @pytest.mark.parametrize("name,message", [
     ("open.stl", "open.stl is an open surface"),
-    ("empty.stl", "empty.stl: the mesh is empty"),
+    ("empty.stl", "empty.stl: the mesh holds no triangles"),
+    ("cut.stl", "cut.stl: the header announces 12 triangles (684 bytes), the file has 200 bytes: truncated"),
+    ("touching.stl", "touching.stl is not one closed surface: edges shared by more than two"),
     ("nan.csv", "nan.csv row 5: NaN"),
     ("neg.csv", "neg.csv row 3: x, y, z must be numbers"),
     ("cols.csv", "header must name columns x, y, z"),
