@@ -225,10 +225,16 @@ def _polygons(polygons, *, frame, mode, straight_tol, snap, params):
     polys = _as_geoms(polygons, ("Polygon",), "polygons")
     if frame is not None:
         frame = read_area(frame)
+    bad = np.flatnonzero(~shapely.is_valid(polys)) if polys.size else np.zeros(0, int)
+    if bad.size:
+        why = shapely.is_valid_reason(polys[bad[0]])
+        raise MosaicInputError(f"polygon {bad[0]} is not a valid cell ({why}); a cell is one simple ring "
+                               f"(a bow-tie is two cells){f'; {bad.size - 1} more are invalid' if bad.size > 1 else ''}")
     origin, polys, frame_s = _shift(polys, frame)
     diag = bbox_diagonal(polys)
     snap, default = _check_snap(snap, TOL.snap_polygons * diag, TOL.snap_polygons * diag)
     grid = snap
+    overlap = _overlaps(polys, snap)
     if frame_s is not None:
         if not np.any(shapely.intersects(polys, frame_s)):
             raise MosaicInputError(_no_overlap("polygon", frame_s, polys, origin))
@@ -256,9 +262,33 @@ def _polygons(polygons, *, frame, mode, straight_tol, snap, params):
     p = {"snap": snap, "snap_default": default, "source": "polygons", **(params or {})}
     mosaic, geom = network_mosaic(noded, snap=snap, mode=mode, straight_tol=straight_tol, origin=origin,
                                   cell_source=source, params=p)
-    stats = {"n_polygons": int(polys.size), "n_gap_faces": geom["n_gap_faces"]}
+    stats = {"n_polygons": int(polys.size), "n_gap_faces": geom["n_gap_faces"], "overlaps": overlap}
     mosaic.params.update(stats)
     return mosaic, geom, stats, {"node": t1 - t0, "mosaic": time.perf_counter() - t1}
+
+
+def _overlaps(polys, snap: float) -> dict | None:
+    """Pairs of cells overlapping by more than their shared edges' rounding: count, area, the first pair.
+
+    Each face of an overlap goes to one of the cells (the first holding it), so the mosaic is
+    still built; the report warns, as a gap or overlap changes what the cells are.
+    """
+    import shapely
+
+    if polys.size < 2:
+        return None
+    i, j = shapely.STRtree(polys).query(polys, predicate="intersects")  # "overlaps" misses equal cells
+    keep = i < j
+    i, j = i[keep], j[keep]
+    if not i.size:
+        return None
+    area = shapely.area(shapely.intersection(polys[i], polys[j]))
+    # shared edges that differ by rounding overlap by slivers of about snap × length
+    real = area > 10 * snap * np.minimum(shapely.length(polys[i]), shapely.length(polys[j]))
+    if not real.any():
+        return None
+    k = int(np.flatnonzero(real)[0])
+    return {"pairs": int(real.sum()), "area": float(area[real].sum()), "first": [int(i[k]), int(j[k])]}
 
 
 def _no_overlap(what: str, area, geoms, origin) -> str:
@@ -372,6 +402,11 @@ def vector_file_mosaic(path, *, area=None, mode: str = "geometric", snap=None,
                         "crs": data.crs, "repairs": dict(data.repairs), **stats,
                         "n_branches": int(geom["branches"].size)}}
     warnings = [f"repaired: {n} {what}" for what, n in data.repairs.items()]
+    ov = stats.get("overlaps")
+    if ov:
+        warnings.append(f"{ov['pairs']} pair(s) of cells overlap (area {ov['area']:.6g} in map units², first "
+                        f"polygons {ov['first'][0]} and {ov['first'][1]}): each overlap went to one of them; "
+                        "fix the outlines for a true mosaic")
     if area_crs and data.crs and area_crs != data.crs:
         warnings.append(f"the area's CRS ({area_crs}) is not the map's ({data.crs}): they are compared "
                         "as they are, not reprojected")

@@ -198,6 +198,18 @@ def test_near_coincident_polygon_edges_are_noded():
     assert m.nodes["kind"][m.interior_nodes].tolist() == ["T"]
 
 
+def test_self_intersecting_cells_are_refused_and_overlaps_reported():
+    grid = [box(i, j, i + 1, j + 1) for i in range(6) for j in range(6)]
+    bowtie = grid[:14] + [Polygon([(2, 2), (3, 3), (3, 2), (2, 3)])] + grid[15:]
+    with pytest.raises(MosaicInputError, match=r"polygon 14 is not a valid cell \(Self-intersection"):
+        analyze_polygons(bowtie)
+    assert analyze_polygons(grid).params["overlaps"] is None
+    dup = analyze_polygons(grid + [grid[14]]).params["overlaps"]
+    grown = analyze_polygons(grid[:14] + [box(2, 2, 3.3, 3)] + grid[15:]).params["overlaps"]
+    assert dup["pairs"] == 1 and dup["area"] == pytest.approx(1.0)
+    assert grown["pairs"] == 1 and grown["area"] == pytest.approx(0.3) and grown["first"] == [14, 20]
+
+
 def test_a_gap_between_polygons_makes_its_neighbours_frame():
     cells = [box(i, j, i + 1, j + 1) for i in range(3) for j in range(3) if (i, j) != (1, 1)]
     m = analyze_polygons(cells)
