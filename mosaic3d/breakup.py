@@ -118,6 +118,8 @@ def break_model(n_planes: int = 0, *, generations: int = 8, p_scale: float = 1.0
     True
     """
     if n_planes != 0:
+        if isinstance(n_planes, (int, np.integer)) and not isinstance(n_planes, bool) and n_planes < 0:
+            raise MosaicValueError(f"n_planes must be at least 0 (0: the unit cube); got {n_planes}")
         _count(n_planes, "n_planes")
     check_keep(keep)
     rng = np.random.default_rng(rng)

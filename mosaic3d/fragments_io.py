@@ -82,6 +82,8 @@ class FragmentSet:
 def read_fragments(path) -> FragmentSet:
     """Fragments of one file, by its suffix (.npz cells file, .csv vertices, else a mesh)."""
     path = Path(path)
+    if path.is_dir():
+        raise MosaicInputError(f"{path} is a folder; give the files in it (e.g. {path}/*.stl)")
     if not path.is_file():
         raise MosaicInputError(f"cannot read {path}: no such file")
     suffix = path.suffix.lower()
@@ -231,7 +233,11 @@ def _closed(faces) -> bool:
 
 def read_cells_file(path) -> FragmentSet:
     """A cells file (DESIGN.md): ``vertices`` (M, 3) and ``offsets`` (K + 1) suffice."""
+    import zipfile
+
     path = Path(path)
+    if path.is_file() and not zipfile.is_zipfile(path):  # numpy would read it as a pickle and say so
+        raise MosaicInputError(f"{path} is not a cells file: not a .npz (zip) archive")
     try:
         with np.load(path, allow_pickle=False) as data:
             if "vertices" not in data.files or "offsets" not in data.files:

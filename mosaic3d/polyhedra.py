@@ -22,7 +22,7 @@ from typing import Sequence
 
 import numpy as np
 
-from globalchart.errors import MosaicInputError
+from globalchart.errors import MosaicInputError, MosaicValueError
 
 from . import _desc_tol
 
@@ -227,6 +227,10 @@ def from_points(points, offsets=None, *, tol: float = _desc_tol.COPLANAR,
         raise ValueError(f"on_degenerate must be 'raise' or 'skip'; got {on_degenerate!r}")
     if offsets is None:
         arrays = [np.asarray(p, dtype=float) for p in points]
+        bad = next((i for i, a in enumerate(arrays) if a.ndim != 2 or a.shape[1] != 3), None)
+        if bad is not None:
+            raise MosaicValueError(f"points of {names[bad] if names is not None else f'polyhedron {bad}'} must be "
+                                   f"an (M, 3) array of x, y, z; got shape {arrays[bad].shape}")
         sizes = [len(a) for a in arrays]
         pts = np.concatenate([a.reshape(-1, 3) for a in arrays]) if arrays else np.zeros((0, 3))
         offsets = _offsets(sizes)

@@ -110,9 +110,13 @@ def run(args) -> int:
     total = each * args.realizations
     if total > args.max_cells:
         hours = total / RATE[args.kind] / args.workers / 3600
-        raise MosaicValueError(f"--kind {args.kind} --n {args.n} with {args.realizations} realization(s) "
+        layers = f" --layers {args.layers}" if args.kind == "columnar" else ""
+        raise MosaicValueError(f"--kind {args.kind} --n {args.n}{layers} with {args.realizations} realization(s) "
                                f"would make about {total:.2g} cells (~{hours:.2g} h), above --max-cells "
-                               f"{args.max_cells:.2g}; lower --n or --realizations, or raise --max-cells")
+                               f"{args.max_cells:.2g}; lower --n{', --layers' if layers else ''} or "
+                               "--realizations, or raise --max-cells")
+    if args.kind == "voronoi" and args.n < 8:
+        raise MosaicValueError(f"a periodic Voronoi mosaic needs at least 8 seeds; got --n {args.n}")
     args.export, args.format = None, "stl"
     check_outputs(args)
     params = {"model": args.kind, "kind": args.kind, "n": args.n, "layers": args.layers,

@@ -96,6 +96,8 @@ def _bad(tmp_path):
     twice[9, 1] = np.nan                                       # a NaN in the second cell
     np.savez(tmp_path / "nancell.npz", vertices=twice, offsets=np.array([0, 8, 16]))
     np.savez(tmp_path / "nocells.npz", vertices=np.zeros((0, 3)), offsets=np.array([0]))
+    (tmp_path / "notzip.npz").write_text("not a zip archive")
+    (tmp_path / "afolder").mkdir()
 
 
 @pytest.mark.parametrize("name,message", [
@@ -113,6 +115,8 @@ def _bad(tmp_path):
     ("badoff.npz", "'offsets' must rise from 0"),
     ("nancell.npz", "nancell.npz: cell 1 has NaN or infinite vertex coordinates"),
     ("nocells.npz", "nocells.npz holds no cells"),
+    ("notzip.npz", "notzip.npz is not a cells file: not a .npz (zip) archive"),
+    ("afolder", "afolder is a folder; give the files in it"),
     ("missing.stl", "no such file"),
 ])
 def test_bad_input_one_line_exit_2(tmp_path, capsys, name, message):

@@ -29,6 +29,8 @@ def test_reports_land_on_the_chart(tmp_path, capsys):
     (["--kind", "voronoi", "--n", "100000000"], "max-cells"),
     (["--kind", "voronoi", "--n", "10", "--section", "0.5", "--cells", "x.npz"], "--cells"),
     (["--kind", "cube"], "invalid choice"),
+    (["--kind", "voronoi", "--n", "3"], "needs at least 8 seeds; got --n 3"),
+    (["--kind", "columnar", "--n", "10", "--layers", "100000000"], "lower --n, --layers or --realizations"),
 ])
 def test_bad_input(args, match, capsys):
     assert main(["tessellate"] + args) == 2
