@@ -216,6 +216,8 @@ def _run_folder(folder, args) -> int:
     from ..sweep import run_tasks
 
     files = sorted(p for p in folder.iterdir() if p.is_file() and p.suffix.lower() in IMAGE_SUFFIXES)
+    broken = sorted(p for p in folder.iterdir() if p.is_symlink() and not p.exists()
+                    and p.suffix.lower() in IMAGE_SUFFIXES)
     if args.overlay:  # overlays written into the folder itself are this command's output, not photos
         made = {(Path(args.overlay) / f"{n}_overlay.png").resolve() for n in _output_names(files).values()}
         files = [f for f in files if f.resolve() not in made]
@@ -247,7 +249,9 @@ def _run_folder(folder, args) -> int:
             analyze_task(t, args.seed)
         if redo:
             _note(f"note: rebuilt the tables or overlays of {len(redo)} image(s) read back from the store")
-    rows, failed = [], []
+    rows, failed = [], [{"file": p.name, "error": "a broken link (its target does not exist)"} for p in broken]
+    for row in failed:
+        _note(f"{row['file']}: skipped: {row['error']}")
     for f, result, err in zip(files, res.results, res.errors):
         if err is not None:
             failed.append({"file": f.name, "error": err})
@@ -264,11 +268,20 @@ def _run_folder(folder, args) -> int:
                "tasks": {"reused": res.n_reused, "computed": res.n_computed, "failed": res.n_failed}}
     if "json" in outs:
         atomic_write_text(outs["json"] / "summary.json", json.dumps(summary, indent=2) + "\n")
-        head = "file,n_mean,v_mean,v_formula,p,n_nodes,n_cells,reader\n"
-        body = "".join(f"{r['file']},{r['n_mean']:.6g},{r['v_mean']:.6g},{r['v_formula']:.6g},{r['p']:.6g},"
-                       f"{r['n_nodes']},{r['n_cells']},{r['reader']}\n" for r in rows)
-        atomic_write_text(outs["json"] / "summary.csv", head + body)
-    print(f"{len(rows)} of {len(files)} image(s) analyzed" + (f"; {len(failed)} skipped" if failed else ""))
+        import csv
+        import io
+
+        buf = io.StringIO()
+        w = csv.writer(buf, lineterminator="\n")
+        w.writerow(["file", "n_mean", "v_mean", "v_formula", "p", "n_nodes", "n_cells", "reader", "error"])
+        for r in rows:
+            w.writerow([r["file"], f"{r['n_mean']:.6g}", f"{r['v_mean']:.6g}", f"{r['v_formula']:.6g}",
+                        f"{r['p']:.6g}", r["n_nodes"], r["n_cells"], r["reader"], ""])
+        for r in failed:  # every image of the folder has its row, the skipped ones with the reason
+            w.writerow([r["file"], "", "", "", "", "", "", "", r["error"]])
+        atomic_write_text(outs["json"] / "summary.csv", buf.getvalue())
+    total = len(files) + len(broken)
+    print(f"{len(rows)} of {total} image(s) analyzed" + (f"; {len(failed)} skipped" if failed else ""))
     if not rows:
         raise MosaicInputError(f"no image in {folder} could be analyzed (first: {failed[0]['error']})")
     return 0

@@ -64,8 +64,10 @@ def test_folder(photo, tmp_path, capsys):
     summary = json.loads((out / "summary.json").read_text())
     assert summary["analyzed"] == 2 and summary["failed"][0]["file"] == "broken.png"
     assert (out / "a.json").exists() and (out / "b.json").exists() and (out / "summary.csv").exists()
-    assert (out / "summary.csv").read_text().splitlines()[0].endswith(",reader")
-    assert all(line.endswith(",graph") for line in (out / "summary.csv").read_text().splitlines()[1:])
+    lines = (out / "summary.csv").read_text().splitlines()
+    assert lines[0].endswith(",reader,error") and len(lines) == 1 + 3       # the skipped image has its row
+    assert sum(line.endswith(",graph,") for line in lines[1:]) == 2
+    assert [line for line in lines[1:] if line.startswith("broken.png,")][0].split(",")[1] == ""
     assert (tmp_path / "ov" / "a_overlay.png").exists()
 
 
