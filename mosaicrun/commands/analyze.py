@@ -240,7 +240,13 @@ def _run_folder(folder, args) -> int:
               "overlay": str((outs["overlay"] / f"{names[f]}_overlay.png").resolve()) if "overlay" in outs
               else None}
              for f in files]
-    res = run_tasks(analyze_task, tasks, seed=args.seed, desc="images", **sweep_kwargs(args))
+    try:
+        res = run_tasks(analyze_task, tasks, seed=args.seed, desc="images", **sweep_kwargs(args))
+    except KeyboardInterrupt as exc:
+        if args.store:
+            raise  # the sweep's own message: what is saved and how to resume
+        raise KeyboardInterrupt("no report was written (reports and summary come at the end); rerun with "
+                                "--store DIR to keep each image's result as it finishes and resume") from exc
     if args.store:
         print_sweep_outcome(res, what="image")
         # a task read back from the store wrote its tables and overlay when it ran; rebuild those since removed
