@@ -272,7 +272,8 @@ def analyze_sphere_file(path, *, cell_key: str | None = None, snap_km: float = D
             f"{path}: the cells cover {1 + rel:.4%} of the sphere ({'overlaps' if rel > 0 else 'gaps'} of "
             f"{abs(m.area_mismatch) * radius_km ** 2:.4g} km²; "
             f"{m.defects['segments bordering one cell only (gap or overlap)']} boundary segments border one "
-            "cell only): fix the outlines, raise --snap-km, or pass --partial")
+            f"cell only, {m.defects['segments shared by more than two cells']} are shared by more than two): "
+            "fix the outlines, raise --snap-km, or pass --partial")
     report = m.report(label=label or Path(path).name.split(".")[0],
                       params={"file": str(path), "cell_key": cell_key, "version": __version__},
                       timings={"read": t1 - t0, "topology": t2 - t1}, warnings=[hint] if hint else ())

@@ -417,7 +417,7 @@ def vector_file_mosaic(path, *, area=None, mode: str = "geometric", snap=None,
         pruned = stats.get("n_dangling_branches_pruned", 0)
         warnings.append(f"{topo['I']} free ends (I nodes): the network is not a closed mosaic; they are "
                         "counted in topology_counts" + (f", and the {pruned} dangling branches were pruned "
-                        "before measuring the closed cells (dangles='keep' measures the whole network)"
+                        "before measuring the closed cells (--dangles keep, dangles='keep' in Python, measures the whole network)"
                         if pruned else ", not part of n̄"))
     params = {"file": str(path), "area": None if area is None else str(area) if isinstance(area, (str, Path))
               else "polygon", "seed": seed, "version": __version__}

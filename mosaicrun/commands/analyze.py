@@ -78,6 +78,9 @@ def add_arguments(parser) -> None:
     vec = parser.add_argument_group("vector maps")
     vec.add_argument("--area", metavar="PATH", help="polygon of the mapped area (frame)")
     vec.add_argument("--snap", type=positive_float, metavar="TOL", help="snap trace ends closer than TOL")
+    vec.add_argument("--dangles", choices=("prune", "keep"), default="prune",
+                     help="traces ending inside a cell: pruned before the closed cells are measured (default), "
+                          "or kept, measuring the whole network")
 
 
 def run(args) -> int:
@@ -94,8 +97,9 @@ def run(args) -> int:
         _note("note: --store, --workers and --dask apply to a folder of images; one file is analysed directly")
     if path.suffix.lower() in VECTOR_SUFFIXES:
         return _run_vector(path, args)
-    if args.area or args.snap is not None:
-        raise MosaicInputError("--area and --snap apply to vector maps (.geojson/.json/.wkt/.csv), not to images")
+    if args.area or args.snap is not None or args.dangles != "prune":
+        raise MosaicInputError("--area, --snap and --dangles apply to vector maps (.geojson/.json/.wkt/.csv), "
+                               "not to images")
     return _run_image(path, args)
 
 
@@ -327,7 +331,7 @@ def _run_vector(path, args) -> int:
     nb = 1000 if args.bootstrap is None else args.bootstrap
     report, m, geom = vector_file_mosaic(path, area=args.area, mode=args.mode, snap=args.snap,
                                          straight_tol=args.straight_tol, bootstrap=nb, seed=args.seed,
-                                         label=args.label or path.stem)
+                                         label=args.label or path.stem, dangles=args.dangles)
     report = _with_cap(report, args)
     # everything is computed (the cap correction may refuse the map) before the first file is written
     write_vector_outputs(report, m, geom, tables=args.tables, overlay=args.overlay)

@@ -86,6 +86,18 @@ def test_vector_map_through_the_cli(tmp_path, samples):
     assert (tmp_path / "t" / "nodes.csv").exists() and (tmp_path / "kb11.png").stat().st_size > 10_000
 
 
+def test_dangles_option_keeps_the_whole_network(tmp_path, capsys):
+    # a cross in a square frame and a crack ending inside a cell: pruned, only the X is a node
+    f = tmp_path / "cracks.csv"
+    f.write_text("x1,y1,x2,y2\n0,2,4,2\n2,0,2,4\n1,2,1,3\n0,0,4,0\n4,0,4,4\n4,4,0,4\n0,4,0,0\n")
+    out = {}
+    for how in ("prune", "keep"):
+        assert main(["analyze", str(f), "--dangles", how, "--json", str(tmp_path / f"{how}.json")]) == 0
+        out[how] = json.loads((tmp_path / f"{how}.json").read_text())
+    assert out["prune"]["n_nodes"] == 1 and out["keep"]["n_nodes"] == 2
+    assert "--dangles keep" in capsys.readouterr().err
+
+
 def test_empty_vector_map_is_one_line(tmp_path, capsys):
     f = tmp_path / "traces.geojson"
     f.write_text('{"type": "FeatureCollection", "features": []}')
