@@ -229,7 +229,10 @@ def segment(gray, *, cracks: str = "auto", threshold: str = "auto", width_hint: 
     lo, hi = np.percentile(_sample(g), [0.5, 99.5])
     rng_ = float(hi - lo)
     if rng_ <= 1e-6:
-        raise MosaicInputError("the image is uniform: no cracks to find")
+        if float(g.max() - g.min()) <= 1e-6:
+            raise MosaicInputError("the image is uniform: no cracks to find")
+        raise MosaicInputError("almost nothing in the image differs from its ground (under 0.5 % of the "
+                               "pixels): too little crack for a mosaic (a single short crack?)")
     # stretch to 8 bits with saturation (addWeighted saturates; convertScaleAbs would fold negatives)
     g8 = cv2.addWeighted(g, 255.0 / rng_, g, 0.0, -255.0 * float(lo) / rng_, dtype=cv2.CV_8U)
     polarity = _polarity(g8) if cracks == "auto" else cracks
