@@ -104,6 +104,9 @@ def run(args) -> int:
     report = build_report(results, params, elapsed=time.perf_counter() - t0,
                           label=f"break model N={args.planes}, {args.generations} generations")
     report = report.replace(extra={**report.extra, **(written or {}), "tasks": tasks})
+    if args.planes == 0 and args.keep == "interior" and report.n_fragments == 0:
+        report = report.replace(warnings=(*report.warnings, "every piece of a broken lone cube touches the "
+                                          "cube's surface, so none is interior: --keep all averages them"))
     emit_report(report, args.json)
     return 0
 
