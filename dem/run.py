@@ -11,7 +11,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from globalchart import __version__
-from globalchart.errors import MosaicValueError
+from globalchart.errors import MosaicInputError, MosaicValueError
 from globalchart.report import Report, planar_report
 
 from .fragments import DEFAULT_PIXEL, fragment_labels, fragment_sizes
@@ -27,6 +27,9 @@ READINGS = ("cracks", "fragments")
 
 #: 2D pattern by v̄ of the crack mosaic: primitive (v̄ = 4) below, Voronoi (v̄ = 6) above the midpoint.
 V_SPLIT_2D = 5.0
+#: a 2D pattern is read off at least this many interior cells of the crack mosaic (as 3D asks for
+#: 5 junctions an orientation): v̄ of one or two cells is no evidence
+MIN_CELLS_2D = 5
 
 
 @dataclass
@@ -166,6 +169,18 @@ def run_dem(sample: Sample | int, *, dim: int = 2, strain=(0.005, 0.005), steps:
             elif not why:
                 why = (f"no crack network on the sections to read a pattern from ({crack_ev['undecided']}); "
                        "strain it further (--strain, --steps) or lower --tresca")
+    survey2 = None
+    if dim == 2 and not why:
+        try:
+            survey2 = survey_2d(sim.x, sim.box, labels, pixel=pixel, min_fragment=min_fragment,
+                                straight_tol=straight_tol)
+        except MosaicInputError as exc:  # pieces whose cracks never meet (strips): a result, not bad input
+            why = f"no crack mosaic to measure: {exc}"
+        else:
+            n_cells = int(np.sum(survey2[0].interior_cells))
+            if n_cells < MIN_CELLS_2D:
+                why = (f"too few cells to read a pattern from: {n_cells} interior cell(s) of the crack mosaic "
+                       f"(at least {MIN_CELLS_2D}); strain it further or use more particles")
     if why:  # crushed or intact: report the run (history, broken bonds) instead of failing after it
         timings["analyze"] = time.perf_counter() - t0
         extra = {**extra, "pattern_evidence": {}, "no_mosaic": why}
@@ -177,8 +192,7 @@ def run_dem(sample: Sample | int, *, dim: int = 2, strain=(0.005, 0.005), steps:
                                 timings=timings, warnings=(why,), extra={**extra, "sections": {}})
         return res
     if dim == 2:
-        mos, img, stats, geom = survey_2d(sim.x, sim.box, labels, pixel=pixel, min_fragment=min_fragment,
-                                          straight_tol=straight_tol)
+        mos, img, stats, geom = survey2
         _, evidence = decide_pattern({"plane": [stats]}, y_share=y_share)
         # 2D: the paper places the crack pattern by v̄ (primitive ≈ 4, Voronoi ≈ 6); the Y share is evidence
         pattern = "voronoi" if stats["v_mean"] >= V_SPLIT_2D else "primitive"

@@ -53,3 +53,17 @@ def test_a_run_without_a_mosaic_still_reports_it(tmp_path, capsys, dim, argv, wh
     broken = rep["broken_fraction"]
     assert (broken == 1.0) if why.startswith("crushed") else (broken == 0.0)
     assert len(rep["history"]) > 0 and pic.stat().st_size > 1000
+
+
+@pytest.mark.parametrize("argv, why", [
+    # tension along x alone: parallel cracks, pieces that are strips, cracks that never meet
+    (["--particles", "400", "--strain", "0.006", "0", "--seed", "1"], "no crack mosaic to measure"),
+    # a light hydrostatic strain: one or two cells of a mosaic, no evidence for a pattern
+    (["--particles", "400", "--strain", "0.0018", "0.0018", "--seed", "2"], "too few cells"),
+])
+def test_a_2d_run_that_broke_without_a_readable_mosaic_still_reports_it(tmp_path, capsys, argv, why):
+    out = tmp_path / "d.json"
+    assert main(["dem", "--dim", "2", "--json", str(out)] + argv) == 0
+    rep = json.loads(out.read_text())
+    assert rep.get("pattern") is None and rep["no_mosaic"].startswith(why)
+    assert 0 < rep["broken_fraction"] < 1 and rep["fragments"] >= 2 and len(rep["history"]) > 0
