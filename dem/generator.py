@@ -20,7 +20,8 @@ from globalchart.errors import MosaicValueError
 __all__ = ["grid", "strain_for_stress", "run_point", "stress_coordinates", "flinn_coordinates",
            "generator_figure"]
 
-PATTERN_COLOURS = {"primitive": "tab:blue", "columnar": "tab:green", "voronoi": "tab:red"}
+PATTERN_COLOURS = {"primitive": "tab:blue", "columnar": "tab:green", "voronoi": "tab:red",
+                   "undecided": "0.55", "unfractured": "0.55"}
 
 
 def grid(dim: int = 3, step: float = 0.25) -> list[dict]:
@@ -108,7 +109,10 @@ def run_point(params: dict, seed) -> dict:
     rep = res.report
     stress = np.asarray(res.sim.history.as_arrays()["stress"])
     peak = stress[np.argmax(np.abs(np.einsum("kii->k", stress)))] if stress.size else np.zeros((dim, dim))
-    out = {**base, "pattern": rep.pattern,
+    # a run that left no pattern (no mosaic, too few junctions) is a point of the map all the same
+    undecided = rep.extra.get("no_mosaic") or (rep.extra.get("pattern_evidence") or {}).get("undecided")
+    out = {**base, "pattern": rep.pattern or "undecided",
+           **({"undecided": undecided or "no pattern"} if rep.pattern is None else {}),
            "stress_peak": np.diagonal(peak).tolist(), "broken_fraction": rep.extra["broken_fraction"],
            "fragments": rep.extra["fragments"], "evidence": rep.extra["pattern_evidence"]}
     if dim == 2:
@@ -127,9 +131,9 @@ def generator_figure(results: list[dict], *, title: str = ""):
     fig = Figure(figsize=(16, 4.2))
     axes = [fig.add_subplot(1, 4, k + 1) for k in range(4)]
     codes = {"primitive": 0, "columnar": 1, "voronoi": 2}
-    results = [r for r in results if r["pattern"] in codes]
     for ax, leaf in zip(axes[:2], (1, -1)):
-        pts = [r for r in results if r["params"]["leaf"] == leaf]
+        every = [r for r in results if r["params"]["leaf"] == leaf]
+        pts = [r for r in every if r["pattern"] in codes]  # the colour field from decided points only
         if len(pts) >= 3 and pts[0]["params"]["dim"] == 3:
             from scipy.interpolate import griddata
 
@@ -142,9 +146,11 @@ def generator_figure(results: list[dict], *, title: str = ""):
 
             ax.pcolormesh(gx, gy, gz, cmap=ListedColormap(["#9ecae1", "#a1d99b", "#fc9272"]), vmin=-0.5,
                           vmax=2.5, shading="auto", alpha=0.6)
-        for r in pts:
+        for r in every:  # undecided points drawn too (grey rings): where the sweep found no pattern
             p = r["params"]
-            ax.plot(p["mu1"], p["mu2"], "o", color=PATTERN_COLOURS.get(r["pattern"], "k"), ms=6)
+            decided = r["pattern"] in codes
+            ax.plot(p["mu1"], p["mu2"], "o", color=PATTERN_COLOURS.get(r["pattern"], "k"), ms=6,
+                    mfc=None if decided else "none")
         ax.set_xlim(-1.05, 1.05)
         ax.set_ylim(-1.05, 1.05)
         ax.set_xlabel("μ1 = σ2/σ1")
@@ -168,7 +174,9 @@ def generator_figure(results: list[dict], *, title: str = ""):
     ax.set_xlabel("log(λ1/λ2)")
     ax.set_ylabel("log(λ2/λ3)")
     ax.set_title("Flinn diagram (tension leaf, trajectories)")
-    handles = [Line2D([], [], marker="o", ls="", color=c, label=k) for k, c in PATTERN_COLOURS.items()]
+    handles = [Line2D([], [], marker="o", ls="", color=PATTERN_COLOURS[k], label=k) for k in codes]
+    handles.append(Line2D([], [], marker="o", ls="", color=PATTERN_COLOURS["undecided"], mfc="none",
+                          label="undecided"))
     axes[3].legend(handles=handles, fontsize=8, loc="upper left")
     if title:
         fig.suptitle(title)

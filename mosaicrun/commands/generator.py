@@ -59,6 +59,10 @@ def run(args) -> int:
         args.steps = max(int(round(8000 * args.magnitude / 0.005)), 1)
     from dem.generator import generator_figure, grid
 
+    from globalchart.errors import MosaicValueError
+
+    if args.particles < 2:  # else every point would be recorded as a run that did not fracture
+        raise MosaicValueError(f"--particles must be at least 2; got {args.particles}")
     points = grid(args.dim, args.step)
     if args.leaf:
         points = [p for p in points if p["leaf"] == args.leaf]
@@ -84,6 +88,6 @@ def run(args) -> int:
     elif args.json:
         atomic_write_text(args.json, text)
     if args.json != "-":
-        print(f"{len(results)} runs: " + ", ".join(f"{k} {v}" for k, v in sorted(summary.items()))
+        print(f"{len(results)} runs: " + ", ".join(f"{k} {v}" for k, v in sorted(summary.items(), key=str))
               + (f"; wrote {args.out}" if args.out else ""))
     return 0

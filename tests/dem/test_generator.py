@@ -60,3 +60,16 @@ def test_run_point_is_picklable_and_reports_pattern():
                      "magnitude": 0.006}, 1)
     assert res["pattern"] in ("primitive", "voronoi", "unfractured")
     json.dumps(res)
+
+
+def test_undecided_points_are_kept_counted_and_drawn(tmp_path, capsys):
+    # weak strains: the runs leave no pattern; the sweep records them as undecided and still finishes
+    from mosaicrun.cli import main
+
+    out, pic = tmp_path / "g.json", tmp_path / "g.png"
+    assert main(["generator", "--dim", "2", "--step", "1", "--particles", "200", "--magnitude", "0.002",
+                 "--steps", "800", "--limit", "2", "--json", str(out), "--out", str(pic)]) == 0
+    rec = json.loads(out.read_text())
+    assert rec["patterns"] == {"undecided": 2} and all(p["undecided"] for p in rec["points"])
+    assert pic.stat().st_size > 10_000 and "undecided 2" in capsys.readouterr().out
+    assert main(["generator", "--dim", "2", "--particles", "1", "--limit", "1"]) == 2
