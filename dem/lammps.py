@@ -56,9 +56,30 @@ def _coefficients(sample: Sample, config):
     return out
 
 
+def check_lammps_config(config) -> list[str]:
+    """Refuse what bpm/rotational cannot represent; return notes on what it represents only roughly.
+
+    Called before any work (a sample preparation can be long).
+    """
+    if config.softening > 0 or config.drag_frame != "affine":
+        raise MosaicValueError("LAMMPS' bpm/rotational has no softening bonds and fix viscous drags towards the "
+                               "affine flow only; write the LAMMPS files without --softening / --drag-frame")
+    notes = []
+    if config.tresca_disorder > 0:
+        notes.append(f"bond limits spread by tresca_disorder {config.tresca_disorder:g} here; bpm/rotational "
+                     "takes one set of limits for every bond (the mean is written)")
+    if config.drag_speed is not None:
+        notes.append(f"drag saturating above drag_speed {config.drag_speed:g} here; LAMMPS' fix viscous is "
+                     "linear (η is written)")
+    return notes
+
+
 def write_lammps(sample: Sample, folder, *, config=None, strain=None, steps: int = 8000,
-                 dump_every: int | None = None) -> list[Path]:
+                 dump_every: int | None = None, run_steps: int | None = None) -> list[Path]:
     """Write ``data.bpm`` and ``in.bpm`` for LAMMPS' BPM package into ``folder``.
+
+    ``strain`` is reached at the end of ``steps`` (the rate); ``run_steps`` (default ``steps``) is how
+    long LAMMPS runs at that rate, as ``run_dem(until_strain=...)`` goes on past the strain.
 
     Run with ``lmp -in in.bpm`` (or ``mpirun -np 64 lmp -in in.bpm``) inside
     that folder; read the result back with :func:`fragments_from_dump`.
@@ -76,13 +97,14 @@ def write_lammps(sample: Sample, folder, *, config=None, strain=None, steps: int
     from .simulation import DEMConfig, check_strain
 
     config = config or DEMConfig()
-    if config.softening > 0 or config.drag_frame != "affine":
-        raise MosaicValueError("LAMMPS' bpm/rotational has no softening bonds and fix viscous drags towards the "
-                               "affine flow only; write the LAMMPS files without --softening / --drag-frame")
+    notes = check_lammps_config(config)
     dim = sample.dim
     e = check_strain(np.zeros(dim) if strain is None else strain, dim)
     if int(steps) != steps or steps < 1:
         raise MosaicValueError(f"steps must be a positive integer; got {steps}")
+    run_steps = int(steps) if run_steps is None else int(run_steps)
+    if run_steps < 1:
+        raise MosaicValueError(f"run_steps must be a positive integer; got {run_steps}")
     folder = Path(folder)
     try:
         folder.mkdir(parents=True, exist_ok=True)
@@ -104,13 +126,13 @@ def write_lammps(sample: Sample, folder, *, config=None, strain=None, steps: int
     data = "\n".join(lines) + "\n"
     c = _coefficients(sample, config)
     rate = e / (int(steps) * config.dt)
-    every = int(dump_every or steps)
+    every = int(dump_every or run_steps)
     axes = "xyz"[:dim]
     deform = " ".join(f"{a} erate {float(r)!r}" for a, r in zip(axes, rate))
     gam = config.bond_damping
     script = f"""# LAMMPS input (BPM package) written by dem.lammps for a convex-mosaics DEM run
-# strains {e.tolist()} over {steps} steps of dt {config.dt}; drag eta {config.drag}
-units           lj
+# strains {e.tolist()} over {steps} steps of dt {config.dt}, run for {run_steps} steps; drag eta {config.drag}
+{"".join(f"# note: {n}" + chr(10) for n in notes)}units           lj
 dimension       {dim}
 boundary        p p p
 atom_style      bpm/sphere
@@ -138,7 +160,7 @@ compute         bonds all property/local batom1 batom2 btype
 dump            atoms all custom {every} {ATOM_DUMP} id type radius x y z
 dump_modify     atoms sort id
 dump            bonds all local {every} {BOND_DUMP} c_bonds[1] c_bonds[2] c_bonds[3]
-run             {int(steps)}
+run             {run_steps}
 """
     paths = [folder / DATA_NAME, folder / INPUT_NAME]
     atomic_write_text(paths[0], data)

@@ -102,7 +102,10 @@ def config_from_args(args):
 
 
 def run(args) -> int:
+    import sys
     from pathlib import Path
+
+    import numpy as np
 
     from globalchart._io import check_writable
     from globalchart.errors import MosaicValueError
@@ -120,6 +123,20 @@ def run(args) -> int:
         raise MosaicValueError(f"--strain needs {args.dim} values for --dim {args.dim}; got {len(strain)}")
     if not 0 < args.pixel <= 1:
         raise MosaicValueError(f"--pixel must lie in (0, 1] particle diameters; got {args.pixel}")
+    # everything that can be checked is checked before the (possibly long) sample and run
+    if not (np.isfinite(args.straight_tol) and 0 <= args.straight_tol < 90):
+        raise MosaicValueError(f"--straight-tol must be in [0, 90) degrees; got {args.straight_tol}")
+    if args.seed < 0:
+        raise MosaicValueError(f"--seed must be a non-negative integer; got {args.seed}")
+    if args.tables:
+        from globalchart._io import check_folder
+
+        check_folder(args.tables, "--tables")
+    lammps_notes = []
+    if args.lammps:
+        from dem.lammps import check_lammps_config
+
+        lammps_notes = check_lammps_config(config)
 
     from dem.run import run_dem, steps_for
     from dem.sample import Sample, prepare_sample
@@ -142,11 +159,13 @@ def run(args) -> int:
     prep = time.perf_counter() - t0
     if args.save_sample:
         sample.save(args.save_sample)
+    total = steps_for(strain, args.steps, args.until_strain)
     if args.lammps:
         from dem.lammps import write_lammps
 
-        write_lammps(sample, args.lammps, config=config, strain=strain, steps=args.steps)
-    total = steps_for(strain, args.steps, args.until_strain)
+        write_lammps(sample, args.lammps, config=config, strain=strain, steps=args.steps, run_steps=total)
+        for note in lammps_notes:
+            sys.stderr.write(f"note: --lammps: {note}\n")
     bar = progress(total=total, desc="dem", unit="step")
     try:
         res = run_dem(sample, dim=args.dim, strain=strain, steps=args.steps, until_strain=args.until_strain,

@@ -27,6 +27,9 @@ def test_dem_command_writes_report_and_overlay(tmp_path, capsys):
     (["--strain", "-1.5", "0.0"], "invert the box"),
     (["--strain", "0.01"], "needs 2 values"),
     (["--particles", "0"], "positive integer"),
+    (["--straight-tol", "200"], "--straight-tol must be in [0, 90)"),
+    (["--seed=-1"], "--seed must be a non-negative integer"),
+    (["--lammps", "lmp", "--softening", "0.5"], "no softening bonds"),
 ])
 def test_dem_bad_input_one_line_exit_2(argv, msg, capsys, tmp_path):
     rc = main(["dem", "--particles", "30", "--steps", "5"] + argv)

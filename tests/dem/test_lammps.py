@@ -55,3 +55,19 @@ def test_round_trip_through_lammps(tmp_path):
     assert last["step"] == 200
     # well below the breaking strain: every bond survives and the sample is one fragment
     assert len(last["bonds"]) == len(s.bonds) and labels.max() == 0
+
+
+def test_lammps_input_runs_as_long_as_the_run_it_stands_for(tmp_path):
+    # --until-strain goes on at the same rate past --strain: LAMMPS must run those steps too
+    from dem.lammps import write_lammps
+    from dem.sample import lattice_sample
+    from dem.simulation import DEMConfig
+
+    s = lattice_sample("triangular", (4, 4))
+    write_lammps(s, tmp_path / "a", strain=[0.004, 0.004], steps=100)
+    write_lammps(s, tmp_path / "b", strain=[0.004, 0.004], steps=100, run_steps=250,
+                 config=DEMConfig(tresca_disorder=0.5))
+    a, b = ((tmp_path / k / "in.bpm").read_text().splitlines() for k in "ab")
+    rate = lambda lines: [ln for ln in lines if "erate" in ln]
+    assert rate(a) == rate(b) and "run             100" in a and "run             250" in b
+    assert any(ln.startswith("# note: bond limits spread by tresca_disorder") for ln in b)
