@@ -11,12 +11,21 @@ DEMO_ORDER = 40
 LOADING = {"fast": {"steps": 8000, "drag": 30.0}, "slow": {"steps": 80000, "drag": 0.3}}
 
 
+#: one core steps about 10⁶ particles a second (bench/RESULTS.md dem_speed): 10¹¹ is a day's run
+MAX_PARTICLE_STEPS = 1e11
+#: memory: a particle, its bonds and neighbour pairs take about 3 kB in 3D; 2·10⁶ of them ~6 GB
+MAX_PARTICLES = 2_000_000
+
+
 def add_arguments(parser) -> None:
     from .._common import add_json_option, add_seed_option, positive_float, positive_int
 
     parser.add_argument("--dim", type=int, choices=(2, 3), default=2, help="2 (discs) or 3 (spheres); default 2")
     parser.add_argument("--particles", type=positive_int, default=2000, metavar="N",
                         help="particles in the sample (default 2000)")
+    parser.add_argument("--max-work", type=float, default=MAX_PARTICLE_STEPS, metavar="PS",
+                        help=f"refuse runs above PS particle-steps, or samples above {MAX_PARTICLES:.0e} particles "
+                             f"(default {MAX_PARTICLE_STEPS:.0e}, about a day on one core; --lammps for more)")
     parser.add_argument("--sample", metavar="NPZ", help="use a sample saved with --save-sample instead of a new one")
     parser.add_argument("--save-sample", metavar="NPZ", help="save the prepared sample (positions, radii, box, bonds)")
     parser.add_argument("--strain", type=float, nargs="+", metavar="E", default=None,
@@ -146,6 +155,17 @@ def run(args) -> int:
     if args.steps is None:  # the preset is a rate: its steps reach 0.5 %, larger strains take longer
         big = max((abs(e) for e in strain), default=0.0)
         args.steps = max(int(round(LOADING[args.loading]["steps"] * (big / 0.005 if big > 0 else 1.0))), 1)
+
+    n = args.particles if not args.sample else None
+    if n is not None and n > MAX_PARTICLES:
+        raise MosaicValueError(f"--particles {n:.3g} is above {MAX_PARTICLES:.0e}, what one machine holds (~3 kB a "
+                               "particle); write the run for LAMMPS (--lammps DIR) on a cluster instead")
+    work = (n or 0) * steps_for(strain, args.steps, args.until_strain)
+    if work > args.max_work:
+        raise MosaicValueError(f"{n} particles × {steps_for(strain, args.steps, args.until_strain)} steps = "
+                               f"{work:.2g} particle-steps, ~{work / 1e6 / 3600:.3g} h on one core, above --max-work "
+                               f"{args.max_work:.0e}; lower --particles, --steps or the strain, raise --max-work, "
+                               "or write it for LAMMPS (--lammps DIR)")
 
     import time
 

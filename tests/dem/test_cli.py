@@ -30,6 +30,8 @@ def test_dem_command_writes_report_and_overlay(tmp_path, capsys):
     (["--straight-tol", "200"], "--straight-tol must be in [0, 90)"),
     (["--seed=-1"], "--seed must be a non-negative integer"),
     (["--lammps", "lmp", "--softening", "0.5"], "no softening bonds"),
+    (["--particles", "100000000"], "what one machine holds"),
+    (["--max-work", "100"], "particle-steps, ~"),
 ])
 def test_dem_bad_input_one_line_exit_2(argv, msg, capsys, tmp_path):
     rc = main(["dem", "--particles", "30", "--steps", "5"] + argv)
