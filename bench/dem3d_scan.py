@@ -271,6 +271,9 @@ def _decide(shares, counts=None):
         return "undecided (too few junctions)"
     k = sum(v is not None and v >= Y_SHARE and counts.get(a, MIN_JUNCTIONS) >= MIN_JUNCTIONS
             for a, v in shares.items())
+    evidenced = sum(counts.get(a, MIN_JUNCTIONS) >= MIN_JUNCTIONS for a in shares)
+    if k == 0 and evidenced < 2:  # "no Y anywhere" is not read off one orientation
+        return "undecided (one orientation)"
     return "voronoi" if k == 3 else "primitive" if k == 0 else "columnar"
 
 

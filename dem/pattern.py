@@ -250,7 +250,9 @@ def decide_pattern(survey: dict, *, y_share: float = Y_SHARE) -> tuple[str | Non
     """The pattern from a section survey (3D) or from one section's stats (2D), with the evidence.
 
     In 3D the pattern is None (and ``evidence["undecided"]`` says why) when no orientation has
-    ``MIN_JUNCTIONS`` interior junctions.
+    ``MIN_JUNCTIONS`` interior junctions, and when only one has them and shows no Y (primitive means
+    no Y on any orientation: one is no evidence for the others). Columnar may rest on one
+    orientation: the side sections of columns are strips whose cracks rarely meet.
 
     >>> s = {"junctions": {"Y": 8, "T": 2, "X": 0, "R": 0}, "n_junctions": 10}
     >>> decide_pattern({"x": [s], "y": [s], "z": [s]})[0]
@@ -258,6 +260,9 @@ def decide_pattern(survey: dict, *, y_share: float = Y_SHARE) -> tuple[str | Non
     >>> t = {"junctions": {"Y": 1, "T": 7, "X": 2, "R": 0}, "n_junctions": 10}
     >>> decide_pattern({"x": [t], "y": [t], "z": [s]})[0], decide_pattern({"x": [t], "y": [t], "z": [t]})[0]
     ('columnar', 'primitive')
+    >>> e = {"junctions": {"Y": 0, "T": 0, "X": 0, "R": 0}, "n_junctions": 0}
+    >>> decide_pattern({"x": [t], "y": [e], "z": [e]})[0] is None
+    True
     """
     shares = {axis: _pooled_share(rows) for axis, rows in survey.items()}
     counts = {axis: sum(r["n_junctions"] for r in rows) for axis, rows in survey.items()}
@@ -276,6 +281,11 @@ def decide_pattern(survey: dict, *, y_share: float = Y_SHARE) -> tuple[str | Non
     if k == 3:
         return "voronoi", evidence
     if k == 0:
+        if len(survey) - len(few) < 2:  # "no Y anywhere" is not read off one orientation
+            evidence["undecided"] = (f"no Y junctions on the one orientation with {MIN_JUNCTIONS} or more "
+                                     f"junctions, too few on the others ({', '.join(f'{a} {counts[a]}' for a in few)}) "
+                                     "to say there are none")
+            return None, evidence
         return "primitive", evidence
     if k == 2:
         evidence["ambiguous"] = "Y junctions dominate on two orientations; called columnar"
