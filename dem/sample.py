@@ -68,10 +68,39 @@ class Sample:
         from globalchart.errors import MosaicInputError
 
         try:
-            with np.load(path) as z:
-                return cls(z["x"], z["radius"], z["box"], z["bonds"].astype(np.int64))
+            with np.load(path, allow_pickle=False) as z:
+                x, radius, box, bonds = (np.asarray(z[k]) for k in ("x", "radius", "box", "bonds"))
         except (OSError, KeyError, ValueError) as exc:
             raise MosaicInputError(f"cannot read sample {path}: {exc}") from None
+        _check_sample_arrays(path, x, radius, box, bonds)
+        return cls(x.astype(float), radius.astype(float), box.astype(float), bonds.astype(np.int64))
+
+
+def _check_sample_arrays(path, x, radius, box, bonds) -> None:
+    """One line naming what is wrong with a loaded sample's arrays (a file edited or from elsewhere)."""
+    from globalchart.errors import MosaicInputError
+
+    def bad(what):
+        raise MosaicInputError(f"sample {path}: {what}")
+
+    if x.ndim != 2 or x.shape[1] not in (2, 3) or x.shape[0] < 2:
+        bad(f"'x' must be an (N, 2) or (N, 3) array of N ≥ 2 positions; got shape {x.shape}")
+    n, dim = x.shape
+    if radius.shape != (n,):
+        bad(f"'radius' must hold one radius per particle ({n}); got shape {radius.shape}")
+    if box.shape != (dim,):
+        bad(f"'box' must hold {dim} side lengths; got shape {box.shape}")
+    for name, a in (("x", x), ("radius", radius), ("box", box)):
+        if not np.issubdtype(a.dtype, np.number) or not np.all(np.isfinite(a)):
+            bad(f"'{name}' must hold finite numbers")
+    if np.any(radius <= 0) or np.any(box <= 0):
+        bad("radii and box lengths must be positive")
+    if bonds.size and (bonds.ndim != 2 or bonds.shape[1] != 2 or not np.issubdtype(bonds.dtype, np.integer)):
+        bad(f"'bonds' must be a (B, 2) integer array of particle pairs; got shape {bonds.shape}")
+    if bonds.size and (bonds.min() < 0 or bonds.max() >= n or np.any(bonds[:, 0] == bonds[:, 1])):
+        bad(f"'bonds' must pair two different particles of 0..{n - 1}")
+    if bonds.size == 0:
+        bad("no bonds: nothing is glued (save a prepared sample with --save-sample)")
 
 
 def _check_n_dim(n, dim):

@@ -72,3 +72,23 @@ def test_a_2d_run_that_broke_without_a_readable_mosaic_still_reports_it(tmp_path
     rep = json.loads(out.read_text())
     assert rep.get("pattern") is None and rep["no_mosaic"].startswith(why)
     assert 0 < rep["broken_fraction"] < 1 and rep["fragments"] >= 2 and len(rep["history"]) > 0
+
+
+@pytest.mark.parametrize("edit, msg", [
+    (lambda z: z["bonds"].__setitem__((0, 0), 10**6), "'bonds' must pair two different particles"),
+    (lambda z: z.__setitem__("radius", z["radius"][:-1]), "one radius per particle"),
+    (lambda z: z["x"].__setitem__((0, 0), float("nan")), "'x' must hold finite numbers"),
+    (lambda z: z.__setitem__("box", -z["box"]), "must be positive"),
+])
+def test_a_damaged_sample_file_is_one_line(tmp_path, capsys, edit, msg):
+    import numpy as np
+
+    good = tmp_path / "s.npz"
+    assert main(["dem", "--particles", "60", "--steps", "5", "--save-sample", str(good)]) == 0
+    z = {k: v.copy() for k, v in np.load(good).items()}
+    edit(z)
+    np.savez(tmp_path / "bad.npz", **z)
+    capsys.readouterr()
+    assert main(["dem", "--sample", str(tmp_path / "bad.npz"), "--steps", "5"]) == 2
+    err = capsys.readouterr().err
+    assert msg in err and err.count("\n") == 1
