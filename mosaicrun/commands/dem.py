@@ -137,6 +137,11 @@ def run(args) -> int:
         raise MosaicValueError(f"--straight-tol must be in [0, 90) degrees; got {args.straight_tol}")
     if args.seed < 0:
         raise MosaicValueError(f"--seed must be a non-negative integer; got {args.seed}")
+    if args.dim == 3 and args.reading == "cracks" and args.slab < 0.5:
+        # a slab thinner than a particle holds almost no bond with both ends in it: every section
+        # falls apart into single particles, and the crack maps read nothing
+        raise MosaicValueError(f"--slab {args.slab:g} is thinner than a particle's radius (0.5 diameters): its "
+                               "sections hold almost no intact bond; use --slab 0.5 or more (default 1)")
     if args.tables:
         from globalchart._io import check_folder
 
