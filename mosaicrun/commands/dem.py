@@ -269,7 +269,7 @@ def demo(out_dir):
     ns = argparse.Namespace(dim=2, particles=700, sample=None, save_sample=None, strain=[0.005, 0.005], steps=4000,
                             loading="fast",
                             until_strain=None, sections=3, reading="cracks", slab=1.0, pixel=0.25, min_fragment=8, straight_tol=15.0, seed=1,
-                            json=str(out_dir / "dem_2d.json"), overlay=str(out_dir / "dem_2d.png"), tables=None,
+                            max_work=MAX_PARTICLE_STEPS, json=str(out_dir / "dem_2d.json"), overlay=str(out_dir / "dem_2d.png"), tables=None,
                             lammps=None, label="DEM 2D hydrostatic tension",
                             **{k: None for k in _CONFIG_FLAGS})
     run(ns)
