@@ -77,6 +77,7 @@ def _snap_to_traces(traces: list, snap: float) -> int:
         order = np.lexsort((dist, pi))
         pi, ti = pi[order], ti[order]
         first = np.concatenate([[True], pi[1:] != pi[:-1]])
+        moved = 0
         for k, j in zip(pi[first].tolist(), ti[first].tolist()):
             end = Point(ends[k])
             q = shapely.get_coordinates(shapely.shortest_line(end, traces[j]))[1]
@@ -88,7 +89,10 @@ def _snap_to_traces(traces: list, snap: float) -> int:
             c[0 if k < n else -1] = q
             traces[o] = LineString(c)
             traces[j] = _insert(traces[j], q)
-        total += int(first.sum())
+            moved += 1
+        if not moved:  # only ends near other ends are left: the node merge joins those
+            break
+        total += moved
     return total
 
 
