@@ -77,7 +77,9 @@ class SphericalMosaic:
         warns = list(warnings)
         cf = np.asarray(self.cells.get("frame", np.zeros(nc, bool)), bool)
         nf = np.asarray(self.nodes.get("frame", np.zeros(nv, bool)), bool)
-        partial = bool(cf.any())
+        # only a mosaic that leaves part of the sphere uncovered (beyond the tolerance of a complete one)
+        # is read as a patch; a complete one with a sliver of a gap keeps its whole-sphere reading
+        partial = bool(cf.any()) and abs(self.area_mismatch) > AREA_MISMATCH_TOL * 4 * np.pi
         if partial:
             # cells bordering the gap are cut by it: the means over the interior, as on a planar map,
             # and μ̄ from the interior's solid angles (4/(N_C + N_N) holds for the whole sphere only)
@@ -90,7 +92,8 @@ class SphericalMosaic:
             n_bar = float(np.mean(self.nodes["n"][inn]))
             v_bar = float(np.mean(self.cells["v"][ic]))
             omega_c = float(np.mean(self.cells["area"][ic]))
-            mu = formulas.angle_excess_from_areas(self.cells["area"][ic], omega_c * n_bar / v_bar)
+            per_node = omega_c * n_bar / v_bar if v_bar > 0 else float(self.cells["area"][ic].sum()) / int(inn.sum())
+            mu = formulas.angle_excess_from_areas(self.cells["area"][ic], per_node)
             warns.append(f"partial mosaic: the means are over the {int(ic.sum())} interior cells and "
                          f"{int(inn.sum())} interior nodes ({int(cf.sum())} cells and {int(nf.sum())} nodes "
                          "border the uncovered part); μ̄ from their solid angles")
