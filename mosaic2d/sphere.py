@@ -92,7 +92,8 @@ class SphericalMosaic:
             n_bar = float(np.mean(self.nodes["n"][inn]))
             v_bar = float(np.mean(self.cells["v"][ic]))
             omega_c = float(np.mean(self.cells["area"][ic]))
-            per_node = omega_c * n_bar / v_bar if v_bar > 0 else float(self.cells["area"][ic].sum()) / int(inn.sum())
+            per_node = (omega_c * n_bar / v_bar if v_bar > 0
+                        else float(self.cells["area"][ic].sum()) / int(inn.sum()))
             mu = formulas.angle_excess_from_areas(self.cells["area"][ic], per_node)
             warns.append(f"partial mosaic: the means are over the {int(ic.sum())} interior cells and "
                          f"{int(inn.sum())} interior nodes ({int(cf.sum())} cells and {int(nf.sum())} nodes "

@@ -228,8 +228,9 @@ def _polygons(polygons, *, frame, mode, straight_tol, snap, params):
     bad = np.flatnonzero(~shapely.is_valid(polys)) if polys.size else np.zeros(0, int)
     if bad.size:
         why = shapely.is_valid_reason(polys[bad[0]])
+        more = f"; {bad.size - 1} more are invalid" if bad.size > 1 else ""
         raise MosaicInputError(f"polygon {bad[0]} is not a valid cell ({why}); a cell is one simple ring "
-                               f"(a bow-tie is two cells){f'; {bad.size - 1} more are invalid' if bad.size > 1 else ''}")
+                               f"(a bow-tie is two cells){more}")
     origin, polys, frame_s = _shift(polys, frame)
     diag = bbox_diagonal(polys)
     snap, default = _check_snap(snap, TOL.snap_polygons * diag, TOL.snap_polygons * diag)
@@ -417,7 +418,8 @@ def vector_file_mosaic(path, *, area=None, mode: str = "geometric", snap=None,
         pruned = stats.get("n_dangling_branches_pruned", 0)
         warnings.append(f"{topo['I']} free ends (I nodes): the network is not a closed mosaic; they are "
                         "counted in topology_counts" + (f", and the {pruned} dangling branches were pruned "
-                        "before measuring the closed cells (--dangles keep, dangles='keep' in Python, measures the whole network)"
+                        "before measuring the closed cells (--dangles keep, dangles='keep' in Python, "
+                        "measures the whole network)"
                         if pruned else ", not part of n̄"))
     params = {"file": str(path), "area": None if area is None else str(area) if isinstance(area, (str, Path))
               else "polygon", "seed": seed, "version": __version__}
