@@ -117,9 +117,9 @@ def _check_outputs(args, folder: bool = False):
     if args.json and args.json != "-" and not folder:
         check_writable(args.json)
     if args.overlay and not folder:
-        if Path(args.overlay).suffix.lower() not in (".png", ".jpg", ".jpeg"):
-            raise MosaicInputError(f"--overlay must end in .png or .jpg; got {args.overlay!r}")
-        check_writable(args.overlay)
+        from globalchart._io import check_picture
+
+        check_picture(args.overlay, suffixes=(".png", ".jpg", ".jpeg"))  # the photo's overlay is drawn by OpenCV
     for d in ([args.tables] if args.tables else []) + ([args.json, args.overlay] if folder else []):
         if d and d != "-":
             p = Path(d)

@@ -124,8 +124,10 @@ def run(args) -> int:
     for path in (args.json, args.overlay, args.save_sample):
         if path and path != "-":
             check_writable(path)
-    if args.overlay and Path(args.overlay).suffix.lower() not in (".png", ".svg"):
-        raise MosaicValueError(f"--overlay must end in .png or .svg; got {Path(args.overlay).name!r}")
+    if args.overlay:
+        from globalchart._io import check_picture
+
+        check_picture(args.overlay, suffixes=(".png", ".svg"))
     config = config_from_args(args)
     strain = args.strain if args.strain is not None else [0.005] * args.dim
     if len(strain) != args.dim:
