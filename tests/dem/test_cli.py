@@ -32,6 +32,7 @@ def test_dem_command_writes_report_and_overlay(tmp_path, capsys):
     (["--lammps", "lmp", "--softening", "0.5"], "no softening bonds"),
     (["--particles", "100000000"], "what one machine holds"),
     (["--max-work", "100"], "particle-steps, ~"),
+    (["--dim", "3", "--slab", "0.3"], "thinner than a particle's radius"),
 ])
 def test_dem_bad_input_one_line_exit_2(argv, msg, capsys, tmp_path):
     rc = main(["dem", "--particles", "30", "--steps", "5"] + argv)

@@ -93,6 +93,11 @@ def test_break_command(tmp_path, capsys):
     assert rc == 2 and "max-cells" in err
 
 
+def test_lone_cube_break_says_why_nothing_is_interior(capsys):
+    rc, out, err = _run(["break", "--planes", "0", "--generations", "4"], capsys)
+    assert rc == 0 and "fragments = 0" in out and "--keep all averages them" in err
+
+
 def test_break_size_estimate_is_high_but_not_absurd():
     # the refusal guard must not pass runs far larger than it says, nor refuse cheap ones (it
     # assumed every fragment breaks every generation: 10^4 times too many at 20 generations)
