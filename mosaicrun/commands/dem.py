@@ -207,7 +207,8 @@ def run(args) -> int:
     elif args.tables:
         old = [p.name for p in (Path(args.tables) / n for n in ("nodes.csv", "cells.csv")) if p.exists()]
         sys.stderr.write(f"note: no crack mosaic, so no tables written to {args.tables}"
-                         + (f" ({', '.join(old)} there are from an earlier run)" if old else "") + "\n")
+                         + (f" ({', '.join(old)} there {'is' if len(old) == 1 else 'are'} from an earlier run)"
+                            if old else "") + "\n")
     if args.overlay:
         write_overlay(res, args.overlay)
     if report.kind == "polyhedral":  # 3D: no f̄ of the fragments, the sections are the result

@@ -93,3 +93,15 @@ def test_a_damaged_sample_file_is_one_line(tmp_path, capsys, edit, msg):
     assert main(["dem", "--sample", str(tmp_path / "bad.npz"), "--steps", "5"]) == 2
     err = capsys.readouterr().err
     assert msg in err and err.count("\n") == 1
+
+
+def test_no_mosaic_names_the_tables_left_from_an_earlier_run(tmp_path, capsys):
+    tables = tmp_path / "tables"
+    tables.mkdir()
+    (tables / "nodes.csv").write_text("x,y\n")          # an earlier run's table, not this one's
+    rc = main(["dem", "--dim", "2", "--particles", "200", "--steps", "200", "--seed", "2",
+               "--strain", "1e-5", "1e-5", "--json", str(tmp_path / "d.json"), "--tables", str(tables)])
+    assert rc == 0
+    err = capsys.readouterr().err
+    assert f"no tables written to {tables} (nodes.csv there is from an earlier run)" in err
+    assert sorted(p.name for p in tables.iterdir()) == ["nodes.csv"]

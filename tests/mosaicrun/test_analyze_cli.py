@@ -305,3 +305,34 @@ def test_reader_lines(tmp_path, capsys):
     assert "read as straight cracks (100% of the junctions are crossings)" in capsys.readouterr().err
     assert main(["analyze", str(path), "--reader", "curves"]) == 2
     assert "invalid choice: 'curves'" in capsys.readouterr().err
+
+
+def test_folder_counts_a_broken_link_as_skipped(photo, tmp_path, capsys):
+    folder = tmp_path / "links"
+    folder.mkdir()
+    (folder / "a.png").write_bytes(photo.read_bytes())
+    (folder / "gone.png").symlink_to(tmp_path / "nowhere.png")
+    out = tmp_path / "reports"
+    assert main(["analyze", str(folder), "--json", str(out), "--preset", "fast", "--bootstrap", "0"]) == 0
+    cap = capsys.readouterr()
+    assert "1 of 2 image(s) analyzed; 1 skipped" in cap.out
+    assert "gone.png: skipped: a broken link" in cap.err
+    rows = (out / "summary.csv").read_text().splitlines()[1:]
+    assert [r.split(",")[0] for r in rows] == ["a.png", "gone.png"] and "broken link" in rows[1]
+
+
+def test_folder_interrupted_without_store_says_nothing_was_written(photo, tmp_path, capsys, monkeypatch):
+    import mosaicrun.sweep
+
+    def interrupted(*a, **k):
+        raise KeyboardInterrupt  # Ctrl-C while the images are analysed
+
+    monkeypatch.setattr(mosaicrun.sweep, "run_tasks", interrupted)
+    folder = tmp_path / "many"
+    folder.mkdir()
+    (folder / "a.png").write_bytes(photo.read_bytes())
+    out = tmp_path / "reports"
+    assert main(["analyze", str(folder), "--json", str(out)]) == 130
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "interrupted" in err[0] and "--store DIR" in err[0]
+    assert list(out.iterdir()) == []                  # no report, no summary
