@@ -21,6 +21,7 @@ import numpy as np
 from globalchart._checks import check_choice
 from globalchart.errors import MosaicInputError, MosaicTypeError, MosaicValueError
 
+from ._edge_scale import edge_scale
 from .cells_raster import cell_labels_stats, cell_polygons, cell_table, wedge_cells
 from .corners import DEFAULT_STRAIGHT_TOL, MODES
 from .image_io import MAX_PIXELS, read_image, read_mask, to_gray
@@ -263,6 +264,11 @@ def analyze_image(image, *, mask: bool = False, cracks: str = "auto", threshold:
     timings["segment"] = time.perf_counter() - t1
     res = analyze_mask(m, straight_tol=straight_tol, mode=mode, width=seg["crack_width"],
                        fit_len=cfg["fit_len"], convex=convex, reader=reader, _timings=timings)
+    edges, short = edge_scale(res, seg["crack_width"])
+    if edges:
+        seg.update(edges)
+    if short:
+        res.warnings.append(short)
     if thin and not upsampled:
         res.warnings.append(f"cracks are {seg['crack_width']:.1f} px wide and the image is too large to read at "
                             f"twice the resolution within {room / 1e6:.0f} MP: corners are less accurate "
