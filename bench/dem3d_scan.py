@@ -27,8 +27,9 @@ from dem_patterns import EXPECTED, STATES, default_steps  # noqa: E402
 #: The main text's Fig. 5C state (μ1 = −0.5, μ2 = −0.25, i = 1: one tensile and two compressive principal
 #: stresses), whose DEM run the paper shows as its 3D primitive mosaic; strains by isotropic elasticity
 #: (dem.generator.strain_for_stress, ν = 0.3), the largest 1 %.
-STATES = {**STATES, "f5c": ("Fig. 5C state (μ1 −0.5, μ2 −0.25, i 1)", (0.01, -0.00592, -0.00327))}
-EXPECTED = {**EXPECTED, "f5c": "primitive"}
+STATES = {**STATES, "f5c": ("Fig. 5C state (μ1 −0.5, μ2 −0.25, i 1)", (0.01, -0.00592, -0.00327)),
+          "s3": ("pure shear (ε, −ε, 0)", (0.01, -0.01, 0.0))}
+EXPECTED = {**EXPECTED, "f5c": "primitive", "s3": "primitive"}
 
 #: A broken bond counts as an open crack from this gap (mean particle diameter 1).
 OPEN = 0.02
@@ -106,7 +107,12 @@ NOTES = ("Reading: under tension in two directions neither the drag (η 0.3–30
          "0.38 / 0.41 on 61 / 180 / 194; 59 %, 51 fragments). With failure in tension only (ratio rule, shear and "
          "bending limits 30; 4,000 particles) the bonds along the tensile axis break first (0.55 of x, planarity "
          "0.122 against 0.170 at 0.7 % broken) but the damage then spreads (23 % at 1 %) and no crack reaches a "
-         "section.")
+         "section.\n\n"
+         "Pure shear (1 %, −1 %, 0) crushes the sample diffusely too: 30 % of the bonds broken at 0.25 % as a random "
+         "draw, 67 % at 1 %; the crack maps read columnar or primitive on the threshold at 0.5 % and voronoi at 1 % "
+         "(20,000 particles, seeds 1 and 2). The fragments' sections read primitive at 1 % on both seeds "
+         "(0.26 / 0.23 / 0.21 and 0.28 / 0.13 / 0.18), but the sections show one piece of half the particles, "
+         "small blobs and thousands of singletons: those T and X junctions are merged debris, not blocks.")
 RECORD = Path(__file__).resolve().parent / "dem3d_scan.jsonl"
 
 
@@ -373,7 +379,7 @@ def report() -> str:
 
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--state", default="c3", choices=["h3", "c3", "p3", "f5c"])
+    ap.add_argument("--state", default="c3", choices=["h3", "c3", "p3", "f5c", "s3"])
     ap.add_argument("--n", type=int, default=2000)
     ap.add_argument("--seed", type=int, default=1)
     ap.add_argument("--drag", type=float, default=30.0)
