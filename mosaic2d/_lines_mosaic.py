@@ -31,7 +31,7 @@ def lines_mosaic(graph, mask, width: float, *, mode: str, straight_tol: float, t
         raise MosaicInputError("no crack network: no straight crack was found in the image")
     area = shapely.box(-0.5, -0.5, W - 0.5, H - 0.5)
     mos, geom, vstats, _ = _traces(shapely.linestrings(traces) if len(traces) > 1 else [shapely.LineString(traces[0])],
-                                   area=area, snap=t["snap"], mode=mode, straight_tol=straight_tol,
+                                   area=area, snap=t["snap"], mode=mode, straight_tol=straight_tol, move_ends=False,
                                    params={"reader": "lines", "line_tol": t,
                                            "crack_width_measured": round(float(width), 3)})
     labels = np.zeros((H, W), np.int32)

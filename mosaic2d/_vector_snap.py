@@ -48,14 +48,21 @@ def _insert(line: LineString, p) -> LineString:
     return LineString(np.vstack([c[:i], [p], c[i:]]))
 
 
-def _snap_to_traces(traces: list, snap: float) -> int:
+def _snap_to_traces(traces: list, snap: float, *, move_ends: bool = True) -> int:
     """Move end points within ``snap`` of another trace onto it (in place); return the count.
 
     The end goes to the nearest point of the nearest other trace, which gets that point as a
     vertex, so the noder finds the junction exactly. Moving the end, not bending the other trace
     through it, is what makes two pieces digitised short of a through trace from either side meet
     it at one point: one X, not two T's a gap apart.
+
+    ``move_ends=False`` bends instead every trace within ``snap`` of an end through that end, the
+    end staying where it is: for line work whose ends were placed on purpose (the straight-crack
+    reader's, each stem half a pixel past the crack it ends on), where several traces near one end
+    are one junction.
     """
+    if not move_ends:
+        return _bend_through_ends(traces, snap)
     total = 0
     for _ in range(MAX_SNAP_ROUNDS):
         arr = np.asarray(traces, dtype=object)
@@ -93,6 +100,28 @@ def _snap_to_traces(traces: list, snap: float) -> int:
         if not moved:  # only ends near other ends are left: the node merge joins those
             break
         total += moved
+    return total
+
+
+def _bend_through_ends(traces: list, snap: float) -> int:
+    total = 0
+    for _ in range(MAX_SNAP_ROUNDS):
+        arr = np.asarray(traces, dtype=object)
+        ends = np.vstack([shapely.get_coordinates(shapely.get_point(arr, 0)),
+                          shapely.get_coordinates(shapely.get_point(arr, -1))])
+        owner = np.concatenate([np.arange(arr.size)] * 2)
+        pts = shapely.points(ends)
+        pi, ti = shapely.STRtree(arr).query(pts, predicate="dwithin", distance=snap)
+        ok = owner[pi] != ti
+        pi, ti = pi[ok], ti[ok]
+        if pi.size:
+            dist = shapely.distance(pts[pi], arr[ti])
+            pi, ti = pi[dist > 0], ti[dist > 0]
+        if not pi.size:
+            break
+        for k, j in zip(pi.tolist(), ti.tolist()):
+            traces[j] = _insert(traces[j], ends[k])
+        total += int(pi.size)
     return total
 
 
@@ -137,7 +166,7 @@ def _snap_to_boundary(traces: list, area, boundary, snap: float) -> int:
     return count
 
 
-def prepare_traces(traces, *, area, snap: float):
+def prepare_traces(traces, *, area, snap: float, move_ends: bool = True):
     """Dedupe, snap, clip and node traced fracture lines.
 
     Parameters
@@ -148,6 +177,8 @@ def prepare_traces(traces, *, area, snap: float):
         Mapped area; its boundary becomes part of the network (the frame).
     snap : float
         Snapping tolerance, map units.
+    move_ends : bool
+        How an end near another trace is joined to it (:func:`_snap_to_traces`).
 
     Returns
     -------
@@ -163,7 +194,8 @@ def prepare_traces(traces, *, area, snap: float):
     work = list(traces)
     boundary = None if area is None else shapely.boundary(area)
     stats["n_snapped_to_boundary"] = _snap_to_boundary(work, area, boundary, snap) if area is not None and work else 0
-    stats["n_snapped_to_traces"] = _snap_to_traces(work, snap) if len(work) > 1 else 0
+    stats["n_snapped_to_traces"] = _snap_to_traces(work, snap, move_ends=move_ends) if len(work) > 1 \
+        else 0
     lines = np.asarray(work, dtype=object)
     if area is not None:
         lines = shapely.get_parts(shapely.intersection(lines, area))

@@ -146,7 +146,7 @@ def analyze_traces(traces, *, area=None, snap=None, mode: str = "geometric",
 DANGLES = ("prune", "keep")
 
 
-def _traces(traces, *, area, snap, mode, straight_tol, params, dangles="prune"):
+def _traces(traces, *, area, snap, mode, straight_tol, params, dangles="prune", move_ends=True):
     import shapely
 
     check_choice(mode, MODES, "mode")
@@ -163,7 +163,7 @@ def _traces(traces, *, area, snap, mode, straight_tol, params, dangles="prune"):
 
     if area_s is not None and not np.any(shapely.intersects(lines, area_s)):
         raise MosaicInputError(_no_overlap("trace", area_s, lines, origin))
-    branches, stats = prepare_traces(lines, area=area_s, snap=snap)
+    branches, stats = prepare_traces(lines, area=area_s, snap=snap, move_ends=move_ends)
     t1 = time.perf_counter()
     p = {"snap": snap, "snap_default": default, "source": "traces", "dangles": dangles, **stats,
          **(params or {})}

@@ -71,6 +71,15 @@ def test_crack_running_on_to_the_frame_is_not_a_stem(seed, px):
     assert abs(e[0]) <= 0.1 and abs(e[1]) <= 0.1 and abs(e[2]) <= 0.05 and abs(e[3]) <= 0.05, e
 
 
+def test_reader_keeps_its_ends_where_it_placed_them():
+    """Regression: the traced-map snapping once moved every trace end within the tolerance onto its
+    nearest trace (right for hand-digitised maps). The reader places its ends itself (stems half a
+    pixel past the crack they end on, junctions shared), and with its ends moved its n̄ at ~30 px per
+    mean edge erred by 0.078 on average over these draws instead of 0.055 (the bench's figures)."""
+    err = [abs(_errors(poisson_lines(28, rng=s), 450, reader="lines")[0][0]) for s in (17, 23, 31, 47, 53)]
+    assert np.mean(err) <= 0.065, err
+
+
 def test_overlay_draws_the_cracks():
     syn = square_lattice(3, 3)
     img = render(syn, px_per_unit=40, line_width=3)
