@@ -73,10 +73,12 @@ def _header(path: Path, max_pixels: int):
 
 
 def read_image(path, *, max_pixels: int = MAX_PIXELS) -> np.ndarray:
-    """Read an image file as it is stored: (H, W) or (H, W, C) array of uint8/uint16/float.
+    """Read an image file as it is shown: (H, W) or (H, W, C) array of uint8/uint16/float.
 
     PNG, JPEG, 8/16-bit TIFF, gray, RGB and RGBA and whatever else Pillow or
-    OpenCV read. The header is checked against ``max_pixels`` before any pixel
+    OpenCV read. A camera's EXIF orientation is applied (the pixels are turned
+    as every viewer turns them), so overlays and tables match the photo the
+    user sees. The header is checked against ``max_pixels`` before any pixel
     is decoded. Truncated, empty and unreadable files raise
     :class:`~globalchart.errors.MosaicInputError`.
     """
@@ -92,7 +94,7 @@ def read_image(path, *, max_pixels: int = MAX_PIXELS) -> np.ndarray:
     if img is not None:
         try:
             with img:
-                arr = _pil_to_array(img)
+                arr = _pil_to_array(_upright(img))
         except (OSError, ValueError, SyntaxError) as exc:
             raise MosaicInputError(f"cannot decode image {path.name}: {exc} (truncated or damaged file?)") from None
     if arr is None:  # a format Pillow cannot open or map: let OpenCV try
@@ -110,6 +112,17 @@ def read_image(path, *, max_pixels: int = MAX_PIXELS) -> np.ndarray:
     if arr.size == 0:
         raise MosaicInputError(f"image {path} has zero size {arr.shape}")
     return arr
+
+
+def _upright(img):
+    """The image turned by its EXIF orientation tag (a phone held upright stores its pixels sideways)."""
+    from PIL import ImageOps
+
+    try:
+        orientation = img.getexif().get(0x0112, 1)
+    except Exception:  # noqa: BLE001 - a damaged EXIF block: the pixels as stored
+        return img
+    return ImageOps.exif_transpose(img) if orientation in range(2, 9) else img
 
 
 def _pil_to_array(img) -> np.ndarray | None:

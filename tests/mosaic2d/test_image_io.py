@@ -59,3 +59,20 @@ def test_pillows_global_guard_is_restored(tmp_path):
     assert before is not None
     read_image(p)
     assert Image.MAX_IMAGE_PIXELS == before
+
+
+@pytest.mark.parametrize("orientation, turn", [(6, lambda a: np.rot90(a, -1)), (8, lambda a: np.rot90(a, 1)),
+                                               (3, lambda a: np.rot90(a, 2)), (2, lambda a: a[:, ::-1]), (1, None)])
+def test_a_cameras_orientation_tag_is_applied(tmp_path, orientation, turn):
+    # a phone held upright stores its pixels sideways with tag 6 or 8; every viewer turns them back,
+    # and so must the reader, or the overlay comes out sideways (EXIF: 6 = turned 90° clockwise to view)
+    g = np.zeros((30, 50), np.uint8)
+    g[:10, :20] = 255                                  # a corner patch shows the turn
+    img = Image.fromarray(g)
+    exif = img.getexif()
+    exif[0x0112] = orientation
+    img.save(tmp_path / "phone.jpg", exif=exif, quality=100, subsampling=0)
+    arr = read_image(tmp_path / "phone.jpg")
+    want = g if turn is None else turn(g)
+    assert arr.shape == want.shape
+    assert np.abs(arr.astype(int) - want).max() < 40   # JPEG ringing at the patch's edge only
