@@ -42,12 +42,17 @@ def mean_edge(res) -> float | None:
     return (length + 2 * (H + W)) / edges
 
 
-def edge_scale(res, width: float):
-    """(info dict, warning or None) for the mean edge of ``res`` with cracks ``width`` px wide."""
+def edge_scale(res, width: float, scale: float = 1.0):
+    """(info dict, warning or None) for the mean edge of ``res`` with cracks ``width`` px wide.
+
+    ``res`` and ``width`` are at the working resolution, ``scale`` times the input image's;
+    ``mean_edge_px`` is reported in the input image's pixels.
+    """
     m = mean_edge(res)
     if m is None or width <= 0:
         return None, None
     k = m / width
+    m = m / scale
     info = {"mean_edge_px": round(m, 2), "mean_edge_widths": round(k, 2)}
     if k >= EDGE_WIDTHS_OK:
         return info, None

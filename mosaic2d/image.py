@@ -6,8 +6,10 @@ crack graph (merged junctions, pruned spurs, free tips) → cells between the
 cracks → branch directions fitted over a few crack widths → corners by angle
 through :func:`mosaic2d.from_wedges` (the one place the DESIGN.md definitions live).
 
-Pixel (row, col) maps to geometry (x, y) = (col, H − 1 − row), y up, in the
-working resolution; ``scale`` says how it relates to the input image.
+Pixel (row, col) maps to geometry (x, y) = (col, H − 1 − row), y up. The rasters
+(``mask``, ``labels``, ``gray``, ``graph``) are at the working resolution, ``scale``
+times the input image's; the mosaic (its tables, cell areas and node positions) and
+``polygons()`` are in the input image's pixels (:mod:`mosaic2d._input_pixels`).
 """
 
 from __future__ import annotations
@@ -22,6 +24,7 @@ from globalchart._checks import check_choice
 from globalchart.errors import MosaicInputError, MosaicTypeError, MosaicValueError
 
 from ._edge_scale import edge_scale
+from ._input_pixels import mosaic_in_input_pixels, to_input, to_working
 from .cells_raster import cell_labels_stats, cell_polygons, cell_table, wedge_cells
 from .corners import DEFAULT_STRAIGHT_TOL, MODES
 from .image_io import MAX_PIXELS, read_image, read_mask, to_gray
@@ -94,8 +97,27 @@ class ImageAnalysis:
         return r.replace(extra=extra, timings=timings)
 
     def polygons(self, ids=None):
-        """Shapely polygons of the cells (geometry coordinates of the working resolution)."""
-        return cell_polygons(self.labels, ids)
+        """Shapely polygons of the cells, in the input image's pixels as the mosaic's tables are."""
+        polys = cell_polygons(self.labels, ids)
+        if self.scale == 1.0:
+            return polys
+        import shapely
+
+        hw, hi = self.labels.shape[0], self.input_height
+        return [shapely.transform(p, lambda c: np.column_stack(to_input(c[:, 0], c[:, 1], self.scale, hw, hi)))
+                for p in polys]
+
+    @property
+    def input_height(self) -> int:
+        """Height of the input image in pixels (the working raster's when not known)."""
+        shape = self.info.get("shape")
+        return int(shape[0]) if shape else int(self.labels.shape[0])
+
+    def working_xy(self, x, y):
+        """Input-image geometry (x, y), as in the mosaic's tables, on the working raster (``labels``)."""
+        if self.scale == 1.0:
+            return np.asarray(x, dtype=float), np.asarray(y, dtype=float)
+        return to_working(x, y, self.scale, self.labels.shape[0], self.input_height)
 
 
 def bootstrap_counts(node_degrees, node_regular, cell_degrees, *, n_boot: int = 1000, rng=None,
@@ -264,7 +286,7 @@ def analyze_image(image, *, mask: bool = False, cracks: str = "auto", threshold:
     timings["segment"] = time.perf_counter() - t1
     res = analyze_mask(m, straight_tol=straight_tol, mode=mode, width=seg["crack_width"],
                        fit_len=cfg["fit_len"], convex=convex, reader=reader, _timings=timings)
-    edges, short = edge_scale(res, seg["crack_width"])
+    edges, short = edge_scale(res, seg["crack_width"], scale)
     if edges:
         seg.update(edges)
     if short:
@@ -277,6 +299,8 @@ def analyze_image(image, *, mask: bool = False, cracks: str = "auto", threshold:
                             + " to read it at twice the resolution)")
     res.gray = gray
     res.scale = scale
+    # the tables, areas and positions a user reads against the photo: in its own pixels
+    res.mosaic = mosaic_in_input_pixels(res.mosaic, scale, m.shape[0], int(h))
     res.info = {"file": name, "shape": [int(h), int(w)], "scale": scale, "segmentation": seg, **res.info}
     res.params.update({"preset": preset, "cracks": cracks, "threshold": threshold, "mask_input": bool(mask),
                        "max_pixels": int(max_pixels), "bootstrap": cfg["bootstrap"],

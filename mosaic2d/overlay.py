@@ -29,6 +29,12 @@ def _text(img, s, xy, scale, colour, thick):
     cv2.putText(img, s, org, font, scale, colour, thick, cv2.LINE_AA)
 
 
+def _working(analysis, x, y):
+    """Table coordinates on the raster the overlay is drawn from (the analysis' working image)."""
+    to = getattr(analysis, "working_xy", None)
+    return to(x, y) if to is not None else (np.asarray(x, dtype=float), np.asarray(y, dtype=float))
+
+
 def draw_overlay(analysis, image=None, *, target_side: int = 1400, max_side: int = 4000) -> np.ndarray:
     """The overlay as an (H', W', 3) uint8 RGB array.
 
@@ -77,13 +83,16 @@ def draw_overlay(analysis, image=None, *, target_side: int = 1400, max_side: int
         rgb[sk > 0] = WHITE
     area = mos.cells.get("area", np.array([100.0]))
     inner = ~mos.cells["frame"]
-    typical = float(np.sqrt(np.median(area[inner]) if inner.any() else np.median(area))) * f
+    # cell areas are in the input image's pixels, the picture is drawn from the working raster
+    typical = float(np.sqrt(np.median(area[inner]) if inner.any() else np.median(area))) * f \
+        * float(getattr(analysis, "scale", 1.0) or 1.0)
     # numbers sized for the picture, smaller where cells are small (they must not hide the network)
     scale = float(np.clip(min(max(size) / 1400.0, typical / 60.0), 0.35, 1.4))
     thick = max(1, int(round(scale * 2)))
     rad = max(3, int(round(scale * 9)))
     nodes = mos.nodes
-    px, py = nodes["x"] * f, (H - 1 - nodes["y"]) * f
+    nx, ny = _working(analysis, nodes["x"], nodes["y"])
+    px, py = nx * f, (H - 1 - ny) * f
     shift = lambda v: (int(round(v[0])), int(round(v[1])))
     for i in np.flatnonzero(nodes["kind"] == "I"):
         cv2.circle(rgb, shift((px[i], py[i])), max(2, rad // 2), ORANGE, thick, cv2.LINE_AA)
@@ -95,6 +104,8 @@ def draw_overlay(analysis, image=None, *, target_side: int = 1400, max_side: int
     for i in inn:
         _text(rgb, str(int(nodes["n"][i])), (px[i] + 1.6 * rad, py[i] - 1.6 * rad), 0.9 * scale, RED, thick)
     cx, cy = mos.cells.get("cx"), mos.cells.get("cy")
+    if cx is not None and cy is not None:
+        cx, cy = _working(analysis, cx, cy)
     if cx is not None:
         for k in np.flatnonzero(inner):
             _text(rgb, str(int(mos.cells["v"][k])), (cx[k] * f, (H - 1 - cy[k]) * f), 1.1 * scale, BLUE, thick)
