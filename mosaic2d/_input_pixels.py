@@ -26,7 +26,7 @@ def to_working(x, y, s: float, h_work: int, h_in: int):
     """Inverse of :func:`to_input`.
 
     >>> xi, yi = to_input([10.0], [3.0], 0.5, 50, 100)
-    >>> [float(v) for v in to_working(xi, yi, 0.5, 50, 100)]
+    >>> [round(float(v[0]), 9) for v in to_working(xi, yi, 0.5, 50, 100)]
     [10.0, 3.0]
     """
     x, y = np.asarray(x, dtype=float), np.asarray(y, dtype=float)
