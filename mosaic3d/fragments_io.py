@@ -23,6 +23,9 @@ MESH_SUFFIXES = (".stl", ".obj", ".ply", ".off", ".glb", ".gltf")
 #: a stored coordinate is exact to half a quantum; two triangles of one face then disagree by up to a few
 #: quanta (rounded vertices, products in the plane equation), so faces merge within this many quanta
 QUANTA = 20.0
+#: ... but a fragment whose coordinates are rounded to more than this share of its size (QUANTA quanta)
+#: has no measurable faces: float32 at map coordinates (a 10 m boulder at UTM is stored 0.5 m apart)
+MAX_QUANTUM_TOL = 0.1
 _ID_COLUMNS = ("fragment", "id", "body", "cell")
 
 
@@ -56,6 +59,14 @@ class FragmentSet:
                          else 0.0 for p in self.points])
         with np.errstate(divide="ignore", invalid="ignore"):
             need = np.where(size > 0, QUANTA * quantum / size, 0.0)
+        coarse = np.flatnonzero(need > MAX_QUANTUM_TOL)
+        if coarse.size:
+            i = int(coarse[0])
+            raise MosaicInputError(
+                f"{self.names[i]}: its coordinates are stored {quantum[i]:.3g} apart (float32 at magnitude "
+                f"{float(np.max(np.abs(self.points[i]))):.3g}, or few decimals), {100 * quantum[i] / size[i]:.2g}% "
+                f"of its size {size[i]:.3g}: too coarse to tell its faces apart; export it about a local origin "
+                "or in double precision (or pass --tol to accept the rounding)")
         return np.maximum(COPLANAR, need)
 
     def polyhedra(self, *, tol=None, progress=None):
@@ -142,13 +153,16 @@ def read_mesh(path) -> FragmentSet:
             raise MosaicInputError(f"{name} is an open surface (not watertight); close the scan's holes "
                                    "or give its vertices as a CSV to use their convex hull")
         pts = verts[np.unique(faces)]
-        vol = abs(_mesh_volume(verts, faces))
+        # volumes about the body's own centre: about the origin, map coordinates (UTM, 5e6 m) cancel
+        # away the digits of a metre-sized fragment's volume
+        centre = pts.mean(axis=0)
+        vol = abs(_mesh_volume(verts - centre, faces))
         excess = 0.0
         if vol > 0:
             try:
                 from scipy.spatial import ConvexHull, QhullError
 
-                excess = max(ConvexHull(pts).volume - vol, 0.0) / vol
+                excess = max(ConvexHull(pts - centre).volume - vol, 0.0) / vol
             except (QhullError, ValueError):
                 excess = 0.0  # degenerate: from_points names it
         out.points.append(pts)
@@ -162,7 +176,9 @@ def coordinate_quantum(pts) -> float:
     """The spacing the coordinates were stored at: float32's (STL, most PLY and GLB files) or the
     last decimal written (OBJ, OFF, CSV files of measured values), 0 when nothing was rounded.
 
-    Values with at most three decimals (a unit cube, 0.125) are taken as exact, not as rounded.
+    Values with at most two decimals (a unit cube, 0.25, hand-typed corners) are taken as exact, not
+    as rounded; so are three decimals that are all eighths (0.125); other three-decimal values are
+    millimetres of metres (photogrammetry's usual export), rounded to 1e-3.
 
     >>> coordinate_quantum(np.float32([[0.1, 0.2, 0.3]]).astype(float)) > 0
     True
@@ -170,14 +186,19 @@ def coordinate_quantum(pts) -> float:
     1e-06
     >>> coordinate_quantum(np.array([[0.125, 1.0, 0.0]])), coordinate_quantum(np.array([[np.pi, np.e, 0.3]]))
     (0.0, 0.0)
+    >>> coordinate_quantum(np.array([[0.464, -0.39, 0.213]]))
+    0.001
     """
     p = np.asarray(pts, dtype=float)
     if p.size == 0:
         return 0.0
     ulp = 4 * np.spacing(np.abs(p))
     decimals = next((d for d in range(13) if np.all(np.abs(np.round(p, d) - p) <= ulp)), None)
-    if decimals is not None and decimals <= 3:
+    if decimals is not None and decimals <= 2:
         return 0.0
+    if decimals == 3:
+        eighths = np.all(np.abs(np.round(p * 8) - p * 8) <= 8 * ulp)
+        return 0.0 if eighths else 1e-3
     if np.array_equal(p.astype(np.float32).astype(float), p):
         return float(np.max(np.abs(p))) * float(np.finfo(np.float32).eps)
     return 10.0 ** -decimals if decimals is not None else 0.0

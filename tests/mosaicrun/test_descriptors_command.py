@@ -163,3 +163,53 @@ def test_sliver_cells_are_skipped_with_a_warning(tmp_path):
     r = json.loads(out.read_text())
     assert r["n_fragments"] == 1 and [f["name"] for f in r["fragments"]] == ["s.npz cell 0"]
     assert any("1 cell(s)" in w and "skipped" in w for w in r["warnings"])
+
+
+def _rotated_box(shift):
+    import trimesh
+
+    R = trimesh.transformations.random_rotation_matrix(np.random.default_rng(1).random(3))
+    b = trimesh.creation.box([1.0, 0.7, 0.4])
+    b.apply_transform(R)
+    b.apply_translation(shift)
+    return b
+
+
+def _write_obj(path, mesh, fmt):
+    with open(path, "w") as fh:
+        for v in mesh.vertices:
+            fh.write("v " + " ".join(fmt % c for c in v) + "\n")
+        for t in mesh.faces:
+            fh.write("f %d %d %d\n" % tuple(t + 1))
+
+
+def test_a_convex_mesh_at_map_coordinates_is_convex(tmp_path, capsys):
+    # a 1 x 0.7 x 0.4 m box at UTM coordinates, in double: its volume about the origin lost its digits
+    _write_obj(tmp_path / "utm.obj", _rotated_box([500000.0, 5200000.0, 300.0]), "%.9f")
+    assert main(["descriptors", str(tmp_path / "utm.obj"), "--tables", str(tmp_path / "t")]) == 0
+    with open(next((tmp_path / "t").glob("*.csv"))) as fh:
+        row = next(csv.DictReader(fh))
+    assert (row["f"], row["v"]) == ("6", "8") and float(row["hull_excess"]) < 1e-6
+    assert float(row["volume"]) == pytest.approx(0.28, rel=1e-6)
+    assert "not convex" not in capsys.readouterr().err
+
+
+def test_millimetres_of_a_rotated_box_read_as_its_six_faces(tmp_path, capsys):
+    # photogrammetry writes metres with three decimals: the box's faces are flat to half a millimetre only
+    _write_obj(tmp_path / "mm.obj", _rotated_box([0.0, 0.0, 0.0]), "%.3f")
+    assert main(["descriptors", str(tmp_path / "mm.obj"), "--json", "-"]) == 0
+    rep = json.loads(capsys.readouterr().out)
+    assert (rep["f_mean"], rep["v_mean"]) == (6.0, 8.0)
+
+
+def test_float32_at_map_coordinates_is_refused_naming_the_precision(tmp_path, capsys):
+    # a 10 m boulder at UTM in a float32 STL: its corners are stored half a metre apart
+    import trimesh
+
+    b = trimesh.creation.box([10.0, 7.0, 4.0])
+    b.apply_transform(trimesh.transformations.random_rotation_matrix(np.random.default_rng(1).random(3)))
+    b.apply_translation([500000.0, 5200000.0, 300.0])
+    b.export(tmp_path / "boulder.stl")
+    assert main(["descriptors", str(tmp_path / "boulder.stl")]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "float32" in err[0] and "local origin" in err[0]
