@@ -94,7 +94,13 @@ def read_image(path, *, max_pixels: int = MAX_PIXELS) -> np.ndarray:
     if img is not None:
         try:
             with img:
-                arr = _pil_to_array(_upright(img))
+                turn = _orientation(img)
+                if turn != 1 and img.format == "TIFF":
+                    # Pillow turns a TIFF's pixels itself while loading, and gets tags 5-8 wrong (the
+                    # pixels turned into the stored shape); the raw pixels, turned here, are right
+                    arr = _turned(_tiff_pixels(path), turn)
+                else:
+                    arr = _pil_to_array(_upright(img) if turn != 1 else img)
         except (OSError, ValueError, SyntaxError) as exc:
             raise MosaicInputError(f"cannot decode image {path.name}: {exc} (truncated or damaged file?)") from None
     if arr is None:  # a format Pillow cannot open or map: let OpenCV try
@@ -114,15 +120,43 @@ def read_image(path, *, max_pixels: int = MAX_PIXELS) -> np.ndarray:
     return arr
 
 
+def _orientation(img) -> int:
+    """The EXIF orientation tag (1 = as stored; 2-8 = mirrored and/or turned), 1 when absent or damaged."""
+    try:
+        o = int(img.getexif().get(0x0112, 1))
+    except Exception:  # noqa: BLE001 - a damaged EXIF block: the pixels as stored
+        return 1
+    return o if o in range(1, 9) else 1
+
+
 def _upright(img):
     """The image turned by its EXIF orientation tag (a phone held upright stores its pixels sideways)."""
     from PIL import ImageOps
 
-    try:
-        orientation = img.getexif().get(0x0112, 1)
-    except Exception:  # noqa: BLE001 - a damaged EXIF block: the pixels as stored
-        return img
-    return ImageOps.exif_transpose(img) if orientation in range(2, 9) else img
+    return ImageOps.exif_transpose(img)
+
+
+def _tiff_pixels(path) -> np.ndarray:
+    """The first page of a TIFF as stored (tifffile, which scikit-image depends on), samples last."""
+    import tifffile
+
+    arr = tifffile.imread(str(path), key=0)
+    if arr.ndim == 3 and arr.shape[0] in (3, 4) and arr.shape[-1] not in (3, 4):
+        arr = np.moveaxis(arr, 0, -1)  # planar samples
+    return arr
+
+
+def _turned(arr: np.ndarray, orientation: int) -> np.ndarray:
+    """Pixels turned as EXIF orientation ``orientation`` asks (what every viewer shows).
+
+    >>> a = np.arange(6).reshape(2, 3)
+    >>> _turned(a, 6).tolist(), _turned(a, 8).tolist()
+    ([[3, 0], [4, 1], [5, 2]], [[2, 5], [1, 4], [0, 3]])
+    """
+    t = {1: lambda a: a, 2: lambda a: a[:, ::-1], 3: lambda a: a[::-1, ::-1], 4: lambda a: a[::-1],
+         5: lambda a: a.swapaxes(0, 1), 6: lambda a: np.rot90(a, -1), 7: lambda a: a[::-1, ::-1].swapaxes(0, 1),
+         8: lambda a: np.rot90(a, 1)}[orientation]
+    return np.ascontiguousarray(t(arr))
 
 
 def _pil_to_array(img) -> np.ndarray | None:

@@ -76,3 +76,23 @@ def test_a_cameras_orientation_tag_is_applied(tmp_path, orientation, turn):
     want = g if turn is None else turn(g)
     assert arr.shape == want.shape
     assert np.abs(arr.astype(int) - want).max() < 40   # JPEG ringing at the patch's edge only
+
+
+@pytest.mark.parametrize("orientation", range(1, 9))
+def test_tiff_orientation_tags_turn_the_pixels_as_for_other_formats(tmp_path, orientation):
+    # Pillow turns a TIFF itself while loading and got tags 5-8 wrong: pixels turned, shape stored
+    tifffile = pytest.importorskip("tifffile")
+    from PIL import ImageOps
+
+    a = np.zeros((30, 50), np.uint8)
+    a[:10, :20], a[25:, 45:] = 255, 128
+    img = Image.fromarray(a)
+    exif = img.getexif()
+    exif[0x0112] = orientation
+    img.save(tmp_path / "o.png", exif=exif)
+    with Image.open(tmp_path / "o.png") as im:
+        want = np.asarray(ImageOps.exif_transpose(im))   # Pillow's PNG reading is right: the yardstick
+    tifffile.imwrite(tmp_path / "o.tif", a, extratags=[(274, "H", 1, orientation, True)])
+    assert np.array_equal(read_image(tmp_path / "o.png"), want)
+    got = read_image(tmp_path / "o.tif")
+    assert got.shape == want.shape and np.array_equal(got, want)
