@@ -107,7 +107,41 @@ def _sample(a: np.ndarray, n: int = 1_000_000) -> np.ndarray:
     return flat[:: max(1, flat.size // n)]
 
 
-def _polarity(gray: np.ndarray) -> str:
+def _window(gray: np.ndarray) -> int:
+    """Top-hat window for a first look: wider than the cracks, whatever their width.
+
+    A top-hat sees only what is narrower than its window: 15 px finds cracks up to ~12 px
+    wide, and a close-up of mud cracks has 20 px ones, which a 15 px window misses (both
+    polarity and the first mask fail). The crack response (top-hat above its noise floor, the
+    larger of the two polarities) grows with the window while the window is narrower than
+    the cracks and then levels off: the first window past which it grows by less than a
+    quarter is taken (15 for thin cracks, as before).
+    """
+    import cv2
+
+    half = gray.size > 2_000_000
+    small = cv2.resize(gray, None, fx=0.5, fy=0.5, interpolation=cv2.INTER_AREA) if half else gray
+    limit = 2 * (min(small.shape) // 4) + 1
+    sizes = [k for k in (15, 31, 63) if k <= limit] or [15]
+
+    def response(k):
+        out = 0.0
+        for pol in ("dark", "light"):
+            t = _sample(_tophat(small, pol, k)).astype(np.float32)
+            out = max(out, float(np.maximum(t - _noise_floor(t), 0).mean()))
+        return out
+
+    pick, prev = sizes[-1], response(sizes[0])
+    for k, nxt in zip(sizes, sizes[1:]):       # lazily: thin cracks stop after two windows
+        r = response(nxt)
+        if r < 1.25 * prev:
+            pick = k
+            break
+        prev = r
+    return pick if not half else min(2 * pick + 1, 2 * (min(gray.shape) // 4) + 1)
+
+
+def _polarity(gray: np.ndarray, window: int = 15) -> str:
     """Dark cracks leave a long dark tail below the typical ground level; light ones a bright tail.
 
     Both are measured after taking out what is not cracks: the tail on the image
@@ -122,11 +156,13 @@ def _polarity(gray: np.ndarray) -> str:
                                                            interpolation=cv2.INTER_AREA)
     if _pixel_noise(small) / 255.0 > SEG_TOL["denoise"]:
         small = cv2.GaussianBlur(small, (0, 0), SEG_TOL["denoise_sigma"])
-    dark = _sample(_tophat(small, "dark", 15)).astype(np.float32)
-    light = _sample(_tophat(small, "light", 15)).astype(np.float32)
+    k = window if small is gray else max(15, window // 2 | 1)
+    dark = _sample(_tophat(small, "dark", k)).astype(np.float32)
+    light = _sample(_tophat(small, "light", k)).astype(np.float32)
     # the crack phase is a tail of the gray histogram on its side of the ground level, and it
     # carries most of the top-hat response (the other top-hat only sees narrow cell corners)
-    flat = small.astype(np.float32) - cv2.blur(small, (25, 25)).astype(np.float32)
+    b = max(25, int(round(25 * k / 15)))
+    flat = small.astype(np.float32) - cv2.blur(small, (b, b)).astype(np.float32)
     q1, med, q99 = np.percentile(_sample(flat, 250_000), [1, 50, 99]) / 255.0
     tail = (med - q1) - (q99 - med)
     excess = float(np.maximum(dark - _noise_floor(dark), 0).mean() - np.maximum(light - _noise_floor(light), 0).mean())
@@ -235,26 +271,29 @@ def segment(gray, *, cracks: str = "auto", threshold: str = "auto", width_hint: 
                                "pixels): too little crack for a mosaic (a single short crack?)")
     # stretch to 8 bits with saturation (addWeighted saturates; convertScaleAbs would fold negatives)
     g8 = cv2.addWeighted(g, 255.0 / rng_, g, 0.0, -255.0 * float(lo) / rng_, dtype=cv2.CV_8U)
-    polarity = _polarity(g8) if cracks == "auto" else cracks
+    window = _window(g8) if width_hint is None else int(2 * round(2 * width_hint + 2) + 1)
+    polarity = _polarity(g8, window) if cracks == "auto" else cracks
     noise = _pixel_noise(g8) / 255.0
     smooth = SEG_TOL["denoise_sigma"] if noise > SEG_TOL["denoise"] else 0.0
     if smooth:
         g8 = cv2.GaussianBlur(g8, (0, 0), smooth)
     # window wider than the widest cracks: a first top-hat gives a rough mask, whose widest
     # cracks size the final window
-    size = 15 if width_hint is None else int(2 * round(2 * width_hint + 2) + 1)
+    size = window if width_hint is None else int(2 * round(2 * width_hint + 2) + 1)
     if width_hint is None:
         # the rough mask needs no full resolution on large images: half size, widths doubled
         half = g8.size > 2_000_000
         small = cv2.resize(g8, None, fx=0.5, fy=0.5, interpolation=cv2.INTER_AREA) if half else g8
-        t = _tophat(small, polarity, 9 if half else size)
+        t = _tophat(small, polarity, max(9, (size // 2) | 1) if half else size)
         ts = _sample(t)
         if float(np.percentile(ts, 99.5)) < 255 * SEG_TOL["min_contrast"]:
             raise MosaicInputError("no cracks found: the image has no thin dark or light lines "
                                    "(a uniform or smooth image?)")
         w95 = _width_quantile(t > _otsu(ts), 0.95) * (2.0 if half else 1.0)
-        size = max(size, min(int(2 * round(1.5 * w95 + 2) + 1), 2 * (min(g.shape) // 4) + 1))
-        if half or size > 15:
+        # the final window follows the cracks' widths (the first look's may be wider: textured ground)
+        first = size
+        size = max(15, min(int(2 * round(1.5 * w95 + 2) + 1), 2 * (min(g.shape) // 4) + 1))
+        if half or size != first:
             t = _tophat(g8, polarity, size)
     else:
         t = _tophat(g8, polarity, size)

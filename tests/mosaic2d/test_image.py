@@ -84,6 +84,21 @@ def test_light_cracks_and_polarity():
     assert light.report().n_cells == dark.report().n_cells
 
 
+@pytest.mark.parametrize("width", [15, 20])
+def test_wide_cracks_are_found_either_polarity(width):
+    # close-ups of mud cracks have cracks 15-20 px wide, wider than the first top-hat's 15 px window:
+    # polarity was read as light and the mask came out empty ("no cracks found")
+    syn = voronoi(60, rng=3)
+    img = render(syn, px_per_unit=1000, line_width=width, rng=0)
+    t = syn.truth().report()
+    for im, pol in ((img, "dark"), (255 - img, "light")):
+        res = analyze_image(im)
+        r = res.report(bootstrap=0)
+        assert res.info["segmentation"]["polarity"] == pol
+        assert res.info["segmentation"]["crack_width"] == pytest.approx(width, rel=0.15)
+        assert abs(r.n_cells - t.n_cells) <= 2 and abs(r.n_mean - t.n_mean) < 0.12
+
+
 def test_mask_input_and_labels_agree():
     syn = lattice("square", 5, 5)
     img = render(syn, px_per_unit=30, line_width=3)
