@@ -106,8 +106,30 @@ def geojson_features(path, text: str | None = None):
         out.append((i, geom, f.get("properties") or {}))
     crs = ""
     if isinstance(data.get("crs"), dict):
-        crs = str((data["crs"].get("properties") or {}).get("name", ""))
+        props = data["crs"].get("properties") or {}
+        if props.get("name"):
+            crs = str(props["name"])
+        elif data["crs"].get("type") == "EPSG" and props.get("code") is not None:  # GeoJSON 2008's form
+            crs = f"EPSG:{props['code']}"
+        elif props.get("href"):                                                    # a linked CRS
+            crs = str(props["href"])
     return out, crs
+
+
+def crs_code(crs: str) -> str:
+    """A CRS string reduced to what tells two apart: 'EPSG:3067' for every way of writing it.
+
+    >>> crs_code("urn:ogc:def:crs:EPSG::3067") == crs_code("EPSG:3067") == "EPSG:3067"
+    True
+    >>> crs_code("urn:ogc:def:crs:OGC:1.3:CRS84")
+    'CRS84'
+    """
+    import re
+
+    m = re.search(r"EPSG\D*?(\d+)\s*$", crs.upper()) or re.search(r"EPSG\D*?(\d+)", crs.upper())
+    if m:
+        return f"EPSG:{int(m.group(1))}"
+    return "CRS84" if "CRS84" in crs.upper() else crs.strip()
 
 
 def _points(coords, path, i, depth_name):

@@ -233,9 +233,9 @@ def _polygons(polygons, *, frame, mode, straight_tol, snap, params):
                                f"(a bow-tie is two cells){more}")
     origin, polys, frame_s = _shift(polys, frame)
     diag = bbox_diagonal(polys)
+    user_snap = snap is not None
     snap, default = _check_snap(snap, TOL.snap_polygons * diag, TOL.snap_polygons * diag)
     grid = snap
-    overlap = _overlaps(polys, snap)
     if frame_s is not None:
         if not np.any(shapely.intersects(polys, frame_s)):
             raise MosaicInputError(_no_overlap("polygon", frame_s, polys, origin))
@@ -243,6 +243,22 @@ def _polygons(polygons, *, frame, mode, straight_tol, snap, params):
             polys = shapely.intersection(polys, frame_s, grid_size=grid)
         polys = shapely.get_parts(polys)
         polys = polys[(shapely.get_type_id(polys) == 3) & (shapely.area(polys) > 0)]
+    from ._vector_clean import clean_cells, mismatched, sliver_width, snap_to_neighbours
+
+    # shared edges that do not quite match (GIS layers): snap each cell onto its neighbours within a
+    # sliver's width, then merge the slivers left; nodes closer than that are one node. A map whose
+    # shared edges agree is left exactly as it is.
+    cleaned = {}
+    if polys.size > 1 and mismatched(polys, snap, grid):
+        tol = sliver_width(polys, snap) if not user_snap else snap
+        polys, n_moved = snap_to_neighbours(polys, tol)
+        polys, cleaned = clean_cells(polys, snap, grid)
+        cleaned["n_polygons_snapped"], cleaned["sliver_width"] = n_moved, float(tol)
+        snap_nodes = max(snap, tol)
+    else:
+        snap_nodes = snap
+    overlap = _overlaps(polys, snap)   # what is left: real overlaps
+    snap = snap_nodes
     lines = shapely.boundary(polys)
     if frame_s is not None:
         lines = np.concatenate([lines, [shapely.boundary(frame_s)]])
@@ -263,7 +279,7 @@ def _polygons(polygons, *, frame, mode, straight_tol, snap, params):
     p = {"snap": snap, "snap_default": default, "source": "polygons", **(params or {})}
     mosaic, geom = network_mosaic(noded, snap=snap, mode=mode, straight_tol=straight_tol, origin=origin,
                                   cell_source=source, params=p)
-    stats = {"n_polygons": int(polys.size), "n_gap_faces": geom["n_gap_faces"], "overlaps": overlap}
+    stats = {"n_polygons": int(polys.size), "n_gap_faces": geom["n_gap_faces"], "overlaps": overlap, **cleaned}
     mosaic.params.update(stats)
     return mosaic, geom, stats, {"node": t1 - t0, "mosaic": time.perf_counter() - t1}
 
@@ -290,6 +306,18 @@ def _overlaps(polys, snap: float) -> dict | None:
         return None
     k = int(np.flatnonzero(real)[0])
     return {"pairs": int(real.sum()), "area": float(area[real].sum()), "first": [int(i[k]), int(j[k])]}
+
+
+def _within_lonlat(geom) -> bool:
+    """Whether every branch of the map lies within longitude ±180, latitude ±90."""
+    import shapely
+
+    br = geom.get("branches")
+    if br is None or not len(br):
+        return False
+    ox, oy = geom.get("origin", (0.0, 0.0))
+    x0, y0, x1, y1 = shapely.total_bounds(br)
+    return -180 <= x0 + ox and x1 + ox <= 180 and -90 <= y0 + oy and y1 + oy <= 90
 
 
 def _no_overlap(what: str, area, geoms, origin) -> str:
@@ -403,17 +431,29 @@ def vector_file_mosaic(path, *, area=None, mode: str = "geometric", snap=None,
                         "crs": data.crs, "repairs": dict(data.repairs), **stats,
                         "n_branches": int(geom["branches"].size)}}
     warnings = [f"repaired: {n} {what}" for what, n in data.repairs.items()]
+    if stats.get("n_polygons_snapped"):
+        warnings.append(f"repaired: {stats['n_polygons_snapped']} polygon(s) snapped onto their neighbours within "
+                        f"{stats['sliver_width']:.3g} map units (shared edges that did not quite match)"
+                        + (f", {stats['n_slivers_merged']} sliver(s) merged into a neighbour"
+                           if stats.get("n_slivers_merged") else ""))
     ov = stats.get("overlaps")
     if ov:
         warnings.append(f"{ov['pairs']} pair(s) of cells overlap (area {ov['area']:.6g} in map units², first "
                         f"polygons {ov['first'][0]} and {ov['first'][1]}): each overlap went to one of them; "
-                        "fix the outlines for a true mosaic")
-    if area_crs and data.crs and area_crs != data.crs:
+                        "fix the outlines for a true mosaic, or pass --snap with the digitising error if they "
+                        "are meant to share their edges")
+    from ._vector_io import crs_code
+
+    if area_crs and data.crs and crs_code(area_crs) != crs_code(data.crs):
         warnings.append(f"the area's CRS ({area_crs}) is not the map's ({data.crs}): they are compared "
                         "as they are, not reprojected")
-    if any(code in data.crs.upper() for code in ("4326", "CRS84", "4258")):
+    if crs_code(data.crs) in ("EPSG:4326", "CRS84", "EPSG:4258"):
         warnings.append(f"the file's CRS is {data.crs}: lon/lat degrees distort lengths and angles; "
                         "reproject to a projected CRS, or use 'mosaic sphere' for cells on the globe")
+    elif not data.crs and Path(path).suffix.lower() in (".geojson", ".json") and _within_lonlat(geom):
+        warnings.append("the file names no CRS, and GeoJSON's default is longitude/latitude (RFC 7946), which "
+                        "its coordinates fit: if they are degrees, lengths and angles are distorted (reproject, "
+                        "or use 'mosaic sphere'); if they are planar units, add a \"crs\" member")
     if topo["I"]:
         pruned = stats.get("n_dangling_branches_pruned", 0)
         warnings.append(f"{topo['I']} free ends (I nodes): the network is not a closed mosaic; they are "
