@@ -237,6 +237,11 @@ def read_sphere_geojson(path, *, cell_key: str | None = None, text: str | None =
 def read_sphere_file(path, *, cell_key: str | None = None):
     """Cells from a ``.dig``/``.txt`` block file or a GeoJSON file (chosen by content)."""
     path = Path(path)
+    from ._vector_io import GIS_BINARY
+
+    if path.suffix.lower() in GIS_BINARY:
+        raise MosaicInputError(f"cell file {path.name}: {path.suffix} files are not read; export the layer as "
+                               "GeoJSON (.geojson, lon/lat) or write a .dig block file")
     text = read_text(path, what="cell file")
     head = text.lstrip()[:1]
     if head in ("{", "["):

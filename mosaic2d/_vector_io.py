@@ -61,6 +61,9 @@ def read_text(path, *, what: str = "vector file") -> str:
     try:
         return path.read_text(encoding="utf-8-sig")
     except UnicodeDecodeError:
+        if path.suffix.lower() in GIS_BINARY:
+            raise MosaicInputError(f"{what} {path.name}: {path.suffix} files are not read; export the layer as "
+                                   "GeoJSON (.geojson) or WKT (.wkt), e.g. with QGIS or ogr2ogr") from None
         raise MosaicInputError(f"{what} {path} is not UTF-8 text") from None
 
 
@@ -114,6 +117,10 @@ def geojson_features(path, text: str | None = None):
         elif props.get("href"):                                                    # a linked CRS
             crs = str(props["href"])
     return out, crs
+
+
+#: Binary GIS formats a user may hand over: named in the refusal, with the way to GeoJSON.
+GIS_BINARY = (".shp", ".gpkg", ".dbf", ".shx", ".mdb", ".gdb", ".tab")
 
 
 def crs_code(crs: str) -> str:

@@ -152,6 +152,12 @@ def network_mosaic(branches, *, snap: float, mode: str, straight_tol: float, ori
     keep = np.ones(nb, bool)
     keep[tiny] = False
     br, ns, ne, nb = br[keep], ns[keep], ne[keep], int(keep.sum())
+    if nb == 0:
+        from globalchart.errors import MosaicInputError
+
+        raise MosaicInputError(f"nothing is left of the map once its ends within {TOL.merge * snap:.3g} map units "
+                               "are merged: the snapping tolerance is as large as its branches; give a smaller "
+                               "--snap (snap= in Python)")
     br = _rebuild(br, node_xy[ns], node_xy[ne])
     # drop what the merge collapsed into a point
     length = shapely.length(br)

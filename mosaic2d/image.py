@@ -282,7 +282,8 @@ def analyze_image(image, *, mask: bool = False, cracks: str = "auto", threshold:
         scale *= 2.0
         m = _resample(m, 2.0, binary=True)
         gray = None if gray is None else _resample(gray, 2.0, binary=False)
-        seg["crack_width"] = round(crack_width(m), 3)
+        # the width the user gave stays given (doubled with the image); else it is measured again
+        seg["crack_width"] = round(float(crack_width_px) * scale if crack_width_px is not None else crack_width(m), 3)
     timings["segment"] = time.perf_counter() - t1
     res = analyze_mask(m, straight_tol=straight_tol, mode=mode, width=seg["crack_width"],
                        fit_len=cfg["fit_len"], convex=convex, reader=reader, _timings=timings)

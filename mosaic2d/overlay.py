@@ -92,7 +92,8 @@ def draw_overlay(analysis, image=None, *, target_side: int = 1400, max_side: int
     rad = max(3, int(round(scale * 9)))
     nodes = mos.nodes
     nx, ny = _working(analysis, nodes["x"], nodes["y"])
-    px, py = nx * f, (H - 1 - ny) * f
+    # pixel centres: pixel c covers [c, c + 1) of the raster, its centre at (c + 0.5)·f in the picture
+    px, py = (nx + 0.5) * f, (H - 0.5 - ny) * f
     shift = lambda v: (int(round(v[0])), int(round(v[1])))
     for i in np.flatnonzero(nodes["kind"] == "I"):
         cv2.circle(rgb, shift((px[i], py[i])), max(2, rad // 2), ORANGE, thick, cv2.LINE_AA)
@@ -108,7 +109,8 @@ def draw_overlay(analysis, image=None, *, target_side: int = 1400, max_side: int
         cx, cy = _working(analysis, cx, cy)
     if cx is not None:
         for k in np.flatnonzero(inner):
-            _text(rgb, str(int(mos.cells["v"][k])), (cx[k] * f, (H - 1 - cy[k]) * f), 1.1 * scale, BLUE, thick)
+            _text(rgb, str(int(mos.cells["v"][k])), ((cx[k] + 0.5) * f, (H - 0.5 - cy[k]) * f), 1.1 * scale, BLUE,
+                  thick)
     return rgb
 
 

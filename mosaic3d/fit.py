@@ -52,8 +52,8 @@ def read_field_csv(path) -> dict:
     """Field measurements: a CSV with any of the columns m, f, v, y1, y2, S, U (one row per fragment).
 
     Every present column must be filled on every row: m > 0; f, v ≥ 4 and S, U ≥ 1
-    integers, f and v those of a polyhedron (v ≤ 2f − 4, f ≤ 2v − 4); 0 < y1, y2 ≤ 1. Errors
-    name the file, row and column.
+    integers, f and v those of a polyhedron (v ≤ 2f − 4, f ≤ 2v − 4); 0 < y1 ≤ y2 ≤ 1. Column
+    names are read regardless of case. Errors name the file, row and column.
     """
     import io
 
@@ -64,11 +64,13 @@ def read_field_csv(path) -> dict:
     rows = [r for r in csv.reader(io.StringIO(text, newline="")) if any(c.strip() for c in r)]
     if not rows:
         raise MosaicInputError(f"{path}: empty; expected a header with some of {', '.join(FIELD_COLUMNS)}")
-    header = [h.strip() for h in rows[0]]
+    canon = {c.casefold(): c for c in FIELD_COLUMNS}
+    header = [canon.get(h.strip().casefold(), h.strip()) for h in rows[0]]   # M, F, V as m, f, v
     for h in header:
         if h not in FIELD_COLUMNS:
+            sep = " (the file seems to separate its columns with ';': use ',')" if ";" in h else ""
             raise MosaicInputError(f"{path}: unknown column {h!r}; field data columns are "
-                                   f"{', '.join(FIELD_COLUMNS)} (any subset)")
+                                   f"{', '.join(FIELD_COLUMNS)} (any subset){sep}")
     if len(set(header)) != len(header):
         raise MosaicInputError(f"{path}: a column appears twice in the header")
     if len(rows) < 2:
@@ -88,6 +90,9 @@ def read_field_csv(path) -> dict:
                 raise MosaicInputError(f"{path} row {line}: column {h} must be a number; got {cell!r}") from None
             _check_value(path, line, h, val)
             out[h][i] = val
+        if "y1" in out and "y2" in out and out["y1"][i] > out["y2"][i]:
+            raise MosaicInputError(f"{path} row {line}: y1 = {out['y1'][i]:g} > y2 = {out['y2'][i]:g}, but y1 = c/a "
+                                   "≤ b/a = y2 for the axes a ≥ b ≥ c (columns swapped?)")
         if "f" in out and "v" in out:
             f, v = out["f"][i], out["v"][i]
             # every convex polyhedron has f ≤ 2v − 4 and v ≤ 2f − 4 (simple ones and their duals at equality)

@@ -91,6 +91,12 @@ def run(args) -> int:
     path = Path(args.input)
     if not path.exists():
         raise MosaicInputError(f"{path} does not exist")
+    if args.scale != 1.0 and not args.sphere_radius:
+        raise MosaicInputError("--scale applies with --sphere-radius (the length of a pixel or map unit in R's "
+                               "unit); without it the mosaic's numbers have no unit to change")
+    if path.suffix.lower() in (".shp", ".gpkg", ".kml", ".gml", ".dxf", ".tab", ".mif"):
+        raise MosaicInputError(f"{path.name}: {path.suffix} files are not read; export the layer as GeoJSON "
+                               "(.geojson) or WKT (.wkt), e.g. with QGIS or ogr2ogr")
     if path.is_dir():
         return _run_folder(path, args)
     if getattr(args, "store", None) or getattr(args, "dask", None) or (getattr(args, "workers", 1) or 1) > 1:

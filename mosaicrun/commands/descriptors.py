@@ -81,7 +81,7 @@ def run(args) -> int:
     nonconvex = int((table["hull_excess"] > 1e-6).sum())
     if nonconvex:
         warnings.append(f"{nonconvex} fragment(s) were not convex and were replaced by their convex hull "
-                        f"(largest added volume {100 * table['hull_excess'].max():.1f}%)")
+                        f"(largest added volume {100 * table['hull_excess'].max():.2g}%)")
     label = Path(files[0]).stem if len(files) == 1 else f"{len(files)} files"
     params = {"files": [str(f) for f in files], "descriptors": list(names or check_descriptors(None)),
               "density": args.density, "tol": tol, "version": __version__}

@@ -51,6 +51,9 @@ def run(args) -> int:
         check_picture(args.overlay)
     if args.json and args.json != "-":
         check_writable(args.json)
+    if args.sphere_radius is None and args.scale != 1.0:
+        raise MosaicValueError("--scale applies with --sphere-radius (a planar map on a sphere); a lon/lat map "
+                               "needs no scale")
     if args.sphere_radius is None:
         from mosaic2d.sphere import DEFAULT_SNAP_KM, EARTH_RADIUS_KM, analyze_sphere_file
 

@@ -234,3 +234,10 @@ def test_thin_cracks_in_a_large_image_are_read_as_given_with_a_warning():
     res = analyze_image(img, max_pixels=2 * img.size)  # room for the image, not for twice its side
     assert not res.params["upsampled"] and res.info["scale"] == 1.0
     assert any("twice the resolution" in w for w in res.warnings)
+
+
+def test_a_given_crack_width_is_kept_when_thin_cracks_are_read_at_twice_the_size():
+    # the docs: --crack-width overrides the measured width; at twice the size it doubles with the image
+    img = render(voronoi(60, rng=4), px_per_unit=400, line_width=2, rng=0)
+    res = analyze_image(img, crack_width_px=2.0)
+    assert res.params["upsampled"] and res.info["segmentation"]["crack_width"] == 4.0

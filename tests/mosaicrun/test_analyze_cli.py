@@ -336,3 +336,28 @@ def test_folder_interrupted_without_store_says_nothing_was_written(photo, tmp_pa
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and "interrupted" in err[0] and "--store DIR" in err[0]
     assert list(out.iterdir()) == []                  # no report, no summary
+
+
+@pytest.mark.parametrize("argv, message", [
+    (["--scale", "2"], "--scale applies with --sphere-radius"),
+    (["--snap", "5"], "nothing is left of the map"),
+])
+def test_vector_options_that_cannot_apply_are_refused(tmp_path, capsys, argv, message):
+    import shapely
+
+    lines = [shapely.LineString([(i, 0), (i, 5)]) for i in range(6)] + \
+        [shapely.LineString([(0, j), (5, j)]) for j in range(6)]
+    path = tmp_path / "grid.wkt"
+    path.write_text("\n".join(g.wkt for g in lines) + "\n")
+    assert main(["analyze", str(path)] + argv) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and message in err[0]
+
+
+def test_binary_gis_files_are_named(tmp_path, capsys):
+    path = tmp_path / "faults.shp"
+    path.write_bytes(b"\x00\x00\x27\x0a" + bytes(96))
+    for cmd in (["analyze", str(path)], ["sphere", str(path)]):
+        assert main(cmd) == 2
+        err = capsys.readouterr().err
+        assert ".shp files are not read" in err and "GeoJSON" in err

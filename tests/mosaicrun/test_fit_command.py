@@ -88,3 +88,24 @@ def test_fit_large_dataset_columns_only(tmp_path):
     assert r["label"] == "cut model fitted to field data" and r["field_columns"] == ["y1", "y2", "S", "U"]
     assert set(r["fits"]["cut"]["r2"]) == {"y1", "y2", "S", "U"}
     assert r["n_fragments"] == r["fits"]["cut"]["n_selected"]
+
+
+@pytest.mark.parametrize("text, message", [
+    ("y1,y2\n0.5,0.3\n", "y1 = 0.5 > y2 = 0.3"),                     # c/a > b/a: no fragment has it
+    ("m;f;v\n1;6;8\n", "separate its columns with ';'"),
+])
+def test_fit_field_rows_no_fragment_has(tmp_path, capsys, text, message):
+    path = tmp_path / "field.csv"
+    path.write_text(text)
+    assert main(["fit", str(path), "--model", "cut", "--planes", "10", "--trials", "5"]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and message in err[0]
+
+
+def test_fit_reads_column_names_in_any_case(tmp_path):
+    from mosaic3d.fit import read_field_csv
+
+    p = tmp_path / "upper.csv"
+    p.write_text("M,F,V,Y1,Y2\n1.5,6,8,0.4,0.7\n")
+    data = read_field_csv(p)
+    assert sorted(data) == ["f", "m", "v", "y1", "y2"] and data["f"].tolist() == [6]
