@@ -24,6 +24,7 @@ from globalchart._checks import check_choice
 from globalchart.errors import MosaicInputError, MosaicTypeError, MosaicValueError
 
 from ._edge_scale import edge_scale
+from ._outside import margin, nodata
 from ._input_pixels import mosaic_in_input_pixels, to_input, to_working
 from .cells_raster import cell_labels_stats, cell_polygons, cell_table, wedge_cells
 from .corners import DEFAULT_STRAIGHT_TOL, MODES
@@ -251,6 +252,7 @@ def analyze_image(image, *, mask: bool = False, cracks: str = "auto", threshold:
     h, w = arr.shape[:2]
     if cfg["max_megapixels"] and h * w > cfg["max_megapixels"] * 1e6:
         scale = float(np.sqrt(cfg["max_megapixels"] * 1e6 / (h * w)))
+    outside = None
     if mask:
         m = read_mask(arr)
         if scale != 1.0:
@@ -268,11 +270,27 @@ def analyze_image(image, *, mask: bool = False, cracks: str = "auto", threshold:
                "holes_filled": holes, "hole_area_px": hole_px, "crack_fraction": round(float(m.mean()), 5)}
         gray = None
     else:
+        # no-data pixels and a uniform margin are not the photographed surface: outside the map
+        arr, bad = nodata(arr)
+        edge = margin(arr)
+        outside = bad if edge is None else edge if bad is None else bad | edge
         gray = to_gray(arr)
+        if outside is not None:
+            gray[outside] = np.median(gray[~outside])      # no step at the margin for the top-hat
+            what = " and ".join(w for w, x in (("no-data", bad), ("a uniform margin", edge)) if x is not None)
+            warn_outside = (f"{100 * outside.mean():.1f}% of the image is {what}: read as outside the mapped "
+                            "area (cells reaching it are frame cells)")
         if scale != 1.0:
             gray = _resample(gray, scale, binary=False)
+            outside = None if outside is None else _resample(outside, scale, binary=True)
         hint = None if crack_width_px is None else float(crack_width_px) * scale
         m, seg = segment(gray, cracks=cracks, threshold=threshold, width_hint=hint)
+        if outside is not None:
+            # the outside's edge closes the cells against it, as the image's frame line does
+            import cv2
+
+            inside = cv2.dilate((~outside).astype(np.uint8), np.ones((3, 3), np.uint8)) > 0
+            m = (m & ~outside) | (outside & inside)
     up = cfg["upsample_below"]
     thin = bool(up) and seg["crack_width"] < up
     # the doubled image stays within the preset's working resolution and the pixel limit
@@ -282,11 +300,19 @@ def analyze_image(image, *, mask: bool = False, cracks: str = "auto", threshold:
         scale *= 2.0
         m = _resample(m, 2.0, binary=True)
         gray = None if gray is None else _resample(gray, 2.0, binary=False)
+        outside = None if outside is None else _resample(outside, 2.0, binary=True)
         # the width the user gave stays given (doubled with the image); else it is measured again
         seg["crack_width"] = round(float(crack_width_px) * scale if crack_width_px is not None else crack_width(m), 3)
     timings["segment"] = time.perf_counter() - t1
+    if outside is not None and reader == "lines":
+        raise MosaicInputError("reader='lines' reads a whole rectangular image; this one has no-data or a "
+                               "uniform margin: crop it, or use the graph reader")
     res = analyze_mask(m, straight_tol=straight_tol, mode=mode, width=seg["crack_width"],
-                       fit_len=cfg["fit_len"], convex=convex, reader=reader, _timings=timings)
+                       fit_len=cfg["fit_len"], convex=convex, reader=reader, _timings=timings,
+                       outside=outside)
+    if outside is not None:
+        seg["outside_fraction"] = round(float(outside.mean()), 5)
+        res.warnings.append(warn_outside)
     edges, short = edge_scale(res, seg["crack_width"], scale)
     if edges:
         seg.update(edges)

@@ -114,17 +114,19 @@ def _window(gray: np.ndarray) -> int:
     wide, and a close-up of mud cracks has 20 px ones, which a 15 px window misses (both
     polarity and the first mask fail). The crack response (top-hat above its noise floor, the
     larger of the two polarities) grows with the window while the window is narrower than
-    the cracks and then levels off: the first window past which it grows by less than a
-    quarter is taken (15 for thin cracks, as before).
+    the cracks and then levels off: the first window past which it less than doubles is taken
+    (15 for thin cracks, as before; 20 px cracks give 20 to 70 times more at 31 than at 15,
+    a textured ground or a real photo 0.8 to 1.1 times).
     """
     import cv2
 
     half = gray.size > 2_000_000
     small = cv2.resize(gray, None, fx=0.5, fy=0.5, interpolation=cv2.INTER_AREA) if half else gray
-    limit = 2 * (min(small.shape) // 4) + 1
+    limit = 2 * (min(gray.shape) // 4) + 1
     sizes = [k for k in (15, 31, 63) if k <= limit] or [15]
 
     def response(k):
+        k = max(3, (k // 2) | 1) if half else k      # the same window on the half-size image
         out = 0.0
         for pol in ("dark", "light"):
             t = _sample(_tophat(small, pol, k)).astype(np.float32)
@@ -134,11 +136,11 @@ def _window(gray: np.ndarray) -> int:
     pick, prev = sizes[-1], response(sizes[0])
     for k, nxt in zip(sizes, sizes[1:]):       # lazily: thin cracks stop after two windows
         r = response(nxt)
-        if r < 1.25 * prev:
+        if r < 2.0 * prev:                     # cracks wider than the window: many times more
             pick = k
             break
         prev = r
-    return pick if not half else min(2 * pick + 1, 2 * (min(gray.shape) // 4) + 1)
+    return pick
 
 
 def _polarity(gray: np.ndarray, window: int = 15) -> str:

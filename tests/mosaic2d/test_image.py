@@ -186,6 +186,8 @@ def test_real_craquelure_is_t_dominated(shared_data):
     # 29 interior junctions since the noise floor keeps the paint's texture blobs out of the mask
     # (they used to add a dozen spurious nodes)
     assert r.n_nodes > 25 and r.n_cells >= 5
+    # its overexposed corner (4.6 % of the pixels at 255, reaching the frame) is surface, no margin
+    assert not any("margin" in w for w in r.warnings)
 
 
 def test_analyze_labels_finds_the_outside_of_a_round_sample():
@@ -241,3 +243,33 @@ def test_a_given_crack_width_is_kept_when_thin_cracks_are_read_at_twice_the_size
     img = render(voronoi(60, rng=4), px_per_unit=400, line_width=2, rng=0)
     res = analyze_image(img, crack_width_px=2.0)
     assert res.params["upsampled"] and res.info["segmentation"]["crack_width"] == 4.0
+
+
+@pytest.fixture(scope="module")
+def plain():
+    syn = voronoi(150, rng=1)
+    img = render(syn, px_per_unit=500, line_width=3, rng=0)
+    return img, analyze_image(img).report(bootstrap=0)
+
+
+@pytest.mark.parametrize("value, pad", [(0, 40), (255, 40), (0, 5)])
+def test_a_uniform_margin_is_outside_the_map(plain, value, pad):
+    # a scanner's margin or a padded border: its edge closes the cells as the frame does; read as
+    # surface, the cracks ended on it in free tips and v̄ came out 0.37 low
+    img, clean = plain
+    res = analyze_image(np.pad(img, pad, constant_values=value))
+    r = res.report(bootstrap=0)
+    assert any("uniform margin" in w for w in res.warnings)
+    assert abs(r.n_cells - clean.n_cells) <= 1 and abs(r.v_mean - clean.v_mean) < 0.05
+    assert abs(r.n_nodes - clean.n_nodes) <= 2 and res.info["graph"]["free_tips"] <= 2
+
+
+@pytest.mark.parametrize("nodata", [np.nan, -9999.0])
+def test_no_data_pixels_are_outside_the_map(plain, nodata):
+    img, clean = plain
+    f = img.astype(np.float32) / 255
+    f[:50, :50] = nodata                      # a GIS export's no-data corner
+    res = analyze_image(f)
+    r = res.report(bootstrap=0)
+    assert any("no-data" in w for w in res.warnings)
+    assert abs(r.n_cells - clean.n_cells) <= 2 and abs(r.v_mean - clean.v_mean) < 0.05
