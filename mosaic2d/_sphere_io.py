@@ -185,6 +185,7 @@ def read_sphere_geojson(path, *, cell_key: str | None = None, text: str | None =
     repairs: dict = {}
     cells: dict = {}
     n_vertices = 0
+    on_antimeridian = []          # (feature, its properties) of pieces with an edge along lon ±180
     for i, geom, props in feats:
         kind = geom.get("type")
         if kind not in ("Polygon", "MultiPolygon"):
@@ -215,6 +216,10 @@ def read_sphere_geojson(path, *, cell_key: str | None = None, text: str | None =
                     raise MosaicInputError(f"{path}: feature {i}: a ring must be a list of [lon, lat] positions")
                 arr = arr[:, :2]
                 _check_ring(arr, path, cell.name)
+                edge = (np.abs(np.abs(arr[:-1, 0]) - 180) < 1e-9) & (np.abs(np.abs(arr[1:, 0]) - 180) < 1e-9) \
+                    & (np.abs(arr[:-1, 1] - arr[1:, 1]) > 0) if len(arr) > 1 else np.zeros(0, bool)
+                if edge.any() and (not on_antimeridian or on_antimeridian[-1][0] != i):
+                    on_antimeridian.append((i, props))
                 if np.max(np.abs(arr[0] - arr[-1])) > 0:
                     repairs["open rings closed"] = repairs.get("open rings closed", 0) + 1
                     arr = np.vstack([arr, arr[:1]])
@@ -231,6 +236,15 @@ def read_sphere_geojson(path, *, cell_key: str | None = None, text: str | None =
         if dup:
             repairs["hint"] = (f"{len(dup)} cell names occur in several features ({', '.join(dup[:6])}): "
                                "if they are parts of one cell split at the antimeridian, pass --cell-key")
+        elif len(on_antimeridian) > 1:
+            # pieces cut at lon ±180, whatever the property names: one that two of them share pairs them
+            keys = sorted({k for _, p in on_antimeridian for k in p})
+            shared = [k for k in keys if len({str(p.get(k)) for _, p in on_antimeridian if k in p})
+                      < sum(k in p for _, p in on_antimeridian)]
+            if shared:
+                repairs["hint"] = (f"{len(on_antimeridian)} features have edges along lon ±180, some sharing a "
+                                   f"{shared[0]!r}: if they are pieces of cells split at the antimeridian, pass "
+                                   f"--cell-key {shared[0]} (each feature is read as a cell of its own)")
     return list(cells.values()), repairs
 
 

@@ -380,3 +380,25 @@ def test_cli_sphere_refusals_write_nothing(tmp_path, samples, capsys, case):
     err = capsys.readouterr().err.strip()
     assert err.startswith("mosaic: error:") and "\n" not in err
     assert not any(p.exists() for p in outs)
+
+
+def test_pieces_split_at_the_antimeridian_are_pointed_out_whatever_their_property(tmp_path, shared_data):
+    # Bird's plates with their code under another name: KE and BR, cut at lon 180, are two cells each
+    # unless --cell-key names the property; the hint once knew only 'Code', 'name' and 'id'
+    d = json.loads((shared_data / "pb2002" / "PB2002_plates.geojson").read_text())
+    for f in d["features"]:
+        f["properties"] = {"PLATE": f["properties"]["Code"]}
+    path = tmp_path / "renamed.geojson"
+    path.write_text(json.dumps(d))
+    r = analyze_sphere_file(path)
+    assert r.n_cells == 54 and any("--cell-key PLATE" in w for w in r.warnings)
+    assert analyze_sphere_file(path, cell_key="PLATE").n_cells == 52
+    # a solid whose edges merely lie along lon 180 (no two faces share a property) gets no hint
+    verts, *_ = SOLIDS["octahedron"]
+    faces = _hull_faces(verts)
+    octa = tmp_path / "octa.geojson"
+    octa.write_text(json.dumps({"type": "FeatureCollection", "features": [
+        {"type": "Feature", "properties": {"face": k}, "geometry": {"type": "Polygon",
+         "coordinates": [np.vstack([c.rings[0]]).tolist()]}}
+        for k, c in enumerate(_as_lonlat([[verts[f]] for f in faces]))]}))
+    assert not any("cell-key" in w for w in analyze_sphere_file(octa).warnings)
