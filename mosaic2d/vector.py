@@ -279,7 +279,12 @@ def _polygons(polygons, *, frame, mode, straight_tol, snap, params):
     p = {"snap": snap, "snap_default": default, "source": "polygons", **(params or {})}
     mosaic, geom = network_mosaic(noded, snap=snap, mode=mode, straight_tol=straight_tol, origin=origin,
                                   cell_source=source, params=p)
-    stats = {"n_polygons": int(polys.size), "n_gap_faces": geom["n_gap_faces"], "overlaps": overlap, **cleaned}
+    # a cell inside another's hole meets no other cell at a node: no corner, no convex cell; left out
+    island = (np.asarray(mosaic.cells["v"]) == 0) & ~np.asarray(mosaic.cells["frame"])
+    if island.any():
+        mosaic.cells["frame"] = np.asarray(mosaic.cells["frame"]) | island
+    stats = {"n_polygons": int(polys.size), "n_gap_faces": geom["n_gap_faces"], "overlaps": overlap, **cleaned,
+             "n_islands": int(island.sum())}
     mosaic.params.update(stats)
     return mosaic, geom, stats, {"node": t1 - t0, "mosaic": time.perf_counter() - t1}
 
@@ -436,6 +441,9 @@ def vector_file_mosaic(path, *, area=None, mode: str = "geometric", snap=None,
                         f"{stats['sliver_width']:.3g} map units (shared edges that did not quite match)"
                         + (f", {stats['n_slivers_merged']} sliver(s) merged into a neighbour"
                            if stats.get("n_slivers_merged") else ""))
+    if stats.get("n_islands"):
+        warnings.append(f"{stats['n_islands']} cell(s) lie inside another cell's hole and meet no other cell at a "
+                        "node (no corner): left out of the means, as a convex mosaic has no such cell")
     ov = stats.get("overlaps")
     if ov:
         warnings.append(f"{ov['pairs']} pair(s) of cells overlap (area {ov['area']:.6g} in map units², first "

@@ -52,3 +52,13 @@ def test_a_map_whose_edges_match_is_left_exactly_as_it_is():
     assert (r.n_nodes, r.n_cells) == (t.n_nodes, t.n_cells)
     assert r.v_mean == pytest.approx(t.v_mean, abs=1e-12) and r.n_mean == pytest.approx(t.n_mean, abs=1e-12)
     assert "n_polygons_snapped" not in m.params
+
+
+def test_a_cell_inside_another_cells_hole_is_left_out_with_a_note():
+    cells = [shapely.box(i, j, i + 1, j + 1) for i in range(5) for j in range(5) if (i, j) != (2, 2)]
+    inner = shapely.box(2.25, 2.25, 2.75, 2.75)
+    cells += [shapely.box(2, 2, 3, 3).difference(inner), inner]
+    m = analyze_polygons(cells)
+    r = m.report()
+    assert (r.n_nodes, r.n_cells, r.v_mean) == (16, 9, 4.0)     # the island entered v̄ with v = 0: 3.6
+    assert m.params["n_islands"] == 1
