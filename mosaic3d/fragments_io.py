@@ -38,8 +38,11 @@ class FragmentSet:
     strict: list = field(default_factory=list)
     # the coordinates' quantum as stored (float32 meshes, decimals of text files; 0: float64)
     quantum: list = field(default_factory=list)
+    # what reading the files left out, one line each (cavities)
+    notes: list = field(default_factory=list)
 
     def extend(self, other: "FragmentSet") -> None:
+        self.notes += other.notes
         self.points += other.points
         self.names += other.names
         self.hull_excess += other.hull_excess
@@ -142,7 +145,15 @@ def read_mesh(path) -> FragmentSet:
     if not bodies:
         raise MosaicInputError(f"{path}: the mesh is empty (no triangles)")
     many = len(bodies) > 1
+    cavity = _cavities(bodies) if many else set()
+    if cavity:
+        out.notes.append(f"{path.name}: {len(cavity)} bod{'y' if len(cavity) == 1 else 'ies'} "
+                         f"({', '.join(str(i) for i in sorted(cavity))}) {'lies' if len(cavity) == 1 else 'lie'} inside "
+                         "another body of the mesh "
+                         "(a cavity's inner shell, as CT scans give): left out, not counted as fragments")
     for i, body in enumerate(bodies):
+        if i in cavity:
+            continue
         name = f"{path.name} body {i}" if many else path.name
         verts, faces = body
         if not _closed(faces):
@@ -232,6 +243,30 @@ def _bodies(verts, faces) -> list:
     _, comp = connected_components(g, directed=False)
     fcomp = comp[faces[:, 0]]
     return [(verts, faces[fcomp == c]) for c in np.unique(fcomp)]
+
+
+def _cavities(bodies) -> set:
+    """Bodies lying inside another body's convex hull: inner shells of cavities, not fragments."""
+    from scipy.spatial import ConvexHull, QhullError
+
+    pts = [v[np.unique(f)] for v, f in bodies]
+    hulls = []
+    for p in pts:
+        try:
+            hulls.append(ConvexHull(p - p.mean(axis=0)))
+        except (QhullError, ValueError):
+            hulls.append(None)
+    inside = set()
+    for i, p in enumerate(pts):
+        for j, h in enumerate(hulls):
+            if i == j or h is None or j in inside:
+                continue
+            q = p - pts[j].mean(axis=0)
+            size = float(np.linalg.norm(np.ptp(pts[j], axis=0)))
+            if np.all(q @ h.equations[:, :3].T + h.equations[:, 3] < -1e-9 * size):
+                inside.add(i)
+                break
+    return inside
 
 
 def _mesh_volume(verts, faces) -> float:

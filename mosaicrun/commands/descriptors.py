@@ -74,7 +74,7 @@ def run(args) -> int:
     table["hull_excess"] = np.asarray(excess, float)
     ang = angles(polys) if names is None or {"alpha", "beta"} & set(names) else None
     t3 = time.perf_counter()
-    warnings = []
+    warnings = list(frags.notes)
     if skipped:
         warnings.append(f"{skipped} cell(s) of the cells file(s) were skipped: too thin for a 3D hull "
                         f"(slivers below the tolerance {tol:g} of their size)")

@@ -213,3 +213,18 @@ def test_float32_at_map_coordinates_is_refused_naming_the_precision(tmp_path, ca
     assert main(["descriptors", str(tmp_path / "boulder.stl")]) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and "float32" in err[0] and "local origin" in err[0]
+
+
+def test_a_cavitys_inner_shell_is_no_fragment(tmp_path, capsys):
+    # a CT scan of a fragment with a void: the void's inward-facing shell is a second body of the mesh
+    import trimesh
+
+    outer = trimesh.creation.box([1.0, 1.0, 1.0])
+    inner = trimesh.creation.box([0.3, 0.3, 0.3])
+    inner.invert()
+    trimesh.util.concatenate([outer, inner]).export(tmp_path / "void.stl")
+    assert main(["descriptors", str(tmp_path / "void.stl"), "--json", "-"]) == 0
+    cap = capsys.readouterr()
+    rep = json.loads(cap.out)
+    assert rep["n_fragments"] == 1 and (rep["f_mean"], rep["v_mean"]) == (6.0, 8.0)
+    assert "lies inside another body" in cap.err
