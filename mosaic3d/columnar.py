@@ -38,7 +38,16 @@ def voronoi_polygons_2d(points, size: float = 1.0) -> list[np.ndarray]:
         regions = [vor.regions[vor.point_region[i]] for i in range(n)]
         if all(len(r) and -1 not in r for r in regions):
             polys = [vor.vertices[r] for r in regions]
-            if all(np.all((p > -margin) & (p < size + margin)) for p in polys):
+            # a corner is right only if no image left out beyond the margin is nearer than its seed:
+            # else the cell is too large and overlaps its neighbour (a rare draw did, by 4e-7)
+            ok = True
+            for i, p in enumerate(polys):
+                r = np.hypot(*(p - pts[i]).T)
+                room = np.minimum(p + margin, size + margin - p).min(axis=1)
+                if not np.all(r < room):
+                    ok = False
+                    break
+            if ok:
                 break
         margin = min(2 * margin, size)
     else:

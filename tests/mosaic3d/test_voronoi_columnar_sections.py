@@ -99,3 +99,14 @@ def test_periodic_section_of_voronoi(vor):
     assert rep.n_cells > 20 and abs(rep.n_mean - 3) < 0.15
     with pytest.raises(MosaicValueError, match="z must be"):
         periodic_section(vor, 1.5)
+
+
+def test_columnar_cells_tile_the_box_even_on_a_rare_draw():
+    # this draw's periodic base once left out an image nearer than a corner's seed: two base polygons
+    # overlapped by 3.9e-7, the volumes summed to 1 + 3.9e-7 and f̄ read 7.997
+    import numpy as np
+
+    from mosaic3d.columnar import columnar_cells
+
+    c = columnar_cells(300, layers=1, rng=np.random.default_rng(8902582105092354522))
+    assert abs(c.volume.sum() - 1) < 1e-12 and c.f.mean() == 8.0 and c.v.mean() == 12.0
