@@ -150,7 +150,9 @@ def _points(coords, path, i, depth_name):
         try:
             x, y = float(c[0]), float(c[1])
         except (TypeError, ValueError):
-            raise MosaicInputError(f"{path}: feature {i}: non-numeric coordinate {c!r:.40}") from None
+            shown = ["NaN" if v is None else v for v in c]   # a WKT 'nan' arrives as None
+            raise MosaicInputError(f"{path}: feature {i}: non-numeric coordinate {shown!r:.40} (each must be a "
+                                   "finite number)") from None
         if not (math.isfinite(x) and math.isfinite(y)):
             raise MosaicInputError(f"{path}: feature {i}: coordinate {c!r:.40} is not finite")
         pts.append((x, y))

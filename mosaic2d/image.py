@@ -167,7 +167,7 @@ def _as_image(image, max_pixels):
         raise MosaicInputError(f"the image has zero size {arr.shape}")
     if arr.shape[0] * arr.shape[1] > max_pixels:
         raise MosaicInputError(f"the image has {arr.shape[0] * arr.shape[1] / 1e6:.1f} megapixels, above the "
-                               f"limit of {max_pixels / 1e6:.0f}; downscale it or raise the limit (--max-megapixels; "
+                               f"limit of {max_pixels / 1e6:g}; downscale it or raise the limit (--max-megapixels; "
                                "max_pixels in the API)")
     return arr, ""
 

@@ -21,7 +21,7 @@ __all__ = ["read_image", "read_mask", "to_gray", "pixel_to_xy", "xy_to_pixel", "
 #: 2 GB through the pipeline; 100 MP stays below ~10 GB. Raise it with ``max_pixels``.
 MAX_PIXELS = 100_000_000
 IMAGE_SUFFIXES = (".png", ".jpg", ".jpeg", ".tif", ".tiff", ".bmp", ".pgm", ".ppm", ".pbm",
-                  ".webp", ".jp2")
+                  ".webp", ".jp2", ".gif")
 
 
 def pixel_to_xy(rows, cols, height: int):
@@ -64,7 +64,7 @@ def _header(path: Path, max_pixels: int):
     if w * h > max_pixels:
         img.close()
         raise MosaicInputError(f"image {path.name} is {w}x{h} = {w * h / 1e6:.1f} megapixels, above the "
-                               f"limit of {max_pixels / 1e6:.0f} megapixels; crop or downscale it, or "
+                               f"limit of {max_pixels / 1e6:g} megapixels; crop or downscale it, or "
                                "raise the limit (--max-megapixels; max_pixels in the API)")
     if w == 0 or h == 0:
         img.close()
@@ -94,6 +94,10 @@ def read_image(path, *, max_pixels: int = MAX_PIXELS) -> np.ndarray:
     if img is not None:
         try:
             with img:
+                bands = img.tag_v2.get(277, 1) if img.format == "TIFF" else 1   # SamplesPerPixel
+                if bands not in (1, 2, 3, 4):
+                    raise MosaicInputError(f"{path.name} has {bands} bands (a multispectral image?): export one "
+                                           "band as a gray image, or three as RGB")
                 turn = _orientation(img)
                 if turn != 1 and img.format == "TIFF":
                     # Pillow turns a TIFF's pixels itself while loading, and gets tags 5-8 wrong (the
@@ -103,16 +107,23 @@ def read_image(path, *, max_pixels: int = MAX_PIXELS) -> np.ndarray:
                     arr = _pil_to_array(_upright(img) if turn != 1 else img)
         except (OSError, ValueError, SyntaxError) as exc:
             raise MosaicInputError(f"cannot decode image {path.name}: {exc} (truncated or damaged file?)") from None
+    if arr is None and path.suffix.lower() in (".tif", ".tiff"):
+        arr = _tiff_bands(path)                 # multispectral TIFFs: Pillow maps only 1-4 bands
     if arr is None:  # a format Pillow cannot open or map: let OpenCV try
         import cv2
 
         data = np.fromfile(str(path), dtype=np.uint8)
-        arr = cv2.imdecode(data, cv2.IMREAD_UNCHANGED)
+        level = cv2.utils.logging.getLogLevel()
+        cv2.utils.logging.setLogLevel(cv2.utils.logging.LOG_LEVEL_SILENT)   # its C++ errors are not ours
+        try:
+            arr = cv2.imdecode(data, cv2.IMREAD_UNCHANGED)
+        finally:
+            cv2.utils.logging.setLogLevel(level)
         if arr is None:
             raise MosaicInputError(f"cannot read {path.name}: not an image format Pillow or OpenCV "
                                    "know (PNG, JPEG, TIFF ...), or the file is damaged")
         if arr.size > max_pixels * (arr.shape[2] if arr.ndim == 3 else 1):
-            raise MosaicInputError(f"image {path.name} is above the limit of {max_pixels / 1e6:.0f} megapixels")
+            raise MosaicInputError(f"image {path.name} is above the limit of {max_pixels / 1e6:g} megapixels")
         if arr.ndim == 3 and arr.shape[2] >= 3:  # OpenCV gives BGR(A)
             arr = arr[..., [2, 1, 0] + list(range(3, arr.shape[2]))]
     if arr.size == 0:
@@ -143,6 +154,20 @@ def _tiff_pixels(path) -> np.ndarray:
     arr = tifffile.imread(str(path), key=0)
     if arr.ndim == 3 and arr.shape[0] in (3, 4) and arr.shape[-1] not in (3, 4):
         arr = np.moveaxis(arr, 0, -1)  # planar samples
+    return arr
+
+
+def _tiff_bands(path) -> np.ndarray | None:
+    """A TIFF Pillow could not map: gray or RGB(A) read with tifffile; other band counts refused."""
+    try:
+        arr = _tiff_pixels(path)
+    except Exception:  # noqa: BLE001 - not a TIFF tifffile reads either: OpenCV's turn
+        return None
+    bands = arr.shape[2] if arr.ndim == 3 else 1
+    if arr.ndim == 3 and bands not in (1, 3, 4):
+        if arr.shape[0] == bands or bands > 4:
+            raise MosaicInputError(f"{Path(path).name} has {bands} bands (a multispectral image?): export one "
+                                   "band as a gray image, or three as RGB")
     return arr
 
 

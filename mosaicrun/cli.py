@@ -74,6 +74,11 @@ def build_parser() -> tuple[argparse.ArgumentParser, dict[str, ModuleType]]:
 
 def main(argv: list[str] | None = None) -> int:
     argv = sys.argv[1:] if argv is None else argv
+    import warnings
+
+    # the libraries' own warnings (GEOS on NaN coordinates, an empty legend) are not the user's to read:
+    # what matters reaches the report's warnings and its one line on stderr
+    warnings.filterwarnings("ignore", module=r"(shapely|matplotlib|numpy|scipy|trimesh|skimage|PIL)(\.|$)")
     try:
         parser, table = build_parser()
         args = parser.parse_args(argv)

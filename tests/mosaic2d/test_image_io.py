@@ -96,3 +96,11 @@ def test_tiff_orientation_tags_turn_the_pixels_as_for_other_formats(tmp_path, or
     assert np.array_equal(read_image(tmp_path / "o.png"), want)
     got = read_image(tmp_path / "o.tif")
     assert got.shape == want.shape and np.array_equal(got, want)
+
+
+def test_a_multispectral_tiff_is_one_line(tmp_path):
+    tifffile = pytest.importorskip("tifffile")
+    g = (np.arange(40 * 50) % 251).reshape(40, 50).astype(np.uint8)
+    tifffile.imwrite(tmp_path / "ms5.tif", np.dstack([g] * 5), photometric="minisblack", planarconfig="contig")
+    with pytest.raises(MosaicInputError, match="has 5 bands"):
+        read_image(tmp_path / "ms5.tif")

@@ -361,3 +361,11 @@ def test_binary_gis_files_are_named(tmp_path, capsys):
         assert main(cmd) == 2
         err = capsys.readouterr().err
         assert ".shp files are not read" in err and "GeoJSON" in err
+
+
+def test_a_nan_coordinate_is_one_line_without_library_warnings(tmp_path, capsys):
+    path = tmp_path / "nan.wkt"
+    path.write_text("LINESTRING (0 0, nan 1)\n")
+    assert main(["analyze", str(path)]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "NaN" in err[0] and "RuntimeWarning" not in err[0]
