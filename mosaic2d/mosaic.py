@@ -62,6 +62,7 @@ class PlanarMosaic:
         extra = {"node_counts": self.counts(), **fields.pop("extra", {})}
         if "area" in self.cells:
             extra.setdefault("cell_areas", np.sort(self.cells["area"][inc]).tolist())
+            extra.setdefault("map_area", float(np.sum(self.cells["area"])))   # frame cells too
         intervals = dict(fields.pop("intervals", {}))
         if bootstrap:
             intervals.update(bootstrap_intervals(nd, reg, cv, n_boot=bootstrap, rng=rng))

@@ -353,6 +353,12 @@ def cap_report(mosaic, *, sphere_radius: float, scale: float = 1.0, **report_kw)
             raise MosaicValueError("the mosaic has no cell areas; the cap correction needs them")
         base = mosaic.report(**report_kw)
         areas = mosaic.cells["area"][mosaic.interior_cells]
+    whole = base.extra.get("map_area")
+    if whole is not None and np.isfinite(sphere_radius) and sphere_radius > 0 and scale > 0:
+        spheres = whole * scale ** 2 / (4 * np.pi * sphere_radius ** 2)
+        if spheres > 1 + 1e-9:   # the interior alone may fit: the whole map must
+            raise MosaicValueError(f"the map covers {spheres:.3g} times the sphere's area: check --sphere-radius "
+                                   "and --scale (one pixel or map unit in the radius' unit)")
     cap = cap_correction(areas, n_mean=base.n_mean, p=base.p, n_nodes=base.n_nodes,
                          sphere_radius=sphere_radius, scale=scale, v_mean=base.v_mean)
     cap.pop("cell_solid_angles")

@@ -200,16 +200,19 @@ def test_demo_step(tmp_path):
 def test_spherical_cap_reported_always_applied_when_it_matters(photo, tmp_path):
     base = tmp_path / "base.json"
     assert main(["analyze", str(photo), "--json", str(base), "--bootstrap", "100"]) == 0
-    covered = sum(json.loads(base.read_text())["cell_areas"])
+    rep = json.loads(base.read_text())
+    covered, whole = sum(rep["cell_areas"]), rep["map_area"]
     out = {}
-    # a sphere so large the patch is flat, and one the interior cells cover to 90%
-    for name, radius in (("flat", 1e4 * covered ** 0.5), ("moon", (covered / (4 * np.pi * 0.9)) ** 0.5)):
+    # a sphere so large the patch is flat, and one the whole image covers to 95% (a map larger than
+    # its sphere is refused: test_a_map_larger_than_its_sphere_is_refused)
+    radius_moon = (whole / (4 * np.pi * 0.95)) ** 0.5
+    for name, radius in (("flat", 1e4 * covered ** 0.5), ("moon", radius_moon)):
         js = tmp_path / f"{name}.json"
         assert main(["analyze", str(photo), "--json", str(js), "--bootstrap", "100",
                      "--sphere-radius", str(radius)]) == 0
         out[name] = json.loads(js.read_text())
     flat, moon = out["flat"]["sphere_cap"], out["moon"]["sphere_cap"]
-    assert moon["fraction_of_sphere"] == pytest.approx(0.9)
+    assert moon["fraction_of_sphere"] == pytest.approx(covered / (4 * np.pi * radius_moon ** 2))
     assert not flat["applied"] and abs(flat["correction"]) < 1e-6
     assert out["flat"]["v_formula"] == pytest.approx(flat["v_formula_planar"])
     assert moon["correction"] < -0.1 and moon["applied"] == (abs(moon["correction"]) > moon["error"])
@@ -369,3 +372,14 @@ def test_a_nan_coordinate_is_one_line_without_library_warnings(tmp_path, capsys)
     assert main(["analyze", str(path)]) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and "NaN" in err[0] and "RuntimeWarning" not in err[0]
+
+
+def test_a_map_larger_than_its_sphere_is_refused(photo, tmp_path, capsys):
+    # its interior alone fit (0.72 of the sphere), the whole map was twice the sphere
+    base = tmp_path / "base.json"
+    assert main(["analyze", str(photo), "--json", str(base), "--bootstrap", "0"]) == 0
+    whole = json.loads(base.read_text())["map_area"]
+    r = (whole / (4 * np.pi * 2)) ** 0.5
+    capsys.readouterr()
+    assert main(["analyze", str(photo), "--sphere-radius", str(r), "--json", str(tmp_path / "x.json")]) == 2
+    assert "covers 2 times the sphere" in capsys.readouterr().err and not (tmp_path / "x.json").exists()
