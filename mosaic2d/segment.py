@@ -233,6 +233,26 @@ def _local_threshold(t: np.ndarray, tiles: int, floor: float = 0.0) -> tuple[np.
 
 
 def segment(gray, *, cracks: str = "auto", threshold: str = "auto", width_hint: float | None = None):
+    """Crack mask of a gray image (:func:`_segment`); with ``cracks="auto"``, a polarity that finds no
+    crack at all is tried the other way round before giving up (a lone thin crack on a uniform ground
+    skews the polarity test towards light)."""
+    try:
+        return _segment(gray, cracks=cracks, threshold=threshold, width_hint=width_hint)
+    except MosaicInputError as exc:
+        if cracks != "auto" or not str(exc).startswith("no cracks"):
+            raise
+        first = exc
+    for other in ("dark", "light"):
+        try:
+            mask, info = _segment(gray, cracks=other, threshold=threshold, width_hint=width_hint)
+        except MosaicInputError:
+            continue
+        info["polarity_retried"] = True
+        return mask, info
+    raise first
+
+
+def _segment(gray, *, cracks: str = "auto", threshold: str = "auto", width_hint: float | None = None):
     """Crack mask of a gray image.
 
     Parameters

@@ -273,3 +273,12 @@ def test_no_data_pixels_are_outside_the_map(plain, nodata):
     r = res.report(bootstrap=0)
     assert any("no-data" in w for w in res.warnings)
     assert abs(r.n_cells - clean.n_cells) <= 2 and abs(r.v_mean - clean.v_mean) < 0.05
+
+
+def test_a_single_crack_is_named_as_such():
+    # one thin dark crack on a uniform ground: the polarity test leant to light and the image was
+    # called crackless ("no thin dark or light lines")
+    a = np.full((300, 300), 200, np.uint8)
+    a[:, 148:151] = 50
+    with pytest.raises(MosaicInputError, match="the cracks never meet"):
+        analyze_image(a)
