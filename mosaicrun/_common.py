@@ -117,10 +117,13 @@ def sweep_kwargs(args) -> dict:
     return {"workers": args.workers, "store": args.store, "dask": args.dask}
 
 
-def print_sweep_outcome(result, *, what: str = "task", max_failures: int = 10) -> None:
-    """The counts line of a sweep on stdout, and its failures (one line each) on stderr."""
+def print_sweep_outcome(result, *, what: str = "task", max_failures: int = 10, failures: bool = True) -> None:
+    """The counts line of a sweep on stdout, and its failures (one line each) on stderr.
+
+    ``failures=False``: the caller names each failure itself (by file, not by task index and seed).
+    """
     print(result.counts_line())
-    failed = [(t, e) for t, e in zip(result.tasks, result.errors) if e is not None]
+    failed = [(t, e) for t, e in zip(result.tasks, result.errors) if e is not None] if failures else []
     for t, err in failed[:max_failures]:
         sys.stderr.write(f"{what} {t.index} (seed {t.seed}) failed: {err}\n")
     if len(failed) > max_failures:

@@ -126,12 +126,15 @@ def _check_outputs(args, folder: bool = False):
         from globalchart._io import check_picture
 
         check_picture(args.overlay, suffixes=(".png", ".jpg", ".jpeg"))  # the photo's overlay is drawn by OpenCV
-    for d in ([args.tables] if args.tables else []) + ([args.json, args.overlay] if folder else []):
+    from globalchart._io import check_folder
+
+    for opt, d in ([("--tables", args.tables)] if args.tables else []) + \
+            ([("--json", args.json), ("--overlay", args.overlay)] if folder else []):
         if d and d != "-":
             p = Path(d)
             if p.exists() and not p.is_dir():
                 raise MosaicInputError(f"{p} exists and is not a folder")
-            check_writable(p / "x") if p.is_dir() else check_writable(p)
+            check_folder(p, opt)      # a folder of outputs is made, parents too, as --tables always was
 
 
 def _analyze(path, args):
@@ -258,7 +261,7 @@ def _run_folder(folder, args) -> int:
         raise KeyboardInterrupt("no report was written (reports and summary come at the end); rerun with "
                                 "--store DIR to keep each image's result as it finishes and resume") from exc
     if args.store:
-        print_sweep_outcome(res, what="image")
+        print_sweep_outcome(res, what="image", failures=False)   # each skipped image is named below
         # a task read back from the store wrote its tables and overlay when it ran; rebuild those since removed
         redo = [t for t, err in zip(tasks, res.errors) if err is None and _outputs_missing(t)]
         for t in redo:
