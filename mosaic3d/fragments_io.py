@@ -336,8 +336,12 @@ def read_vertex_csv(path) -> FragmentSet:
 
     path = Path(path)
     text = read_text_bounded(path, max_bytes=MAX_TABLE_BYTES, what="vertex CSV")
-    rows = list(csv.reader(io.StringIO(text, newline="")))
-    rows = [r for r in rows if any(c.strip() for c in r)]
+    reader = csv.reader(io.StringIO(text, newline=""))
+    rows, lines = [], []                      # the physical line of each row, blank lines left out
+    for r in reader:
+        if any(c.strip() for c in r):
+            rows.append(r)
+            lines.append(reader.line_num)
     if not rows:
         raise MosaicInputError(f"{path}: the CSV is empty; expected a header x,y,z[,fragment]")
     header = [h.strip().lower() for h in rows[0]]
@@ -352,7 +356,7 @@ def read_vertex_csv(path) -> FragmentSet:
                                f"optionally one of {', '.join(_ID_COLUMNS)}")
     cols = [header.index(c) for c in ("x", "y", "z")]
     ids, pts = [], []
-    for lineno, row in enumerate(rows[1:], start=2):
+    for lineno, row in zip(lines[1:], rows[1:]):
         if len(row) < len(header):
             raise MosaicInputError(f"{path} row {lineno}: expected {len(header)} values, got {len(row)}")
         try:

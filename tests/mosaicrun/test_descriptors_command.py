@@ -228,3 +228,10 @@ def test_a_cavitys_inner_shell_is_no_fragment(tmp_path, capsys):
     rep = json.loads(cap.out)
     assert rep["n_fragments"] == 1 and (rep["f_mean"], rep["v_mean"]) == (6.0, 8.0)
     assert "lies inside another body" in cap.err
+
+
+def test_a_bad_vertex_row_is_named_by_its_line_in_the_file(tmp_path, capsys):
+    path = tmp_path / "p.csv"
+    path.write_text("x,y,z,fragment\n0,0,0,A\n1,0,0,A\n0,1,0,A\n0,0,1,A\n\n5,5,5,B\nfoo,5,6,B\n")
+    assert main(["descriptors", str(path)]) == 2
+    assert "row 8:" in capsys.readouterr().err          # the blank line counts, as an editor shows it
