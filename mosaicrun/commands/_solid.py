@@ -42,11 +42,14 @@ def add_output_options(parser) -> None:
                         help=f"refuse runs estimated above B cells in all (default {DEFAULT_MAX_CELLS:.0e})")
 
 
-def realization_result(cells, params: dict, *, seconds: float) -> dict:
-    """What one cut/break realization hands back: the kept cells' f, v, volumes (and cells if asked)."""
+def realization_result(cells, params: dict) -> dict:
+    """What one cut/break realization hands back: the kept cells' f, v, volumes (and cells if asked).
+
+    No wall-clock time: a stored result is the same bytes for the same seed (docs/sweeps.md).
+    """
     kept = cells.take(cells.interior) if params["keep"] == "interior" else cells
     out = {"f": kept.f, "v": kept.v, "volume": kept.volume, "n_all": cells.n_cells,
-           "n_interior": int(cells.interior.sum()), "seconds": seconds}
+           "n_interior": int(cells.interior.sum())}
     if params.get("with_cells"):
         out["cells"] = pack(kept)
     return out
@@ -164,3 +167,5 @@ def fragments_picture(cells, path, *, count: int = 9, title: str = "") -> None:
     with atomic_path(path) as tmp:
         fig.savefig(tmp, dpi=110)
     plt.close(fig)
+
+

@@ -213,7 +213,8 @@ def analyze_task(params: dict, seed) -> dict:
         res.mosaic.write_tables(Path(params["tables"]))
     if params.get("overlay"):
         save_overlay(res, params["overlay"])
-    return report.to_dict()
+    # no wall-clock times in what the store keeps: the same image and seed, the same bytes
+    return report.replace(timings={}).to_dict()
 
 
 def _run_folder(folder, args) -> int:

@@ -30,19 +30,16 @@ def add_arguments(parser) -> None:
 
 def realization(params: dict, seed) -> dict:
     """One break-model realization as plain arrays (picklable; what the sweep runner calls)."""
-    import time
-
     import numpy as np
 
     from mosaic3d.breakup import break_model
 
     from ._solid import realization_result
 
-    t0 = time.perf_counter()
     cells = break_model(params["n_planes"], generations=params["generations"], p_scale=params["p_scale"],
                         min_volume=params["min_volume"], spread=params["spread"],
                         rng=np.random.default_rng(seed), keep="all")
-    return realization_result(cells, params, seconds=time.perf_counter() - t0)
+    return realization_result(cells, params)
 
 
 def _params(args) -> dict:
@@ -101,7 +98,7 @@ def run(args) -> int:
     results, tasks = run_ensemble(realization, params, args.realizations, seed=args.seed,
                                   desc="break model", **sweep_kwargs(args))
     written = write_cells_and_meshes(results, args)
-    report = build_report(results, params, elapsed=time.perf_counter() - t0,
+    report = build_report(results, params, elapsed=time.perf_counter() - t0, computed=tasks["computed"],
                           label=f"break model N={args.planes}, {args.generations} generations")
     report = report.replace(extra={**report.extra, **(written or {}), "tasks": tasks})
     if args.planes == 0 and args.keep == "interior" and report.n_fragments == 0:

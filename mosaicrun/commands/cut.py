@@ -28,17 +28,14 @@ def add_arguments(parser) -> None:
 
 def realization(params: dict, seed) -> dict:
     """One cut-model realization as plain arrays (picklable; what the sweep runner calls)."""
-    import time
-
     import numpy as np
 
     from mosaic3d.cut import cut_model
 
     from ._solid import realization_result
 
-    t0 = time.perf_counter()
     cells = cut_model(params["n_planes"], rng=np.random.default_rng(seed), keep="all")
-    return realization_result(cells, params, seconds=time.perf_counter() - t0)
+    return realization_result(cells, params)
 
 
 def _params(args) -> dict:
@@ -49,7 +46,7 @@ def _params(args) -> dict:
             "with_cells": bool(args.cells or args.export)}
 
 
-def build_report(results: list, params: dict, *, elapsed: float, label: str = ""):
+def build_report(results: list, params: dict, *, elapsed: float, label: str = "", computed: int | None = None):
     import numpy as np
 
     from mosaic3d.stats import ensemble_report
@@ -60,7 +57,7 @@ def build_report(results: list, params: dict, *, elapsed: float, label: str = ""
                            [r["volume"] for r in results], n_cells_total=n_all,
                            label=label or f"cut model N={params['n_planes']}",
                            params=p, timings={"total": elapsed,
-                                              "per_realization": float(np.mean([r["seconds"] for r in results]))},
+                                              "per_realization": elapsed / max(1, computed or len(results))},
                            extra={"n_cells_all": n_all,
                                   "n_interior": int(sum(r["n_interior"] for r in results))})
 
@@ -170,7 +167,7 @@ def run(args) -> int:
     results, tasks = run_ensemble(realization, params, args.realizations, seed=args.seed,
                                   desc="cut model", **sweep_kwargs(args))
     written = write_cells_and_meshes(results, args)
-    report = build_report(results, params, elapsed=time.perf_counter() - t0)
+    report = build_report(results, params, elapsed=time.perf_counter() - t0, computed=tasks["computed"])
     report = report.replace(extra={**report.extra, **(written or {}), "tasks": tasks})
     emit_report(report, args.json)
     return 0

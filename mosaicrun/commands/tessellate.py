@@ -50,12 +50,10 @@ def _cells(params: dict, rng):
 
 
 def realization(params: dict, seed) -> dict:
-    """One realization as plain arrays: 3D counts, or the section's interior degrees."""
-    import time
-
+    """One realization as plain arrays: 3D counts, or the section's interior degrees (no wall-clock
+    time: a stored result is the same bytes for the same seed)."""
     import numpy as np
 
-    t0 = time.perf_counter()
     cells = _cells(params, np.random.default_rng(seed))
     if params.get("section") is None:
         kept = cells.take(cells.interior)
@@ -80,7 +78,6 @@ def realization(params: dict, seed) -> dict:
         out = {"node_n": m.nodes["n"][inn], "node_regular": m.nodes["regular"][inn],
                "cell_v": m.cells["v"][inc], "n_nodes_total": int(m.nodes["is_node"].sum()),
                "n_cells_total": int(m.cells["v"].size), "corners": sec.v[~sec.frame]}
-    out["seconds"] = time.perf_counter() - t0
     return out
 
 
@@ -128,7 +125,7 @@ def run(args) -> int:
                                   desc=args.kind, **sweep_kwargs(args))
     elapsed = time.perf_counter() - t0
     shown = {k: v for k, v in params.items() if k != "with_cells" and v is not None}
-    timings = {"total": elapsed, "per_realization": float(np.mean([r["seconds"] for r in res]))}
+    timings = {"total": elapsed, "per_realization": elapsed / max(1, tasks["computed"] or len(res))}
     if args.section is None:
         from mosaic3d.stats import ensemble_report
 

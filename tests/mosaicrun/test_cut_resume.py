@@ -47,3 +47,17 @@ def test_ctrl_c_then_rerun_reuses_finished_realizations(tmp_path):
 
     again = subprocess.run(_cmd(store, out, realizations=50), capture_output=True, text=True, timeout=300)
     assert json.loads(out.read_text())["tasks"] == {"tasks": 50, "reused": 40, "computed": 10, "failed": 0}
+
+
+def test_stores_of_the_same_seed_are_the_same_bytes(tmp_path):
+    # docs/sweeps.md: same seed, same stored bytes, whatever the worker count (a task's run time was
+    # stored in its result, so every task file differed)
+    from mosaicrun.cli import main
+
+    for name, workers in (("one", "1"), ("two", "2")):
+        assert main(["cut", "--planes", "8", "--realizations", "6", "--seed", "3", "--store", str(tmp_path / name),
+                     "--workers", workers, "--json", str(tmp_path / f"{name}.json")]) == 0
+    one = sorted((tmp_path / "one" / "tasks").glob("*.json"))
+    two = sorted((tmp_path / "two" / "tasks").glob("*.json"))
+    assert [p.name for p in one] == [p.name for p in two] and len(one) == 6
+    assert all(a.read_bytes() == b.read_bytes() for a, b in zip(one, two))
