@@ -145,9 +145,18 @@ def place_reports(ax, reports: Iterable, panel: str, *, labels: Sequence[str] | 
         if r.kind not in _PANEL_KINDS[panel]:
             continue
         x, y = getattr(r, xkey), getattr(r, ykey)
-        if x is None or y is None:
+        if x is None or y is None or not (np.isfinite(x) and np.isfinite(y)):
             continue
         items.append((i, r, x, y))
+    if items:   # the axes grow to hold every point (the reference region stays in view)
+        xs, ys = [it[2] for it in items], [it[3] for it in items]
+        (x0, x1), (y0, y1) = ax.get_xlim(), ax.get_ylim()
+        px, py = 0.05 * (x1 - x0), 0.05 * (y1 - y0)
+        ax.set_xlim(min(x0, min(xs) - px), max(x1, max(xs) + px))
+        ax.set_ylim(min(y0, min(ys) - py), max(y1, max(ys) + py))
+    placed = getattr(ax.figure, "_mosaic_placed", set())
+    placed.update(i for i, *_ in items)
+    ax.figure._mosaic_placed = placed
     for i, r, x, y in items:
         colour = _REPORT_COLOURS[i % len(_REPORT_COLOURS)]
         marker = "osD^vP"[(i // len(_REPORT_COLOURS)) % 6]   # past ten reports colours repeat, markers do not

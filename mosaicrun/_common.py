@@ -11,7 +11,9 @@ def add_json_option(parser: argparse.ArgumentParser) -> None:
 
 
 def add_seed_option(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("--seed", type=int, default=0, help="random seed (default 0): the same seed gives the same results (timings aside)")
+    parser.add_argument("--seed", type=nonneg_int, default=0,
+                        help="random seed, a whole number ≥ 0 (default 0): the same seed gives the same results "
+                             "(timings aside)")
 
 
 def positive_int(text: str) -> int:

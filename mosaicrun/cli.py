@@ -79,6 +79,15 @@ def main(argv: list[str] | None = None) -> int:
     # the libraries' own warnings (GEOS on NaN coordinates, an empty legend) are not the user's to read:
     # what matters reaches the report's warnings and its one line on stderr
     warnings.filterwarnings("ignore", module=r"(shapely|matplotlib|numpy|scipy|trimesh|skimage|PIL)(\.|$)")
+    default_show = warnings.showwarning
+
+    def one_line(message, category, filename, lineno, file=None, line=None):
+        if category.__module__.startswith(("mosaicrun", "globalchart", "mosaic2d", "mosaic3d", "dem")):
+            _say(f"{PROG}: warning: {message}")          # ours: one line, no source line
+        else:
+            default_show(message, category, filename, lineno, file, line)
+
+    warnings.showwarning = one_line
     try:
         parser, table = build_parser()
         args = parser.parse_args(argv)

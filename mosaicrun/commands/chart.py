@@ -63,8 +63,15 @@ def run(args) -> int:
         if bad:
             raise MosaicValueError(f"--panels: unknown chart {bad[0]!r}; choose from {', '.join(PANELS)}")
     fig = chart_figure(reports, panels=panels, labels=labels, title=args.title)
+    placed = getattr(fig, "_mosaic_placed", set())
+    for i, r in enumerate(reports):
+        if i not in placed:
+            sys.stderr.write(f"note: {labels[i] if labels else r.label or f'report {i + 1}'} ({r.kind}) has no "
+                             "point on the chosen panels"
+                             + (f" ({', '.join(panels)})" if panels else " (a mean is missing or not finite)")
+                             + ": not drawn\n")
     save_chart(fig, out)
-    print(f"wrote {out} ({len(reports)} report(s))")
+    print(f"wrote {out} ({len(placed & set(range(len(reports))))} of {len(reports)} report(s) placed)")
     return 0
 
 

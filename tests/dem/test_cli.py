@@ -28,7 +28,7 @@ def test_dem_command_writes_report_and_overlay(tmp_path, capsys):
     (["--strain", "0.01"], "needs 2 values"),
     (["--particles", "0"], "positive integer"),
     (["--straight-tol", "200"], "--straight-tol must be in [0, 90)"),
-    (["--seed=-1"], "--seed must be a non-negative integer"),
+    (["--seed=-1"], "argument --seed: expected a whole number ≥ 0"),
     (["--lammps", "lmp", "--softening", "0.5"], "no softening bonds"),
     (["--particles", "100000000"], "what one machine holds"),
     (["--max-work", "100"], "particle-steps, ~"),

@@ -47,7 +47,7 @@ def test_chart_skips_folder_summaries_and_empty_reports(tmp_path, capsys):
     summary.write_text(json.dumps({"folder": "x", "analyzed": 1, "failed": [], "reports": []}))
     assert main(["chart", str(a), str(empty), str(summary), "--out", str(tmp_path / "c.png")]) == 0
     out = capsys.readouterr()
-    assert "(1 report(s))" in out.out
+    assert "(1 of 1 report(s) placed)" in out.out
     assert "skipped" in out.err and "summary of a folder" in out.err and "nothing to place" in out.err
 
 
@@ -94,3 +94,23 @@ def test_closed_pipe_is_not_an_error():
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60)
     assert out.returncode == 0
     assert "internal error" not in out.stderr and "Traceback" not in out.stderr, out.stderr
+
+
+def test_chart_grows_its_axes_and_names_what_it_cannot_draw(tmp_path, capsys):
+    from globalchart.charts import chart_figure
+    from globalchart.report import Report, read_report, write_report
+
+    # a 3D report beyond the Euler plane's default extent (f̄ = 20, on v = 2f − 4) is drawn, in view
+    far = Report(kind="polyhedral", label="far", f_mean=20.0, v_mean=36.0, n_fragments=10)
+    fig = chart_figure([far], panels=["euler"])
+    ax = fig.axes[0]
+    assert ax.get_xlim()[1] > 20 and ax.get_ylim()[1] > 36
+    # a planar report on the Euler panel alone has no point there: said so, not counted as placed
+    path = tmp_path / "far.json"
+    write_report(far, path)
+    flat = tmp_path / "flat.json"
+    write_report(Report(kind="planar", label="flat", n_mean=3.0, v_mean=6.0, p=1.0, n_nodes=10, n_cells=5), flat)
+    assert read_report(flat).kind == "planar"
+    assert main(["chart", str(path), str(flat), "--panels", "euler", "--out", str(tmp_path / "c.png")]) == 0
+    cap = capsys.readouterr()
+    assert "(1 of 2 report(s) placed)" in cap.out and "flat (planar) has no point on the chosen panels" in cap.err

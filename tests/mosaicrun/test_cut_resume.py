@@ -61,3 +61,19 @@ def test_stores_of_the_same_seed_are_the_same_bytes(tmp_path):
     two = sorted((tmp_path / "two" / "tasks").glob("*.json"))
     assert [p.name for p in one] == [p.name for p in two] and len(one) == 6
     assert all(a.read_bytes() == b.read_bytes() for a, b in zip(one, two))
+
+
+def test_a_corrupt_task_file_is_one_warning_line(tmp_path):
+    import subprocess
+    import sys
+
+    # a fresh process: the warning filters are the command line's own, not the test runner's
+    argv = [sys.executable, "-c", "from mosaicrun.cli import main; raise SystemExit(main())", "cut", "--planes", "8",
+            "--realizations", "4", "--seed", "1", "--store", str(tmp_path / "s"), "--json", str(tmp_path / "r.json")]
+    assert subprocess.run(argv, capture_output=True).returncode == 0
+    task = sorted((tmp_path / "s" / "tasks").glob("*.json"))[0]
+    task.write_bytes(task.read_bytes()[:50])               # truncated, as by a full disk
+    run = subprocess.run(argv, capture_output=True, text=True)
+    assert run.returncode == 0
+    err = [line for line in run.stderr.splitlines() if line.strip() and "tasks:" not in line]  # the counts line
+    assert len(err) == 1 and err[0].startswith("mosaic: warning: sweep store:")
