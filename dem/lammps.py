@@ -50,6 +50,13 @@ def _coefficients(sample: Sample, config):
         J = 2 * I
     out = {"Kr": E * A / L, "Ks": 12 * E * I / L**3, "Kt": G * J / L, "Kb": E * I / L,
            "Fcr": 2 * tc * A, "Fcs": tc * A, "Tct": tc * J / rb, "Tcb": 2 * tc * I / rb}
+    # the dashpot as bpm/rotational takes it, a force per velocity: γ = 2 ζ √(kN m*), ζ the fraction of
+    # critical damping here (dem.bonds.bond_damping), m* the pair's reduced mass (discs in 2D)
+    r = np.asarray(sample.radius, float)
+    m = config.density * (np.pi * r**2 if sample.dim == 2 else 4 / 3 * np.pi * r**3)
+    mi, mj = m[sample.bonds[:, 0]], m[sample.bonds[:, 1]]
+    red = float(np.mean(mi * mj / (mi + mj))) if len(sample.bonds) else 0.0
+    out["gamma"] = 2 * config.bond_damping * np.sqrt(E * A / L * red)
     if getattr(config, "failure", "tresca") == "ratio":  # the same sum of ratios, its limits as forces/moments
         out.update(Fcr=config.tensile_strength * A, Fcs=config.shear_strength * A,
                    Tct=config.shear_strength * J / rb, Tcb=config.bending_strength * I / rb)
@@ -65,6 +72,10 @@ def check_lammps_config(config) -> list[str]:
         raise MosaicValueError("LAMMPS' bpm/rotational has no softening bonds and fix viscous drags towards the "
                                "affine flow only; write the LAMMPS files without --softening / --drag-frame")
     notes = []
+    if config.compression_strength != 1 and getattr(config, "failure", "tresca") == "tresca":
+        notes.append(f"squeezed bonds hold to compression_strength {config.compression_strength:g} times the limit "
+                     "here; bpm/rotational's breaking rule has no such factor (a squeezed bond's normal force "
+                     "counts against its limit as in the ratio rule with compression relief 1)")
     if config.tresca_disorder > 0:
         notes.append(f"bond limits spread by tresca_disorder {config.tresca_disorder:g} here; bpm/rotational "
                      "takes one set of limits for every bond (the mean is written)")
@@ -129,7 +140,7 @@ def write_lammps(sample: Sample, folder, *, config=None, strain=None, steps: int
     every = int(dump_every or run_steps)
     axes = "xyz"[:dim]
     deform = " ".join(f"{a} erate {float(r)!r}" for a, r in zip(axes, rate))
-    gam = config.bond_damping
+    gam = c["gamma"]
     script = f"""# LAMMPS input (BPM package) written by dem.lammps for a convex-mosaics DEM run
 # strains {e.tolist()} over {steps} steps of dt {config.dt}, run for {run_steps} steps; drag eta {config.drag}
 {"".join(f"# note: {n}" + chr(10) for n in notes)}units           lj
@@ -140,7 +151,7 @@ special_bonds   lj 0.0 1.0 1.0 coul 1.0 1.0 1.0
 newton          on off
 comm_modify     vel yes cutoff {2.5 * float(sample.radius.max()) * 2:.4g}
 read_data       {DATA_NAME}
-neighbor        {config.skin} bin
+{f"set             group all density/disc {float(dens)!r}" + chr(10) if dim == 2 else ""}neighbor        {config.skin} bin
 neigh_modify    every 1 delay 0 check yes
 
 pair_style      granular
@@ -149,7 +160,7 @@ pair_coeff      * * hertz {float(config.kn)!r} 0.0 tangential linear_nohistory 0
 bond_style      bpm/rotational
 bond_coeff      1 {float(c['Kr'])!r} {float(c['Ks'])!r} {float(c['Kt'])!r} {float(c['Kb'])!r} {float(c['Fcr'])!r} {float(c['Fcs'])!r} {float(c['Tct'])!r} {float(c['Tcb'])!r} {float(gam)!r} {float(gam)!r} 0.0 0.0
 
-fix             integrate all nve/bpm/sphere
+fix             integrate all nve/bpm/sphere{" disc" if dim == 2 else ""}
 fix             drag all viscous {float(config.drag)!r}
 fix             strain all deform 1 {deform} remap x
 {"fix             flat all enforce2d" if dim == 2 else ""}

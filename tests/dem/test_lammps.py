@@ -71,3 +71,34 @@ def test_lammps_input_runs_as_long_as_the_run_it_stands_for(tmp_path):
     rate = lambda lines: [ln for ln in lines if "erate" in ln]
     assert rate(a) == rate(b) and "run             100" in a and "run             250" in b
     assert any(ln.startswith("# note: bond limits spread by tresca_disorder") for ln in b)
+
+
+def test_a_2d_export_gives_lammps_the_models_discs_and_dashpots(tmp_path):
+    # bpm/rotational takes its damping as a force per velocity (the fraction of critical was written
+    # raw, 40 times too little), and LAMMPS gave 2D particles sphere masses (0.67 of the discs')
+    lmp = load_lammps()
+    if lmp is None:
+        pytest.skip("the lammps pip wheel is not importable (pip install -e '.[lammps]')")
+    from dem.simulation import DEMConfig
+
+    s = prepare_sample(150, dim=2, rng=3)
+    cfg = DEMConfig()
+    write_lammps(s, tmp_path, config=cfg, strain=[0.0005, 0.0005], steps=50, dump_every=50)
+    script = (tmp_path / "in.bpm").read_text()
+    coeff = [float(t) for t in next(x for x in script.splitlines() if x.startswith("bond_coeff")).split()[2:]]
+    r = np.asarray(s.radius)
+    m = cfg.density * np.pi * r ** 2
+    mi, mj = m[s.bonds[:, 0]], m[s.bonds[:, 1]]
+    gamma = 2 * cfg.bond_damping * np.sqrt(coeff[0] * np.mean(mi * mj / (mi + mj)))
+    assert coeff[8] == pytest.approx(gamma) and coeff[9] == pytest.approx(gamma)
+    cwd = os.getcwd()
+    os.chdir(tmp_path)
+    try:
+        L = lmp.lammps(cmdargs=["-log", "none", "-screen", "none", "-nocite"])
+        L.file("in.bpm")
+        mass = np.array(L.numpy.extract_atom("rmass")[: len(r)])
+        rad = np.array(L.numpy.extract_atom("radius")[: len(r)])
+        L.close()
+    finally:
+        os.chdir(cwd)
+    np.testing.assert_allclose(mass, cfg.density * np.pi * rad ** 2, rtol=1e-9)
