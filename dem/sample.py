@@ -67,11 +67,18 @@ class Sample:
     def load(cls, path) -> "Sample":
         from globalchart.errors import MosaicInputError
 
+        import zipfile
+
+        if not zipfile.is_zipfile(path):   # numpy would try it as a pickle and say so
+            raise MosaicInputError(f"cannot read sample {path}: not a .npz archive (written by 'mosaic dem "
+                                   "--save-sample' or Sample.save), or a truncated one")
         try:
             with np.load(path, allow_pickle=False) as z:
                 x, radius, box, bonds = (np.asarray(z[k]) for k in ("x", "radius", "box", "bonds"))
-        except (OSError, KeyError, ValueError) as exc:
-            raise MosaicInputError(f"cannot read sample {path}: {exc}") from None
+        except KeyError as exc:
+            raise MosaicInputError(f"cannot read sample {path}: it has no array {exc}") from None
+        except (OSError, ValueError, EOFError, zipfile.BadZipFile) as exc:
+            raise MosaicInputError(f"cannot read sample {path}: {exc} (a truncated file?)") from None
         _check_sample_arrays(path, x, radius, box, bonds)
         return cls(x.astype(float), radius.astype(float), box.astype(float), bonds.astype(np.int64))
 

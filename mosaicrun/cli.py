@@ -16,6 +16,7 @@ import argparse
 import importlib
 import os
 import pkgutil
+import re
 import sys
 from types import ModuleType
 
@@ -27,6 +28,11 @@ class UsageError(Exception):
 
 
 class _Parser(argparse.ArgumentParser):
+    def __init__(self, *a, **k):
+        super().__init__(*a, **k)
+        # '-5e-3' is a number, not an option (argparse knows only '-5' and '-0.005'): pure shear's strains
+        self._negative_number_matcher = re.compile(r"^-(\d+\.?\d*|\.\d+)([eE][-+]?\d+)?$")
+
     def error(self, message):  # one line, not usage + message
         raise UsageError(f"{self.prog}: {message} (see '{self.prog} --help')")
 

@@ -147,6 +147,9 @@ def run(args) -> int:
     if args.tables:
         from globalchart._io import check_folder
 
+        if args.dim == 3:
+            raise MosaicValueError("--tables writes a 2D run's crack mosaic (nodes.csv, cells.csv); a 3D run's "
+                                   "sections are in its report (--json)")
         check_folder(args.tables, "--tables")
     lammps_notes = []
     if args.lammps:
@@ -216,6 +219,8 @@ def run(args) -> int:
 
         if args.json:
             write_report(report, args.json)
+        for w in report.warnings:          # as emit_report does for 2D: on stderr, whatever --json
+            sys.stderr.write(f"note: {w}\n")
         shares = report.extra["pattern_evidence"].get("y_share")
         if args.json != "-" and shares:
             print("Y share of section junctions: " + ", ".join(f"normal to {a}: {v:.2f}" for a, v in shares.items()))

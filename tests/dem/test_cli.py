@@ -105,3 +105,25 @@ def test_no_mosaic_names_the_tables_left_from_an_earlier_run(tmp_path, capsys):
     err = capsys.readouterr().err
     assert f"no tables written to {tables} (nodes.csv there is from an earlier run)" in err
     assert sorted(p.name for p in tables.iterdir()) == ["nodes.csv"]
+
+
+def test_strains_in_scientific_notation_are_numbers(tmp_path):
+    # '-5e-3' once read as an unknown option: pure shear written the way papers write it
+    out = tmp_path / "d.json"
+    assert main(["dem", "--particles", "150", "--steps", "50", "--strain", "5e-3", "-5e-3", "--json", str(out)]) == 0
+    assert json.loads(out.read_text())["params"]["strain"] == [0.005, -0.005]
+
+
+def test_damaged_samples_and_3d_tables_are_one_line(tmp_path, capsys):
+    good = tmp_path / "s.npz"
+    assert main(["dem", "--particles", "150", "--steps", "10", "--save-sample", str(good),
+                 "--json", str(tmp_path / "d.json")]) == 0
+    cut = tmp_path / "cut.npz"
+    cut.write_bytes(good.read_bytes()[:2000])
+    for argv, msg in ((["--sample", str(cut)], "not a .npz archive"),
+                      (["--dim", "3", "--tables", str(tmp_path / "t")], "--tables writes a 2D run's")):
+        capsys.readouterr()
+        assert main(["dem"] + argv) == 2
+        err = capsys.readouterr().err.strip().splitlines()
+        assert len(err) == 1 and msg in err[0]
+    assert not (tmp_path / "t").exists()
