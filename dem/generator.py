@@ -115,8 +115,10 @@ def run_point(params: dict, seed) -> dict:
            **({"undecided": undecided or "no pattern"} if rep.pattern is None else {}),
            "stress_peak": np.diagonal(peak).tolist(), "broken_fraction": rep.extra["broken_fraction"],
            "fragments": rep.extra["fragments"], "evidence": rep.extra["pattern_evidence"]}
-    if dim == 2:
-        out.update({"n_mean": rep.n_mean, "v_mean": rep.v_mean, "p": rep.p})
+    if dim == 2:   # a run without a crack mosaic has no means (its report's zeros are placeholders)
+        none = bool(rep.extra.get("no_mosaic"))
+        out.update({"n_mean": None if none else rep.n_mean, "v_mean": None if none else rep.v_mean,
+                    "p": None if none else rep.p})
     return out
 
 

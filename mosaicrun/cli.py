@@ -97,9 +97,9 @@ def main(argv: list[str] | None = None) -> int:
     try:
         parser, table = build_parser()
         args = parser.parse_args(argv)
-        if not args.command:
-            parser.print_help()
-            return 0
+        if not args.command:      # a usage error (DESIGN.md): the help, and exit status 2
+            parser.print_help(sys.stderr)
+            return 2
         return int(table[args.command].run(args) or 0)
     except UsageError as exc:
         _say(str(exc))

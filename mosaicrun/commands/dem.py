@@ -15,13 +15,15 @@ LOADING = {"fast": {"steps": 8000, "drag": 30.0}, "slow": {"steps": 80000, "drag
 MAX_PARTICLE_STEPS = 1e11
 #: memory: a particle, its bonds and neighbour pairs take about 3 kB in 3D; 2·10⁶ of them ~6 GB
 MAX_PARTICLES = 2_000_000
+#: Particles of a new sample when --particles is not given.
+DEFAULT_PARTICLES = 2000
 
 
 def add_arguments(parser) -> None:
     from .._common import add_json_option, add_seed_option, positive_float, positive_int
 
     parser.add_argument("--dim", type=int, choices=(2, 3), default=2, help="2 (discs) or 3 (spheres); default 2")
-    parser.add_argument("--particles", type=positive_int, default=2000, metavar="N",
+    parser.add_argument("--particles", type=positive_int, default=None, metavar="N",
                         help="particles in the sample (default 2000)")
     parser.add_argument("--max-work", type=float, default=MAX_PARTICLE_STEPS, metavar="PS",
                         help=f"refuse runs above PS particle-steps, or samples above {MAX_PARTICLES:.0e} particles "
@@ -166,6 +168,11 @@ def run(args) -> int:
         big = max((abs(e) for e in strain), default=0.0)
         args.steps = max(int(round(LOADING[args.loading]["steps"] * (big / 0.005 if big > 0 else 1.0))), 1)
 
+    if args.sample and args.particles is not None:
+        raise MosaicValueError("--particles and --sample both set the sample; the sample's own particles are used, "
+                               "so give one of them")
+    if args.particles is None:
+        args.particles = DEFAULT_PARTICLES
     n = args.particles if not args.sample else None
     if n is not None and n > MAX_PARTICLES:
         raise MosaicValueError(f"--particles {n:.3g} is above {MAX_PARTICLES:.0e}, what one machine holds (~3 kB a "

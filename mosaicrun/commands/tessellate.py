@@ -27,7 +27,8 @@ def add_arguments(parser) -> None:
     parser.add_argument("--straight-tol", type=float, default=0.01, metavar="DEG",
                         help="with --section: a polygon corner turns by more than DEG degrees (default 0.01: "
                              "the cells are exact; photos use 15)")
-    parser.add_argument("--realizations", type=positive_int, default=1, metavar="R")
+    parser.add_argument("--realizations", type=positive_int, default=1, metavar="R",
+                        help="independent realizations (default 1), each with its own seed derived from --seed")
     add_sweep_options(parser)
     parser.add_argument("--cells", metavar="PATH.npz", help="write the cells (3D mode) as exact polytopes")
     parser.add_argument("--max-cells", type=big_int, default=DEFAULT_MAX_CELLS, metavar="B",
