@@ -67,7 +67,7 @@ def read_text(path, *, what: str = "vector file") -> str:
         raise MosaicInputError(f"{what} {path} is not UTF-8 text") from None
 
 
-def geojson_features(path, text: str | None = None):
+def geojson_features(path, text: str | None = None, *, nulls: list | None = None):
     """Parse GeoJSON into ``[(index, geometry_dict, properties)]``; one line on any defect.
 
     Accepts a FeatureCollection, a Feature, a bare geometry or a GeometryCollection.
@@ -98,7 +98,9 @@ def geojson_features(path, text: str | None = None):
         if not isinstance(f, dict):
             raise MosaicInputError(f"{path}: feature {i} is not a JSON object")
         geom = f.get("geometry")
-        if geom is None:
+        if geom is None:          # a GIS layer's feature without geometry: skipped, counted if asked
+            if nulls is not None:
+                nulls.append(i)
             continue
         if not isinstance(geom, dict) or not isinstance(geom.get("type"), str):
             raise MosaicInputError(f"{path}: feature {i} has a geometry without a 'type'")
@@ -280,7 +282,10 @@ def read_vector(path) -> VectorData:
     text = read_text(path)
     data = VectorData(path=str(path))
     if suffix in (".geojson", ".json"):
-        feats, data.crs = geojson_features(path, text)
+        nulls: list = []
+        feats, data.crs = geojson_features(path, text, nulls=nulls)
+        if nulls:
+            data.count("features without geometry skipped", len(nulls))
         for i, geom, props in feats:
             _add_geometry(geom, path, i, data)
         data.properties = [props for _, _, props in feats]

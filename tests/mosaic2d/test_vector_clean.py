@@ -62,3 +62,18 @@ def test_a_cell_inside_another_cells_hole_is_left_out_with_a_note():
     r = m.report()
     assert (r.n_nodes, r.n_cells, r.v_mean) == (16, 9, 4.0)     # the island entered v̄ with v = 0: 3.6
     assert m.params["n_islands"] == 1
+
+
+def test_features_without_geometry_are_counted(tmp_path):
+    import json
+
+    from mosaic2d import analyze_vector_file
+
+    lines = [[[i, 0], [i, 5]] for i in range(6)] + [[[0, j], [5, j]] for j in range(6)]
+    feats = [{"type": "Feature", "geometry": None, "properties": {}}] + [
+        {"type": "Feature", "properties": {}, "geometry": {"type": "LineString", "coordinates": c}} for c in lines]
+    path = tmp_path / "g.geojson"
+    path.write_text(json.dumps({"type": "FeatureCollection", "features": feats,
+                                "crs": {"type": "name", "properties": {"name": "EPSG:3067"}}}))
+    r = analyze_vector_file(path)
+    assert r.extra["vector"]["repairs"]["features without geometry skipped"] == 1 and r.n_cells == 9
