@@ -141,6 +141,8 @@ def write_lammps(sample: Sample, folder, *, config=None, strain=None, steps: int
     axes = "xyz"[:dim]
     deform = " ".join(f"{a} erate {float(r)!r}" for a, r in zip(axes, rate))
     gam = c["gamma"]
+    # 2D: disc masses (LAMMPS weighs finite-size particles as spheres otherwise)
+    disc = f"set             group all density/disc {float(dens)!r}\n" if dim == 2 else ""
     script = f"""# LAMMPS input (BPM package) written by dem.lammps for a convex-mosaics DEM run
 # strains {e.tolist()} over {steps} steps of dt {config.dt}, run for {run_steps} steps; drag eta {config.drag}
 {"".join(f"# note: {n}" + chr(10) for n in notes)}units           lj
@@ -151,7 +153,7 @@ special_bonds   lj 0.0 1.0 1.0 coul 1.0 1.0 1.0
 newton          on off
 comm_modify     vel yes cutoff {2.5 * float(sample.radius.max()) * 2:.4g}
 read_data       {DATA_NAME}
-{f"set             group all density/disc {float(dens)!r}" + chr(10) if dim == 2 else ""}neighbor        {config.skin} bin
+{disc}neighbor        {config.skin} bin
 neigh_modify    every 1 delay 0 check yes
 
 pair_style      granular

@@ -147,10 +147,11 @@ def read_mesh(path) -> FragmentSet:
     many = len(bodies) > 1
     cavity = _cavities(bodies) if many else set()
     if cavity:
-        out.notes.append(f"{path.name}: {len(cavity)} bod{'y' if len(cavity) == 1 else 'ies'} "
-                         f"({', '.join(str(i) for i in sorted(cavity))}) {'lies' if len(cavity) == 1 else 'lie'} inside "
-                         "another body of the mesh "
-                         "(a cavity's inner shell, as CT scans give): left out, not counted as fragments")
+        one = len(cavity) == 1
+        out.notes.append(f"{path.name}: {len(cavity)} bod{'y' if one else 'ies'} "
+                         f"({', '.join(str(i) for i in sorted(cavity))}) {'lies' if one else 'lie'} inside "
+                         "another body of the mesh (a cavity's inner shell, as CT scans give): left out, "
+                         "not counted as fragments")
     for i, body in enumerate(bodies):
         if i in cavity:
             continue
