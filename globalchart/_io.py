@@ -42,6 +42,8 @@ def check_folder(path, option: str) -> Path:
     An output folder is created only when something is written into it, so a run refused later
     leaves no empty folder behind.
     """
+    if str(path) == "-":
+        raise MosaicInputError(f"{option} names a folder; '-' (standard output) is for --json only")
     path = Path(path)
     if path.exists() and not path.is_dir():
         raise MosaicInputError(f"cannot write {option} {path}: it is a file, not a folder")

@@ -348,8 +348,9 @@ def read_vertex_csv(path) -> FragmentSet:
     header = [h.strip().lower() for h in rows[0]]
     missing = [c for c in ("x", "y", "z") if c not in header]
     if missing:
+        sep = " (the file seems to separate its columns with ';': use ',')" if ";" in ",".join(header) else ""
         raise MosaicInputError(f"{path}: the header must name columns x, y, z (and optionally "
-                               f"{'/'.join(_ID_COLUMNS)}); got {','.join(header)}")
+                               f"{'/'.join(_ID_COLUMNS)}); got {','.join(header)}{sep}")
     idcol = next((header.index(c) for c in _ID_COLUMNS if c in header), None)
     unknown = [h for h in header if h not in ("x", "y", "z") + _ID_COLUMNS]
     if unknown:

@@ -28,8 +28,11 @@ _TRACEBACK_CHARS = 20_000
 
 
 def one_line(exc: BaseException) -> str:
-    """``"TypeName: message"`` on one line, cut to a readable length."""
-    text = " ".join(f"{type(exc).__name__}: {exc}".split())
+    """``"TypeName: message"`` on one line, cut to a readable length; the package's own errors by their
+    message alone (it is written for the user, as the command line prints it)."""
+    from globalchart.errors import MosaicError
+
+    text = " ".join((str(exc) if isinstance(exc, MosaicError) else f"{type(exc).__name__}: {exc}").split())
     return text if len(text) <= _ERROR_CHARS else text[:_ERROR_CHARS - 1] + "…"
 
 

@@ -130,7 +130,9 @@ def _check_outputs(args, folder: bool = False):
 
     for opt, d in ([("--tables", args.tables)] if args.tables else []) + \
             ([("--json", args.json), ("--overlay", args.overlay)] if folder else []):
-        if d and d != "-":
+        if d and not (opt == "--json" and d == "-"):
+            if d == "-":
+                raise MosaicInputError(f"{opt} names a folder; '-' (standard output) is for --json only")
             p = Path(d)
             if p.exists() and not p.is_dir():
                 raise MosaicInputError(f"{p} exists and is not a folder")
