@@ -65,19 +65,8 @@ def _snap_to_traces(traces: list, snap: float, *, move_ends: bool = True) -> int
         return _bend_through_ends(traces, snap)
     total = 0
     for _ in range(MAX_SNAP_ROUNDS):
-        arr = np.asarray(traces, dtype=object)
-        n = arr.size
-        ends = np.vstack([shapely.get_coordinates(shapely.get_point(arr, 0)),
-                          shapely.get_coordinates(shapely.get_point(arr, -1))])
-        owner = np.concatenate([np.arange(n)] * 2)
-        pts = shapely.points(ends)
-        pi, ti = shapely.STRtree(arr).query(pts, predicate="dwithin", distance=snap)
-        ok = owner[pi] != ti
-        pi, ti = pi[ok], ti[ok]
-        if pi.size:
-            dist = shapely.distance(pts[pi], arr[ti])
-            keep = dist > 0
-            pi, ti, dist = pi[keep], ti[keep], dist[keep]
+        n = len(traces)
+        ends, owner, pi, ti, dist = _ends_near_traces(traces, snap)
         if not pi.size:
             break
         # each end to its nearest other trace only
@@ -103,20 +92,26 @@ def _snap_to_traces(traces: list, snap: float, *, move_ends: bool = True) -> int
     return total
 
 
+def _ends_near_traces(traces: list, snap: float):
+    """Every trace end (starts, then ends) within ``snap`` of another trace without touching it:
+    (end points, owner of each end, end index, trace index, distance) of each such pair."""
+    arr = np.asarray(traces, dtype=object)
+    ends = np.vstack([shapely.get_coordinates(shapely.get_point(arr, 0)),
+                      shapely.get_coordinates(shapely.get_point(arr, -1))])
+    owner = np.concatenate([np.arange(arr.size)] * 2)
+    pts = shapely.points(ends)
+    pi, ti = shapely.STRtree(arr).query(pts, predicate="dwithin", distance=snap)
+    ok = owner[pi] != ti
+    pi, ti = pi[ok], ti[ok]
+    dist = shapely.distance(pts[pi], arr[ti]) if pi.size else np.zeros(0)
+    keep = dist > 0
+    return ends, owner, pi[keep], ti[keep], dist[keep]
+
+
 def _bend_through_ends(traces: list, snap: float) -> int:
     total = 0
     for _ in range(MAX_SNAP_ROUNDS):
-        arr = np.asarray(traces, dtype=object)
-        ends = np.vstack([shapely.get_coordinates(shapely.get_point(arr, 0)),
-                          shapely.get_coordinates(shapely.get_point(arr, -1))])
-        owner = np.concatenate([np.arange(arr.size)] * 2)
-        pts = shapely.points(ends)
-        pi, ti = shapely.STRtree(arr).query(pts, predicate="dwithin", distance=snap)
-        ok = owner[pi] != ti
-        pi, ti = pi[ok], ti[ok]
-        if pi.size:
-            dist = shapely.distance(pts[pi], arr[ti])
-            pi, ti = pi[dist > 0], ti[dist > 0]
+        ends, _, pi, ti, _ = _ends_near_traces(traces, snap)
         if not pi.size:
             break
         for k, j in zip(pi.tolist(), ti.tolist()):
