@@ -165,9 +165,8 @@ def _tiff_bands(path) -> np.ndarray | None:
         return None
     bands = arr.shape[2] if arr.ndim == 3 else 1
     if arr.ndim == 3 and bands not in (1, 3, 4):
-        if arr.shape[0] == bands or bands > 4:
-            raise MosaicInputError(f"{Path(path).name} has {bands} bands (a multispectral image?): export one "
-                                   "band as a gray image, or three as RGB")
+        raise MosaicInputError(f"{Path(path).name} has {bands} bands (a multispectral image?): export one "
+                               "band as a gray image, or three as RGB")
     return arr
 
 

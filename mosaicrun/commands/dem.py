@@ -139,8 +139,6 @@ def run(args) -> int:
     # everything that can be checked is checked before the (possibly long) sample and run
     if not (np.isfinite(args.straight_tol) and 0 <= args.straight_tol < 90):
         raise MosaicValueError(f"--straight-tol must be in [0, 90) degrees; got {args.straight_tol}")
-    if args.seed < 0:
-        raise MosaicValueError(f"--seed must be a non-negative integer; got {args.seed}")
     if args.dim == 3 and args.reading == "cracks" and args.slab < 0.5:
         # a slab thinner than a particle holds almost no bond with both ends in it: every section
         # falls apart into single particles, and the crack maps read nothing
