@@ -33,7 +33,7 @@ def mass_inertia(radius, dim: int, density: float = 1.0):
     return m, 0.4 * m * r**2
 
 
-def stable_dt(bonds, mass, inertia) -> float:
+def stable_dt(bonds, mass, inertia, contact_k=None) -> float:
     """Stability limit 2/ω_max of velocity-Verlet for the bonded network (a Gershgorin bound).
 
     ω² of a bond alone is the largest of its axial mode kN (1/m_i + 1/m_j), its
@@ -44,13 +44,18 @@ def stable_dt(bonds, mass, inertia) -> float:
     for equal masses is the exact row-sum bound 2 Σ k / m. A single bond is the
     special case; in a 2D network of four bonds per particle the limit is about
     half the single-bond one, where an undamped run first goes unstable.
+
+    ``contact_k`` (per bond, optional): the normal stiffness of the pair's Hertz contact, which
+    acts beside the bond (or in its place once it breaks) and adds to the axial mode; at the
+    SI's kn it is an order of magnitude stiffer than the glue, so it sets the limit.
     """
     if bonds is None or bonds.n_bonds == 0:
         return np.inf
     i, j = bonds.i, bonds.j
     im = 1.0 / mass[i] + 1.0 / mass[j]
     ii = 1.0 / inertia[i] + 1.0 / inertia[j]
-    w2 = np.maximum(bonds.kn * im, 12.0 * bonds.kb / bonds.L0**2 * im + 6.0 * bonds.kb * ii)
+    axial = bonds.kn if contact_k is None else bonds.kn + contact_k
+    w2 = np.maximum(axial * im, 12.0 * bonds.kb / bonds.L0**2 * im + 6.0 * bonds.kb * ii)
     w2 = np.maximum(w2, 2.0 * bonds.kt * ii)
     n = mass.shape[0]
     per_particle = np.bincount(i, weights=w2, minlength=n) + np.bincount(j, weights=w2, minlength=n)

@@ -36,9 +36,9 @@ class DEMConfig:
     """Every parameter of a run (after the SI: kn 1e5, ρ 1, μ 0.5, E 1e3 (its soft material), ν 0.3).
 
     The time step default is 1e-3, not the SI's 1e-4: with E = 1e3 the
-    stability limit of the bonded network (a Gershgorin bound over each particle's
-    bonds) is ≈ 0.007, so 1e-3 is still 7 times below it and the runs cost 10
-    times less; pass ``dt=1e-4`` for the SI's value.
+    stability limit of the bonded network and its Hertz contacts (a Gershgorin bound
+    over each particle's bonds) is ≈ 0.003 in 3D and 0.004 in 2D, so 1e-3 is still
+    3–4 times below it and the runs cost 10 times less; pass ``dt=1e-4`` for the SI's value.
 
     The drag default is η = 30, not the SI's 1000: η·ė sets the fragment size
     (the drag towards the affine flow loads every fragment by a body force
@@ -228,11 +228,12 @@ class Simulation:
         w = config.tresca_disorder
         u = np.random.default_rng(rng).random(self.bonds.n_bonds) if w > 0 else np.full(self.bonds.n_bonds, 0.5)
         self.tresca_limit = config.tresca * (1.0 + w * (2.0 * u - 1.0))
-        self.dt_limit = stable_dt(self.bonds, self.mass, self.inertia)
-        if config.dt >= self.dt_limit:
-            raise MosaicValueError(f"dt = {config.dt:g} is above the stability limit {self.dt_limit:.3g} of "
-                                   f"the bonded network; use dt well below it (e.g. {self.dt_limit / 20:.2g})")
         self.contact = config.contact_model()
+        self.dt_limit = stable_dt(self.bonds, self.mass, self.inertia, self._contact_stiffness(config))
+        if not config.dt < self.dt_limit:
+            raise MosaicValueError(f"dt = {config.dt:g} is above the stability limit {self.dt_limit:.3g} of "
+                                   f"the bonded network and its contacts (kn {self.contact.kn:g}); use dt "
+                                   f"well below it (e.g. {self.dt_limit / 20:.2g}) or softer contacts")
         self.strain_target = check_strain(np.zeros(dim) if strain is None else strain, dim)
         if int(steps) != steps or steps < 1:
             raise MosaicValueError(f"steps must be a positive integer; got {steps}")
@@ -267,6 +268,23 @@ class Simulation:
         if not config.glued_contact:  # the glued pairs' contacts start when their bonds break
             c = self._kernel.c
             c["rs0_pair"], c["rs0"] = c["rs0"], np.full_like(c["rs0"], -np.inf)
+
+    def _contact_stiffness(self, config):
+        """Normal stiffness dF/dδ = 1.5 kn √R* √δ of each glued pair's Hertz contact, for the step check.
+
+        At the overlap it was glued at, or, if larger, at the overlap where the contact carries the
+        force that breaks a squeezed bond (up to 5 % of the pair's size, past what a Hertz contact
+        stands for): samples glued at zero overlap (lattices) still get a stiffness, growing as kn^(2/3).
+        """
+        b = self.bonds
+        ri, rj = self.radius[b.i], self.radius[b.j]
+        rstar = ri * rj / (ri + rj)
+        d0 = np.maximum(ri + rj - b.L0, 0.0)
+        force = 2.0 * config.compression_strength * config.tresca * b.area
+        scale = self.contact.kn * np.sqrt(rstar)
+        with np.errstate(over="ignore", invalid="ignore"):
+            d_ref = np.minimum((force / scale) ** (2.0 / 3.0), 0.05 * (ri + rj))
+            return 1.5 * scale * np.sqrt(np.maximum(d0, d_ref))
 
     # -- geometry --------------------------------------------------------
     @property

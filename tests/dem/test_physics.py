@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 
 from dem.bonds import BondModel, Bonds, bond_forces
+from dem.integrate import mass_inertia, stable_dt
 from dem.sample import Sample, lattice_sample, prepare_sample
 from dem.simulation import DEMConfig, Simulation
 
@@ -195,17 +196,26 @@ def test_bond_dashpot_dissipates_and_keeps_momentum(small2d):
 
 def test_largest_stable_time_step_is_stable(small2d):
     # dt just below the network's limit: an undamped run stays bounded; above it it is refused
-    probe = Simulation(small2d, Double(drag=0.0, tresca=1e12, friction=0.0, bond_damping=0.0, dt=1e-5))
-    limit = probe.dt_limit
+    quiet = dict(drag=0.0, tresca=1e12, friction=0.0, bond_damping=0.0)
+    limit = Simulation(small2d, Double(**quiet, dt=1e-5)).dt_limit
     with pytest.raises(ValueError, match="stability limit"):
-        Simulation(small2d, Double(dt=limit * 1.0001))
-    sim = Simulation(small2d, Double(drag=0.0, tresca=1e12, friction=0.0, bond_damping=0.0, dt=0.95 * limit,
-                                        record_every=10**6))
+        Simulation(small2d, Double(**quiet, dt=limit * 1.0001))
+    sim = Simulation(small2d, Double(**quiet, dt=0.95 * limit, record_every=10**6))
     _kick(sim, 5, scale=0.02)
     e0 = sum(sim.energy().values())
     sim.run(2000)
     e1 = sum(sim.energy().values())
     assert np.all(np.isfinite(sim.x)) and abs(e1 - e0) < 0.1 * e0
+
+
+def test_stiff_contacts_count_in_the_time_step_check(small2d):
+    # at the SI's kn a glued pair's Hertz contact is stiffer than its bond: the step check counts it,
+    # and contacts 1e25 times stiffer are refused before a run that would blow up
+    bonds_only = stable_dt(Simulation(small2d, Double(dt=1e-5)).bonds, *mass_inertia(small2d.radius, 2, 1.0))
+    limit = Simulation(small2d, Double(dt=1e-5)).dt_limit
+    assert limit < 0.8 * bonds_only
+    with pytest.raises(ValueError, match="its contacts"):
+        Simulation(small2d, Double(kn=1e30))
 
 
 def test_strains_up_to_where_the_box_would_invert():
