@@ -2,7 +2,8 @@
 
 Vertices are merged in two steps: points equal to rounding (written twice,
 the two sides of the antimeridian, the points of a pole) and then points of
-different cells closer than the snapping distance. Rings are cleaned of
+different cells closer than the snapping distance (never the two ends of one
+ring's segment: that is a short edge, not a mismatch). Rings are cleaned of
 repeats and zero-width spikes after each step, and every removal is counted.
 A segment used twice by the same cell is the cut of a cell split into parts
 (at the antimeridian) and is not a boundary. Nodes are vertices where three
@@ -23,6 +24,8 @@ from ._spherical_geom import EXACT_RAD, clean_ring, cluster, ring_left_area, xyz
 __all__ = ["build_topology"]
 
 FOUR_PI = 4 * np.pi
+#: Off-arc distance per distance from the nearer end for a vertex to count as lying on an arc (tan 2°).
+ON_ARC_SLOPE = float(np.tan(np.radians(2.0)))
 
 
 def _clean_all(rings, label, pos, counts, tips_out, names, ring_cell, stage: str):
@@ -38,6 +41,53 @@ def _clean_all(rings, label, pos, counts, tips_out, names, ring_cell, stage: str
                              "lat": round(float(ll[1]), 4)})
         out.append(cleaned)
     return out
+
+
+def _snap_clusters(xyz: np.ndarray, radius: float, ids: np.ndarray, rings):
+    """Group points closer than ``radius``, transitively, never joining the two ends of a ring segment.
+
+    Snapping mends copies of one vertex that two cells wrote apart; two vertices joined by a
+    segment of one ring are an edge, however short (a dense Voronoi map has edges under a km), and
+    stay two. Closest pairs are joined first. Returns labels (one per point) and cluster centres.
+    """
+    m = xyz.shape[0]
+    pairs = cKDTree(xyz).query_pairs(radius, output_type="ndarray")
+    parent = np.arange(m)
+    if len(pairs):
+        pos = np.full(int(ids.max()) + 1, -1, np.int64)
+        pos[ids] = np.arange(m)
+        a = pos[np.concatenate(rings)]
+        b = pos[np.concatenate([np.roll(r, -1) for r in rings])]
+        linked: dict[int, set] = {}
+        for u, v in zip(a.tolist(), b.tolist()):
+            if u != v:
+                linked.setdefault(u, set()).add(v)
+                linked.setdefault(v, set()).add(u)
+        d = np.einsum("ij,ij->i", xyz[pairs[:, 0]] - xyz[pairs[:, 1]], xyz[pairs[:, 0]] - xyz[pairs[:, 1]])
+
+        def root(u):
+            while parent[u] != u:
+                parent[u] = parent[parent[u]]
+                u = parent[u]
+            return u
+
+        for u, v in pairs[np.argsort(d, kind="stable")].tolist():
+            ru, rv = root(u), root(v)
+            if ru == rv or rv in linked.get(ru, ()):
+                continue
+            parent[rv] = ru  # the merged cluster is linked to every neighbour of either
+            lu, lv = linked.setdefault(ru, set()), linked.pop(rv, set())
+            for w in lv:
+                lw = linked[w]
+                lw.discard(rv)
+                lw.add(ru)
+            lu |= lv
+        parent = np.array([root(u) for u in range(m)])
+    _, label = np.unique(parent, return_inverse=True)
+    k = int(label.max()) + 1
+    centre = np.column_stack([np.bincount(label, weights=xyz[:, j], minlength=k) for j in range(3)])
+    centre /= np.linalg.norm(centre, axis=1, keepdims=True)
+    return label.astype(np.int64), centre
 
 
 def _check_rings(rings, names, ring_cell) -> None:
@@ -76,7 +126,10 @@ def _node_rings(rings, xyz: np.ndarray, tol: float):
     off = np.abs(np.einsum("ij,ij->i", pc, nrm))  # sine of the distance from the great circle
     within = (np.einsum("ij,ij->i", np.cross(pa[seg], pc), nrm) > 0) & \
              (np.einsum("ij,ij->i", np.cross(pc, pb[seg]), nrm) > 0)
-    on = (off < tol) & within
+    # near an end the tolerance narrows to a 2° wedge: a vertex a short edge away from a node is the
+    # end of that edge, not a point on the node's other edges (which would turn them into spikes)
+    near = np.minimum(np.linalg.norm(pc - pa[seg], axis=1), np.linalg.norm(pc - pb[seg], axis=1))
+    on = (off < np.minimum(tol, np.maximum(near * ON_ARC_SLOPE, EXACT_RAD))) & within
     seg, cand = seg[on], cand[on]
     if seg.size == 0:
         return rings, 0
@@ -203,7 +256,7 @@ def build_topology(xyz_rings, ring_cell, ring_hole, names, *, snap_rad: float):
     used = np.unique(np.concatenate(rings)) if rings else np.zeros(0, np.int64)
     lab1 = np.arange(cen0.shape[0])
     if snap_rad > 0 and used.size:
-        sub, cen1 = cluster(cen0[used], snap_rad)
+        sub, cen1 = _snap_clusters(cen0[used], snap_rad, used, rings)
         lab1 = np.full(cen0.shape[0], -1, np.int64)
         lab1[used] = sub
         counts["vertices merged by snapping"] = int(used.size - cen1.shape[0])

@@ -402,3 +402,18 @@ def test_pieces_split_at_the_antimeridian_are_pointed_out_whatever_their_propert
          "coordinates": [np.vstack([c.rings[0]]).tolist()]}}
         for k, c in enumerate(_as_lonlat([[verts[f]] for f in faces]))]}))
     assert not any("cell-key" in w for w in analyze_sphere_file(octa).warnings)
+
+
+def test_dense_voronoi_keeps_edges_shorter_than_the_snapping_distance():
+    # snapping mends vertices two cells wrote apart; a short edge (a dense Voronoi map on Earth has
+    # dozens under the default 1 km) is two vertices joined by a segment, and stays an edge
+    from mosaic2d.sphere import DEFAULT_SNAP_KM, EARTH_RADIUS_KM
+
+    n = 4000
+    cells = _voronoi_cells(_random_points(n, 7))
+    km = [EARTH_RADIUS_KM * np.linalg.norm(np.diff(np.vstack([r[0], r[0][:1]]), axis=0), axis=1) for r in cells]
+    assert np.sum(np.concatenate(km) < DEFAULT_SNAP_KM) >= 20  # both cells list each short edge
+    for m in (spherical_mosaic(cells), spherical_mosaic(_as_lonlat(cells))):
+        r = m.report()
+        assert (r.n_cells, r.n_nodes, r.n_edges, r.euler) == (n, 2 * n - 4, 3 * n - 6, 2)
+        assert r.n_mean == 3.0 and r.extra["cleaning"]["vertices merged by snapping"] == 0
