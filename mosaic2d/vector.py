@@ -94,6 +94,24 @@ def topology_counts(mosaic: PlanarMosaic) -> dict:
             "E": int(np.sum(frame & (nb >= 3)))}
 
 
+def network_branch_count(mosaic: PlanarMosaic) -> int:
+    """Branches of the whole network as fracture-network tools count them (fractopo's branch count).
+
+    A branch runs between two nodes of :func:`topology_counts` other than K (two traces joined end
+    to end are one branch through it); at the frame (E) the frame's own segments are not branches.
+
+    Two crossing traces clipped to a square: one X, four E's, four branches.
+
+    >>> from shapely.geometry import LineString, box
+    >>> network_branch_count(analyze_traces([LineString([(0, 2), (4, 2)]), LineString([(2, 0), (2, 4)])],
+    ...                                     area=box(0, 0, 4, 4), dangles="keep"))
+    4
+    """
+    nb, frame = np.asarray(mosaic.nodes["n_branches"]), np.asarray(mosaic.nodes["frame"])
+    ends = np.where(frame, np.maximum(nb - 2, 0), np.where(nb == 2, 0, nb))
+    return int(ends.sum() // 2)
+
+
 def analyze_traces(traces, *, area=None, snap=None, mode: str = "geometric",
                    straight_tol: float = DEFAULT_STRAIGHT_TOL, dangles: str = "prune",
                    params=None) -> PlanarMosaic:
@@ -173,6 +191,7 @@ def _traces(traces, *, area, snap, mode, straight_tol, params, dangles="prune", 
     # node counts from the whole network (free ends included); the means from the closed mosaic
     stats["network_node_counts"] = network.counts()
     stats["topology_counts"] = topology_counts(network)
+    stats["n_network_branches"] = network_branch_count(network)
     mosaic, full_geom = network, geom
     if dangles == "prune":
         mosaic, geom = network_mosaic(branches, prune=True, **kw)

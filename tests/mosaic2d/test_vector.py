@@ -300,6 +300,8 @@ def test_kb11_reproduces_fractopo_node_counts(shared_data, tmp_path):
     published = {"X": 268, "Y": 826, "I": 476, "E": 114}  # fractopo, Y lumping Y and T
     for key, value in published.items():
         assert abs(topo[key] - value) <= 0.01 * value, (key, topo[key], value)
+    # fractopo's 2070 branches (data README); n_branches is the closed mosaic's, frame pieces included
+    assert abs(r.extra["vector"]["n_network_branches"] - 2070) <= 0.01 * 2070
     # the report splits fractopo's Y into Y and T by angle; 4-branch T junctions come from X's side
     nc = r.extra["network_node_counts"]
     assert nc["Y_nodes"] > 0 and nc["T_nodes"] > 0
