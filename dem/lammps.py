@@ -206,12 +206,20 @@ def _parse(chunk, what):
     return step, bounds, cols, table
 
 
-def read_lammps_dump(atoms_path, bonds_path, *, dim: int = 3, frame: int = -1) -> dict:
+def read_lammps_dump(atoms_path, bonds_path, *, dim: int | None = None, frame: int = -1) -> dict:
     """Positions, radii, box and surviving bonds of one frame of the dumps :func:`write_lammps` asked for.
+
+    ``dim`` None (default): 2 when every z is 0 in the slab −0.5 … 0.5 that :func:`write_lammps`
+    gives a 2D run, else 3.
 
     Returns a dict with ``x`` (N, dim), ``radius``, ``box`` (dim,), ``bonds`` (B, 2, 0-based) and ``step``.
     """
     step, bounds, cols, table = _parse(_blocks(atoms_path)[frame], "ATOMS")
+    if dim is None:
+        z = table[:, cols.index("z")] if "z" in cols else np.zeros(1)
+        dim = 2 if np.all(z == 0) and bounds[2].tolist() == [-0.5, 0.5] else 3
+    if dim not in (2, 3):
+        raise MosaicValueError(f"dim must be 2 or 3; got {dim}")
     try:
         ids = table[:, cols.index("id")].astype(np.int64)
         pos = table[:, [cols.index(c) for c in "xyz"[:dim]]]
@@ -237,7 +245,7 @@ def read_lammps_dump(atoms_path, bonds_path, *, dim: int = 3, frame: int = -1) -
             "ids": ids}
 
 
-def fragments_from_dump(folder, *, dim: int = 3, frame: int = -1):
+def fragments_from_dump(folder, *, dim: int | None = None, frame: int = -1):
     """Fragment labels of a finished LAMMPS run in ``folder`` plus the frame read (for sections, images)."""
     from .fragments import fragment_labels
 

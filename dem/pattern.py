@@ -94,23 +94,42 @@ def crack_mosaic(image, *, straight_tol: float = 15.0, mode: str = "geometric", 
                         params={**mos.params, "periodic_margin_px": [int(mc), int(mr)]})
 
 
-def _close_y_pairs(xy, radius) -> int:
-    """How many disjoint pairs of junctions lie closer than ``radius`` (greedy, nearest first)."""
+def _close_y_pairs(xy, radius) -> np.ndarray:
+    """Disjoint pairs (k, 2) of junctions closer than ``radius`` (greedy, nearest first)."""
+    none = np.zeros((0, 2), np.int64)
     if len(xy) < 2 or radius <= 0:
-        return 0
+        return none
     from scipy.spatial import cKDTree
 
     pairs = cKDTree(xy).query_pairs(radius, output_type="ndarray")
     if len(pairs) == 0:
-        return 0
+        return none
     d = np.linalg.norm(xy[pairs[:, 0]] - xy[pairs[:, 1]], axis=1)
     used = np.zeros(len(xy), bool)
-    count = 0
+    out = []
     for a, b in pairs[np.argsort(d)]:  # few pairs: a short loop over candidate pairs only
         if not (used[a] or used[b]):
             used[a] = used[b] = True
-            count += 1
-    return count
+            out.append((a, b))
+    return np.array(out, np.int64).reshape(-1, 2)
+
+
+def junction_marks(mosaic, *, merge_px: float = 0.0) -> dict:
+    """The interior junctions as :func:`junction_stats` counts them: ``x``, ``y``, ``kind``.
+
+    A pair of Y's closer than ``merge_px`` is one X at their midpoint, so a picture of the
+    junctions shows what the counts say.
+    """
+    nodes = mosaic.nodes
+    inner = nodes["is_node"] & ~nodes["frame"]
+    x, y, kind = (np.asarray(nodes[k])[inner] for k in ("x", "y", "kind"))
+    ys = np.flatnonzero(kind == "Y")
+    pairs = ys[_close_y_pairs(np.column_stack([x[ys], y[ys]]), merge_px)]
+    keep = np.ones(x.size, bool)
+    keep[pairs.ravel()] = False
+    return {"x": np.concatenate([x[keep], x[pairs].mean(axis=1)]),
+            "y": np.concatenate([y[keep], y[pairs].mean(axis=1)]),
+            "kind": np.concatenate([kind[keep], np.full(len(pairs), "X", dtype=kind.dtype)])}
 
 
 def junction_stats(mosaic, *, merge_px: float = 0.0) -> dict:
@@ -127,12 +146,9 @@ def junction_stats(mosaic, *, merge_px: float = 0.0) -> dict:
     """
     nodes = mosaic.nodes
     inner = nodes["is_node"] & ~nodes["frame"]
-    kinds = nodes["kind"][inner]
+    kinds = junction_marks(mosaic, merge_px=merge_px)["kind"]
     counts = {k: int(np.sum(kinds == k)) for k in ("Y", "T", "X", "R")}
-    ys = inner & (nodes["kind"] == "Y")
-    merged = _close_y_pairs(np.column_stack([nodes["x"][ys], nodes["y"][ys]]), merge_px)
-    counts["Y"] -= 2 * merged
-    counts["X"] += merged
+    merged = int(np.sum(inner)) - kinds.size
     total = sum(counts.values())
     cells = ~mosaic.cells["frame"]
     v = mosaic.cells["v"][cells]

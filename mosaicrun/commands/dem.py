@@ -254,10 +254,11 @@ def write_overlay(res, path) -> None:
         fig = snapshot_figure(sim.x, sim.box, sim.radius, res.labels, images=images, min_fragment=1,
                               title=r.extra["no_mosaic"].split(":")[0])
     elif sim.dim == 2:
-        mos = res.mosaic
-        nx, ny = to_sample_xy(mos.nodes["x"], mos.nodes["y"], res.geom)
-        inner = mos.nodes["is_node"] & ~mos.nodes["frame"]
-        nodes = {"x": nx, "y": ny, "kind": np.where(inner, mos.nodes["kind"], "-")}
+        from dem.pattern import Y_MERGE, junction_marks
+
+        marks = junction_marks(res.mosaic, merge_px=Y_MERGE / r.params["pixel"])  # as the report counts them
+        nx, ny = to_sample_xy(marks["x"], marks["y"], res.geom)
+        nodes = {"x": nx, "y": ny, "kind": marks["kind"]}
         title = f"{r.pattern}: n̄ = {r.n_mean:.2f}, v̄ = {r.v_mean:.2f}, p = {r.p:.2f}"
         fig = snapshot_figure(sim.x, sim.box, sim.radius, res.labels, nodes=nodes, title=title)
     else:
@@ -266,8 +267,8 @@ def write_overlay(res, path) -> None:
         mf = r.params["min_fragment"]
         b = sim.bonds
         cracks = r.params.get("reading") == "cracks"
-        images = [(f"{'crack map' if cracks else 'section'} normal to {n} (Y share "
-                   f"{r.extra['pattern_evidence']['y_share'][n]:.2f})",
+        images = [(f"middle {'crack map' if cracks else 'section'} normal to {n}\n(Y share of all "
+                   f"{r.params['sections']}: {r.extra['pattern_evidence']['y_share'][n]:.2f})",
                    section_image(sim.x, sim.box, slab_labels(sim.x, sim.box, b.i, b.j, axis=k, offset=0.5 * sim.box[k],
                                                              slab=r.params["slab"]) if cracks else res.labels,
                                  axis=k, offset=0.5 * sim.box[k], min_fragment=mf)) for k, n in enumerate("xyz")]

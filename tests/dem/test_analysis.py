@@ -179,3 +179,21 @@ def test_3d_run_reports_both_readings():
     assert a.extra["sections"] == b.extra["crack_sections"] and b.extra["sections"] == a.extra["fragment_sections"]
     with pytest.raises(MosaicValueError, match="reading must be one of"):
         run_dem(sample, strain=(0.01, 0.01, 0.01), steps=10, reading="bonds")
+
+
+def test_junction_marks_show_what_the_counts_count():
+    # two Y's a pixel apart are one X seen through the raster: the overlay's marks and the report's
+    # junction counts must say the same (the overlay drew two Y's where the JSON counted one X)
+    from mosaic2d import from_wedges
+
+    from dem.pattern import junction_marks
+
+    xy = [(0.0, 0.0), (1.0, 0.0), (30.0, 0.0), (60.0, 0.0)]
+    ang = np.radians([0, 120, 240])
+    m = from_wedges(xy, np.repeat(np.arange(4), 3), np.tile(ang, 4), np.arange(12) % 6, n_cells=6)
+    stats = junction_stats(m, merge_px=2.0)
+    marks = junction_marks(m, merge_px=2.0)
+    assert stats["junctions"] == {"Y": 2, "T": 0, "X": 1, "R": 0} and stats["y_pairs_as_x"] == 1
+    assert {k: int(np.sum(marks["kind"] == k)) for k in "YTXR"} == stats["junctions"]
+    x = marks["x"][marks["kind"] == "X"]
+    assert x.tolist() == [0.5]

@@ -102,3 +102,7 @@ def test_a_2d_export_gives_lammps_the_models_discs_and_dashpots(tmp_path):
     finally:
         os.chdir(cwd)
     np.testing.assert_allclose(mass, cfg.density * np.pi * rad ** 2, rtol=1e-9)
+    # the dump of a 2D run reads back as 2D without being told (it used to come back (N, 3))
+    fr = read_lammps_dump(tmp_path / "atoms.dump", tmp_path / "bonds.dump")
+    assert fr["x"].shape == (len(r), 2) and fr["box"].shape == (2,)
+    np.testing.assert_allclose(fr["box"], s.box * (1 + 0.0005), rtol=1e-9)
