@@ -34,7 +34,8 @@ def _tol(text: str) -> float:
 
 def add_arguments(parser) -> None:
     parser.add_argument("input", metavar="PATH", help="image file, folder of images, or vector map "
-                        "(.geojson/.json/.wkt/.csv)")
+                        "(.geojson/.json/.wkt/.csv); a folder's images that fail are skipped, named, and "
+                        "make the exit status 2 once the others' reports and the summary are written")
     add_json_option(parser)
     parser.add_argument("--tables", metavar="DIR", help="write nodes.csv and cells.csv into DIR")
     parser.add_argument("--overlay", metavar="PNG", help="write the photo with the extracted network, "
@@ -306,6 +307,13 @@ def _run_folder(folder, args) -> int:
     print(f"{len(rows)} of {total} image(s) analyzed" + (f"; {len(failed)} skipped" if failed else ""))
     if not rows:
         raise MosaicInputError(f"no image in {folder} could be analyzed (first: {failed[0]['error']})")
+    if failed:  # as the ensemble commands: a failed task is an error (exit 2), here after the others' output
+        first = failed[0]
+        kept = "; the other reports and the summary are written" if "json" in outs else ""
+        hint = (f"; fix or remove them and rerun with --store {args.store} to analyse only those"
+                if args.store else "")
+        raise MosaicInputError(f"{len(failed)} of {total} images failed, the first ({first['file']}) with: "
+                               f"{first['error']}{kept}{hint}")
     return 0
 
 

@@ -60,7 +60,8 @@ def test_folder(photo, tmp_path, capsys):
         Image.fromarray(255 - np.asarray(im)).save(folder / "b.png")
     (folder / "broken.png").write_bytes(b"not an image")
     out = tmp_path / "reports"
-    assert main(["analyze", str(folder), "--json", str(out), "--overlay", str(tmp_path / "ov")]) == 0
+    # one image failed: exit 2 as the ensemble commands do, after every good report and the summary
+    assert main(["analyze", str(folder), "--json", str(out), "--overlay", str(tmp_path / "ov")]) == 2
     summary = json.loads((out / "summary.json").read_text())
     assert summary["analyzed"] == 2 and summary["failed"][0]["file"] == "broken.png"
     assert (out / "a.json").exists() and (out / "b.json").exists() and (out / "summary.csv").exists()
@@ -316,12 +317,36 @@ def test_folder_counts_a_broken_link_as_skipped(photo, tmp_path, capsys):
     (folder / "a.png").write_bytes(photo.read_bytes())
     (folder / "gone.png").symlink_to(tmp_path / "nowhere.png")
     out = tmp_path / "reports"
-    assert main(["analyze", str(folder), "--json", str(out), "--preset", "fast", "--bootstrap", "0"]) == 0
+    assert main(["analyze", str(folder), "--json", str(out), "--preset", "fast", "--bootstrap", "0"]) == 2
     cap = capsys.readouterr()
     assert "1 of 2 image(s) analyzed; 1 skipped" in cap.out
     assert "gone.png: skipped: a broken link" in cap.err
     rows = (out / "summary.csv").read_text().splitlines()[1:]
     assert [r.split(",")[0] for r in rows] == ["a.png", "gone.png"] and "broken link" in rows[1]
+
+
+@pytest.mark.parametrize("store", [False, True])
+def test_folder_with_a_failed_image_exits_non_zero_after_writing_the_rest(photo, tmp_path, capsys, store):
+    folder, out = tmp_path / "imgs", tmp_path / "reports"
+    folder.mkdir()
+    (folder / "good.png").write_bytes(photo.read_bytes())
+    (folder / "bad.png").write_bytes(b"x\n")
+    args = ["analyze", str(folder), "--json", str(out), "--preset", "fast", "--bootstrap", "0"]
+    if store:
+        args += ["--store", str(tmp_path / "store")]
+    for _ in range(1 + store):            # a rerun from the store fails the same way
+        assert main(args) == 2
+        cap = capsys.readouterr()
+        assert "1 of 2 image(s) analyzed; 1 skipped" in cap.out and "good: n̄ =" in cap.out
+        last = cap.err.strip().splitlines()[-1]
+        assert last.startswith("mosaic: error: 1 of 2 images failed") and "bad.png" in last
+        assert ("--store" in last) == store
+        assert (out / "good.json").exists() and not (out / "bad.json").exists()
+        summary = json.loads((out / "summary.json").read_text())
+        assert summary["analyzed"] == 1 and [f["file"] for f in summary["failed"]] == ["bad.png"]
+        assert (out / "summary.csv").read_text().count("\n") == 3
+    (folder / "bad.png").unlink()
+    assert main(args) == 0                # nothing failed: exit 0
 
 
 def test_folder_interrupted_without_store_says_nothing_was_written(photo, tmp_path, capsys, monkeypatch):
