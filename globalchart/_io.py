@@ -1,7 +1,9 @@
 """Atomic file output, and bounded, pickle-free reading of files that may be hostile.
 
 Output: write to a temporary name beside the target, then rename, so a crash or
-a bad input never leaves a half-written file where the user looks.
+a bad input never leaves a half-written file where the user looks. Missing
+folders on the way are made as the file is written (``mkdir -p``); a file
+where a folder should be is refused with one line, before any work is done.
 
 Input: :func:`read_text_bounded` (GeoJSON, CSV, JSON), :func:`load_npz_safe`
 (``.npz`` cells files) and :func:`check_image_header` (photos) refuse, with one
@@ -24,15 +26,17 @@ __all__ = ["atomic_path", "atomic_write_text", "atomic_write_bytes", "check_writ
 
 
 def check_writable(path) -> Path:
-    """Fail early, with one line, when ``path`` cannot be written (its folder missing or read-only)."""
+    """Fail early, with one line, when ``path`` could not be written; make nothing.
+
+    The rule of every output (``--json``, ``--overlay``, ``--tables``, ``--cells`` ...): missing
+    folders on the way are made when the file is written (:func:`atomic_path`), as ``mkdir -p``
+    would; a path on the way that is a file, or the first existing folder not writable, is refused
+    here, before any work is done.
+    """
     path = Path(path)
-    parent = path.parent if str(path.parent) else Path(".")
-    if not parent.is_dir():
-        raise MosaicInputError(f"cannot write {path}: folder {parent} does not exist")
-    if not os.access(parent, os.W_OK):
-        raise MosaicInputError(f"cannot write {path}: folder {parent} is not writable")
     if path.is_dir():
         raise MosaicInputError(f"cannot write {path}: it is a folder")
+    _check_folder_on_the_way(path.parent if str(path.parent) else Path("."), f"cannot write {path}")
     return path
 
 
@@ -47,14 +51,31 @@ def check_folder(path, option: str) -> Path:
     path = Path(path)
     if path.exists() and not path.is_dir():
         raise MosaicInputError(f"cannot write {option} {path}: it is a file, not a folder")
-    base = path
-    while not base.exists():
-        if base.parent == base:
-            break
-        base = base.parent
-    if not base.is_dir() or not os.access(base, os.W_OK):
-        raise MosaicInputError(f"cannot create {option} folder {path}: {base} is not a writable folder")
+    _check_folder_on_the_way(path, f"cannot create {option} folder {path}")
     return path
+
+
+def _check_folder_on_the_way(folder: Path, lead: str) -> None:
+    """``folder``, or its nearest existing ancestor, is a writable folder (missing ones can be made)."""
+    base = folder
+    while not os.path.lexists(base) and base.parent != base:
+        base = base.parent
+    if not base.is_dir():
+        what = "a broken link" if base.is_symlink() and not base.exists() else "a file"
+        raise MosaicInputError(f"{lead}: {base} is {what}, not a folder")
+    if not os.access(base, os.W_OK | os.X_OK):
+        raise MosaicInputError(f"{lead}: folder {base} is not writable")
+
+
+def _make_folders(folder: Path) -> list[Path]:
+    """Make ``folder`` and its missing parents; the ones made, outermost first."""
+    made = []
+    base = folder
+    while not os.path.lexists(base) and base.parent != base:
+        made.append(base)
+        base = base.parent
+    folder.mkdir(parents=True, exist_ok=True)
+    return made[::-1]
 
 
 #: picture formats every plotted overlay and chart can be saved in (matplotlib's raster and vector ones)
@@ -73,11 +94,17 @@ def check_picture(path, option: str = "--overlay", suffixes=PICTURE_SUFFIXES) ->
 def atomic_path(path):
     """Yield a temporary path beside ``path``; rename it onto ``path`` only on success.
 
-    The temporary name keeps the suffix, so writers that pick a format by
+    Missing folders on the way to ``path`` are made first (and removed again if the write fails);
+    a file on the way is refused (:func:`check_writable`). The temporary name keeps the suffix, so writers that pick a format by
     suffix (matplotlib, OpenCV, trimesh) still work.
     """
     path = check_writable(path)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.stem}.", suffix=path.suffix, dir=path.parent or ".")
+    made = _make_folders(path.parent) if str(path.parent) else []   # missing folders: made, as mkdir -p
+    try:
+        fd, tmp = tempfile.mkstemp(prefix=f".{path.stem}.", suffix=path.suffix, dir=path.parent or ".")
+    except BaseException:
+        _remove_empty(made)
+        raise
     os.close(fd)
     try:
         yield Path(tmp)
@@ -88,7 +115,14 @@ def atomic_path(path):
     except BaseException:
         with contextlib.suppress(OSError):
             os.unlink(tmp)
+        _remove_empty(made)   # a failed write leaves no folder it made behind
         raise
+
+
+def _remove_empty(folders: list[Path]) -> None:
+    for d in reversed(folders):
+        with contextlib.suppress(OSError):   # not empty: another output went there meanwhile
+            d.rmdir()
 
 
 def _mode_for(path: Path) -> int:

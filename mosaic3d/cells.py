@@ -245,18 +245,16 @@ def export_cells(cells: Cells, out_dir, *, indices=None, fmt: str = "stl", prefi
     ----------
     cells : Cells
     out_dir : path-like
-        Existing, writable folder.
+        Folder, made (parents too) when the first mesh is written.
     indices : array_like of int, optional
         Which cells (default all).
     fmt : {"stl", "ply", "obj"}
     """
-    from globalchart._io import atomic_path
+    from globalchart._io import atomic_path, check_folder
 
     if fmt not in EXPORT_FORMATS:
         raise MosaicValueError(f"export format must be one of {EXPORT_FORMATS}; got {fmt!r}")
-    out_dir = Path(out_dir)
-    if not out_dir.is_dir():
-        raise MosaicInputError(f"export folder {out_dir} does not exist")
+    out_dir = check_folder(out_dir, "export")
     idx = np.arange(cells.n_cells) if indices is None else np.asarray(indices, dtype=np.int64)
     written = []
     for i in idx.tolist():

@@ -30,6 +30,9 @@ def run(args) -> int:
     out = Path(args.out)
     if out.suffix.lower() not in (".png", ".svg"):
         raise MosaicValueError(f"--out must end in .png or .svg; got {out.name!r}")
+    from globalchart._io import check_writable
+
+    check_writable(out)   # a file where a folder should be: refused before the reports are read
     import json
     import sys
 

@@ -40,3 +40,38 @@ def test_failed_write_leaves_neither_target_nor_temporary(tmp_path):
             tmp.write_bytes(b"half")
             raise RuntimeError("the writer failed")
     assert list(tmp_path.iterdir()) == []
+
+
+def test_missing_parent_folders_are_made_when_the_file_is_written(tmp_path):
+    from globalchart._io import check_writable
+
+    p = tmp_path / "a" / "b" / "r.json"
+    check_writable(p)                               # checked, nothing made yet
+    assert not (tmp_path / "a").exists()
+    atomic_write_text(p, "{}")
+    assert p.read_text() == "{}"
+
+
+def test_a_failed_write_removes_the_folders_it_made(tmp_path):
+    p = tmp_path / "a" / "b" / "chart.png"
+    with pytest.raises(RuntimeError):
+        with atomic_path(p) as tmp:
+            tmp.write_bytes(b"half")
+            raise RuntimeError("the writer failed")
+    assert list(tmp_path.iterdir()) == []
+
+
+@pytest.mark.parametrize("where", ["parent", "grandparent"])
+def test_a_file_where_a_folder_should_be_is_one_line(tmp_path, where):
+    from globalchart._io import check_folder, check_writable
+    from globalchart.errors import MosaicInputError
+
+    (tmp_path / "x.txt").write_text("a file")
+    p = tmp_path / "x.txt" / ("r.json" if where == "parent" else "b/r.json")
+    with pytest.raises(MosaicInputError, match=r"x\.txt is a file, not a folder"):
+        check_writable(p)
+    with pytest.raises(MosaicInputError, match=r"x\.txt is a file, not a folder"):
+        atomic_write_text(p, "{}")
+    with pytest.raises(MosaicInputError, match=r"x\.txt is a file, not a folder"):
+        check_folder(p, "--tables")
+    assert (tmp_path / "x.txt").read_text() == "a file"

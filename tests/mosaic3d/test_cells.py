@@ -37,13 +37,16 @@ def test_bad_files(tmp_path):
         load_cells(tmp_path / "junk.npz")
     with pytest.raises(MosaicValueError, match=".npz"):
         save_cells(cut_model(3, rng=0, keep="all"), tmp_path / "c.txt")
-    with pytest.raises(MosaicInputError, match="does not exist"):
+    (tmp_path / "no").write_text("a file where the folder should be")
+    with pytest.raises(MosaicInputError, match="is a file, not a folder"):
         save_cells(cut_model(3, rng=0, keep="all"), tmp_path / "no" / "c.npz")
+    save_cells(cut_model(3, rng=0, keep="all"), tmp_path / "new" / "c.npz")    # a missing folder is made
+    assert load_cells(tmp_path / "new" / "c.npz").n_cells > 0
 
 
 @pytest.mark.parametrize("fmt", ["stl", "ply", "obj"])
 def test_export_meshes_are_watertight_with_the_same_volume(cells, tmp_path, fmt):
-    paths = export_cells(cells, tmp_path, indices=[0, 5], fmt=fmt)
+    paths = export_cells(cells, tmp_path / "meshes", indices=[0, 5], fmt=fmt)   # the folder is made
     assert [p.name for p in paths] == [f"cell_000000.{fmt}", f"cell_000005.{fmt}"]
     for i, p in zip([0, 5], paths):
         mesh = trimesh.load(p, force="mesh", process=True)

@@ -36,6 +36,28 @@ def test_image_outputs(photo, tmp_path, capsys):
     assert "n̄ =" in capsys.readouterr().out
 
 
+@pytest.mark.parametrize("kind", ["image", "vector"])
+def test_outputs_make_their_missing_folders(photo, tmp_path, capsys, kind):
+    src = photo
+    if kind == "vector":
+        src = tmp_path / "cracks.csv"
+        src.write_text("x1,y1,x2,y2\n0,2,4,2\n2,0,2,4\n0,0,4,0\n4,0,4,4\n4,4,0,4\n0,4,0,0\n")
+    js, ov, tb = tmp_path / "a" / "b" / "r.json", tmp_path / "c" / "d" / "o.png", tmp_path / "e" / "f"
+    assert main(["analyze", str(src), "--json", str(js), "--overlay", str(ov), "--tables", str(tb),
+                 "--bootstrap", "0"]) == 0
+    assert json.loads(js.read_text())["kind"] == "planar" and ov.stat().st_size > 0
+    assert (tb / "cells.csv").exists()
+
+
+@pytest.mark.parametrize("opt, name", [("--json", "r.json"), ("--overlay", "o.png"), ("--tables", "t")])
+def test_an_output_under_a_file_is_refused_in_one_line_before_any_work(photo, tmp_path, capsys, opt, name):
+    (tmp_path / "notes.txt").write_text("a file")
+    assert main(["analyze", str(photo), opt, str(tmp_path / "notes.txt" / "sub" / name)]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "notes.txt is a file, not a folder" in err[0]
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["notes.txt"]
+
+
 def test_json_to_stdout(photo, capsys):
     assert main(["analyze", str(photo), "--json", "-", "--preset", "fast"]) == 0
     assert json.loads(capsys.readouterr().out)["params"]["preset"] == "fast"

@@ -66,7 +66,7 @@ def test_chart_on_two_reports(tmp_path):
     (["chart", "missing.json", "--out", "c.png"], "does not exist"),
     (["chart", "bad.json", "--out", "c.png"], "not a JSON report"),
     (["chart", "--out", "c.jpg"], ".png or .svg"),
-    (["chart", "--out", "nodir/c.png"], "does not exist"),
+    (["chart", "--out", "bad.json/c.png"], "bad.json is a file, not a folder"),
     (["chart", "--out", "c.png", "--panels", "cubic"], "unknown chart"),
 ])
 def test_chart_bad_input(tmp_path, args, match):

@@ -62,7 +62,7 @@ def test_output_options_do_not_change_the_mosaic(tmp_path, capsys):
     (["--planes", "5", "--realizations", "0"], "positive integer"),
     (["--planes", "1000000"], "max-cells"),
     (["--planes", "40", "--realizations", "100", "--max-cells", "1e5"], "about"),
-    (["--planes", "5", "--json", "/nonexistent/dir/r.json"], "does not exist"),
+    (["--planes", "5", "--json", f"{__file__}/dir/r.json"], "is a file, not a folder"),
     (["--planes", "5", "--cells", "out.txt"], ".npz"),
     (["--planes", "5", "--keep", "inside"], "invalid choice"),
 ])
