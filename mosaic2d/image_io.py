@@ -237,10 +237,41 @@ def to_gray(image) -> np.ndarray:
     return np.ascontiguousarray(f, dtype=np.float32)
 
 
+#: A "mask" is read as a label image (cells numbered or coloured one by one, as segmentation tools
+#: write them), and refused, when it has at least ``min_values`` distinct values, at least ``mid_share``
+#: of its pixels lie in the middle of its range (beyond ``mid_margin`` of it from either end: a binary
+#: mask's JPEG ringing or soft edges stay near its two levels) and at least ``flat_share`` of neighbouring
+#: pixel pairs are equal (flat patches: a photo's gray levels vary from pixel to pixel).
+LABEL_MASK = {"min_values": 4, "mid_margin": 0.1, "mid_share": 0.25, "flat_share": 0.9}
+
+
+def _label_image_line(g: np.ndarray, n_values: int) -> str | None:
+    """The one line refusing ``g`` as a crack mask when it looks like a label image, else None."""
+    t = LABEL_MASK
+    if n_values < t["min_values"]:
+        return None
+    lo, hi = float(g.min()), float(g.max())
+    m = t["mid_margin"] * (hi - lo)
+    mid = float(np.mean((g > lo + m) & (g < hi - m)))
+    if mid < t["mid_share"]:
+        return None
+    pairs = (g.shape[0] - 1) * g.shape[1] + g.shape[0] * (g.shape[1] - 1)
+    flat = (np.count_nonzero(g[1:] == g[:-1]) + np.count_nonzero(g[:, 1:] == g[:, :-1])) / max(pairs, 1)
+    if flat < t["flat_share"]:
+        return None
+    return (f"the mask holds {n_values} distinct values, {100 * mid:.0f}% of its pixels between its darkest and "
+            "lightest, in flat patches: it looks like a label image (cells numbered or coloured one by one, "
+            "as a segmentation tool writes them), not a binary crack mask; give a mask of two values (cracks "
+            "and the rest), pass the photo without --mask (mask=False in Python), or read the labels with "
+            "mosaic2d.analyze_labels in Python")
+
+
 def read_mask(path_or_array, *, max_pixels: int = MAX_PIXELS) -> np.ndarray:
     """A binary crack mask (True = crack) from a file or array: the minority value is crack.
 
-    A mask of one value only is refused (all crack, or no crack).
+    A mask of one value only is refused (all crack, or no crack), and so is a label image
+    (cells numbered or coloured one by one: :data:`LABEL_MASK`), which a threshold would cut
+    into meaningless halves.
 
     >>> int(read_mask(np.array([[0, 1, 0], [0, 1, 0]])).sum())
     2
@@ -253,6 +284,9 @@ def read_mask(path_or_array, *, max_pixels: int = MAX_PIXELS) -> np.ndarray:
         what = "crack everywhere (a single nonzero value)" if vals[0] > 0 else "empty (all zero: no crack pixels)"
         raise MosaicInputError(f"the mask is {what}: nothing to measure")
     if vals.size > 2:
+        labels = _label_image_line(g, int(vals.size))
+        if labels:
+            raise MosaicInputError(labels)
         thr = 0.5 * (float(g.min()) + float(g.max()))
     else:
         thr = float(vals.mean()) if vals.size == 2 else float(vals[0]) + 1.0

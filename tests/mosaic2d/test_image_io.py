@@ -104,3 +104,45 @@ def test_a_multispectral_tiff_is_one_line(tmp_path):
     tifffile.imwrite(tmp_path / "ms5.tif", np.dstack([g] * 5), photometric="minisblack", planarconfig="contig")
     with pytest.raises(MosaicInputError, match="has 5 bands"):
         read_image(tmp_path / "ms5.tif")
+
+
+def _voronoi_labels():
+    from skimage.measure import label
+
+    from mosaic2d.synthetic import render, voronoi
+
+    img = render(voronoi(60, rng=11), px_per_unit=260, line_width=3)
+    return img, label(img > 128, connectivity=1).astype(np.uint16)   # cells 1..N, cracks 0
+
+
+@pytest.mark.parametrize("kind", ["zero cracks", "touching", "coloured"])
+def test_a_label_image_given_as_a_mask_is_named(tmp_path, kind):
+    from skimage.color import label2rgb
+    from skimage.segmentation import expand_labels
+
+    from mosaic2d.image_io import read_mask
+
+    _, lab = _voronoi_labels()
+    if kind == "touching":          # a segmentation tool's cells filling the image, no crack pixels
+        lab = expand_labels(lab, 3).astype(np.uint16)
+    path = tmp_path / "labels.png"
+    if kind == "coloured":          # cells painted one colour each
+        Image.fromarray((255 * label2rgb(lab, bg_label=0)).astype(np.uint8)).save(path)
+    else:
+        Image.fromarray(lab).save(path)
+    with pytest.raises(MosaicInputError, match=r"looks like a label image .* not a binary crack mask.*"
+                                               r"without --mask") as exc:
+        read_mask(path)
+    assert "\n" not in str(exc.value) and "distinct values" in str(exc.value)
+
+
+def test_binary_masks_with_artefacts_are_still_masks(tmp_path):
+    from mosaic2d.image_io import read_mask
+
+    img, _ = _voronoi_labels()
+    crack = img < 128
+    Image.fromarray(crack.astype(np.uint8) * 255).save(tmp_path / "m.jpg", quality=60)    # JPEG ringing
+    soft = np.clip(255 * (1 - crack) + np.random.default_rng(0).normal(0, 20, crack.shape), 0, 255)
+    for arr in (read_image(tmp_path / "m.jpg"), soft.astype(np.uint8), crack.astype(np.uint16) * 1000):
+        m = read_mask(arr)
+        assert abs(int(m.sum()) - int(crack.sum())) < 0.1 * crack.sum()

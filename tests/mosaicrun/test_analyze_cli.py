@@ -430,3 +430,16 @@ def test_a_map_larger_than_its_sphere_is_refused(photo, tmp_path, capsys):
     capsys.readouterr()
     assert main(["analyze", str(photo), "--sphere-radius", str(r), "--json", str(tmp_path / "x.json")]) == 2
     assert "covers 2 times the sphere" in capsys.readouterr().err and not (tmp_path / "x.json").exists()
+
+
+def test_a_16_bit_label_image_given_as_a_mask_is_one_line(tmp_path, capsys):
+    from skimage.measure import label
+
+    img = render(voronoi(60, rng=11), px_per_unit=260, line_width=3)
+    labels = tmp_path / "cells.png"
+    Image.fromarray(label(img > 128, connectivity=1).astype(np.uint16)).save(labels)   # cells 1..N
+    out = tmp_path / "r.json"
+    assert main(["analyze", str(labels), "--mask", "--json", str(out)]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "looks like a label image" in err[0] and "without --mask" in err[0]
+    assert "never meet" not in err[0] and not out.exists()
