@@ -32,6 +32,7 @@ def lines_mosaic(graph, mask, width: float, *, mode: str, straight_tol: float, t
     area = shapely.box(-0.5, -0.5, W - 0.5, H - 0.5)
     mos, geom, vstats, _ = _traces(shapely.linestrings(traces) if len(traces) > 1 else [shapely.LineString(traces[0])],
                                    area=area, snap=t["snap"], mode=mode, straight_tol=straight_tol, move_ends=False,
+                                   check_scale=False,   # its snap is half a pixel, not the user's
                                    params={"reader": "lines", "line_tol": t,
                                            "crack_width_measured": round(float(width), 3)})
     labels = np.zeros((H, W), np.int32)

@@ -21,7 +21,7 @@ from scipy.sparse.csgraph import connected_components
 
 from .mosaic import from_wedges
 
-__all__ = ["TOL", "network_mosaic", "bbox_diagonal"]
+__all__ = ["TOL", "network_mosaic", "bbox_diagonal", "too_much_dropped"]
 
 
 class TOL:
@@ -35,7 +35,12 @@ class TOL:
     fractopo does with its snapping threshold). ``min_branch``: branches shorter than
     ``min_branch × snap`` are snapping debris and dropped (fractopo: 1.01).
     ``fit``: branch directions are measured to the point ``fit × snap`` along the
-    branch (at most half its length).
+    branch (at most half its length). ``dropped_warn`` / ``dropped_max``: the share of
+    the map's line work (length) that snapping may drop (trace pieces in the area
+    shorter than twice the tolerance) or contract (branches shorter than
+    ``min_branch × snap``) before the report warns / the map is refused: a tolerance
+    as large as the cells merges them away (a 5 × 5 grid of unit cells at snap 3 was
+    its frame alone, n̄ = v̄ = 0); with the default tolerance the share is nil.
     """
 
     snap_traces = 2e-5
@@ -43,6 +48,17 @@ class TOL:
     merge = 1.0
     min_branch = 1.01
     fit = 10.0
+    dropped_warn = 0.05
+    dropped_max = 0.5
+
+
+def too_much_dropped(share: float, snap: float, what: str) -> None:
+    """Refuse, in one line, a snapping tolerance that drops more than ``TOL.dropped_max`` of the map."""
+    if share > TOL.dropped_max:
+        from globalchart.errors import MosaicInputError
+
+        raise MosaicInputError(f"the snapping tolerance ({snap:.3g} map units) merges most of the map: {what}; "
+                               "give a smaller --snap (snap= in Python)")
 
 
 def bbox_diagonal(geoms) -> float:
@@ -136,7 +152,8 @@ def network_mosaic(branches, *, snap: float, mode: str, straight_tol: float, ori
     mosaic : PlanarMosaic
     geometry : dict
         ``branches`` and ``cells`` (shifted shapely arrays, cells in table order),
-        ``origin`` and ``n_gap_faces``, for overlays and diagnostics.
+        ``origin``, ``n_gap_faces`` and ``contracted_share`` (the share of the branches'
+        length in branches too short to keep), for overlays and diagnostics.
     """
     br = shapely.remove_repeated_points(np.asarray(branches, dtype=object))
     br = br[~shapely.is_empty(br) & (shapely.get_num_coordinates(br) >= 2)]
@@ -146,7 +163,10 @@ def network_mosaic(branches, *, snap: float, mode: str, straight_tol: float, ori
     # a branch too short to keep is contracted, not just dropped: its two ends become one node even
     # when they lie a little over the merge distance apart (length up to min_branch·snap), else the
     # ring it closed would stay open
-    tiny = np.flatnonzero(shapely.length(br) <= TOL.min_branch * snap)
+    length0 = shapely.length(br)
+    tiny = np.flatnonzero(length0 <= TOL.min_branch * snap)
+    total = float(length0.sum())
+    contracted = float(length0[tiny].sum()) / total if total > 0 else 0.0
     label, node_xy = _merge_endpoints(np.vstack([start, end]), TOL.merge * snap, pairs=(tiny, tiny + nb))
     ns, ne = label[:nb], label[nb:]
     keep = np.ones(nb, bool)
@@ -158,6 +178,9 @@ def network_mosaic(branches, *, snap: float, mode: str, straight_tol: float, ori
         raise MosaicInputError(f"nothing is left of the map once its ends within {TOL.merge * snap:.3g} map units "
                                "are merged: the snapping tolerance is as large as its branches; give a smaller "
                                "--snap (snap= in Python)")
+    too_much_dropped(contracted, snap, f"{tiny.size} of {tiny.size + nb} branches, {100 * contracted:.0f}% of its "
+                     f"line work, are no longer than {TOL.min_branch * snap:.3g} and contract into their nodes "
+                     f"(the median branch is {float(np.median(length0)):.3g} long)")
     br = _rebuild(br, node_xy[ns], node_xy[ne])
     # drop what the merge collapsed into a point
     length = shapely.length(br)
@@ -239,5 +262,5 @@ def network_mosaic(branches, *, snap: float, mode: str, straight_tol: float, ori
                          node_frame=node_frame, cell_frame=cell_frame, cell_columns=columns,
                          mode=mode, straight_tol=straight_tol, params=params)
     geometry = {"branches": br, "cells": kept_cells, "origin": (ox, oy), "n_gap_faces": int(gap.sum()),
-                "n_pruned": n_pruned}
+                "n_pruned": n_pruned, "contracted_share": contracted}
     return mosaic, geometry

@@ -16,6 +16,8 @@ import numpy as np
 import shapely
 from shapely.geometry import LineString, Point
 
+from ._vector_net import TOL, too_much_dropped
+
 __all__ = ["prepare_traces"]
 
 MAX_SNAP_ROUNDS = 10
@@ -161,7 +163,30 @@ def _snap_to_boundary(traces: list, area, boundary, snap: float) -> int:
     return count
 
 
-def prepare_traces(traces, *, area, snap: float, move_ends: bool = True):
+def short_branch_share(traces: np.ndarray, area, snap: float) -> tuple[float, float]:
+    """(share, median): of the map's line work noded as given, before any snapping (clipped to
+    ``area``, its boundary included), the share of the length in branches no longer than
+    ``TOL.min_branch × snap``, and the median branch length.
+
+    The scale of the map against a tolerance: ends within ``snap`` of another trace move onto it
+    and such branches contract into a node, so when they hold most of the map, snapping merges its
+    cells away (ends jumping to the next trace over, cells collapsing into points).
+    """
+    lines = traces
+    if area is not None:
+        lines = shapely.get_parts(shapely.intersection(traces, area))
+        lines = np.concatenate([lines[np.isin(shapely.get_type_id(lines), (1, 5))],
+                                shapely.get_parts(shapely.boundary(area))])
+    with np.errstate(divide="ignore", invalid="ignore"):  # GEOS raises FP flags on denormal input
+        noded = shapely.get_parts(shapely.unary_union(lines)) if lines.size else lines
+    length = shapely.length(noded[shapely.get_type_id(noded) == 1]) if noded.size else np.zeros(0)
+    total = float(length.sum())
+    if total <= 0:
+        return 0.0, 0.0
+    return float(length[length <= TOL.min_branch * snap].sum()) / total, float(np.median(length))
+
+
+def prepare_traces(traces, *, area, snap: float, move_ends: bool = True, check_scale: bool = False):
     """Dedupe, snap, clip and node traced fracture lines.
 
     Parameters
@@ -174,6 +199,10 @@ def prepare_traces(traces, *, area, snap: float, move_ends: bool = True):
         Snapping tolerance, map units.
     move_ends : bool
         How an end near another trace is joined to it (:func:`_snap_to_traces`).
+    check_scale : bool
+        Refuse a tolerance whose branches (:func:`short_branch_share`) hold more than
+        ``TOL.dropped_max`` of the map before snapping anything (for tolerances given by the user;
+        the default is far below any map's branches).
 
     Returns
     -------
@@ -181,10 +210,17 @@ def prepare_traces(traces, *, area, snap: float, move_ends: bool = True):
         Noded line work: trace branches and, with an area, the boundary pieces.
     stats : dict
         ``n_traces``, ``n_duplicates_removed``, ``n_snapped_to_traces``,
-        ``n_snapped_to_boundary``, ``n_short_pieces_removed``.
+        ``n_snapped_to_boundary``, ``n_short_pieces_removed``, ``snap_dropped_share`` (the share
+        of the traces' length in the area those pieces held; over ``TOL.dropped_max`` the map is
+        refused) and, with ``check_scale``, ``snap_short_branch_share``.
     """
     traces = np.asarray(traces, dtype=object)
     stats = {"n_traces": int(traces.size)}
+    if check_scale and traces.size:
+        share, median = short_branch_share(traces, area, snap)
+        stats["snap_short_branch_share"] = share
+        too_much_dropped(share, snap, f"{100 * share:.0f}% of its line work lies in branches no longer than "
+                         f"{TOL.min_branch * snap:.3g}, whose ends it joins (the median branch is {median:.3g} long)")
     traces, stats["n_duplicates_removed"] = _dedupe(traces, snap)
     work = list(traces)
     boundary = None if area is None else shapely.boundary(area)
@@ -196,12 +232,19 @@ def prepare_traces(traces, *, area, snap: float, move_ends: bool = True):
         lines = shapely.get_parts(shapely.intersection(lines, area))
         lines = lines[np.isin(shapely.get_type_id(lines), (1, 2))]
         lines = shapely.get_parts(lines)
-        short = shapely.length(lines) <= 2.01 * snap
+        length = shapely.length(lines)
+        short = length <= 2.01 * snap
         stats["n_short_pieces_removed"] = int(short.sum())
+        total = float(length.sum())
+        stats["snap_dropped_share"] = float(length[short].sum()) / total if total > 0 else 0.0
+        too_much_dropped(stats["snap_dropped_share"], snap,
+                         f"{int(short.sum())} of {short.size} trace pieces in the area, "
+                         f"{100 * stats['snap_dropped_share']:.0f}% of their length, are shorter than twice it and "
+                         f"are dropped (the median piece is {float(np.median(length)):.3g} long)")
         lines = lines[~short]
         lines = np.concatenate([lines, _node_on_boundary(lines, shapely.get_parts(boundary), snap)])
     else:
-        stats["n_short_pieces_removed"] = 0
+        stats["n_short_pieces_removed"], stats["snap_dropped_share"] = 0, 0.0
     if lines.size == 0:
         return lines, stats
     # snap rounding on a fine grid makes the noding robust (no floating-point near misses)

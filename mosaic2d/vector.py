@@ -24,7 +24,7 @@ import numpy as np
 from globalchart._checks import check_choice
 from globalchart.errors import MosaicInputError, MosaicTypeError, MosaicValueError
 
-from ._vector_net import TOL, bbox_diagonal, network_mosaic
+from ._vector_net import TOL, bbox_diagonal, network_mosaic, too_much_dropped
 from .corners import DEFAULT_STRAIGHT_TOL, MODES
 from .mosaic import PlanarMosaic
 
@@ -146,7 +146,9 @@ def analyze_traces(traces, *, area=None, snap=None, mode: str = "geometric",
 DANGLES = ("prune", "keep")
 
 
-def _traces(traces, *, area, snap, mode, straight_tol, params, dangles="prune", move_ends=True):
+def _traces(traces, *, area, snap, mode, straight_tol, params, dangles="prune", move_ends=True, check_scale=None):
+    """:func:`analyze_traces` with its geometry, stats and timings. ``check_scale`` (default: when
+    ``snap`` is given) refuses a tolerance as large as the map's branches before snapping."""
     import shapely
 
     check_choice(mode, MODES, "mode")
@@ -163,13 +165,16 @@ def _traces(traces, *, area, snap, mode, straight_tol, params, dangles="prune", 
 
     if area_s is not None and not np.any(shapely.intersects(lines, area_s)):
         raise MosaicInputError(_no_overlap("trace", area_s, lines, origin))
-    branches, stats = prepare_traces(lines, area=area_s, snap=snap, move_ends=move_ends)
+    branches, stats = prepare_traces(lines, area=area_s, snap=snap, move_ends=move_ends, 
+                                     check_scale=not default if check_scale is None else check_scale)
     t1 = time.perf_counter()
     p = {"snap": snap, "snap_default": default, "source": "traces", "dangles": dangles, **stats,
          **(params or {})}
     kw = {"snap": snap, "mode": mode, "straight_tol": straight_tol, "origin": origin, "params": p,
           "area": area_s}
     network, geom = network_mosaic(branches, **kw)
+    # what the snapping took: trace pieces dropped at the clip, then branches contracted into nodes
+    stats["snap_dropped_share"] = 1 - (1 - stats["snap_dropped_share"]) * (1 - geom["contracted_share"])
     # node counts from the whole network (free ends included); the means from the closed mosaic
     stats["network_node_counts"] = network.counts()
     stats["topology_counts"] = topology_counts(network)
@@ -248,12 +253,16 @@ def _polygons(polygons, *, frame, mode, straight_tol, snap, params):
     # shared edges that do not quite match (GIS layers): snap each cell onto its neighbours within a
     # sliver's width, then merge the slivers left; nodes closer than that are one node. A map whose
     # shared edges agree is left exactly as it is.
-    cleaned = {}
+    cleaned, absorbed = {}, 0.0
     if polys.size > 1 and mismatched(polys, snap, grid):
         tol = sliver_width(polys, snap) if not user_snap else snap
         polys, n_moved = snap_to_neighbours(polys, tol)
         polys, cleaned = clean_cells(polys, snap, grid)
         cleaned["n_polygons_snapped"], cleaned["sliver_width"] = n_moved, float(tol)
+        n_in = polys.size + cleaned["n_polygons_absorbed"]
+        absorbed = cleaned["n_polygons_absorbed"] / n_in
+        too_much_dropped(absorbed, snap, f"{cleaned['n_polygons_absorbed']} of {n_in} polygons are merged into their "
+                         f"neighbours (the median cell is {float(np.median(shapely.area(polys))) ** 0.5:.3g} across)")
         snap_nodes = max(snap, tol)
     else:
         snap_nodes = snap
@@ -284,7 +293,8 @@ def _polygons(polygons, *, frame, mode, straight_tol, snap, params):
     if island.any():
         mosaic.cells["frame"] = np.asarray(mosaic.cells["frame"]) | island
     stats = {"n_polygons": int(polys.size), "n_gap_faces": geom["n_gap_faces"], "overlaps": overlap, **cleaned,
-             "n_islands": int(island.sum())}
+             "n_islands": int(island.sum()),
+             "snap_dropped_share": 1 - (1 - absorbed) * (1 - geom["contracted_share"])}
     mosaic.params.update(stats)
     return mosaic, geom, stats, {"node": t1 - t0, "mosaic": time.perf_counter() - t1}
 
@@ -441,6 +451,12 @@ def vector_file_mosaic(path, *, area=None, mode: str = "geometric", snap=None,
                         f"{stats['sliver_width']:.3g} map units (shared edges that did not quite match)"
                         + (f", {stats['n_slivers_merged']} sliver(s) merged into a neighbour"
                            if stats.get("n_slivers_merged") else ""))
+    dropped = max(stats.get("snap_dropped_share", 0.0), stats.get("snap_short_branch_share", 0.0))
+    if dropped > TOL.dropped_warn:
+        what = ("the map's line work (trace pieces in the area shorter than twice it, branches shorter than it)"
+                if data.lines else "the map (polygons merged into their neighbours, branches shorter than it)")
+        warnings.append(f"the snapping ({m.params['snap']:.3g} map units) dropped {100 * dropped:.0f}% of {what}: "
+                        "a smaller --snap (snap= in Python) keeps them, if they are real")
     if stats.get("n_islands"):
         warnings.append(f"{stats['n_islands']} cell(s) lie inside another cell's hole and meet no other cell at a "
                         "node (no corner): left out of the means, as a convex mosaic has no such cell")

@@ -105,6 +105,50 @@ def test_trace_ending_short_of_another_is_snapped_into_a_t():
     assert r.v_formula == pytest.approx(v_planar(r.n_mean, r.p))
 
 
+def _geojson(path, geoms):
+    feats = [{"type": "Feature", "properties": {}, "geometry": json.loads(shapely.to_geojson(g))} for g in geoms]
+    crs = {"type": "name", "properties": {"name": "EPSG:3067"}}     # planar units: no lon/lat note
+    return _write(path, json.dumps({"type": "FeatureCollection", "crs": crs, "features": feats}))
+
+
+@pytest.mark.parametrize("traces, snap", [("grid", 3.0), ("grid", 1.0), ("inner", 1.0), ("inner", 3.0)])
+def test_a_snap_merging_most_of_a_traced_map_in_its_area_is_refused(tmp_path, traces, snap):
+    # a 5 x 5 grid of unit cells in its area: a tolerance as large as the cells left the area alone, as
+    # one frame cell, and reported n̄ = v̄ = 0 with no word of why
+    lines = _grid_lines(5) + ([LineString([(0, 0), (0, 5)]), LineString([(5, 0), (5, 5)]),
+                               LineString([(0, 0), (5, 0)]), LineString([(0, 5), (5, 5)])] if traces == "grid" else [])
+    f, area = _geojson(tmp_path / "t.geojson", lines), _geojson(tmp_path / "a.geojson", [box(0, 0, 5, 5)])
+    assert analyze_vector_file(f, area=area, snap=0.3).n_cells == 9      # well below the cells: the grid
+    with pytest.raises(MosaicInputError, match=r"merges most of the map.*smaller --snap") as exc:
+        analyze_vector_file(f, area=area, snap=snap)
+    assert "\n" not in str(exc.value)
+
+
+def test_a_snap_as_large_as_the_cells_of_a_polygon_map_is_refused(tmp_path):
+    cells = [box(i, j, i + 1, j + 1) for i in range(5) for j in range(5)]
+    f = _geojson(tmp_path / "cells.geojson", cells)
+    assert analyze_vector_file(f, snap=0.3).n_cells == 9
+    for snap in (1.0, 3.0):                                   # collapsed to zeros without an area
+        with pytest.raises(MosaicInputError, match="merges most of the map|nothing is left of the map"):
+            analyze_vector_file(f, snap=snap)
+
+
+def test_a_snap_dropping_a_part_of_the_map_is_warned(tmp_path):
+    # the unit grid, and 20 short traces crossing the area's edge: 0.25 of each inside, which --snap 0.15
+    # drops (shorter than twice it): 5 of the 45 units of trace inside the area
+    stubs = ([LineString([(i + 0.5, -0.1), (i + 0.5, 0.25)]) for i in range(5)]
+             + [LineString([(i + 0.5, 5.1), (i + 0.5, 4.75)]) for i in range(5)]
+             + [LineString([(-0.1, j + 0.5), (0.25, j + 0.5)]) for j in range(5)]
+             + [LineString([(5.1, j + 0.5), (4.75, j + 0.5)]) for j in range(5)])
+    f = _geojson(tmp_path / "t.geojson", _grid_lines(5) + stubs)
+    area = _geojson(tmp_path / "a.geojson", [box(0, 0, 5, 5)])
+    assert not any("snapping" in w for w in analyze_vector_file(f, area=area, snap=0.05).warnings)
+    r = analyze_vector_file(f, area=area, snap=0.15)
+    assert r.n_cells == 9 and r.extra["vector"]["n_short_pieces_removed"] == 20
+    assert r.extra["vector"]["snap_dropped_share"] == pytest.approx(5 / 45, abs=0.01)
+    assert [w for w in r.warnings if "the snapping (0.15 map units) dropped 11% of the map's line work" in w]
+
+
 def test_y_versus_t_decided_by_angle():
     # three cracks at 120° (a Y) and a crack meeting a straight one (a T), inside a frame
     c = (0.0, 0.0)

@@ -390,7 +390,7 @@ def test_folder_interrupted_without_store_says_nothing_was_written(photo, tmp_pa
 
 @pytest.mark.parametrize("argv, message", [
     (["--scale", "2"], "--scale applies with --sphere-radius"),
-    (["--snap", "5"], "nothing is left of the map"),
+    (["--snap", "5"], "merges most of the map"),
 ])
 def test_vector_options_that_cannot_apply_are_refused(tmp_path, capsys, argv, message):
     import shapely
@@ -443,3 +443,24 @@ def test_a_16_bit_label_image_given_as_a_mask_is_one_line(tmp_path, capsys):
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and "looks like a label image" in err[0] and "without --mask" in err[0]
     assert "never meet" not in err[0] and not out.exists()
+
+
+def test_a_snap_as_large_as_the_cells_of_a_traced_map_with_its_area_is_one_line(tmp_path, capsys):
+    # a 5 x 5 grid of unit cells and its area: --snap 3 used to report n̄ = v̄ = 0 and exit 0
+    def fc(geoms):
+        return json.dumps({"type": "FeatureCollection", "crs": {"type": "name", "properties": {"name": "EPSG:3067"}},
+                           "features": [{"type": "Feature", "properties": {}, "geometry": g} for g in geoms]})
+
+    lines = [{"type": "LineString", "coordinates": [[i, 0], [i, 5]]} for i in range(6)] + \
+        [{"type": "LineString", "coordinates": [[0, j], [5, j]]} for j in range(6)]
+    (tmp_path / "t.geojson").write_text(fc(lines))
+    (tmp_path / "a.geojson").write_text(fc([{"type": "Polygon", "coordinates": [[[0, 0], [5, 0], [5, 5], [0, 5],
+                                                                                  [0, 0]]]}]))
+    base = ["analyze", str(tmp_path / "t.geojson"), "--area", str(tmp_path / "a.geojson"), "--bootstrap", "0"]
+    assert main(base + ["--snap", "0.3", "--json", "-"]) == 0
+    assert json.loads(capsys.readouterr().out)["n_cells"] == 9
+    out = tmp_path / "r.json"
+    assert main(base + ["--snap", "3", "--json", str(out)]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "merges most of the map" in err[0] and "smaller --snap" in err[0]
+    assert not out.exists()
