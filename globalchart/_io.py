@@ -95,8 +95,8 @@ def atomic_path(path):
     """Yield a temporary path beside ``path``; rename it onto ``path`` only on success.
 
     Missing folders on the way to ``path`` are made first (and removed again if the write fails);
-    a file on the way is refused (:func:`check_writable`). The temporary name keeps the suffix, so writers that pick a format by
-    suffix (matplotlib, OpenCV, trimesh) still work.
+    a file on the way is refused (:func:`check_writable`). The temporary name keeps the suffix,
+    so writers that pick a format by suffix (matplotlib, OpenCV, trimesh) still work.
     """
     path = check_writable(path)
     made = _make_folders(path.parent) if str(path.parent) else []   # missing folders: made, as mkdir -p

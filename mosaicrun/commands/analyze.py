@@ -52,8 +52,8 @@ def add_arguments(parser) -> None:
                         help="corners by angle (geometric, default) or every junction a corner")
     parser.add_argument("--label", help="label of the report (default: the file name)")
     img = parser.add_argument_group("images")
-    img.add_argument("--mask", action="store_true", help="the image is already a binary crack mask (two values; a label "
-                     "image, cells numbered one by one, is refused)")
+    img.add_argument("--mask", action="store_true", help="the image is already a binary crack mask (two values; "
+                     "a label image, cells numbered one by one, is refused)")
     img.add_argument("--cracks", choices=("auto", "dark", "light"), default="auto",
                      help="crack polarity (default auto)")
     img.add_argument("--threshold", choices=("auto", "global", "local"), default="auto",
