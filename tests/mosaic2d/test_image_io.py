@@ -146,3 +146,18 @@ def test_binary_masks_with_artefacts_are_still_masks(tmp_path):
     for arr in (read_image(tmp_path / "m.jpg"), soft.astype(np.uint8), crack.astype(np.uint16) * 1000):
         m = read_mask(arr)
         assert abs(int(m.sum()) - int(crack.sum())) < 0.1 * crack.sum()
+
+
+def test_every_suffix_a_folder_reads_is_read(tmp_path):
+    # what a folder picks up (IMAGE_SUFFIXES) is what read_image reads alone
+    from mosaic2d.image_io import IMAGE_SUFFIXES
+
+    g = (np.arange(40 * 50) % 251).reshape(40, 50).astype(np.uint8)
+    for suffix in IMAGE_SUFFIXES:
+        path = tmp_path / f"a{suffix}"
+        try:
+            Image.fromarray(g if suffix != ".pbm" else (g > 128).astype(np.uint8) * 255).save(path)
+        except (KeyError, OSError):          # no writer for it here (e.g. JPEG 2000 without openjpeg)
+            continue
+        assert to_gray(read_image(path)).shape == (40, 50), suffix
+    assert ".gif" in IMAGE_SUFFIXES

@@ -464,3 +464,19 @@ def test_a_snap_as_large_as_the_cells_of_a_traced_map_with_its_area_is_one_line(
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and "merges most of the map" in err[0] and "smaller --snap" in err[0]
     assert not out.exists()
+
+
+def test_a_gif_is_read_in_a_folder_as_it_is_alone(photo, tmp_path, capsys):
+    # a GIF was analysed given alone but silently left out of a folder
+    folder = tmp_path / "imgs"
+    folder.mkdir()
+    with Image.open(photo) as im:
+        im.convert("L").save(folder / "cracks.gif")
+        im.convert("L").save(folder / "upper.GIF")
+    assert main(["analyze", str(folder / "cracks.gif"), "--json", "-", "--bootstrap", "0"]) == 0
+    alone = json.loads(capsys.readouterr().out)
+    out = tmp_path / "rep"
+    assert main(["analyze", str(folder), "--json", str(out), "--bootstrap", "0"]) == 0
+    assert "2 of 2 image(s) analyzed" in capsys.readouterr().out
+    assert json.loads((out / "cracks.json").read_text())["n_mean"] == alone["n_mean"]
+    assert (out / "upper.json").exists()
