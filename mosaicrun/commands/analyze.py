@@ -34,7 +34,8 @@ def _tol(text: str) -> float:
 
 def add_arguments(parser) -> None:
     parser.add_argument("input", metavar="PATH", help="image file, folder of images, or vector map "
-                        "(.geojson/.json/.wkt/.csv)")
+                        "(.geojson/.json/.wkt/.csv); a folder's images that fail are skipped, named, and "
+                        "make the exit status 2 once the others' reports and the summary are written")
     add_json_option(parser)
     parser.add_argument("--tables", metavar="DIR", help="write nodes.csv and cells.csv into DIR")
     parser.add_argument("--overlay", metavar="PNG", help="write the photo with the extracted network, "
@@ -51,7 +52,8 @@ def add_arguments(parser) -> None:
                         help="corners by angle (geometric, default) or every junction a corner")
     parser.add_argument("--label", help="label of the report (default: the file name)")
     img = parser.add_argument_group("images")
-    img.add_argument("--mask", action="store_true", help="the image is already a binary crack mask")
+    img.add_argument("--mask", action="store_true", help="the image is already a binary crack mask (two values; "
+                     "a label image, cells numbered one by one, is refused)")
     img.add_argument("--cracks", choices=("auto", "dark", "light"), default="auto",
                      help="crack polarity (default auto)")
     img.add_argument("--threshold", choices=("auto", "global", "local"), default="auto",
@@ -306,6 +308,13 @@ def _run_folder(folder, args) -> int:
     print(f"{len(rows)} of {total} image(s) analyzed" + (f"; {len(failed)} skipped" if failed else ""))
     if not rows:
         raise MosaicInputError(f"no image in {folder} could be analyzed (first: {failed[0]['error']})")
+    if failed:  # as the ensemble commands: a failed task is an error (exit 2), here after the others' output
+        first = failed[0]
+        kept = "; the other reports and the summary are written" if "json" in outs else ""
+        hint = (f"; fix or remove them and rerun with --store {args.store} to analyse only those"
+                if args.store else "")
+        raise MosaicInputError(f"{len(failed)} of {total} images failed, the first ({first['file']}) with: "
+                               f"{first['error']}{kept}{hint}")
     return 0
 
 

@@ -36,6 +36,28 @@ def test_image_outputs(photo, tmp_path, capsys):
     assert "n̄ =" in capsys.readouterr().out
 
 
+@pytest.mark.parametrize("kind", ["image", "vector"])
+def test_outputs_make_their_missing_folders(photo, tmp_path, capsys, kind):
+    src = photo
+    if kind == "vector":
+        src = tmp_path / "cracks.csv"
+        src.write_text("x1,y1,x2,y2\n0,2,4,2\n2,0,2,4\n0,0,4,0\n4,0,4,4\n4,4,0,4\n0,4,0,0\n")
+    js, ov, tb = tmp_path / "a" / "b" / "r.json", tmp_path / "c" / "d" / "o.png", tmp_path / "e" / "f"
+    assert main(["analyze", str(src), "--json", str(js), "--overlay", str(ov), "--tables", str(tb),
+                 "--bootstrap", "0"]) == 0
+    assert json.loads(js.read_text())["kind"] == "planar" and ov.stat().st_size > 0
+    assert (tb / "cells.csv").exists()
+
+
+@pytest.mark.parametrize("opt, name", [("--json", "r.json"), ("--overlay", "o.png"), ("--tables", "t")])
+def test_an_output_under_a_file_is_refused_in_one_line_before_any_work(photo, tmp_path, capsys, opt, name):
+    (tmp_path / "notes.txt").write_text("a file")
+    assert main(["analyze", str(photo), opt, str(tmp_path / "notes.txt" / "sub" / name)]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "notes.txt is a file, not a folder" in err[0]
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["notes.txt"]
+
+
 def test_json_to_stdout(photo, capsys):
     assert main(["analyze", str(photo), "--json", "-", "--preset", "fast"]) == 0
     assert json.loads(capsys.readouterr().out)["params"]["preset"] == "fast"
@@ -60,7 +82,8 @@ def test_folder(photo, tmp_path, capsys):
         Image.fromarray(255 - np.asarray(im)).save(folder / "b.png")
     (folder / "broken.png").write_bytes(b"not an image")
     out = tmp_path / "reports"
-    assert main(["analyze", str(folder), "--json", str(out), "--overlay", str(tmp_path / "ov")]) == 0
+    # one image failed: exit 2 as the ensemble commands do, after every good report and the summary
+    assert main(["analyze", str(folder), "--json", str(out), "--overlay", str(tmp_path / "ov")]) == 2
     summary = json.loads((out / "summary.json").read_text())
     assert summary["analyzed"] == 2 and summary["failed"][0]["file"] == "broken.png"
     assert (out / "a.json").exists() and (out / "b.json").exists() and (out / "summary.csv").exists()
@@ -316,12 +339,36 @@ def test_folder_counts_a_broken_link_as_skipped(photo, tmp_path, capsys):
     (folder / "a.png").write_bytes(photo.read_bytes())
     (folder / "gone.png").symlink_to(tmp_path / "nowhere.png")
     out = tmp_path / "reports"
-    assert main(["analyze", str(folder), "--json", str(out), "--preset", "fast", "--bootstrap", "0"]) == 0
+    assert main(["analyze", str(folder), "--json", str(out), "--preset", "fast", "--bootstrap", "0"]) == 2
     cap = capsys.readouterr()
     assert "1 of 2 image(s) analyzed; 1 skipped" in cap.out
     assert "gone.png: skipped: a broken link" in cap.err
     rows = (out / "summary.csv").read_text().splitlines()[1:]
     assert [r.split(",")[0] for r in rows] == ["a.png", "gone.png"] and "broken link" in rows[1]
+
+
+@pytest.mark.parametrize("store", [False, True])
+def test_folder_with_a_failed_image_exits_non_zero_after_writing_the_rest(photo, tmp_path, capsys, store):
+    folder, out = tmp_path / "imgs", tmp_path / "reports"
+    folder.mkdir()
+    (folder / "good.png").write_bytes(photo.read_bytes())
+    (folder / "bad.png").write_bytes(b"x\n")
+    args = ["analyze", str(folder), "--json", str(out), "--preset", "fast", "--bootstrap", "0"]
+    if store:
+        args += ["--store", str(tmp_path / "store")]
+    for _ in range(1 + store):            # a rerun from the store fails the same way
+        assert main(args) == 2
+        cap = capsys.readouterr()
+        assert "1 of 2 image(s) analyzed; 1 skipped" in cap.out and "good: n̄ =" in cap.out
+        last = cap.err.strip().splitlines()[-1]
+        assert last.startswith("mosaic: error: 1 of 2 images failed") and "bad.png" in last
+        assert ("--store" in last) == store
+        assert (out / "good.json").exists() and not (out / "bad.json").exists()
+        summary = json.loads((out / "summary.json").read_text())
+        assert summary["analyzed"] == 1 and [f["file"] for f in summary["failed"]] == ["bad.png"]
+        assert (out / "summary.csv").read_text().count("\n") == 3
+    (folder / "bad.png").unlink()
+    assert main(args) == 0                # nothing failed: exit 0
 
 
 def test_folder_interrupted_without_store_says_nothing_was_written(photo, tmp_path, capsys, monkeypatch):
@@ -343,7 +390,7 @@ def test_folder_interrupted_without_store_says_nothing_was_written(photo, tmp_pa
 
 @pytest.mark.parametrize("argv, message", [
     (["--scale", "2"], "--scale applies with --sphere-radius"),
-    (["--snap", "5"], "nothing is left of the map"),
+    (["--snap", "5"], "merges most of the map"),
 ])
 def test_vector_options_that_cannot_apply_are_refused(tmp_path, capsys, argv, message):
     import shapely
@@ -383,3 +430,53 @@ def test_a_map_larger_than_its_sphere_is_refused(photo, tmp_path, capsys):
     capsys.readouterr()
     assert main(["analyze", str(photo), "--sphere-radius", str(r), "--json", str(tmp_path / "x.json")]) == 2
     assert "covers 2 times the sphere" in capsys.readouterr().err and not (tmp_path / "x.json").exists()
+
+
+def test_a_16_bit_label_image_given_as_a_mask_is_one_line(tmp_path, capsys):
+    from skimage.measure import label
+
+    img = render(voronoi(60, rng=11), px_per_unit=260, line_width=3)
+    labels = tmp_path / "cells.png"
+    Image.fromarray(label(img > 128, connectivity=1).astype(np.uint16)).save(labels)   # cells 1..N
+    out = tmp_path / "r.json"
+    assert main(["analyze", str(labels), "--mask", "--json", str(out)]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "looks like a label image" in err[0] and "without --mask" in err[0]
+    assert "never meet" not in err[0] and not out.exists()
+
+
+def test_a_snap_as_large_as_the_cells_of_a_traced_map_with_its_area_is_one_line(tmp_path, capsys):
+    # a 5 x 5 grid of unit cells and its area: --snap 3 used to report n̄ = v̄ = 0 and exit 0
+    def fc(geoms):
+        return json.dumps({"type": "FeatureCollection", "crs": {"type": "name", "properties": {"name": "EPSG:3067"}},
+                           "features": [{"type": "Feature", "properties": {}, "geometry": g} for g in geoms]})
+
+    lines = [{"type": "LineString", "coordinates": [[i, 0], [i, 5]]} for i in range(6)] + \
+        [{"type": "LineString", "coordinates": [[0, j], [5, j]]} for j in range(6)]
+    (tmp_path / "t.geojson").write_text(fc(lines))
+    (tmp_path / "a.geojson").write_text(fc([{"type": "Polygon", "coordinates": [[[0, 0], [5, 0], [5, 5], [0, 5],
+                                                                                  [0, 0]]]}]))
+    base = ["analyze", str(tmp_path / "t.geojson"), "--area", str(tmp_path / "a.geojson"), "--bootstrap", "0"]
+    assert main(base + ["--snap", "0.3", "--json", "-"]) == 0
+    assert json.loads(capsys.readouterr().out)["n_cells"] == 9
+    out = tmp_path / "r.json"
+    assert main(base + ["--snap", "3", "--json", str(out)]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "merges most of the map" in err[0] and "smaller --snap" in err[0]
+    assert not out.exists()
+
+
+def test_a_gif_is_read_in_a_folder_as_it_is_alone(photo, tmp_path, capsys):
+    # a GIF was analysed given alone but silently left out of a folder
+    folder = tmp_path / "imgs"
+    folder.mkdir()
+    with Image.open(photo) as im:
+        im.convert("L").save(folder / "cracks.gif")
+        im.convert("L").save(folder / "upper.GIF")
+    assert main(["analyze", str(folder / "cracks.gif"), "--json", "-", "--bootstrap", "0"]) == 0
+    alone = json.loads(capsys.readouterr().out)
+    out = tmp_path / "rep"
+    assert main(["analyze", str(folder), "--json", str(out), "--bootstrap", "0"]) == 0
+    assert "2 of 2 image(s) analyzed" in capsys.readouterr().out
+    assert json.loads((out / "cracks.json").read_text())["n_mean"] == alone["n_mean"]
+    assert (out / "upper.json").exists()
