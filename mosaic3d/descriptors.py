@@ -41,10 +41,13 @@ from globalchart.errors import MosaicValueError
 
 from .polyhedra import Polyhedra
 
-__all__ = ["DESCRIPTORS", "describe", "angles", "descriptor_report", "check_descriptors"]
+__all__ = ["DESCRIPTORS", "MEAN_DESCRIPTORS", "describe", "angles", "descriptor_report", "check_descriptors",
+           "descriptor_means", "sample_descriptors"]
 
 DESCRIPTORS = ("f", "v", "edges", "simple", "alpha", "beta", "Y1", "Y2", "y1", "y2", "S", "U", "H",
                "volume", "mass", "center", "extents", "P", "class")
+#: the descriptors the models' reports average (all but ``class``, which is a key, not a number)
+MEAN_DESCRIPTORS = tuple(d for d in DESCRIPTORS if d != "class")
 
 
 def check_descriptors(names: Iterable[str] | None) -> tuple[str, ...]:
@@ -226,11 +229,7 @@ def descriptor_report(table: dict, *, angles_: dict | None = None, names=None, l
             if c in table:
                 row[c] = str(table[c][i])
         frags.append(row)
-    means = {}
-    for c in cols:
-        arr = np.asarray(table[c], float)
-        if arr.size:
-            means[c] = float(arr.mean())
+    means = descriptor_means(table)
     hist = {}
     for c in ("S", "U", "H"):
         if c in table:
@@ -252,8 +251,9 @@ def descriptor_report(table: dict, *, angles_: dict | None = None, names=None, l
     if angles_ is not None:
         ex["angle_histograms"] = {"alpha": binned(np.degrees(angles_["alpha"]), 0, 180, 5),
                                   "beta": binned(np.degrees(angles_["beta"]), 0, 180, 5)}
-        means["alpha_all"] = float(np.degrees(angles_["alpha"]).mean()) if len(angles_["alpha"]) else 0.0
-        means["beta_all"] = float(np.degrees(angles_["beta"]).mean()) if len(angles_["beta"]) else 0.0
+        if len(angles_["alpha"]):
+            means["alpha_all"] = float(np.degrees(angles_["alpha"]).mean())
+            means["beta_all"] = float(np.degrees(angles_["beta"]).mean())
     if "poincare" in table and k:
         bad = int(np.sum(np.asarray(table["poincare"]) != 2))
         ex["poincare_failures"] = bad
@@ -264,3 +264,73 @@ def descriptor_report(table: dict, *, angles_: dict | None = None, names=None, l
     return polyhedral_report(table["f"], table["v"], descriptors=means, histograms=hist, label=label,
                              params=dict(params or {}), timings=dict(timings or {}),
                              warnings=tuple(warnings), extra=ex)
+
+
+def descriptor_means(table: dict) -> dict:
+    """The mean of every numeric column of a descriptor table (the report's ``descriptors`` block).
+
+    Columns without a value (no fragment) are left out, not reported as 0. With ``alpha``,
+    ``beta`` and ``edges`` in the table, ``alpha_all`` and ``beta_all`` are the means over
+    every edge and every face corner of all fragments (a fragment has E edges and 2E corners),
+    the same numbers :func:`descriptor_report` takes from :func:`angles`.
+
+    >>> descriptor_means({"f": [6, 4], "v": [8, 4], "edges": [12, 6], "alpha": [90.0, 60.0],
+    ...                   "beta": [90.0, 60.0], "class": ["a", "b"]})["alpha_all"]
+    80.0
+    """
+    means = {}
+    for c, values in table.items():
+        if c in _STRING_COLUMNS or c == "cell":   # keys and a sample's cell indices have no mean
+            continue
+        arr = np.asarray(values, float).ravel()
+        if arr.size:
+            means[c] = float(arr.mean())
+    if {"alpha", "beta", "edges"} <= set(table):
+        e = np.asarray(table["edges"], float).ravel()
+        if e.sum() > 0:
+            means["alpha_all"] = float(np.asarray(table["alpha"], float) @ e / e.sum())
+            means["beta_all"] = float(np.asarray(table["beta"], float) @ e / e.sum())
+    return means
+
+
+def sample_descriptors(cells, count: int, *, rng=None, descriptors: Iterable[str] = MEAN_DESCRIPTORS) -> dict:
+    """Shape descriptors of a seeded sample of ``count`` cells (all of them when there are no more).
+
+    The cheap way to give a model's report the descriptor means of ``mosaic descriptors``: the
+    smallest box (Y1, Y2) costs ~0.5 ms a cut-model cell and ~6 ms a Voronoi cell, more than
+    making the mosaic, so a report averages a uniform sample drawn without replacement.
+
+    Parameters
+    ----------
+    cells : Cells
+        Exact cells (:class:`mosaic3d.cells.Cells`), described as they are (no hull recomputed).
+    count : int
+        Sample size, ≥ 0.
+    rng : int or numpy.random.Generator, optional
+    descriptors : iterable of str
+        Names from :data:`DESCRIPTORS` (default :data:`MEAN_DESCRIPTORS`).
+
+    Returns
+    -------
+    dict of str to (k,) ndarray
+        The :func:`describe` table of the k = min(count, K) sampled cells, rows in cell order,
+        and ``cell``, their indices.
+
+    Examples
+    --------
+    >>> from mosaic3d import cut_model
+    >>> t = sample_descriptors(cut_model(10, rng=0), 5, rng=1, descriptors=["Y1"])
+    >>> len(t["cell"]), sorted(t)
+    (5, ['Y1', 'Y2', 'box_a', 'box_b', 'box_c', 'cell', 'f', 'v'])
+    """
+    from .polyhedra import from_cells
+
+    names = check_descriptors(descriptors)
+    if count < 0:
+        raise MosaicValueError(f"the sample size must be ≥ 0; got {count}")
+    n = cells.n_cells
+    idx = (np.arange(n) if count >= n
+           else np.sort(np.random.default_rng(rng).choice(n, count, replace=False)))
+    table = describe(from_cells(cells.take(idx)), descriptors=names)
+    table["cell"] = idx.astype(np.int64)
+    return table

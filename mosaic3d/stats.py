@@ -64,14 +64,30 @@ def mass_distribution(volumes, *, bins: int = 30) -> dict:
 
 
 def ensemble_report(f_groups, v_groups, volume_groups, *, n_cells_total=None, warnings=(), extra=None,
-                    **fields) -> Report:
+                    descriptor_tables=None, descriptor_sample=None, **fields) -> Report:
     """A polyhedral report from per-realization arrays of f, v and volume.
+
+    Parameters
+    ----------
+    f_groups, v_groups, volume_groups : sequences of (K_r,) array_like
+        Faces, vertices and volumes of the kept fragments of each realization r.
+    descriptor_tables : sequence of dict, optional
+        Per realization, the descriptor table of a sample of its fragments
+        (:func:`mosaic3d.descriptors.sample_descriptors`); their rows pooled give the
+        report's ``descriptors`` (the means ``mosaic descriptors`` reports) and
+        ``descriptors_sample`` says how many fragments of how many they average.
+    descriptor_sample : int, optional
+        The sample size per realization the tables were drawn with (for the report).
 
     Examples
     --------
     >>> r = ensemble_report([[6, 6], [6]], [[8, 8], [8]], [[0.5, 0.25], [0.25]])
     >>> r.f_mean, r.v_mean, r.n_fragments, r.intervals["f_mean"]
     (6.0, 8.0, 3, [6.0, 6.0])
+    >>> r = ensemble_report([[6, 6]], [[8, 8]], [[0.5, 0.5]], descriptor_sample=1,
+    ...                     descriptor_tables=[{"f": [6], "v": [8], "Y1": [0.5], "cell": [1]}])
+    >>> r.descriptors, r.extra["descriptors_sample"]["fragments"]
+    ({'f': 6.0, 'v': 8.0, 'Y1': 0.5}, 1)
     """
     f_groups, v_groups = list(f_groups), list(v_groups)
     f_mean, f_iv = cluster_interval(f_groups)
@@ -84,9 +100,27 @@ def ensemble_report(f_groups, v_groups, volume_groups, *, n_cells_total=None, wa
     extra.setdefault("mass_distribution", mass_distribution(np.concatenate(
         [np.asarray(g, float).ravel() for g in volume_groups]) if volume_groups else []))
     extra.setdefault("fragments_per_realization", [int(np.size(g)) for g in f_groups])
+    if descriptor_tables is not None:
+        fields["descriptors"], extra["descriptors_sample"] = _pooled_descriptors(
+            list(descriptor_tables), [int(np.size(g)) for g in f_groups], descriptor_sample)
     f_all = np.concatenate([np.asarray(g, np.int64).ravel() for g in f_groups]) if f_groups else []
     v_all = np.concatenate([np.asarray(g, np.int64).ravel() for g in v_groups]) if v_groups else []
     n = len(f_all)
     return polyhedral_report(f_all, v_all, n_cells_total=int(n if n_cells_total is None else n_cells_total),
                              n_cells=n, intervals={"f_mean": f_iv, "v_mean": v_iv},
                              warnings=warnings, extra=extra, **fields)
+
+
+def _pooled_descriptors(tables: list, sizes: list, per_realization) -> tuple[dict, dict]:
+    """The descriptor means of the pooled sample rows, and what the sample was."""
+    from .descriptors import descriptor_means
+
+    keys = [k for k in tables[0] if all(k in t for t in tables)] if tables else []
+    pooled = {k: np.concatenate([np.asarray(t[k]).ravel() for t in tables]) for k in keys}
+    described = int(sum(np.size(t["f"]) for t in tables if "f" in t))
+    total = int(sum(sizes))
+    info = {"fragments": described, "of": total, "per_realization": per_realization,
+            "how": ("every kept fragment" if described == total else
+                    "a uniform sample, without replacement, of the kept fragments of each realization, "
+                    "seeded by the realization's seed (all of a realization with fewer)")}
+    return descriptor_means(pooled), info

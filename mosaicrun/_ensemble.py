@@ -12,16 +12,9 @@ import sys
 # Keys that describe the ensemble, not one realization: left out of each task's
 # parameters so that its store key (and seed) stays put when R grows.
 _ENSEMBLE_KEYS = ("realizations", "seed")
-# Keys that choose what a realization reports (cells kept, averaged over, sectioned), not the mosaic it
-# draws: out of the seeds, so --cells, --keep all or a section show the mosaic a plain run measured.
-_SEED_FREE = ("with_cells", "keep", "section", "straight_tol", "sweep_planes")
-
-
-def realization_seeds(seed: int, count: int):
-    """Independent child seeds of ``seed`` (``numpy.random.SeedSequence(seed).spawn(count)``)."""
-    import numpy as np
-
-    return np.random.SeedSequence(seed).spawn(count)
+# Keys that choose what a realization reports (cells kept, averaged over, sectioned, described), not the
+# mosaic it draws: out of the seeds, so --cells, --keep all or a section show the mosaic a plain run measured.
+_SEED_FREE = ("with_cells", "keep", "section", "straight_tol", "sweep_planes", "descriptor_sample")
 
 
 def run_ensemble(func, params: dict, count: int, *, seed: int, workers: int = 1, store=None,

@@ -7,6 +7,10 @@ import argparse
 # fitted on this machine: ~40,000 cells per second per worker at N = 50
 CELLS_PER_SECOND = 40_000.0
 DEFAULT_MAX_CELLS = 50_000_000
+# fragments per realization whose shape descriptors a model's report averages: the smallest box costs
+# ~0.5 ms a cut-model cell and ~6 ms a Voronoi cell (bench/RESULTS.md), so 50 add ~25 ms to a
+# realization at N = 50 (~0.14 s) and ~0.3 s to a Voronoi one of 1000 cells (~1.1 s)
+DESCRIPTOR_SAMPLE = 50
 FORMATS = ("stl", "ply", "obj")
 PICKS = ("largest", "first", "random")
 CELL_KEYS = ("vertices", "offsets", "faces", "face_offsets", "cell_face_offsets", "face_plane",
@@ -37,22 +41,59 @@ def add_output_options(parser) -> None:
     parser.add_argument("--format", choices=FORMATS, default="stl", help="mesh format for --export")
     parser.add_argument("--pick", choices=PICKS, default="largest",
                         help="which fragments --export writes (default the largest)")
+    add_descriptor_option(parser)
     add_sweep_options(parser)
     parser.add_argument("--max-cells", type=big_int, default=DEFAULT_MAX_CELLS, metavar="B",
                         help=f"refuse runs estimated above B cells in all (default {DEFAULT_MAX_CELLS:.0e})")
 
 
-def realization_result(cells, params: dict) -> dict:
-    """What one cut/break realization hands back: the kept cells' f, v, volumes (and cells if asked).
+def add_descriptor_option(parser) -> None:
+    from .._common import nonneg_int
+
+    parser.add_argument("--descriptor-sample", type=nonneg_int, default=DESCRIPTOR_SAMPLE, metavar="K",
+                        help="average the shape descriptors of 'mosaic descriptors' (Y1, Y2, y1, y2, S, U, "
+                             f"α, β, ...) over a seeded sample of K kept fragments per realization (default "
+                             f"{DESCRIPTOR_SAMPLE}; all when fewer; 0: no descriptors, the fastest run)")
+
+
+def realization_result(cells, params: dict, seed) -> dict:
+    """What one cut/break realization hands back: the kept cells' f, v, volumes (and cells if asked),
+    and the descriptor table of a sample of them (:func:`describe_sample`).
 
     No wall-clock time: a stored result is the same bytes for the same seed (docs/sweeps.md).
     """
     kept = cells.take(cells.interior) if params["keep"] == "interior" else cells
     out = {"f": kept.f, "v": kept.v, "volume": kept.volume, "n_all": cells.n_cells,
            "n_interior": int(cells.interior.sum())}
+    out.update(describe_sample(kept, params, seed))
     if params.get("with_cells"):
         out["cells"] = pack(kept)
     return out
+
+
+def describe_sample(kept, params: dict, seed) -> dict:
+    """``{"descriptors": table}`` of ``params["descriptor_sample"]`` of the kept cells, or ``{}``.
+
+    The sample is drawn with the first child of the realization's seed, so it is the same for the
+    same seed and independent of the stream that drew the mosaic.
+    """
+    count = int(params.get("descriptor_sample") or 0)
+    if not count:
+        return {}
+    import numpy as np
+
+    from mosaic3d.descriptors import sample_descriptors
+
+    rng = np.random.default_rng(np.random.SeedSequence(seed).spawn(1)[0])
+    return {"descriptors": sample_descriptors(kept, count, rng=rng)}
+
+
+def descriptor_kwargs(results: list, params: dict) -> dict:
+    """The ``descriptor_tables`` and ``descriptor_sample`` of ``ensemble_report`` from the results."""
+    count = int(params.get("descriptor_sample") or 0)
+    if not count or not all("descriptors" in r for r in results):
+        return {}
+    return {"descriptor_tables": [r["descriptors"] for r in results], "descriptor_sample": count}
 
 
 def check_outputs(args) -> None:
@@ -169,3 +210,17 @@ def fragments_picture(cells, path, *, count: int = 9, title: str = "") -> None:
     plt.close(fig)
 
 
+
+
+def run_as_command(module, argv: list) -> None:
+    """Run a subcommand module as ``mosaic NAME ARGV...`` would (its parser and defaults), its summary
+    line kept off stdout: what the demo steps call, so their reports are the command's own."""
+    import contextlib
+    import io
+
+    from ..cli import _Parser
+
+    parser = _Parser(prog=f"mosaic {module.NAME}")
+    module.add_arguments(parser)
+    with contextlib.redirect_stdout(io.StringIO()):
+        module.run(parser.parse_args(argv))

@@ -39,7 +39,7 @@ def realization(params: dict, seed) -> dict:
     cells = break_model(params["n_planes"], generations=params["generations"], p_scale=params["p_scale"],
                         min_volume=params["min_volume"], spread=params["spread"],
                         rng=np.random.default_rng(seed), keep="all")
-    return realization_result(cells, params)
+    return realization_result(cells, params, seed)
 
 
 def _params(args) -> dict:
@@ -48,7 +48,8 @@ def _params(args) -> dict:
     return {"model": "break", "n_planes": args.planes, "generations": args.generations,
             "p_scale": args.p_scale, "min_volume": args.min_volume, "spread": args.spread,
             "realizations": args.realizations, "seed": args.seed, "keep": args.keep,
-            "version": __version__, "with_cells": bool(args.cells or args.export)}
+            "descriptor_sample": args.descriptor_sample, "version": __version__,
+            "with_cells": bool(args.cells or args.export)}
 
 
 #: a high estimate of a fragment's break probability 1 − y1·y2 (cut cells: 0.5–0.7 on average),
@@ -109,21 +110,14 @@ def run(args) -> int:
 
 
 def demo(out_dir):
-    """Demo step: the break model from the cut model at N = 15, 6 generations, 5 realizations."""
-    import time
+    """Demo step: ``mosaic break --planes 15 --generations 6 --realizations 5 --seed 0 --json
+    break_model.json`` (the break model from the cut model at N = 15, the command's own report)."""
+    import sys
 
-    from globalchart import __version__
-    from globalchart.report import write_report
+    from ._solid import run_as_command
 
-    from .._ensemble import realization_seeds
-    from .cut import build_report
-
-    params = {"model": "break", "n_planes": 15, "generations": 6, "p_scale": 1.0, "min_volume": 0.0,
-              "spread": 0.25, "realizations": 5, "seed": 0, "keep": "interior", "version": __version__}
-    t0 = time.perf_counter()
-    results = [realization(params, s) for s in realization_seeds(0, 5)]
-    report = build_report(results, params, elapsed=time.perf_counter() - t0,
-                          label="break model N=15, 6 generations")
     path = out_dir / "break_model.json"
-    write_report(report, path)
+    run_as_command(sys.modules[__name__],
+                   ["--planes", "15", "--generations", "6", "--realizations", "5", "--seed", "0",
+                    "--json", str(path)])
     return [path], []

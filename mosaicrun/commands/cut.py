@@ -35,21 +35,23 @@ def realization(params: dict, seed) -> dict:
     from ._solid import realization_result
 
     cells = cut_model(params["n_planes"], rng=np.random.default_rng(seed), keep="all")
-    return realization_result(cells, params)
+    return realization_result(cells, params, seed)
 
 
 def _params(args) -> dict:
     from globalchart import __version__
 
     return {"model": "cut", "n_planes": args.planes, "realizations": args.realizations,
-            "seed": args.seed, "keep": args.keep, "version": __version__,
-            "with_cells": bool(args.cells or args.export)}
+            "seed": args.seed, "keep": args.keep, "descriptor_sample": args.descriptor_sample,
+            "version": __version__, "with_cells": bool(args.cells or args.export)}
 
 
 def build_report(results: list, params: dict, *, elapsed: float, label: str = "", computed: int | None = None):
     import numpy as np
 
     from mosaic3d.stats import ensemble_report
+
+    from ._solid import descriptor_kwargs
 
     n_all = int(sum(r["n_all"] for r in results))
     p = {k: v for k, v in params.items() if k != "with_cells"}
@@ -59,7 +61,8 @@ def build_report(results: list, params: dict, *, elapsed: float, label: str = ""
                            params=p, timings={"total": elapsed,
                                               "per_realization": elapsed / max(1, computed or len(results))},
                            extra={"n_cells_all": n_all,
-                                  "n_interior": int(sum(r["n_interior"] for r in results))})
+                                  "n_interior": int(sum(r["n_interior"] for r in results))},
+                           **descriptor_kwargs(results, params))
 
 
 def _sweep_values(text: str) -> list:
@@ -98,8 +101,11 @@ def _sweep(args) -> int:
             check_writable(path)
     rows, report, done = [], None, {}
     t0 = time.perf_counter()
+    sample = args.descriptor_sample
     for n in values:
         args.planes = n
+        # only the largest N's report is written: the smaller ones need no descriptors
+        args.descriptor_sample = sample if n == values[-1] else 0
         params = _params(args)
         params["sweep_planes"] = args.sweep_planes
         res, tasks = run_ensemble(realization, params, args.realizations, seed=args.seed,
@@ -174,22 +180,17 @@ def run(args) -> int:
 
 
 def demo(out_dir):
-    """Demo step: 10 realizations of the cut model at N = 20, and a picture of its largest fragments."""
-    import time
-
-    from globalchart.report import write_report
+    """Demo step: ``mosaic cut --planes 20 --realizations 10 --seed 0 --json cut_model.json`` (the same
+    report, ``tasks`` and descriptors included), and a picture of the largest fragments at N = 50."""
     from mosaic3d.cut import cut_model
 
-    from .._ensemble import realization_seeds
-    from ._solid import fragments_picture
+    import sys
 
-    params = {"model": "cut", "n_planes": 20, "realizations": 10, "seed": 0, "keep": "interior",
-              "version": __import__("globalchart").__version__}
-    t0 = time.perf_counter()
-    results = [realization(params, s) for s in realization_seeds(0, 10)]
-    report = build_report(results, params, elapsed=time.perf_counter() - t0)
+    from ._solid import fragments_picture, run_as_command
+
     path = out_dir / "cut_model.json"
-    write_report(report, path)
+    run_as_command(sys.modules[__name__],
+                   ["--planes", "20", "--realizations", "10", "--seed", "0", "--json", str(path)])
     pic = out_dir / "cut_fragments.png"
     fragments_picture(cut_model(50, rng=0), pic, title="Interior fragments of the cut model, N = 50")
     return [path], [pic]

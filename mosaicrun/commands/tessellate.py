@@ -13,7 +13,7 @@ RATE = {"voronoi": 800.0, "columnar": 50_000.0, "cut": 40_000.0}
 
 def add_arguments(parser) -> None:
     from .._common import add_json_option, add_seed_option, add_sweep_options, positive_int
-    from ._solid import DEFAULT_MAX_CELLS, big_int
+    from ._solid import DEFAULT_MAX_CELLS, add_descriptor_option, big_int
 
     parser.add_argument("--kind", choices=KINDS, required=True,
                         help="voronoi: periodic Poisson–Voronoi; columnar: prisms over a 2D Voronoi base; "
@@ -29,6 +29,7 @@ def add_arguments(parser) -> None:
                              "the cells are exact; photos use 15)")
     parser.add_argument("--realizations", type=positive_int, default=1, metavar="R",
                         help="independent realizations (default 1), each with its own seed derived from --seed")
+    add_descriptor_option(parser)
     add_sweep_options(parser)
     parser.add_argument("--cells", metavar="PATH.npz", help="write the cells (3D mode) as exact polytopes")
     parser.add_argument("--max-cells", type=big_int, default=DEFAULT_MAX_CELLS, metavar="B",
@@ -57,11 +58,12 @@ def realization(params: dict, seed) -> dict:
 
     cells = _cells(params, np.random.default_rng(seed))
     if params.get("section") is None:
-        kept = cells.take(cells.interior)
-        out = {"f": kept.f, "v": kept.v, "volume": kept.volume, "n_all": cells.n_cells}
-        if params.get("with_cells"):
-            from ._solid import pack
+        from ._solid import describe_sample, pack
 
+        kept = cells.take(cells.interior)
+        out = {"f": kept.f, "v": kept.v, "volume": kept.volume, "n_all": cells.n_cells,
+               **describe_sample(kept, params, seed)}
+        if params.get("with_cells"):
             out["cells"] = pack(kept)
     else:
         from mosaic2d import analyze_polygons
@@ -119,8 +121,10 @@ def run(args) -> int:
     check_outputs(args)
     params = {"model": args.kind, "kind": args.kind, "n": args.n, "layers": args.layers,
               "section": args.section,
-              "straight_tol": args.straight_tol if args.section is not None else None, "realizations": args.realizations, "seed": args.seed,
-              "version": __version__, "with_cells": bool(args.cells)}
+              "straight_tol": args.straight_tol if args.section is not None else None,
+              "descriptor_sample": args.descriptor_sample if args.section is None else None,
+              "realizations": args.realizations, "seed": args.seed, "version": __version__,
+              "with_cells": bool(args.cells)}
     t0 = time.perf_counter()
     res, tasks = run_ensemble(realization, params, args.realizations, seed=args.seed,
                                   desc=args.kind, **sweep_kwargs(args))
@@ -130,11 +134,13 @@ def run(args) -> int:
     if args.section is None:
         from mosaic3d.stats import ensemble_report
 
+        from ._solid import descriptor_kwargs
+
         written = write_cells_and_meshes(res, args)
         report = ensemble_report([r["f"] for r in res], [r["v"] for r in res], [r["volume"] for r in res],
                                  n_cells_total=int(sum(r["n_all"] for r in res)),
                                  label=f"{args.kind} 3D (n={args.n})", params=shown, timings=timings,
-                                 extra=written or None)
+                                 extra=written or None, **descriptor_kwargs(res, params))
     else:
         from globalchart.report import planar_report
 
@@ -153,21 +159,17 @@ def run(args) -> int:
 
 
 def demo(out_dir):
-    """Demo step: a 3D Voronoi mosaic, a columnar one, and a section of the cut model, as reports."""
-    from types import SimpleNamespace
+    """Demo step: a 3D Voronoi mosaic, a columnar one, and a section of the cut model, as reports (each
+    what ``mosaic tessellate ... --seed 0 --json PATH`` writes)."""
+    import sys
+
+    from ._solid import run_as_command
 
     paths = []
-    for name, kw in (("voronoi3d", dict(kind="voronoi", n=600, section=None)),
-                     ("columnar3d", dict(kind="columnar", n=300, section=None, layers=2)),
-                     ("cut_section", dict(kind="cut", n=40, section=0.5))):
+    for name, argv in (("voronoi3d", ["--kind", "voronoi", "--n", "600"]),
+                       ("columnar3d", ["--kind", "columnar", "--n", "300", "--layers", "2"]),
+                       ("cut_section", ["--kind", "cut", "--n", "40", "--section", "0.5"])):
         path = out_dir / f"{name}.json"
-        args = SimpleNamespace(**{"layers": 1, "realizations": 1, "straight_tol": 0.01, "workers": 1,
-                                  "store": None, "dask": None,
-                                  "cells": None, "max_cells": 10**8, "seed": 0, "json": str(path), **kw})
-        import contextlib
-        import io
-
-        with contextlib.redirect_stdout(io.StringIO()):
-            run(args)
+        run_as_command(sys.modules[__name__], argv + ["--seed", "0", "--json", str(path)])
         paths.append(path)
     return paths, []

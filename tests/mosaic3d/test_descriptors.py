@@ -309,3 +309,27 @@ def test_invariants_on_random_bodies_hypothesis():
         assert (t["y1"] == pytest.approx(t["y1"][::-1], rel=1e-9)) and (0 < t["y1"][0] <= t["y2"][0] <= 1)
 
     check()
+
+
+def test_sample_descriptors_is_seeded_and_takes_all_when_few():
+    from mosaic3d import cut_model
+    from mosaic3d.descriptors import MEAN_DESCRIPTORS, descriptor_means, sample_descriptors
+
+    cells = cut_model(15, rng=2)
+    a, b = (sample_descriptors(cells, 10, rng=np.random.default_rng(4)) for _ in range(2))
+    assert len(a["cell"]) == 10 and np.all(np.diff(a["cell"]) > 0)
+    assert all(np.array_equal(a[k], b[k]) for k in a)
+    assert "class" not in a and "class" not in MEAN_DESCRIPTORS
+    full = sample_descriptors(cells, 10 * cells.n_cells, rng=0)
+    assert np.array_equal(full["cell"], np.arange(cells.n_cells))
+    np.testing.assert_array_equal(full["f"], cells.f)
+    m = descriptor_means(full)
+    assert "cell" not in m and m["f"] == pytest.approx(cells.f.mean())
+    # alpha_all, beta_all: over every edge and corner, as angles() gives them
+    from mosaic3d.polyhedra import from_cells
+
+    ang = angles(from_cells(cells))
+    assert m["alpha_all"] == pytest.approx(np.degrees(ang["alpha"]).mean(), rel=1e-12)
+    assert m["beta_all"] == pytest.approx(np.degrees(ang["beta"]).mean(), rel=1e-12)
+    with pytest.raises(MosaicValueError, match="≥ 0"):
+        sample_descriptors(cells, -1)

@@ -126,3 +126,69 @@ def test_sweep_planes_table_plot_and_report(tmp_path, capsys):
     assert plot.stat().st_size > 5_000
     assert _run(["cut", "--sweep-planes", "9:3"], capsys)[0] == 2
     assert _run(["cut", "--planes", "5", "--plot", str(plot)], capsys)[0] == 2
+
+
+def test_model_reports_carry_the_descriptor_means_of_mosaic_descriptors(tmp_path, capsys):
+    # DESIGN.md: 3D reports have the descriptor means. With a sample larger than the mosaic every kept
+    # fragment is described, so the means are those 'mosaic descriptors' gives for the same cells
+    rep, npz, desc = tmp_path / "r.json", tmp_path / "c.npz", tmp_path / "d.json"
+    assert _run(["cut", "--planes", "9", "--seed", "3", "--descriptor-sample", "100000", "--json", str(rep),
+                 "--cells", str(npz)], capsys)[0] == 0
+    assert _run(["descriptors", "--cells", str(npz), "--json", str(desc)], capsys)[0] == 0
+    r, d = json.loads(rep.read_text()), json.loads(desc.read_text())
+    assert r["descriptors_sample"]["fragments"] == r["descriptors_sample"]["of"] == r["n_fragments"]
+    assert r["descriptors_sample"]["how"] == "every kept fragment"
+    assert r["params"]["descriptor_sample"] == 100000
+    assert set(r["descriptors"]) == set(d["descriptors"]) - {"hull_excess"}
+    for key, value in d["descriptors"].items():
+        if key != "hull_excess":
+            assert r["descriptors"][key] == pytest.approx(value, rel=1e-7, abs=1e-12), key
+    assert 0 < r["descriptors"]["Y1"] <= r["descriptors"]["Y2"] <= 1
+
+
+def test_descriptors_of_a_seeded_sample_and_skippable(tmp_path, capsys):
+    a, b, c, none = (tmp_path / f"{k}.json" for k in ("a", "b", "c", "none"))
+    base = ["cut", "--planes", "20", "--realizations", "2", "--seed", "5", "--descriptor-sample", "7"]
+    assert _run(base + ["--json", str(a)], capsys)[0] == 0
+    assert _run(base + ["--json", str(b), "--workers", "2"], capsys)[0] == 0
+    assert _run(base[:-1] + ["8", "--json", str(c)], capsys)[0] == 0
+    assert _run(base[:-1] + ["0", "--json", str(none)], capsys)[0] == 0
+    ra, rb, rc, rn = (json.loads(p.read_text()) for p in (a, b, c, none))
+    info = ra["descriptors_sample"]
+    assert (info["fragments"], info["of"], info["per_realization"]) == (14, ra["n_fragments"], 7)
+    assert "sample" in info["how"] and "seeded" in info["how"]
+    assert ra["descriptors"] == rb["descriptors"]                 # the same sample in workers
+    assert rc["descriptors"] != ra["descriptors"]
+    assert rc["histograms"] == ra["histograms"] == rn["histograms"]   # the sample size draws no mosaic
+    assert "descriptors" not in rn and "descriptors_sample" not in rn
+    assert _run(base[:-1] + ["-1"], capsys)[0] == 2
+
+
+def test_break_and_the_sweep_report_descriptors(tmp_path, capsys):
+    brk, sweep = tmp_path / "b.json", tmp_path / "s.json"
+    assert _run(["break", "--planes", "8", "--generations", "3", "--json", str(brk)], capsys)[0] == 0
+    assert _run(["cut", "--sweep-planes", "5:10:5", "--descriptor-sample", "9", "--json", str(sweep)], capsys)[0] == 0
+    b, s = json.loads(brk.read_text()), json.loads(sweep.read_text())
+    assert {"Y1", "Y2", "y1", "y2", "S", "U", "alpha_all"} <= set(b["descriptors"])
+    assert b["descriptors_sample"]["per_realization"] == 50
+    assert s["params"]["n_planes"] == 10 and s["descriptors_sample"]["per_realization"] == 9
+
+
+def test_demo_reports_are_the_commands_own(tmp_path, capsys):
+    # the demo's cut_model.json is what `mosaic cut ... --json` writes: tasks and descriptors included
+    from mosaicrun.commands import break_, cut
+
+    (tmp_path / "demo").mkdir()
+    paths = cut.demo(tmp_path / "demo")[0] + break_.demo(tmp_path / "demo")[0]
+    cli = tmp_path / "cut.json", tmp_path / "break.json"
+    assert _run(["cut", "--planes", "20", "--realizations", "10", "--seed", "0", "--json", str(cli[0])],
+                capsys)[0] == 0
+    assert _run(["break", "--planes", "15", "--generations", "6", "--realizations", "5", "--seed", "0",
+                 "--json", str(cli[1])], capsys)[0] == 0
+    for demo_path, cli_path in zip(paths, cli):
+        d, c = json.loads(demo_path.read_text()), json.loads(cli_path.read_text())
+        assert d["tasks"] == c["tasks"] == {"tasks": d["params"]["realizations"], "reused": 0,
+                                            "computed": d["params"]["realizations"], "failed": 0}
+        assert "descriptors" in d
+        d.pop("timings"), c.pop("timings")
+        assert d == c

@@ -36,3 +36,16 @@ def test_bad_input(args, match, capsys):
     assert main(["tessellate"] + args) == 2
     err = capsys.readouterr().err
     assert match in err and len(err.strip().splitlines()) == 1
+
+
+def test_3d_tessellations_report_descriptor_means(tmp_path):
+    vor, col, sec = tmp_path / "v.json", tmp_path / "c.json", tmp_path / "s.json"
+    assert main(["tessellate", "--kind", "voronoi", "--n", "60", "--descriptor-sample", "6",
+                 "--json", str(vor)]) == 0
+    assert main(["tessellate", "--kind", "columnar", "--n", "40", "--json", str(col)]) == 0
+    assert main(["tessellate", "--kind", "cut", "--n", "12", "--section", "0.5", "--json", str(sec)]) == 0
+    v, c, s = (json.loads(p.read_text()) for p in (vor, col, sec))
+    assert v["descriptors_sample"]["fragments"] == 6 and v["descriptors"]["f"] > 10
+    assert c["descriptors_sample"]["fragments"] == c["n_fragments"] == 40   # fewer than the default 50
+    assert c["descriptors"]["f"] == 8.0 and c["descriptors"]["simple"] == 1.0
+    assert "descriptors" not in s and "descriptor_sample" not in s["params"]   # a planar section
