@@ -11,7 +11,7 @@ from .errors import MosaicError, MosaicInputError, MosaicTypeError, MosaicValueE
 from .formulas import (admissible_2d, angle_excess, angle_excess_from_areas, harmonic_degree,
                        in_band_3d, in_domain_2d, is_simple, is_simplicial, n_planar, p_planar,
                        v_planar, v_spherical, within_euler_bounds)
-from .report import (Report, histogram, planar_report, polyhedral_report, read_report,
+from .report import (Report, empty_reason, histogram, planar_report, polyhedral_report, read_report,
                      spherical_report, write_report)
 
 __all__ = [
@@ -20,6 +20,6 @@ __all__ = [
     "admissible_2d", "angle_excess", "angle_excess_from_areas", "harmonic_degree", "in_band_3d",
     "in_domain_2d", "is_simple", "is_simplicial", "n_planar", "p_planar", "v_planar", "v_spherical",
     "within_euler_bounds",
-    "Report", "histogram", "planar_report", "polyhedral_report", "read_report", "spherical_report",
+    "Report", "empty_reason", "histogram", "planar_report", "polyhedral_report", "read_report", "spherical_report",
     "write_report",
 ]

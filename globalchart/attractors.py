@@ -45,11 +45,15 @@ def attractor(report) -> dict:
     >>> attractor({"kind": "polyhedral", "f_mean": 15.2, "v_mean": 26.5})["name"]
     'voronoi'
     """
+    from .report import empty_reason
+
     get = report.get if isinstance(report, dict) else lambda k, d=None: getattr(report, k, d)
     kind, n, v, f = get("kind"), get("n_mean"), get("v_mean"), get("f_mean")
+    empty = empty_reason(report)
+    if empty:  # a mean over no interior node, cell or fragment is a placeholder 0, not a place on the chart
+        raise MosaicValueError(f"{empty}: the report's means are placeholders, not a place on the chart")
     if kind in ("planar", "spherical"):
-        if n is None or v is None or (n == 0 and v == 0) or get("n_nodes") == 0 or get("n_cells") == 0:
-            # a mean over no interior node or cell is a placeholder 0, not a place on the chart
+        if n is None or v is None or (n == 0 and v == 0):
             raise MosaicValueError("a 2D report needs n_mean and v_mean to place it on the chart")
         plane = "symbolic"
         d = {

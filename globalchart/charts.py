@@ -4,6 +4,10 @@ Each ``draw_*`` function draws the chart's fixed content (domain, bounds,
 attractors, reference mosaics) on a matplotlib ``Axes``; :func:`place_reports`
 adds reports with error bars; :func:`chart_figure` picks the panels the
 reports need and :func:`save_chart` writes PNG or SVG by suffix, atomically.
+
+A report whose means are the placeholder zeros of an empty mosaic (no interior
+node, cell or fragment: :func:`globalchart.report.empty_reason`) is left out,
+never drawn at (0, 0); :func:`chart_figure` says so with a :class:`ChartWarning`.
 """
 
 from __future__ import annotations
@@ -17,7 +21,11 @@ from .errors import MosaicValueError
 from .reference import ATTRACTORS_3D, NATURAL_2D, PATTERNS_2D, TABLE_3D
 
 __all__ = ["draw_symbolic_2d", "draw_symbolic_3d", "draw_euler", "place_reports", "chart_figure",
-           "save_chart", "panels_for"]
+           "save_chart", "panels_for", "ChartWarning"]
+
+
+class ChartWarning(UserWarning):
+    """A report given to a chart that has nothing to place (an empty mosaic's placeholder means)."""
 
 _REPORT_COLOURS = ("#d62728", "#1f77b4", "#2ca02c", "#9467bd", "#ff7f0e", "#8c564b", "#e377c2",
                    "#17becf", "#bcbd22", "#7f7f7f")
@@ -139,10 +147,17 @@ def place_reports(ax, reports: Iterable, panel: str, *, labels: Sequence[str] | 
     A few reports are labelled beside their points; with more, the legend alone
     names them (labels of crowded points would cover each other).
     """
+    from .report import empty_reason
+
     xkey, ykey = _PANEL_AXES[panel]
     items = []
+    skipped = getattr(ax.figure, "_mosaic_skipped", {})
     for i, r in enumerate(reports):
         if r.kind not in _PANEL_KINDS[panel]:
+            continue
+        empty = empty_reason(r)
+        if empty:       # placeholder zeros: no point at (0, 0)
+            skipped[i] = empty
             continue
         x, y = getattr(r, xkey), getattr(r, ykey)
         if x is None or y is None or not (np.isfinite(x) and np.isfinite(y)):
@@ -157,6 +172,7 @@ def place_reports(ax, reports: Iterable, panel: str, *, labels: Sequence[str] | 
     placed = getattr(ax.figure, "_mosaic_placed", set())
     placed.update(i for i, *_ in items)
     ax.figure._mosaic_placed = placed
+    ax.figure._mosaic_skipped = skipped
     for i, r, x, y in items:
         colour = _REPORT_COLOURS[i % len(_REPORT_COLOURS)]
         marker = "osD^vP"[(i // len(_REPORT_COLOURS)) % 6]   # past ten reports colours repeat, markers do not
@@ -181,7 +197,13 @@ _DRAW = {"symbolic2d": draw_symbolic_2d, "symbolic3d": draw_symbolic_3d, "euler"
 
 def chart_figure(reports: Sequence = (), *, panels: Sequence[str] | None = None,
                  labels: Sequence[str] | None = None, title: str | None = None):
-    """A figure with the chart panels the reports need, the reports placed on them."""
+    """A figure with the chart panels the reports need, the reports placed on them.
+
+    Reports of empty mosaics are left out with a :class:`ChartWarning` each (``fig._mosaic_skipped``
+    maps their indices to the reason).
+    """
+    import warnings
+
     import matplotlib
 
     matplotlib.use("Agg", force=False)
@@ -196,6 +218,10 @@ def chart_figure(reports: Sequence = (), *, panels: Sequence[str] | None = None,
         _DRAW[panel](ax)
         place_reports(ax, reports, panel, labels=labels)
         ax.legend(fontsize=6.5, loc="lower right" if panel == "euler" else "upper right", framealpha=0.85)
+    for i, why in sorted(getattr(fig, "_mosaic_skipped", {}).items()):
+        name = (labels[i] if labels else None) or reports[i].label or f"report {i + 1}"
+        warnings.warn(f"{name}: {why}, its means are placeholder zeros; left off the chart", ChartWarning,
+                      stacklevel=2)
     if title:
         fig.suptitle(title)
     fig.tight_layout()

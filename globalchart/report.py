@@ -3,7 +3,9 @@
 A :class:`Report` is a frozen dataclass. Arms build one with
 :func:`planar_report`, :func:`spherical_report` or :func:`polyhedral_report`,
 which derive h̄, v_formula and the attractor and never divide by zero: a
-mosaic without interior nodes or cells reports zeros and a warning saying so.
+mosaic without interior nodes or cells (2D) or interior fragments (3D) reports
+zeros and a warning saying so, has no attractor, and charts leave it out
+(:func:`empty_reason` tells such placeholder zeros from real means).
 Arm-specific figures go to ``extra`` and are written at top level.
 """
 
@@ -22,6 +24,7 @@ __all__ = [
     "spherical_report",
     "polyhedral_report",
     "histogram",
+    "empty_reason",
     "read_report",
     "write_report",
 ]
@@ -274,9 +277,45 @@ def polyhedral_report(face_counts, vertex_counts, **fields_) -> Report:
     hist = dict(fields_.pop("histograms", {}))
     hist.setdefault("f", histogram(fc))
     hist.setdefault("v", histogram(vc))
-    return Report(kind="polyhedral", f_mean=_mean(fc, "fragments", warnings),
+    if not fc.size:  # the 2D rule: zeros, said so, and no attractor (empty_reason)
+        warnings.append(f"no interior fragments: {EMPTY_3D}")
+    return Report(kind="polyhedral", f_mean=float(fc.mean()) if fc.size else 0.0,
                   v_mean=float(vc.mean()) if vc.size else 0.0, n_fragments=int(fc.size),
                   histograms=hist, warnings=tuple(warnings), **fields_)
+
+
+#: what a 3D report without fragments says about its means
+EMPTY_3D = ("f_mean and v_mean are reported as 0, the placeholders of an empty mean (not a point of the "
+            "Euler plane: charts leave the report out)")
+
+
+def empty_reason(report) -> Optional[str]:
+    """Why a report's means are placeholder zeros — no interior node, cell or fragment — or None.
+
+    Such a report (or a dict with its keys) has no attractor and no point on a chart.
+
+    Examples
+    --------
+    >>> empty_reason(polyhedral_report([], []))
+    'no interior fragments'
+    >>> empty_reason(planar_report([4], [True], [], mode="geometric"))
+    'no interior cells'
+    >>> empty_reason(polyhedral_report([6], [8])) is None
+    True
+    """
+    get = report.get if isinstance(report, Mapping) else lambda k, d=None: getattr(report, k, d)
+    if get("kind") == "polyhedral":
+        # DEM 3D reports count fragments but give no f̄, v̄: nothing placeholder about them
+        if get("f_mean") is not None and get("n_fragments") == 0:
+            return "no interior fragments"
+        return None
+    if get("n_nodes") == 0 and get("n_cells") == 0:
+        return "no interior nodes or cells"
+    if get("n_nodes") == 0:
+        return "no interior nodes"
+    if get("n_cells") == 0:
+        return "no interior cells"
+    return None
 
 
 def read_report(path) -> Report:

@@ -93,7 +93,7 @@ def ensemble_report(f_groups, v_groups, volume_groups, *, n_cells_total=None, wa
     f_mean, f_iv = cluster_interval(f_groups)
     v_mean, v_iv = cluster_interval(v_groups)
     warnings = list(warnings)
-    if len(f_groups) == 1:
+    if len(f_groups) == 1 and np.size(f_groups[0]):    # (no fragment: the report says that instead)
         warnings.append("one realization: intervals treat its cells as independent (too narrow); "
                         "use more realizations for honest intervals")
     extra = dict(extra or {})

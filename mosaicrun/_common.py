@@ -84,6 +84,11 @@ def summary_line(report) -> str:
                 f"nodes = {r.n_nodes}, cells = {r.n_cells}")
         if r.kind == "spherical":
             core += f", μ = {r.mu:.4f}, V−E+F = {r.euler}"
+    from globalchart.report import empty_reason
+
+    empty = empty_reason(r)
+    if empty:
+        core += f" ({empty}: the means are placeholder zeros)"
     att = f"; nearest attractor {r.attractor['name']} at {r.attractor['distance']:.3f}" if r.attractor else ""
     label = f"{r.label}: " if r.label else ""
     return label + core + att

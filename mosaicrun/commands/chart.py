@@ -25,7 +25,7 @@ def run(args) -> int:
 
     from globalchart.charts import chart_figure, save_chart
     from globalchart.errors import MosaicValueError
-    from globalchart.report import read_report
+    from globalchart.report import empty_reason, read_report
 
     out = Path(args.out)
     if out.suffix.lower() not in (".png", ".svg"):
@@ -43,8 +43,10 @@ def run(args) -> int:
             sys.stderr.write(f"note: skipped {p}: the summary of a folder, not a report\n")
             continue
         r = read_report(p)
-        if r.attractor is None:  # means over no interior node or cell: placeholder zeros
-            sys.stderr.write(f"note: skipped {p}: no interior nodes or cells, nothing to place\n")
+        empty = empty_reason(r)
+        if empty or r.attractor is None:  # means over no interior node, cell or fragment: placeholder zeros
+            why = f"{empty}, its means are placeholder zeros" if empty else "it has no means to place"
+            sys.stderr.write(f"note: skipped {p}: {why}, nothing to place\n")
             continue
         reports.append(r)
         paths.append(p)

@@ -46,3 +46,18 @@ def test_bad_suffix_leaves_no_file(tmp_path):
     with pytest.raises(MosaicValueError, match=".png or .svg"):
         save_chart(chart_figure([]), tmp_path / "c.jpg")
     assert list(tmp_path.iterdir()) == []
+
+
+@pytest.mark.parametrize("empty", [polyhedral_report([], [], label="lone cube"),
+                                   planar_report([], [], [], mode="geometric", label="lone cube")],
+                         ids=["3d", "2d"])
+def test_empty_mosaics_are_left_off_with_a_note_not_drawn_at_the_origin(empty):
+    from globalchart.charts import ChartWarning
+
+    cut = polyhedral_report([6, 6, 7], [8, 8, 10], label="cut")
+    with pytest.warns(ChartWarning, match="lone cube: no interior .*left off the chart"):
+        fig = chart_figure([empty, cut])
+    assert fig._mosaic_placed == {1} and set(fig._mosaic_skipped) == {0}
+    for ax in fig.axes:
+        assert (0.0, 0.0) not in _points(ax)
+        assert ax.get_xlim()[0] > 1 and ax.get_ylim()[0] > 2     # the axes did not grow to the origin

@@ -92,3 +92,23 @@ def test_report_is_frozen():
     r = _dolomite_like()
     with pytest.raises(Exception):
         r.n_mean = 3.0
+
+
+def test_empty_3d_mosaic_follows_the_2d_rule():
+    # no interior fragment: zeros as in 2D (DESIGN's keys stay), one warning naming both means, no attractor
+    from globalchart.report import empty_reason
+
+    r = polyhedral_report([], [])
+    assert (r.f_mean, r.v_mean, r.n_fragments) == (0.0, 0.0, 0) and r.attractor is None
+    assert len(r.warnings) == 1 and "no interior fragments" in r.warnings[0]
+    assert "f_mean and v_mean are reported as 0" in r.warnings[0]
+    data = json.loads(r.to_json())
+    assert data["f_mean"] == data["v_mean"] == 0.0 and "attractor" not in data
+    back = Report.from_json(r.to_json())
+    assert back.attractor is None and empty_reason(back) == empty_reason(data) == "no interior fragments"
+    assert empty_reason(polyhedral_report([6], [8])) is None
+    # a DEM 3D report counts fragments without f̄, v̄: no placeholders there
+    assert empty_reason(Report(kind="polyhedral", n_fragments=0)) is None
+    assert empty_reason(planar_report([], [], [], mode="geometric")) == "no interior nodes or cells"
+    with pytest.raises(MosaicValueError, match="no interior fragments"):
+        attractor({"kind": "polyhedral", "f_mean": 0.0, "v_mean": 0.0, "n_fragments": 0})

@@ -192,3 +192,20 @@ def test_demo_reports_are_the_commands_own(tmp_path, capsys):
         assert "descriptors" in d
         d.pop("timings"), c.pop("timings")
         assert d == c
+
+
+def test_no_interior_fragment_is_zeros_a_note_and_no_chart_point(tmp_path, capsys):
+    # two planes leave no cell off the cube's surface: the 2D rule (zeros, said so), and the chart skips it
+    rep, ok = tmp_path / "r.json", tmp_path / "ok.json"
+    rc, out, err = _run(["cut", "--planes", "2", "--json", str(rep)], capsys)
+    assert rc == 0, err
+    data = json.loads(rep.read_text())
+    assert (data["f_mean"], data["v_mean"], data["n_fragments"]) == (0.0, 0.0, 0) and "attractor" not in data
+    assert any("f_mean and v_mean are reported as 0" in w for w in data["warnings"])
+    assert not any("one realization" in w for w in data["warnings"])   # no interval to be too narrow
+    assert data["descriptors"] == {} and data["descriptors_sample"]["fragments"] == 0
+    assert "placeholder zeros" in out and "no interior fragments" in err
+    assert _run(["cut", "--planes", "12", "--json", str(ok)], capsys)[0] == 0
+    rc, out, err = _run(["chart", str(rep), str(ok), "--out", str(tmp_path / "c.png")], capsys)
+    assert rc == 0 and "(1 of 1 report(s) placed)" in out
+    assert f"skipped {rep}: no interior fragments" in err
