@@ -48,22 +48,22 @@ def brute_force(q, rng, samples=2000, starts=12):
 
 
 def with_search(p, **kw):
-    orig = mb.edge_pair_boxes
-    mb.edge_pair_boxes = functools.partial(orig, **kw)
+    orig = mb.edge_pair_candidates
+    mb.edge_pair_candidates = functools.partial(orig, **kw)
     try:
         return min_volume_box(p)
     finally:
-        mb.edge_pair_boxes = orig
+        mb.edge_pair_candidates = orig
 
 
 def flush_only(p):
     """Families 1 and 2 only (face-flush, edge along a box edge): the edge–edge search switched off."""
-    orig = mb.edge_pair_boxes
-    mb.edge_pair_boxes = lambda x, *a, **k: (np.full(len(x), np.inf), np.tile(np.eye(3), (len(x), 1, 1)))
+    orig = mb.edge_pair_candidates
+    mb.edge_pair_candidates = lambda x, *a, **k: (np.zeros(0, int), np.zeros(0), np.zeros((0, 3, 3)))
     try:
         return min_volume_box(p)["volume"]
     finally:
-        mb.edge_pair_boxes = orig
+        mb.edge_pair_candidates = orig
 
 
 def cut_cells(n, seed):

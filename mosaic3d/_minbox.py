@@ -16,12 +16,14 @@ a × e_j, b × e_j computed once per interval, g = n1·e_j and u = n1 × e_j
 x·n1 = c X_a + s X_b, x·n2 = (c X_ae + s X_be)/|u|, x·n3 = (g x·n1 − X_e)/|u|, so a
 sample costs a few multiply-adds per vertex.
 
-:func:`edge_pair_boxes` samples V at ``m0`` evenly spaced θ (ends included) on every
+:func:`edge_pair_candidates` samples V at ``m0`` evenly spaced θ (ends included) on every
 feasible interval of every pair i < j ((i, j) and (j, i) describe the same boxes),
 then at ``m`` on the intervals whose coarse minimum is within ``slack0`` of the best
 box of the body, takes every discrete local minimum within ``slack`` and refines it
 by a golden-section search on the bracket between its neighbouring samples
-(``iters`` steps, bracket ≤ 10⁻¹⁰ rad).
+(``iters`` steps, bracket ≤ 10⁻¹⁰ rad). :func:`edge_pair_candidates` returns every
+refined box; :func:`choose_boxes` picks one per body among the candidates of all
+three families at once, so the choice does not depend on which family found which box.
 """
 
 from __future__ import annotations
@@ -35,7 +37,7 @@ _SLACK = 0.15   # refine local minima within 15 % of the body's best sample
 _ITERS = 48     # golden-section steps: bracket shrinks by 0.618^48 ≈ 1e-10
 _SUB = 2_000_000  # samples × vertices per evaluation batch
 _PRUNE = 6      # golden-section steps between prunings of hopeless brackets
-TIE = 1e-9      # boxes within this relative volume of the smallest are ties: see tie_score
+_PARALLEL = 1e-6  # |n1 × e_j| below this: the family-2 box the search closes in on (see the end)
 
 
 def _coordinates(xq, a, b, e):
@@ -99,9 +101,51 @@ def _batched(X, G, theta):
                            for i in range(0, q, step)])
 
 
-def edge_pair_boxes(x, ed, m1, m2, evalid, *, bound=None, m0: int = _M0, slack0: float = _SLACK0,
-                    m: int = _M, slack: float = _SLACK, iters: int = _ITERS):
-    """Smallest edge–edge box of every body of a padded chunk.
+def _ranks(cells, n):
+    """Position of every item among those of its body (bodies ``cells``, sorted or not) and the
+    largest count."""
+    order = np.argsort(cells, kind="stable")
+    counts = np.bincount(cells, minlength=n)
+    starts = np.concatenate([[0], np.cumsum(counts)[:-1]])
+    pos = np.empty(len(cells), np.int64)
+    pos[order] = np.arange(len(cells)) - starts[cells[order]]
+    return pos, int(counts.max()) if len(cells) else 0
+
+
+def _extents(frames, xs):
+    """(R, 3) widths of the bodies' vertices xs (R, V, 3) along the frames' rows (R, 3, 3)."""
+    proj = np.einsum("rad,rvd->rav", frames, xs)
+    return proj.max(-1) - proj.min(-1)
+
+
+def choose_boxes(vol, lengths):
+    """(n,) index of the box that gives Y1, Y2 among candidates (n, C) with sides (n, C, 3).
+
+    The smallest volume up to ``BOX_TIE`` (relative), then the largest Y1 = c/a up to ``BOX_Y_TIE``,
+    then the largest Y2 = b/a (``mosaic3d._desc_tol``): the same box for the same body however it
+    is rounded, rotated or numbered, since ties of the volume are structural (a perturbation of the
+    vertices splits them by far less than BOX_TIE). Infinite volumes are no candidates.
+
+    >>> v = np.array([[2.0, 2.0 * (1 + 1e-7), 3.0]])
+    >>> sides = np.array([[[2.0, 1.0, 1.0], [2.0, 1.6, 0.625], [3.0, 1.0, 1.0]]])
+    >>> int(choose_boxes(v, sides)[0])   # the second is 1e-7 larger but less isotropic: the first
+    0
+    """
+    from ._desc_tol import BOX_TIE, BOX_Y_TIE
+
+    ls = -np.sort(-lengths, axis=-1)
+    a = np.where(ls[..., 0] > 0, ls[..., 0], 1.0)
+    y1, y2 = ls[..., 2] / a, ls[..., 1] / a
+    ok = np.isfinite(vol) & (vol <= np.min(vol, axis=1, keepdims=True) * (1 + BOX_TIE))
+    top = np.max(np.where(ok, y1, -np.inf), axis=1, keepdims=True)
+    ok &= y1 >= top - BOX_Y_TIE
+    best = np.argmax(np.where(ok, y2, -np.inf), axis=1)
+    return np.where(ok.any(axis=1), best, np.argmin(vol, axis=1))
+
+
+def edge_pair_candidates(x, ed, m1, m2, evalid, *, bound=None, m0: int = _M0, slack0: float = _SLACK0,
+                         m: int = _M, slack: float = _SLACK, iters: int = _ITERS):
+    """The refined edge–edge boxes of every body of a padded chunk: the candidates for its smallest.
 
     Parameters
     ----------
@@ -117,19 +161,19 @@ def edge_pair_boxes(x, ed, m1, m2, evalid, *, bound=None, m0: int = _M0, slack0:
 
     Returns
     -------
-    volume : (n,) ndarray of float
-        Smallest volume found (inf when no pair is feasible).
-    frame : (n, 3, 3) ndarray of float
+    cell : (R,) ndarray of int
+        The body of every candidate (none when no pair is feasible).
+    volume : (R,) ndarray of float
+    frame : (R, 3, 3) ndarray of float
         Its axes as rows.
     """
     n, em = evalid.shape
-    vol = np.full(n, np.inf)
-    frame = np.tile(np.eye(3), (n, 1, 1))
+    none = (np.zeros(0, np.int64), np.zeros(0), np.zeros((0, 3, 3)))
     iu, ju = np.triu_indices(em, 1)
     ok = evalid[:, iu] & evalid[:, ju]                            # (n, P)
     cell, pair = np.nonzero(ok)
     if not len(cell):
-        return vol, frame
+        return none
     i, j = iu[pair], ju[pair]
     a, bm, ej = m1[cell, i], m2[cell, i], ed[cell, j]
     mj1, mj2 = m1[cell, j], m2[cell, j]
@@ -149,7 +193,7 @@ def edge_pair_boxes(x, ed, m1, m2, evalid, *, bound=None, m0: int = _M0, slack0:
     feas = (np.einsum("pkd,pd->pk", nm, mj1) * np.einsum("pkd,pd->pk", nm, mj2) <= 0) & (hi > lo)
     pi, k = np.nonzero(feas)
     if not len(pi):
-        return vol, frame
+        return none
     cell, ilo, ihi = cell[pi], lo[pi, k], hi[pi, k]
     a, b, ej = a[pi], b[pi], ej[pi]
     X, G = _coordinates(np.moveaxis(x[cell], 1, 0), a, b, ej)      # (5, V, Q), (Q, 8)
@@ -173,42 +217,24 @@ def edge_pair_boxes(x, ed, m1, m2, evalid, *, bound=None, m0: int = _M0, slack0:
     sm, sp = np.maximum(si - 1, 0), np.minimum(si + 1, m - 1)
     tv, fv = _golden(X[:, :, qi], G[qi], t[qi, sm], t[qi, sp], vs[qi, sm], vs[qi, sp],
                      t[qi, si], vs[qi, si], iters, cell[qi], best)
-    # best per body; among ties (TIE) the most isotropic box (tie_score)
-    cc = cell[qi]
-    frames = _frames(a[qi], b[qi], ej[qi], tv)
-    proj = np.einsum("rad,vrd->rav", frames, np.moveaxis(x[cc], 1, 0))
-    score = np.where(fv <= _cell_min(fv, cc, n)[cc] * (1 + TIE), tie_score(proj.max(-1) - proj.min(-1)), -np.inf)
-    order = np.lexsort((-score, cc))
-    first = order[np.r_[True, cc[order][1:] != cc[order][:-1]]]
-    vol[cc[first]] = fv[first]
-    frame[cc[first]] = frames[first]
-    return vol, frame
-
-
-def _cell_min(values, cells, n):
-    out = np.full(n, np.inf)
-    np.minimum.at(out, cells, values)
-    return out
-
-
-def tie_score(lengths):
-    """(…,) ordering of boxes with the same volume: larger Y1 = c/a first, then larger Y2 = b/a.
-
-    Y1 is rounded to 10⁻⁸ so that Y2 decides between boxes whose Y1 agree to rounding.
-    """
-    ls = -np.sort(-lengths, axis=-1)
-    a = np.where(ls[..., 0] > 0, ls[..., 0], 1.0)
-    return np.round(ls[..., 2] / a, 8) + 1e-9 * ls[..., 1] / a
+    a, b, ej = a[qi], b[qi], ej[qi]
+    n1 = np.cos(tv)[:, None] * a + np.sin(tv)[:, None] * b
+    # a search closing in on n1 ∥ e_j (where V is undefined) stops ~3e-7 rad short of a box with an edge
+    # along a box edge, which family 2 gives exactly: that last point is no box of its own (nor a tie)
+    keep = np.isfinite(fv) & (np.linalg.norm(np.cross(n1, ej), axis=1) > _PARALLEL)
+    return cell[qi][keep], fv[keep], _frames(a[keep], b[keep], ej[keep], tv[keep])
 
 
 def _golden(X, G, lo, hi, flo, fhi, t0, v0, iters, cc, cbest):
     """Golden-section minimization of V on [lo, hi] (R,), keeping the best point seen (t0, v0).
 
     ``flo``, ``fhi`` are V at the bracket ends. Every ``_PRUNE`` steps a bracket is
-    dropped when it cannot beat the best box of its body (``cbest``, bodies ``cc``) even
-    if V fell from its lowest probe at twice the steepest slope between the four points
-    (ends and probes) over the whole bracket width.
+    dropped when it cannot come within ``BOX_TIE`` of the best box of its body (``cbest``,
+    bodies ``cc``) even if V fell from its lowest probe at twice the steepest slope between
+    the four points (ends and probes) over the whole bracket width.
     """
+    from ._desc_tol import BOX_TIE
+
     gr = (np.sqrt(5.0) - 1.0) / 2.0
     act = np.arange(len(lo))
     Xa, Ga = X, G
@@ -241,7 +267,9 @@ def _golden(X, G, lo, hi, flo, fhi, t0, v0, iters, cc, cbest):
                 dt = t1_ - t0_
                 slope = np.maximum(slope, np.abs(np.divide(df, dt, where=dt > 0, out=np.zeros(len(act)))))
             floor = np.where(fin, np.where(fin, np.minimum(fc, fd), 0.0) - 2 * slope * (hi - lo), -np.inf)
-            keep = ~(floor > cbest[cc[act]])
+            # a bracket that may reach a tie of the best (BOX_TIE) is refined to the end: a tie must be
+            # a converged box, not a point of some bracket left on the way to it
+            keep = ~(floor > cbest[cc[act]] * (1 + BOX_TIE))
             act, lo, hi, flo, fhi, c, d, fc, fd = (z[keep] for z in (act, lo, hi, flo, fhi, c, d, fc, fd))
             Xa, Ga = X[:, :, act], G[act]
             if not len(act):

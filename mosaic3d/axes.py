@@ -33,11 +33,16 @@
   samples per interval, no pruning and 60 refinement steps finds no box smaller by
   more than 10⁻⁹. The
   regular tetrahedron shows why family 3 matters: its smallest box is the cube on
-  its edges (volume 1/2 of the best face-flush box). Boxes within ``TIE`` = 10⁻⁹ of
-  the smallest volume are ties (right angles make them common: around a right
-  triangle the rectangles on the legs and on the hypotenuse have equal areas); the
-  most isotropic one (largest Y1, then Y2) is returned, so Y1, Y2 do not depend on
-  the body's position.
+  its edges (volume 1/2 of the best face-flush box). Boxes within ``BOX_TIE`` = 10⁻⁴ of
+  the smallest volume are ties (:mod:`mosaic3d._desc_tol`; they are structural: around a
+  right triangle the rectangles on the legs and on the hypotenuse have equal areas, and
+  the optimum often sits where two rectangles around a projection are equal); the most
+  isotropic one (largest Y1 up to ``BOX_Y_TIE``, then largest Y2) is returned, chosen
+  among the boxes of all three families at once, so Y1, Y2 do not depend on the body's
+  position, numbering or rounding (float32 copies, 10⁻⁶ perturbations of the vertices).
+  Only converged boxes take part: a bracket that may come within ``BOX_TIE`` of the best
+  is refined to the end, and the point where a family-3 search closes in on a family-2
+  box (n1 ∥ e_j, where its V is undefined) is left to family 2.
 - :func:`min_projected_area`: P, the smallest area of the orthogonal projection.
   The projected area along u is ½ Σ A_j |n_j · u|, linear on each cell of the
   arrangement of the great circles n_j · u = 0 and positive, so its minimum over
@@ -152,7 +157,7 @@ def min_volume_box(p: Polyhedra) -> dict:
     >>> np.round(b["lengths"][0], 9).tolist(), round(float(b["Y1"][0]), 9)
     ([4.0, 2.0, 1.0], 0.25)
     """
-    from ._minbox import _M, TIE, edge_pair_boxes, tie_score
+    from . import _minbox
 
     k = len(p)
     edirs = _edge_directions(p)
@@ -166,7 +171,7 @@ def min_volume_box(p: Polyhedra) -> dict:
     axes = np.zeros((k, 3, 3))
     # padded floats per cell in the largest temporaries: the flush enumeration's (V, W, E)
     # arrays and the edge-pair samples (≈ one interval a pair, ne²/2 pairs, _M samples)
-    size = nv * np.maximum(3 * (nf + ne) * ne, ne * ne * _M // 2)
+    size = nv * np.maximum(3 * (nf + ne) * ne, ne * ne * _minbox._M // 2)
     for idx in _groups(size, lambda s: s, budget=_BOX_BUDGET):
         vm, fm, em = int(nv[idx].max()), int(nf[idx].max()), int(ne[idx].max())
         x = p.vertices[_pad_index(p.vertex_offsets[idx], nv[idx], vm)]
@@ -175,14 +180,24 @@ def min_volume_box(p: Polyhedra) -> dict:
         ed = edirs[ei]
         evalid = np.arange(em)[None, :] < ne[idx][:, None]
         wvalid = np.concatenate([np.arange(fm)[None, :] < nf[idx][:, None], evalid], axis=1)
-        fvol, fframe = _flush_boxes(x, np.concatenate([nrm, ed], axis=1), wvalid, ed, evalid)
-        evol, eframe = edge_pair_boxes(x, ed, en1[ei], en2[ei], evalid, bound=fvol)
-        # the smaller box; between ties (within TIE) the more isotropic one
-        lf, le = (np.ptp(np.einsum("nad,nvd->nav", f, x), axis=-1) for f in (fframe, eframe))
-        tie = np.abs(evol - fvol) <= TIE * np.minimum(evol, fvol)
-        use_e = np.where(tie, tie_score(le) > tie_score(lf), evol < fvol)
-        ax = np.where(use_e[:, None, None], eframe, fframe)
-        ls = np.where(use_e[:, None], le, lf)
+        fvol, fsides, fframes = _flush_boxes(x, np.concatenate([nrm, ed], axis=1), wvalid, ed, evalid)
+        cc, evol, eframes = _minbox.edge_pair_candidates(x, ed, en1[ei], en2[ei], evalid,
+                                                         bound=fvol.min(axis=1))
+        # one choice among the boxes of all families (the smallest; among ties the most isotropic)
+        n, nfl = fvol.shape
+        pos, width = _minbox._ranks(cc, n)
+        vol = np.concatenate([fvol, np.full((n, width), np.inf)], axis=1)
+        sides = np.concatenate([fsides, np.ones((n, width, 3))], axis=1)
+        vol[cc, nfl + pos] = evol
+        sides[cc, nfl + pos] = _minbox._extents(eframes, x[cc])
+        best = _minbox.choose_boxes(vol, sides)
+        ax = fframes(np.minimum(best, nfl - 1))
+        row = np.full((n, width), 0)
+        row[cc, pos] = np.arange(len(cc))
+        from_e = best >= nfl
+        if from_e.any():
+            ax[from_e] = eframes[row[np.flatnonzero(from_e), best[from_e] - nfl]]
+        ls = np.ptp(np.einsum("nad,nvd->nav", ax, x), axis=-1)
         o = np.argsort(-ls, axis=1)
         lengths[idx] = np.take_along_axis(ls, o, axis=1)
         axes[idx] = np.take_along_axis(ax, o[:, :, None], axis=1)
@@ -192,11 +207,14 @@ def min_volume_box(p: Polyhedra) -> dict:
 
 
 def _flush_boxes(x, w, wvalid, ed, evalid):
-    """Best box with first axis among w (n, W, 3) and second axis along a projected edge.
+    """Boxes with first axis among w (n, W, 3) and second axis along a projected edge.
 
     With w a face normal these are O'Rourke's face-flush boxes, with w an edge direction
     the boxes with an edge along a box edge; both exact by Freeman–Shapira (the smallest
     rectangle around the projection has a side on a projected edge).
+
+    Returns the volumes (n, W·E) of all of them (inf where undefined), their sides (n, W·E, 3)
+    and ``frames(index)``, the (n, 3, 3) axes of the box ``index`` (n,) of every body.
     """
     # second axis u ∝ e − (e·w) w, third t = w × u; projections as elementwise products
     # of (V, n, W, E) arrays, vertex axis first so that the extents are V − 1 elementwise
@@ -214,18 +232,16 @@ def _flush_boxes(x, w, wvalid, ed, evalid):
     lw = _ptp0(pw)
     safe = np.where(ok, un, 1.0)
     vol = np.where(ok, lw[:, :, None] * lu * lt / (safe * safe), np.inf).reshape(len(x), -1)
-    # the smallest; among ties the most isotropic (tie_score)
-    from ._minbox import TIE, tie_score
+    sides = np.stack([np.broadcast_to(lw[:, :, None], lu.shape), lu / safe, lt / safe], axis=-1)
 
-    score = tie_score(np.stack([np.broadcast_to(lw[:, :, None], lu.shape), lu / safe, lt / safe], axis=-1))
-    near = vol <= vol.min(axis=1, keepdims=True) * (1 + TIE)
-    best = np.where(near, score.reshape(len(x), -1), -np.inf).argmax(axis=1)
-    em = ed.shape[1]
-    iw, ie = np.divmod(best, em)
-    r = np.arange(len(x))
-    fw = w[r, iw]
-    fu = (ed[r, ie] - ew[r, iw, ie][..., None] * fw) / safe[r, iw, ie][..., None]
-    return vol[r, best], np.stack([fw, fu, np.cross(fw, fu)], axis=1)
+    def frames(best):
+        iw, ie = np.divmod(best, ed.shape[1])
+        r = np.arange(len(x))
+        fw = w[r, iw]
+        fu = (ed[r, ie] - ew[r, iw, ie][..., None] * fw) / safe[r, iw, ie][..., None]
+        return np.stack([fw, fu, np.cross(fw, fu)], axis=1)
+
+    return vol, sides.reshape(len(x), -1, 3), frames
 
 
 def _ptp0(a):

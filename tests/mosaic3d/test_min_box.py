@@ -36,7 +36,7 @@ def _flush_only(p, monkeypatch):
     import mosaic3d._minbox as mb
 
     with monkeypatch.context() as m:
-        m.setattr(mb, "edge_pair_boxes", lambda x, *a, **k: (np.full(len(x), np.inf), np.tile(np.eye(3), (len(x), 1, 1))))
+        m.setattr(mb, "edge_pair_candidates", lambda x, *a, **k: (np.zeros(0, int), np.zeros(0), np.zeros((0, 3, 3))))
         return min_volume_box(p)["volume"]
 
 
@@ -91,3 +91,27 @@ def test_ties_are_broken_towards_the_most_isotropic_box():
     b = min_volume_box(from_points(pts)[0])
     assert b["volume"] == pytest.approx(6.0, rel=1e-9)
     assert b["Y1"] == pytest.approx(1 / 3, rel=1e-7) and b["Y2"] == pytest.approx(2 / 3, rel=1e-7)
+
+
+# cut-model cells whose smallest box is a structural tie of two differently shaped boxes: their float32
+# copies (and 1e-6 perturbations) chose the other one with a tie of 1e-9, Y1 off by up to 0.04
+TIED_CELLS = [
+    # cut_model(50, rng=3) cell 1819
+    np.array([[0.221475373361, 0.775387165442, 0.728728343378], [0.186316467924, 0.783814832459, 0.74920088143], [0.197894879843, 0.797654223378, 0.657162488732], [0.236433109951, 0.792683645231, 0.678390883317], [0.227160706994, 0.791813882286, 0.701358695951], [0.192530627112, 0.792650469544, 0.731618316773], [0.172307576303, 0.757878458338, 0.652863765695], [0.164778060448, 0.751026964355, 0.761260076892], [0.159421778668, 0.608213792487, 0.680178527084], [0.158862544763, 0.67351476223, 0.763701470417], [0.178511752364, 0.593958286204, 0.693375932879], [0.226523913407, 0.764564881557, 0.725666487982], [0.250349786093, 0.725910717788, 0.700833206693], [0.212404722109, 0.58705554669, 0.712621167975], [0.169057522812, 0.655710398983, 0.757569858651], [0.1991430613, 0.591235788202, 0.724042329412]]),
+    # cut_model(50, rng=3) cell 5668
+    np.array([[0.301664530212, 0.109242085462, 0.270594077873], [0.306755618982, 0.056504968582, 0.159579798288], [0.339414343535, 0.08670314927, 0.200638398288], [0.26361522781, 0.133067830097, 0.238356590849], [0.304780312658, 0.058556595388, 0.155906444221], [0.310135638401, 0.105317522204, 0.149810081333], [0.287127518419, 0.064902166427, 0.189163416784], [0.30346192528, 0.05473079415, 0.158037594171]]),
+    # cut_model(50, rng=3) cell 2222
+    np.array([[0.658459750987, 0.020192275385, 0.311931483648], [0.734112265334, 0.199899107192, 0.373739702955], [0.646437276863, 0.081728890946, 0.289323347413], [0.667689014946, 0.186448658195, 0.298988935982], [0.667752082397, 0.240772339128, 0.337594734845], [0.632158565557, 0.075594750999, 0.328700298122], [0.64601352777, 0.18619374727, 0.365232871696], [0.71919466704, 0.236153734096, 0.384818653916], [0.706592564853, 0.239837989978, 0.375061297409], [0.71524991855, 0.237680087945, 0.385132282795]]),
+]
+
+
+@pytest.mark.parametrize("x", TIED_CELLS, ids=["cell1819", "cell5668", "cell2222"])
+def test_tied_boxes_give_the_same_y1_y2_under_rounding_and_perturbation(x):
+    x = np.asarray(x)
+    rng = np.random.default_rng(0)
+    size = np.linalg.norm(np.ptp(x, axis=0))
+    copies = [x, x.astype(np.float32).astype(float), x[rng.permutation(len(x))] @ _solids.rotation(2).T]
+    copies += [x + rng.uniform(-1, 1, x.shape) * 1e-6 * size for _ in range(6)]
+    b = min_volume_box(from_points(copies, tol=1e-5)[0])
+    assert np.ptp(b["Y1"]) < 2e-4 and np.ptp(b["Y2"]) < 2e-4, (b["Y1"], b["Y2"])
+    assert np.all(b["volume"] <= b["volume"][0] * (1 + 1e-4 + 1e-5))   # ties within BOX_TIE of the smallest
