@@ -167,7 +167,8 @@ def test_descriptors_of_a_seeded_sample_and_skippable(tmp_path, capsys):
 def test_break_and_the_sweep_report_descriptors(tmp_path, capsys):
     brk, sweep = tmp_path / "b.json", tmp_path / "s.json"
     assert _run(["break", "--planes", "8", "--generations", "3", "--json", str(brk)], capsys)[0] == 0
-    assert _run(["cut", "--sweep-planes", "5:10:5", "--descriptor-sample", "9", "--json", str(sweep)], capsys)[0] == 0
+    assert _run(["cut", "--sweep-planes", "5:10:5", "--descriptor-sample", "9", "--json", str(sweep)],
+                capsys)[0] == 0
     b, s = json.loads(brk.read_text()), json.loads(sweep.read_text())
     assert {"Y1", "Y2", "y1", "y2", "S", "U", "alpha_all"} <= set(b["descriptors"])
     assert b["descriptors_sample"]["per_realization"] == 50
