@@ -2,8 +2,9 @@
 
 Vertices are merged in two steps: points equal to rounding (written twice,
 the two sides of the antimeridian, the points of a pole) and then points of
-different cells closer than the snapping distance (never the two ends of one
-ring's segment: that is a short edge, not a mismatch). Rings are cleaned of
+different cells closer than the snapping distance (never the two ends of a
+segment between two vertices three cells share exactly: that is a short edge
+between two nodes, not a mismatch). Rings are cleaned of
 repeats and zero-width spikes after each step, and every removal is counted.
 A segment used twice by the same cell is the cut of a cell split into parts
 (at the antimeridian) and is not a boundary. Nodes are vertices where three
@@ -43,12 +44,14 @@ def _clean_all(rings, label, pos, counts, tips_out, names, ring_cell, stage: str
     return out
 
 
-def _snap_clusters(xyz: np.ndarray, radius: float, ids: np.ndarray, rings):
-    """Group points closer than ``radius``, transitively, never joining the two ends of a ring segment.
+def _snap_clusters(xyz: np.ndarray, radius: float, ids: np.ndarray, rings, ring_cell):
+    """Group points closer than ``radius``, transitively, never joining the two ends of a short edge.
 
-    Snapping mends copies of one vertex that two cells wrote apart; two vertices joined by a
-    segment of one ring are an edge, however short (a dense Voronoi map has edges under a km), and
-    stay two. Closest pairs are joined first. Returns labels (one per point) and cluster centres.
+    Snapping mends copies of one vertex that two cells wrote apart. A ring segment between two
+    vertices that three or more cells already share exactly is an edge between two nodes, however
+    short (a dense Voronoi map has edges under a km), and its ends stay two; other close points
+    (a digitizing jog, one cell's copy of a node a metre off) merge as before. Closest pairs are
+    joined first. Returns labels (one per point) and cluster centres.
     """
     m = xyz.shape[0]
     pairs = cKDTree(xyz).query_pairs(radius, output_type="ndarray")
@@ -58,9 +61,12 @@ def _snap_clusters(xyz: np.ndarray, radius: float, ids: np.ndarray, rings):
         pos[ids] = np.arange(m)
         a = pos[np.concatenate(rings)]
         b = pos[np.concatenate([np.roll(r, -1) for r in rings])]
+        cell = np.concatenate([np.full(r.size, ring_cell[k]) for k, r in enumerate(rings)])
+        pc = np.unique(a * (int(cell.max()) + 1) + cell) // (int(cell.max()) + 1)
+        node = np.bincount(pc, minlength=m) >= 3  # met by three or more cells, exactly
         linked: dict[int, set] = {}
         for u, v in zip(a.tolist(), b.tolist()):
-            if u != v:
+            if u != v and node[u] and node[v]:
                 linked.setdefault(u, set()).add(v)
                 linked.setdefault(v, set()).add(u)
         d = np.einsum("ij,ij->i", xyz[pairs[:, 0]] - xyz[pairs[:, 1]], xyz[pairs[:, 0]] - xyz[pairs[:, 1]])
@@ -256,7 +262,7 @@ def build_topology(xyz_rings, ring_cell, ring_hole, names, *, snap_rad: float):
     used = np.unique(np.concatenate(rings)) if rings else np.zeros(0, np.int64)
     lab1 = np.arange(cen0.shape[0])
     if snap_rad > 0 and used.size:
-        sub, cen1 = _snap_clusters(cen0[used], snap_rad, used, rings)
+        sub, cen1 = _snap_clusters(cen0[used], snap_rad, used, rings, ring_cell)
         lab1 = np.full(cen0.shape[0], -1, np.int64)
         lab1[used] = sub
         counts["vertices merged by snapping"] = int(used.size - cen1.shape[0])
