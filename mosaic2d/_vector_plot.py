@@ -47,15 +47,23 @@ def plot_vector_overlay(mosaic, geometry: dict, path, *, title: str = "") -> Non
     if net is not None and geometry.get("n_pruned"):  # free ends live on the pruned branches
         sel = (net.nodes["kind"] == "I") & ~net.nodes["frame"]
         ax.scatter(net.nodes["x"][sel], net.nodes["y"][sel], s=5, color="black",
-                   label=f"I, free end ({int(sel.sum())})", zorder=3)
+                   label=f"I, free end of the network ({int(sel.sum())})", zorder=3)
     sel = frame & mosaic.nodes["is_node"]
     if sel.any():
         ax.scatter(x[sel], y[sel], s=10, marker="s", facecolor="none", edgecolor="tab:green",
                    label=f"E, frame ({int(sel.sum())})", zorder=3)
     ax.set_aspect("equal")
     ax.autoscale_view()
-    ax.legend(loc="upper right", fontsize=8, markerscale=1.5)
-    ax.set_title(title or "vector map")
+    ax.legend(loc="upper right", fontsize=8, markerscale=1.5,
+              title="nodes of the closed mosaic" if net is not None and geometry.get("n_pruned") else None,
+              title_fontsize=8)
+    head = title or "vector map"
+    if net is not None and geometry.get("n_pruned"):  # the counts fracture-network tools compare
+        from .vector import topology_counts
+
+        topo = topology_counts(net)
+        head += "\nwhole network by branches (as fractopo): " + ", ".join(f"{k} {v}" for k, v in topo.items())
+    ax.set_title(head, fontsize=10)
     with atomic_path(path) as tmp:
         fig.savefig(tmp, bbox_inches="tight")
     plt.close(fig)

@@ -36,7 +36,7 @@ def run(args) -> int:
     import json
     import sys
 
-    reports, paths = [], []
+    reports, paths, skipped = [], [], 0
     for p in args.reports:
         try:
             head = json.loads(Path(p).read_text(encoding="utf-8")) if Path(p).is_file() else None
@@ -44,12 +44,19 @@ def run(args) -> int:
             head = None
         if isinstance(head, dict) and "kind" not in head and {"reports", "analyzed"} <= set(head):
             sys.stderr.write(f"note: skipped {p}: the summary of a folder, not a report\n")
+            skipped += 1
             continue
         r = read_report(p)
         empty = empty_reason(r)
         if empty or r.attractor is None:  # means over no interior node, cell or fragment: placeholder zeros
-            why = f"{empty}, its means are placeholder zeros" if empty else "it has no means to place"
+            if empty:
+                why = f"{empty}, its means are placeholder zeros"
+            elif r.kind == "polyhedral" and getattr(r, "pattern", None):
+                why = f"a 3D DEM report gives its pattern ({r.pattern}) and section statistics, not f̄ and v̄"
+            else:
+                why = "it has no means to place"
             sys.stderr.write(f"note: skipped {p}: {why}, nothing to place\n")
+            skipped += 1
             continue
         reports.append(r)
         paths.append(p)
@@ -76,7 +83,8 @@ def run(args) -> int:
                              + (f" ({', '.join(panels)})" if panels else " (a mean is missing or not finite)")
                              + ": not drawn\n")
     save_chart(fig, out)
-    print(f"wrote {out} ({len(placed & set(range(len(reports))))} of {len(reports)} report(s) placed)")
+    print(f"wrote {out} ({len(placed & set(range(len(reports))))} of {len(reports) + skipped} report(s) placed"
+          + (f", {skipped} skipped)" if skipped else ")"))
     return 0
 
 

@@ -47,7 +47,7 @@ def test_chart_skips_folder_summaries_and_empty_reports(tmp_path, capsys):
     summary.write_text(json.dumps({"folder": "x", "analyzed": 1, "failed": [], "reports": []}))
     assert main(["chart", str(a), str(empty), str(summary), "--out", str(tmp_path / "c.png")]) == 0
     out = capsys.readouterr()
-    assert "(1 of 1 report(s) placed)" in out.out
+    assert "(1 of 3 report(s) placed, 2 skipped)" in out.out
     assert "skipped" in out.err and "summary of a folder" in out.err and "nothing to place" in out.err
 
 
@@ -114,3 +114,16 @@ def test_chart_grows_its_axes_and_names_what_it_cannot_draw(tmp_path, capsys):
     assert main(["chart", str(path), str(flat), "--panels", "euler", "--out", str(tmp_path / "c.png")]) == 0
     cap = capsys.readouterr()
     assert "(1 of 2 report(s) placed)" in cap.out and "flat (planar) has no point on the chosen panels" in cap.err
+
+
+def test_chart_says_why_a_3d_dem_report_is_left_off_and_counts_it(tmp_path, capsys):
+    from globalchart.report import Report, write_report
+
+    dem3 = tmp_path / "dem3.json"
+    write_report(Report(kind="polyhedral", label="dem", n_fragments=40, pattern="voronoi"), dem3)
+    flat = tmp_path / "flat.json"
+    write_report(Report(kind="planar", label="flat", n_mean=3.0, v_mean=6.0, p=1.0, n_nodes=10, n_cells=5), flat)
+    assert main(["chart", str(dem3), str(flat), "--out", str(tmp_path / "c.png")]) == 0
+    cap = capsys.readouterr()
+    assert "(1 of 2 report(s) placed, 1 skipped)" in cap.out
+    assert "3D DEM report gives its pattern (voronoi)" in cap.err
