@@ -208,5 +208,5 @@ def test_no_interior_fragment_is_zeros_a_note_and_no_chart_point(tmp_path, capsy
     assert "placeholder zeros" in out and "no interior fragments" in err
     assert _run(["cut", "--planes", "12", "--json", str(ok)], capsys)[0] == 0
     rc, out, err = _run(["chart", str(rep), str(ok), "--out", str(tmp_path / "c.png")], capsys)
-    assert rc == 0 and "(1 of 1 report(s) placed)" in out
+    assert rc == 0 and "(1 of 2 report(s) placed, 1 skipped)" in out
     assert f"skipped {rep}: no interior fragments" in err
