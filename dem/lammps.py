@@ -10,14 +10,21 @@ surviving bonds. :func:`read_lammps_dump` reads those dumps back, and
 :func:`fragments_from_dump` hands them to the same fragment / section analysis
 as a native run.
 
-The BPM model is equivalent, not identical, to :mod:`dem.bonds`: bpm/rotational
-takes one set of coefficients per bond type (we write the mean stiffnesses of
-the sample's beams: Kr = E A / L0, Ks = 12 E I / L0³, Kb = E I / L0,
-Kt = G J / L0) and breaks a bond when Fr/Fcr + Fs/Fcs + Tb/Tcb + Tt/Tct > 1;
-the critical values are those at which a beam alone in pure tension, shear,
-bending or twist reaches the Tresca limit. Broken and new contacts use
-``pair granular`` (hertz, linear_nohistory friction); bonded pairs do not
-touch (``special_bonds lj 0 1 1``).
+The BPM model is equivalent, not identical, to :mod:`dem.bonds`. Each bond gets its own
+beam's coefficients (a bond type per distinct set): Kr = E A / L0, Ks = 12 E I / L0³,
+Kb = E I / L0, Kt = G J / L0, which give one bond's forces and torques as the clamped
+beam's to O(deformation) (tests/dem/test_lammps.py), and the dashpots γ = 2 ζ √(kN m*).
+Bonds break sharply (``smooth no``) when Fr/Fcr + Fs/Fcs + Tb/Tcb + Tt/Tct ≥ 1, the limits
+those at which a beam alone in pure tension, shear, bending or twist reaches the Tresca limit
+(``failure="ratio"``: the ratio rule's limits as forces and moments). Unlike the ratio rule,
+bpm/rotational's Tb is the moment of the ends' relative rotation only: the end moments a
+sideways displacement causes (F_s L0 / 2) do not count against Tcb. Broken and new contacts use
+``pair granular`` (hertz, and the model's friction: linear_nohistory with the tangential
+damping γ_t); bonded pairs do not touch (``special_bonds lj 0 1 1``). So that a breaking bond's
+pair starts at rest, as here (a glued pair's contact starts from the overlap it was glued at),
+LAMMPS gets contact radii with no glued pair overlapping (:func:`_contact_radii`) and
+densities that keep the model's masses; the model's radii travel along (``d_radius0``) for
+the dumps.
 """
 
 from __future__ import annotations
@@ -39,28 +46,58 @@ BOND_DUMP = "bonds.dump"
 
 
 def _coefficients(sample: Sample, config):
+    """bpm/rotational's coefficients of every bond, (B,) arrays (the beams of :class:`dem.bonds.Bonds`).
+
+    bpm/rotational (Wang 2009) takes Kr as force per stretch, Ks as force per sideways displacement
+    (Fs = Ks r γ, γ the bond's angle in particle 2's frame; a rotation of one end adds ½ Ks r θ, its
+    torques ¼ Ks r² θ), Kb and Kt as moment per relative rotation: with Ks = 12 E I / L0³ and
+    Kb = E I / L0 a clamped beam's shear force and end moments come out exactly (6 E I / L0² θ,
+    4 and 2 E I / L0 θ for one end turned by θ; tests/dem/test_lammps.py).
+    """
     from .bonds import Bonds
 
     b = Bonds(sample.bonds[:, 0], sample.bonds[:, 1], sample.x, sample.radius, sample.box, config.bond_model())
     tc = config.tresca
-    L = b.L0.mean()
+    L = b.L0
     E, G = config.young, config.bond_model().shear_modulus
-    A, I, J, rb = b.area.mean(), b.inertia.mean(), max(b.polar.mean(), 1e-300), b.rb.mean()
-    if sample.dim == 2:
+    A, I, J, rb = b.area, b.inertia, b.polar, b.rb
+    if sample.dim == 2:  # no twist in 2D; a finite Kt, Tct keeps LAMMPS' arithmetic finite
         J = 2 * I
     out = {"Kr": E * A / L, "Ks": 12 * E * I / L**3, "Kt": G * J / L, "Kb": E * I / L,
            "Fcr": 2 * tc * A, "Fcs": tc * A, "Tct": tc * J / rb, "Tcb": 2 * tc * I / rb}
     # the dashpot as bpm/rotational takes it, a force per velocity: γ = 2 ζ √(kN m*), ζ the fraction of
     # critical damping here (dem.bonds.bond_damping), m* the pair's reduced mass (discs in 2D)
-    r = np.asarray(sample.radius, float)
-    m = config.density * (np.pi * r**2 if sample.dim == 2 else 4 / 3 * np.pi * r**3)
+    m = _masses(sample, config)
     mi, mj = m[sample.bonds[:, 0]], m[sample.bonds[:, 1]]
-    red = float(np.mean(mi * mj / (mi + mj))) if len(sample.bonds) else 0.0
-    out["gamma"] = 2 * config.bond_damping * np.sqrt(E * A / L * red)
+    out["gamma"] = 2 * config.bond_damping * np.sqrt(E * A / L * (mi * mj / (mi + mj)))
     if getattr(config, "failure", "tresca") == "ratio":  # the same sum of ratios, its limits as forces/moments
         out.update(Fcr=config.tensile_strength * A, Fcs=config.shear_strength * A,
                    Tct=config.shear_strength * J / rb, Tcb=config.bending_strength * I / rb)
     return out
+
+
+def _masses(sample: Sample, config) -> np.ndarray:
+    r = np.asarray(sample.radius, float)
+    return config.density * (np.pi * r**2 if sample.dim == 2 else 4 / 3 * np.pi * r**3)
+
+
+def _contact_radii(sample: Sample) -> np.ndarray:
+    """Radii for LAMMPS' contacts such that no glued pair overlaps: r − ½ max(glued overlaps of the particle).
+
+    Here a broken bond's contact starts at rest from the overlap the pair was glued at; LAMMPS' pair
+    granular has no such offset, so with the model's radii a breaking bond would at once push its pair
+    apart with the full Hertz force of that overlap (≈ 50× a bond's strength, an avalanche). With these
+    radii it starts at rest or a little short of touching.
+    """
+    from ._vec import minimum_image, norm
+
+    r = np.asarray(sample.radius, float)
+    i, j = sample.bonds[:, 0], sample.bonds[:, 1]
+    ov = np.maximum(r[i] + r[j] - norm(minimum_image(sample.x[j] - sample.x[i], sample.box)), 0.0)
+    shrink = np.zeros(sample.n)
+    np.maximum.at(shrink, i, 0.5 * ov)
+    np.maximum.at(shrink, j, 0.5 * ov)
+    return r - shrink
 
 
 def check_lammps_config(config) -> list[str]:
@@ -125,24 +162,41 @@ def write_lammps(sample: Sample, folder, *, config=None, strain=None, steps: int
     n, nb = sample.n, len(sample.bonds)
     box = np.append(sample.box, 1.0) if dim == 2 else sample.box
     z = np.zeros(n) if dim == 2 else x[:, 2]
+    # one bond type per distinct coefficient set: every bond gets its own beam's stiffnesses, limits
+    # and dashpot (a lattice has one type)
+    c = _coefficients(sample, config)
+    gam = c["gamma"]
+    zero = np.zeros(nb)
+    table = np.column_stack([c[k] for k in ("Kr", "Ks", "Kt", "Kb", "Fcr", "Fcs", "Tct", "Tcb")]
+                            + [gam, gam, zero, zero])
+    kinds, btype = np.unique(table, axis=0, return_inverse=True)
+    btype = np.asarray(btype).ravel()
+    # contact radii that leave no glued pair overlapping, the model's masses (read_data weighs every
+    # particle as a sphere of its diameter and density, in 2D too)
+    rc = _contact_radii(sample)
+    dens = _masses(sample, config) / (4 / 3 * np.pi * rc**3)
     lines = ["LAMMPS data file: bonded-particle sample from dem.sample (convex-mosaics)", "",
-             f"{n} atoms", f"{nb} bonds", "1 atom types", "1 bond types", "",
+             f"{n} atoms", f"{nb} bonds", "1 atom types", f"{len(kinds)} bond types", "",
              f"0.0 {float(box[0])!r} xlo xhi", f"0.0 {float(box[1])!r} ylo yhi",
              (f"-0.5 0.5 zlo zhi" if dim == 2 else f"0.0 {float(box[2])!r} zlo zhi"), "",
              "Atoms # bpm/sphere", ""]
-    dens = config.density
-    lines += [f"{k + 1} 1 1 {float(2 * sample.radius[k])!r} {float(dens)!r} {float(x[k, 0])!r} {float(x[k, 1])!r} {float(z[k])!r}" for k in range(n)]
+    lines += [f"{k + 1} 1 1 {float(2 * rc[k])!r} {float(dens[k])!r} {float(x[k, 0])!r} {float(x[k, 1])!r} "
+              f"{float(z[k])!r}" for k in range(n)]
     lines += ["", "Bonds", ""]
-    lines += [f"{k + 1} 1 {a + 1} {b + 1}" for k, (a, b) in enumerate(sample.bonds)]
+    lines += [f"{k + 1} {t + 1} {a + 1} {b + 1}" for k, (t, (a, b)) in enumerate(zip(btype, sample.bonds))]
+    lines += ["", "Radius0", ""]  # the model's radii, for the dumps (fix property/atom d_radius0)
+    lines += [f"{k + 1} {float(sample.radius[k])!r}" for k in range(n)]
     data = "\n".join(lines) + "\n"
-    c = _coefficients(sample, config)
+    coeffs = "".join(f"bond_coeff      {t + 1} " + " ".join(repr(float(v)) for v in row) + "\n"
+                     for t, row in enumerate(kinds))
     rate = e / (int(steps) * config.dt)
     every = int(dump_every or run_steps)
     axes = "xyz"[:dim]
     deform = " ".join(f"{a} erate {float(r)!r}" for a, r in zip(axes, rate))
-    gam = c["gamma"]
-    # 2D: disc masses (LAMMPS weighs finite-size particles as spheres otherwise)
-    disc = f"set             group all density/disc {float(dens)!r}\n" if dim == 2 else ""
+    # friction as here: |F_t| = min(γ_t |v_t|, μ F_n); LAMMPS scales its tangential damping from the
+    # normal one (which the model lacks), so the normal one is a negligible 1e-6 γ_t
+    eta_n = 1e-6 * config.contact_damping
+    xt = 1e6 if eta_n > 0 else 0.0
     script = f"""# LAMMPS input (BPM package) written by dem.lammps for a convex-mosaics DEM run
 # strains {e.tolist()} over {steps} steps of dt {config.dt}, run for {run_steps} steps; drag eta {config.drag}
 {"".join(f"# note: {n}" + chr(10) for n in notes)}units           lj
@@ -152,16 +206,17 @@ atom_style      bpm/sphere
 special_bonds   lj 0.0 1.0 1.0 coul 1.0 1.0 1.0
 newton          on off
 comm_modify     vel yes cutoff {2.5 * float(sample.radius.max()) * 2:.4g}
-read_data       {DATA_NAME}
-{disc}neighbor        {config.skin} bin
+fix             radius0 all property/atom d_radius0
+read_data       {DATA_NAME} fix radius0 NULL Radius0
+neighbor        {config.skin} bin
 neigh_modify    every 1 delay 0 check yes
 
 pair_style      granular
-pair_coeff      * * hertz {float(config.kn)!r} 0.0 tangential linear_nohistory 0.0 {float(config.friction)!r} damping mass_velocity
+pair_coeff      * * hertz {float(config.kn)!r} {eta_n!r} damping velocity tangential linear_nohistory {xt!r} {float(config.friction)!r}
 
-bond_style      bpm/rotational
-bond_coeff      1 {float(c['Kr'])!r} {float(c['Ks'])!r} {float(c['Kt'])!r} {float(c['Kb'])!r} {float(c['Fcr'])!r} {float(c['Fcs'])!r} {float(c['Tct'])!r} {float(c['Tcb'])!r} {float(gam)!r} {float(gam)!r} 0.0 0.0
-
+# smooth no: a bond carries its full force until it breaks (bpm/rotational's default scales it by 1 - B^4)
+bond_style      bpm/rotational smooth no
+{coeffs}
 fix             integrate all nve/bpm/sphere{" disc" if dim == 2 else ""}
 fix             drag all viscous {float(config.drag)!r}
 fix             strain all deform 1 {deform} remap x
@@ -170,7 +225,7 @@ timestep        {float(config.dt)!r}
 thermo          {max(every // 10, 1)}
 compute         nbond all nbond/atom
 compute         bonds all property/local batom1 batom2 btype
-dump            atoms all custom {every} {ATOM_DUMP} id type radius x y z
+dump            atoms all custom {every} {ATOM_DUMP} id type radius x y z d_radius0
 dump_modify     atoms sort id
 dump            bonds all local {every} {BOND_DUMP} c_bonds[1] c_bonds[2] c_bonds[3]
 run             {run_steps}
@@ -215,7 +270,7 @@ def read_lammps_dump(atoms_path, bonds_path, *, dim: int = 3, frame: int = -1) -
     try:
         ids = table[:, cols.index("id")].astype(np.int64)
         pos = table[:, [cols.index(c) for c in "xyz"[:dim]]]
-        rad = table[:, cols.index("radius")]
+        rad = table[:, cols.index("d_radius0" if "d_radius0" in cols else "radius")]
     except ValueError:
         raise MosaicInputError(f"{atoms_path} lacks id/radius/x/y/z columns (got {cols})") from None
     order = np.argsort(ids)
