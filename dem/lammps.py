@@ -114,8 +114,8 @@ def check_lammps_config(config) -> list[str]:
                      "here; bpm/rotational's breaking rule has no such factor (a squeezed bond's normal force "
                      "counts against its limit as in the ratio rule with compression relief 1)")
     if config.tresca_disorder > 0:
-        notes.append(f"bond limits spread by tresca_disorder {config.tresca_disorder:g} here; bpm/rotational "
-                     "takes one set of limits for every bond (the mean is written)")
+        notes.append(f"bond limits spread by tresca_disorder {config.tresca_disorder:g} here; each bond is "
+                     "written with its limits without the run's drawn factor")
     if config.drag_speed is not None:
         notes.append(f"drag saturating above drag_speed {config.drag_speed:g} here; LAMMPS' fix viscous is "
                      "linear (η is written)")

@@ -226,9 +226,10 @@ def _moves(dim):
 def test_one_bond_has_the_beams_forces_and_torques_in_lammps(tmp_path, dim):
     # Every mode of one bond, stretched, sheared sideways, one end turned, bent, twisted, to about 0.6 of
     # its breaking sum: LAMMPS' forces and torques are the clamped beam's. They agree to O(deformation)
-    # (observed <= 1e-4 of the largest component; the finite rotations are parametrized differently:
-    # LAMMPS takes angles, the beam their sines), plus LAMMPS' floor of ~1e-8 Ks L0 (acos of cosines
-    # near 1). bpm/rotational's default 'smooth' would scale them by 1 - B^4 (B the breaking sum): 12 %.
+    # (observed <= 3e-5 of the largest component, 3e-4 for the twist of 0.02: the finite rotations are
+    # parametrized differently, LAMMPS takes angles, the beam their sines), plus LAMMPS' floor of
+    # ~1e-8 Ks L0 (acos of cosines near 1). bpm/rotational's default 'smooth' would scale them by
+    # 1 - B^4 (B the breaking sum): 13 %.
     lmp = _lammps_or_skip()
     s = _one_bond(dim)
     cfg = DEMConfig(failure="ratio", compression_relief=1.0, drag=0.0, bond_damping=0.0)
