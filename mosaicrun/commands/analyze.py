@@ -361,7 +361,7 @@ def _run_vector(path, args) -> int:
 
 
 def demo(out_dir):
-    """Demo step: the bundled mud-crack photo → report, tables, overlay."""
+    """Demo step: the bundled mud-crack photo → report, tables, overlay; the KB11 trace map if bundled."""
     from pathlib import Path
 
     from globalchart.errors import MosaicInputError
@@ -380,4 +380,14 @@ def demo(out_dir):
     save_overlay(res, ov)
     res.mosaic.write_tables(out / "mudcrack_tables")
     write_report(rep, js)
-    return [js], [ov]
+    reports, pictures = [js], [ov]
+    kb = photo.parent / "kb11"
+    if (kb / "KB11_traces.geojson").exists():  # a traced map, with intervals as `mosaic analyze` gives them
+        from mosaic2d.vector import analyze_vector_file
+
+        r = analyze_vector_file(kb / "KB11_traces.geojson", area=kb / "KB11_area.geojson", bootstrap=1000,
+                                overlay=out / "kb11_traces.png", label="KB11 fracture traces")
+        write_report(r, out / "kb11_traces.json")
+        reports.append(out / "kb11_traces.json")
+        pictures.append(out / "kb11_traces.png")
+    return reports, pictures

@@ -181,7 +181,8 @@ def run(args) -> int:
 
 def demo(out_dir):
     """Demo step: ``mosaic cut --planes 20 --realizations 10 --seed 0 --json cut_model.json`` (the same
-    report, ``tasks`` and descriptors included), and a picture of the largest fragments at N = 50."""
+    report, ``tasks`` and descriptors included), and a picture of the largest fragments of one
+    realization at the same N."""
     from mosaic3d.cut import cut_model
 
     import sys
@@ -192,5 +193,6 @@ def demo(out_dir):
     run_as_command(sys.modules[__name__],
                    ["--planes", "20", "--realizations", "10", "--seed", "0", "--json", str(path)])
     pic = out_dir / "cut_fragments.png"
-    fragments_picture(cut_model(50, rng=0), pic, title="Interior fragments of the cut model, N = 50")
+    fragments_picture(cut_model(20, rng=0), pic,
+                      title="The largest fragments of one realization of the cut model, N = 20")
     return [path], [pic]

@@ -156,7 +156,8 @@ def demo(out_dir):
     rng = np.random.default_rng(12)
     sample = prepare_model(model_polyhedra("break", n_planes=20, generations=4, rng=rng), name="break",
                            sigma0_grid=(0.05,), A0_grid=(0.1,), trials=50, rng=rng)
-    data = synthetic_field(sample, m0=1e-4, sigma0=0.05, A0=0.1, n=400, rng=rng)
+    truth = {"m0": 1e-4, "sigma0": 0.05, "A0": 0.1}
+    data = synthetic_field(sample, n=400, rng=rng, **truth)
     path = out_dir / "fit_field_synthetic.csv"
     lines = [",".join(FIELD_COLUMNS)] + [",".join(f"{data[c][i]:.6g}" for c in FIELD_COLUMNS)
                                          for i in range(len(data["m"]))]
@@ -172,4 +173,7 @@ def demo(out_dir):
             str(out_dir / "fit.json")
 
     run(A)
+    # the field data are synthetic: say what they were drawn with, so the fit can be judged
+    print(f"  (the synthetic field data: break model, N = 20, m0 = {truth['m0']:g}, σ0 = {truth['sigma0']:g}, "
+          f"A0 = {truth['A0']:g}, {len(data['m'])} fragments; the fit's m0 grid is {A.m0})")
     return [out_dir / "fit.json"], [out_dir / "fit_histograms.png", out_dir / "fit_euler.png"]

@@ -94,11 +94,10 @@ def _say_more(report) -> None:
 
 
 def demo(out_dir):
-    """Demo step: Earth's plates (PB2002) on the sphere, and the KB11 trace map if it is bundled."""
+    """Demo step: Earth's plates (PB2002) on the sphere."""
     from pathlib import Path
 
     from mosaic2d.sphere import analyze_sphere_file
-    from mosaic2d.vector import analyze_vector_file
     from globalchart.report import write_report
 
     samples = Path(__file__).resolve().parents[2] / "samples"
@@ -109,11 +108,4 @@ def demo(out_dir):
     write_report(r, out_dir / "pb2002_plates.json")
     reports.append(out_dir / "pb2002_plates.json")
     pictures.append(out_dir / "pb2002_plates.png")
-    kb = samples / "kb11"
-    if (kb / "KB11_traces.geojson").exists():
-        r = analyze_vector_file(kb / "KB11_traces.geojson", area=kb / "KB11_area.geojson",
-                                overlay=out_dir / "kb11_traces.png", label="KB11 fracture traces")
-        write_report(r, out_dir / "kb11_traces.json")
-        reports.append(out_dir / "kb11_traces.json")
-        pictures.append(out_dir / "kb11_traces.png")
     return reports, pictures
