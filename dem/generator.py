@@ -102,7 +102,7 @@ def run_point(params: dict, seed) -> dict:
             "flinn": flinn_coordinates(eps)}
     try:
         res = run_dem(int(params["particles"]), dim=dim, strain=eps, steps=int(params.get("steps", 8000)),
-                      config=cfg, rng=seed, sections=int(params.get("sections", 2)), bootstrap=0,
+                      config=cfg, rng=seed, sections=int(params.get("sections", 3)), bootstrap=0,
                       label=f"mu=({params['mu1']}, {params['mu2']}), i={params['leaf']}")
     except MosaicError as exc:  # e.g. a 2D sample that never fractured: recorded, the sweep goes on
         return {**base, "pattern": "unfractured", "error": str(exc)}

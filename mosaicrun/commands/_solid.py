@@ -38,7 +38,7 @@ def add_output_options(parser) -> None:
     parser.add_argument("--export", metavar="DIR", help="write some fragments as meshes into DIR")
     parser.add_argument("--limit", type=positive_int, default=10, metavar="K",
                         help="how many fragments --export writes (default 10)")
-    parser.add_argument("--format", choices=FORMATS, default="stl", help="mesh format for --export")
+    parser.add_argument("--format", choices=FORMATS, default="stl", help="mesh format for --export (default stl)")
     parser.add_argument("--pick", choices=PICKS, default="largest",
                         help="which fragments --export writes (default the largest)")
     add_descriptor_option(parser)

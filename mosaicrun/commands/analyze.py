@@ -79,7 +79,10 @@ def add_arguments(parser) -> None:
     add_sweep_options(parser)
     vec = parser.add_argument_group("vector maps")
     vec.add_argument("--area", metavar="PATH", help="polygon of the mapped area (frame)")
-    vec.add_argument("--snap", type=positive_float, metavar="TOL", help="snap trace ends closer than TOL")
+    vec.add_argument("--snap", type=positive_float, metavar="TOL",
+                     help="snap trace ends closer than TOL, in map units (default 2e-5 of the map's bounding-box "
+                          "diagonal: 1.4 mm on KB11); for polygon maps the width of the slivers merged between "
+                          "neighbours (default 1e-9 of the diagonal)")
     vec.add_argument("--dangles", choices=("prune", "keep"), default="prune",
                      help="traces ending inside a cell: pruned before the closed cells are measured (default), "
                           "or kept, measuring the whole network")

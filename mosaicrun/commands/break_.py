@@ -22,7 +22,7 @@ def add_arguments(parser) -> None:
     parser.add_argument("--spread", type=nonneg_float, default=0.25, metavar="S",
                         help="randomness of the cutting plane's direction and position (default 0.25)")
     parser.add_argument("--keep", choices=("interior", "all"), default="interior",
-                        help="average over interior fragments (no face on the cube) or all")
+                        help="average over interior fragments (no face on the cube; the default) or all")
     add_output_options(parser)
     add_seed_option(parser)
     add_json_option(parser)

@@ -20,7 +20,7 @@ def add_arguments(parser) -> None:
     parser.add_argument("--table", metavar="PATH.csv", help="with --sweep-planes: write the table as CSV")
     parser.add_argument("--plot", metavar="PATH.png", help="with --sweep-planes: draw f̄(N), v̄(N)")
     parser.add_argument("--keep", choices=("interior", "all"), default="interior",
-                        help="average over interior cells (no face on the cube, the paper's rule) or all")
+                        help="average over interior cells (no face on the cube, the paper's rule; the default) or all")
     add_output_options(parser)
     add_seed_option(parser)
     add_json_option(parser)

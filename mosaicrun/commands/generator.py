@@ -16,7 +16,8 @@ def add_arguments(parser) -> None:
     parser.add_argument("--steps", type=positive_int, default=None,
                         help="time steps per run (default: the default loading rate, 8000 per 0.5 %% of --magnitude)")
     parser.add_argument("--magnitude", type=float, default=0.005, help="largest |strain| of a run (default 0.005)")
-    parser.add_argument("--sections", type=positive_int, default=2, help="3D: sections per axis (default 2)")
+    parser.add_argument("--sections", type=positive_int, default=3,
+                        help="3D: sections per axis (default 3, as `mosaic dem`: the Y-share threshold is calibrated on 3)")
     parser.add_argument("--leaf", type=int, choices=(1, -1), help="only this leaf (default both)")
     parser.add_argument("--limit", type=positive_int, help="run only the first K grid points (a quick look)")
     add_sweep_options(parser)
