@@ -285,6 +285,8 @@ def _run_folder(folder, args) -> int:
             _note(f"{f.name}: skipped: {err}")
             continue
         rep = Report.from_dict(result)
+        if names[f] != f.stem:  # a.png beside a.tif: the label names the file, as the report's name does
+            rep = rep.replace(label=f.name)
         if "json" in outs:
             write_report(rep, outs["json"] / f"{names[f]}.json")
         print(summary_line(rep))

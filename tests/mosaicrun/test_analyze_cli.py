@@ -294,6 +294,10 @@ def test_folder_images_sharing_a_stem_keep_their_own_reports(photo, tmp_path, ca
     assert main(["analyze", str(folder), "--json", str(out), "--bootstrap", "0"]) == 0
     grid = json.loads((out / "a_tif.json").read_text())
     assert (out / "a_png.json").exists() and (grid["n_mean"], grid["p"]) == (4.0, 1.0)
+    # and the printed lines and labels say which file is which
+    assert grid["label"] == "a.tif" and json.loads((out / "a_png.json").read_text())["label"] == "a.png"
+    printed = capsys.readouterr().out
+    assert "a.png: " in printed and "a.tif: " in printed
 
 
 def test_overlay_in_the_input_folder_is_not_read_back_as_a_photo(photo, tmp_path, capsys):
