@@ -292,7 +292,7 @@ def _run_folder(folder, args) -> int:
         print(summary_line(rep))
         rows.append({"file": f.name, "n_mean": rep.n_mean, "v_mean": rep.v_mean, "v_formula": rep.v_formula,
                      "p": rep.p, "n_nodes": rep.n_nodes, "n_cells": rep.n_cells, "intervals": rep.intervals,
-                     "reader": rep.params.get("reader", "")})
+                     "reader": rep.params.get("reader", ""), "warnings": list(rep.warnings)})
     summary = {"folder": str(folder), "analyzed": len(rows), "failed": failed, "reports": rows,
                "tasks": {"reused": res.n_reused, "computed": res.n_computed, "failed": res.n_failed}}
     if "json" in outs:
@@ -302,12 +302,13 @@ def _run_folder(folder, args) -> int:
 
         buf = io.StringIO()
         w = csv.writer(buf, lineterminator="\n")
-        w.writerow(["file", "n_mean", "v_mean", "v_formula", "p", "n_nodes", "n_cells", "reader", "error"])
-        for r in rows:
+        w.writerow(["file", "n_mean", "v_mean", "v_formula", "p", "n_nodes", "n_cells", "reader", "error",
+                    "warnings"])
+        for r in rows:  # the warnings (short edges, zeros for nothing measured ...) travel with the numbers
             w.writerow([r["file"], f"{r['n_mean']:.6g}", f"{r['v_mean']:.6g}", f"{r['v_formula']:.6g}",
-                        f"{r['p']:.6g}", r["n_nodes"], r["n_cells"], r["reader"], ""])
+                        f"{r['p']:.6g}", r["n_nodes"], r["n_cells"], r["reader"], "", " | ".join(r["warnings"])])
         for r in failed:  # every image of the folder has its row, the skipped ones with the reason
-            w.writerow([r["file"], "", "", "", "", "", "", "", r["error"]])
+            w.writerow([r["file"], "", "", "", "", "", "", "", r["error"], ""])
         atomic_write_text(outs["json"] / "summary.csv", buf.getvalue())
     total = len(files) + len(broken)
     print(f"{len(rows)} of {total} image(s) analyzed" + (f"; {len(failed)} skipped" if failed else ""))

@@ -87,10 +87,16 @@ def test_folder(photo, tmp_path, capsys):
     summary = json.loads((out / "summary.json").read_text())
     assert summary["analyzed"] == 2 and summary["failed"][0]["file"] == "broken.png"
     assert (out / "a.json").exists() and (out / "b.json").exists() and (out / "summary.csv").exists()
-    lines = (out / "summary.csv").read_text().splitlines()
-    assert lines[0].endswith(",reader,error") and len(lines) == 1 + 3       # the skipped image has its row
-    assert sum(line.endswith(",graph,") for line in lines[1:]) == 2
-    assert [line for line in lines[1:] if line.startswith("broken.png,")][0].split(",")[1] == ""
+    import csv
+
+    lines = list(csv.DictReader((out / "summary.csv").read_text().splitlines()))
+    assert len(lines) == 3                                                  # the skipped image has its row
+    assert sum(r["reader"] == "graph" and r["error"] == "" for r in lines) == 2
+    broken_row = [r for r in lines if r["file"] == "broken.png"][0]
+    assert broken_row["n_mean"] == "" and broken_row["error"]
+    # each image's warnings travel with its numbers
+    assert all(r["warnings"] == " | ".join(json.loads((out / f"{r['file'][0]}.json").read_text())["warnings"])
+               for r in lines if r["file"] != "broken.png")
     assert (tmp_path / "ov" / "a_overlay.png").exists()
 
 
