@@ -96,7 +96,7 @@ def add_arguments(parser) -> None:
     parser.add_argument("--overlay", metavar="PNG", help="snapshot: particles coloured by fragment (3D: sections)")
     parser.add_argument("--tables", metavar="DIR", help="2D: write nodes.csv and cells.csv of the crack mosaic")
     parser.add_argument("--lammps", metavar="DIR", help="also write the sample as a LAMMPS BPM data file + input")
-    parser.add_argument("--label", default="", help="label of the report")
+    parser.add_argument("--label", default="", help="label of the report (default: 'dem 2D strain 0.005 0.005' and so on)")
 
 
 _CONFIG_FLAGS = ("young", "poisson", "tresca", "compression_strength", "failure", "tensile_strength",
@@ -205,7 +205,8 @@ def run(args) -> int:
     try:
         res = run_dem(sample, dim=args.dim, strain=strain, steps=args.steps, until_strain=args.until_strain,
                       config=config, rng=args.seed, sections=args.sections, pixel=args.pixel,
-                      min_fragment=args.min_fragment, straight_tol=args.straight_tol, label=args.label,
+                      min_fragment=args.min_fragment, straight_tol=args.straight_tol,
+                      label=args.label or f"dem {args.dim}D strain {' '.join(f'{e:g}' for e in strain)}",
                       progress=bar.update, timings={"sample": prep}, reading=args.reading, slab=args.slab)
     finally:
         bar.close()
