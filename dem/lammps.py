@@ -76,6 +76,47 @@ def _coefficients(sample: Sample, config):
     return out
 
 
+#: Bond types written at most (an input of about 10 MB): beyond it bonds of nearly equal coefficients
+#: share a type (a random sample's every bond differs; a 20,000-particle sample has 60,000 bonds, each its
+#: own type; the millions of bonds of a run that outgrows one machine would swamp the input).
+MAX_BOND_TYPES = 65536
+
+
+def _bond_types(table: np.ndarray):
+    """Distinct coefficient rows and each bond's row; beyond :data:`MAX_BOND_TYPES`, rows grouped.
+
+    Grouping rounds each coefficient's logarithm on a grid, coarser until the types fit, and gives
+    each type its bonds' geometric mean. Returns (types, type of each bond, largest relative error).
+
+    >>> t = np.exp(np.linspace(0, 0.1, 10000))[:, None] * np.ones((1, 3))
+    >>> kinds, k, err = _bond_types(t)
+    >>> len(kinds) <= MAX_BOND_TYPES, err < 1e-4
+    (True, True)
+    """
+    kinds, btype = np.unique(table, axis=0, return_inverse=True)
+    btype = np.asarray(btype).ravel()
+    if len(kinds) <= MAX_BOND_TYPES:
+        return kinds, btype, 0.0
+    with np.errstate(divide="ignore"):
+        logs = np.where(table > 0, np.log(np.where(table > 0, table, 1.0)), -np.inf)
+    step = 1e-5
+    while True:
+        key = np.where(np.isfinite(logs), np.round(logs / step), -1)
+        _, btype = np.unique(key, axis=0, return_inverse=True)
+        btype = np.asarray(btype).ravel()
+        if btype.max() + 1 <= MAX_BOND_TYPES:
+            break
+        step *= 2
+    k = int(btype.max()) + 1
+    count = np.bincount(btype, minlength=k)[:, None]
+    mean_log = np.zeros((k, table.shape[1]))
+    np.add.at(mean_log, btype, np.where(np.isfinite(logs), logs, 0.0))
+    kinds = np.where(np.isfinite(logs[np.unique(btype, return_index=True)[1]]), np.exp(mean_log / count), 0.0)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        rel = np.where(table > 0, np.abs(kinds[btype] / table - 1.0), 0.0)
+    return kinds, btype, float(rel.max())
+
+
 def _masses(sample: Sample, config) -> np.ndarray:
     r = np.asarray(sample.radius, float)
     return config.density * (np.pi * r**2 if sample.dim == 2 else 4 / 3 * np.pi * r**3)
@@ -169,8 +210,10 @@ def write_lammps(sample: Sample, folder, *, config=None, strain=None, steps: int
     zero = np.zeros(nb)
     table = np.column_stack([c[k] for k in ("Kr", "Ks", "Kt", "Kb", "Fcr", "Fcs", "Tct", "Tcb")]
                             + [gam, gam, zero, zero])
-    kinds, btype = np.unique(table, axis=0, return_inverse=True)
-    btype = np.asarray(btype).ravel()
+    kinds, btype, err = _bond_types(table)
+    if err > 0:
+        notes.append(f"the {nb} bonds' coefficients are grouped into {len(kinds)} bond types (at most "
+                     f"{MAX_BOND_TYPES}), each within {100 * err:.2g} % of its bond's own")
     # contact radii that leave no glued pair overlapping, the model's masses (read_data weighs every
     # particle as a sphere of its diameter and density, in 2D too)
     rc = _contact_radii(sample)

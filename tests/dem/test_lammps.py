@@ -418,3 +418,25 @@ def test_a_2d_dump_reads_back_as_2d(tmp_path):
     assert fr["x"].shape == (s.n, 2) and fr["box"].shape == (2,)
     np.testing.assert_allclose(fr["box"], s.box * (1 + 0.0005), rtol=1e-9)
     np.testing.assert_allclose(np.sort(fr["radius"]), np.sort(s.radius), atol=1e-5)
+
+
+def test_bonds_beyond_the_type_limit_share_types_within_a_stated_error(monkeypatch, tmp_path):
+    import dem.lammps as dl
+
+    s = prepare_sample(300, dim=3, rng=4)
+    write_lammps(s, tmp_path / "all", strain=[0.001] * 3, steps=10)
+    exact = (tmp_path / "all" / "in.bpm").read_text()
+    assert exact.count("bond_coeff") == len(s.bonds) and "grouped" not in exact  # every bond its own beam
+    monkeypatch.setattr(dl, "MAX_BOND_TYPES", 100)
+    write_lammps(s, tmp_path / "few", strain=[0.001] * 3, steps=10)
+    script = (tmp_path / "few" / "in.bpm").read_text()
+    k = script.count("bond_coeff")
+    assert 1 < k <= 100
+    note = next(ln for ln in script.splitlines() if "grouped" in ln)
+    err = float(note.split("within ")[1].split(" %")[0]) / 100
+    types = np.array([[float(v) for v in ln.split()[2:]] for ln in script.splitlines() if ln.startswith("bond_coeff")])
+    btype = [int(ln.split()[1]) - 1 for ln in (tmp_path / "few" / "data.bpm").read_text().split("Bonds")[1]
+             .split("Radius0")[0].strip().splitlines()]
+    own = dl._coefficients(s, DEMConfig())
+    kr = own["Kr"]
+    assert np.max(np.abs(types[btype, 0] / kr - 1)) <= err * (1 + 1e-9) < 0.2
