@@ -28,7 +28,7 @@ class TOL:
     """Every tolerance of the vector readers, relative to the map's scale (one place).
 
     ``snap_traces``: default snapping tolerance of traced maps, a fraction of the
-    bounding-box diagonal (KB11, 58 m across: 1.2 mm, near fractopo's 1 mm).
+    bounding-box diagonal (KB11, 70.7 m across: 1.4 mm, near fractopo's 1 mm).
     ``snap_polygons``: default for polygon maps, whose shared edges differ only by
     rounding; it is also the floor of every snapping tolerance (smaller ones, 0
     included, are raised to it so that noding stays robust). ``merge``: end points closer than ``merge × snap`` are one node (as

@@ -87,7 +87,7 @@ def add_arguments(parser) -> None:
                         "crack counts where it cuts the section, see docs/dem.md) or the 3D fragments")
     a.add_argument("--slab", type=positive_float, default=1.0,
                    help="--reading cracks: half thickness of a section's slab, diameters (default 1)")
-    a.add_argument("--pixel", type=float, default=0.25, help="pixel size of the label images, diameters")
+    a.add_argument("--pixel", type=float, default=0.25, help="pixel size of the label images, diameters (default 0.25)")
     a.add_argument("--min-fragment", type=positive_int, default=8,
                    help="fragments of fewer particles count as debris (default 8)")
     a.add_argument("--straight-tol", type=float, default=15.0, help="θ_straight in degrees (default 15)")
