@@ -1,7 +1,7 @@
 """The paper's 3D strain states run in LAMMPS' BPM package and natively: is the 3D primitive pattern there?
 
     python bench/lammps_patterns.py [--n 4000] [--states tension two compression fig5c] [--rules ratio]
-                                    [--quick]
+                                    [--quick] [--variants 0 0.1 0.3]
 
 The SI ran its DEM in a modified LAMMPS; ours reproduces its 3D Voronoi and columnar patterns but
 crushes the sample diffusely under compression (docs/dem.md). This bench runs one prepared sample
@@ -12,8 +12,11 @@ maps and fragment sections, the pattern decision), beside the native model on th
 the same failure rule. The ratio rule with compression relief 1 is bpm/rotational's own rule, except
 that its bending term counts only the ends' relative rotation, where ours counts the beam's end
 moments (docs/dem.md): so LAMMPS also shows what a failure rule without the bending that sideways
-displacement causes does to the patterns. Figures go to bench/RESULTS.md (``--quick``: 600
-particles, two states, not written).
+displacement causes does to the patterns. ``--variants W ...`` runs instead the native model alone
+with that rule's bending limit out of play (bending_strength 1e9, as bpm/rotational nearly has it)
+and compression relief W, to see whether a bending-free rule softer in compression than
+bpm/rotational's localizes the damage (section ``lammps_patterns_variants``). Figures go to
+bench/RESULTS.md (``--quick``: 600 particles, two states, not written).
 """
 
 from __future__ import annotations
@@ -121,12 +124,40 @@ def lammps(sample, cfg, strain):
     return rows, secs
 
 
+def _row(label, state, e, r, secs):
+    return [label, state, f"{100 * r['at'] * max(abs(x) for x in e):.2g} %", f"{100 * r['broken']:.1f}",
+            r["fragments"], f"{r['largest']:.2f}", r["cracks"], r["fragment sections"], f"{secs:.0f}"]
+
+
+def _variants(s, args) -> int:
+    from dem.simulation import DEMConfig
+
+    rows = []
+    for w in args.variants:
+        cfg = DEMConfig(failure="ratio", compression_relief=w, bending_strength=1e9)
+        for state in args.states:
+            res, secs = native(s, cfg, STATES[state])
+            for r in res:
+                rows.append(_row(f"ratio, no bending limit, relief {w:g}", state, STATES[state], r, secs))
+                print(rows[-1], flush=True)
+    body = (f"The native model alone on the sample of `lammps_patterns` ({s.n} particles), the ratio rule with "
+            "its bending limit out of play (bending_strength 1e9) and the compression relief shown, same "
+            "loading and reading.\n\n")
+    body += table(["rule", "state", "strain", "broken %", "fragments", "largest", "crack maps", "fragment sections",
+                   "run s"], rows)
+    if not args.quick:
+        update_section("lammps_patterns_variants", body)
+    print(body)
+    return 0
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--n", type=int, default=4000)
     ap.add_argument("--states", nargs="+", default=list(STATES), choices=list(STATES))
     ap.add_argument("--rules", nargs="+", default=["ratio"], choices=("ratio", "tresca"))
     ap.add_argument("--quick", action="store_true")
+    ap.add_argument("--variants", nargs="+", type=float, metavar="W")
     args = ap.parse_args(argv)
     if args.quick:
         args.n, args.states = 600, ["tension", "compression"]
@@ -134,6 +165,8 @@ def main(argv=None) -> int:
 
     s = prepare_sample(args.n, dim=3, rng=1)
     rows = []
+    if args.variants is not None:
+        return _variants(s, args)
     for rule in args.rules:
         cfg = config(rule)
         for state in args.states:
