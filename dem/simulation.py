@@ -231,9 +231,12 @@ class Simulation:
         self.contact = config.contact_model()
         self.dt_limit = stable_dt(self.bonds, self.mass, self.inertia, self._contact_stiffness(config))
         if not config.dt < self.dt_limit:
+            bonds_only = stable_dt(self.bonds, self.mass, self.inertia)
+            stiff = (f"the glued pairs' contacts (kn {self.contact.kn:g})" if bonds_only > 1.5 * self.dt_limit
+                     else f"the bonds (young {config.young:g})")
             raise MosaicValueError(f"dt = {config.dt:g} is above the stability limit {self.dt_limit:.3g} of "
-                                   f"the bonded network and its contacts (kn {self.contact.kn:g}); use dt "
-                                   f"well below it (e.g. {self.dt_limit / 20:.2g}) or softer contacts")
+                                   f"the bonded network, set by {stiff}; use dt well below it (the defaults "
+                                   f"run 3-4 times below: e.g. {self.dt_limit / 4:.2g}) or softer ones")
         self.strain_target = check_strain(np.zeros(dim) if strain is None else strain, dim)
         if int(steps) != steps or steps < 1:
             raise MosaicValueError(f"steps must be a positive integer; got {steps}")

@@ -39,7 +39,8 @@ def add_arguments(parser) -> None:
     grp = parser.add_mutually_exclusive_group()
     grp.add_argument("--steps", type=positive_int, default=None, metavar="K",
                      help="time steps over which --strain is applied (default from --loading: 8000 per 0.5 %% "
-                          "of the largest |strain|)")
+                          "of the largest |strain| at the default dt 1e-3; a smaller --dt takes proportionally "
+                          "more steps, so the loading rate in time stays the protocol's)")
     grp.add_argument("--until-strain", type=float, metavar="E",
                      help="run at the rate of --strain over the --loading steps until the largest |strain| is E")
     g = parser.add_argument_group("model (defaults: see docs/dem.md)")
@@ -162,9 +163,12 @@ def run(args) -> int:
     from dem.simulation import check_strain
 
     check_strain(strain, args.dim)  # before the (possibly long) sample preparation
-    if args.steps is None:  # the preset is a rate: its steps reach 0.5 %, larger strains take longer
+    if args.steps is None:  # the preset is a rate in time: 0.5 % per its steps of the default dt
+        from dem.simulation import DEMConfig
+
         big = max((abs(e) for e in strain), default=0.0)
-        args.steps = max(int(round(LOADING[args.loading]["steps"] * (big / 0.005 if big > 0 else 1.0))), 1)
+        per_dt = DEMConfig().dt / args.dt if getattr(args, "dt", None) else 1.0  # a smaller dt takes more steps
+        args.steps = max(int(round(LOADING[args.loading]["steps"] * (big / 0.005 if big > 0 else 1.0) * per_dt)), 1)
 
     if args.sample and args.particles is not None:
         raise MosaicValueError("--particles and --sample both set the sample; the sample's own particles are used, "

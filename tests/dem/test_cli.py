@@ -127,3 +127,19 @@ def test_damaged_samples_and_3d_tables_are_one_line(tmp_path, capsys):
         err = capsys.readouterr().err.strip().splitlines()
         assert len(err) == 1 and msg in err[0]
     assert not (tmp_path / "t").exists()
+
+
+def test_a_smaller_dt_keeps_the_protocols_rate_in_time(tmp_path):
+    # --dt alone used to keep the step count, so a smaller step loaded the sample faster in time
+    import json
+
+    from mosaicrun.cli import main
+
+    outs = []
+    for dt in ("1e-3", "5e-4"):
+        out = tmp_path / f"d{dt}.json"
+        assert main(["dem", "--dim", "2", "--particles", "200", "--strain", "0.004", "0.004", "--seed", "1",
+                     "--dt", dt, "--json", str(out)]) == 0
+        outs.append(json.loads(out.read_text())["params"])
+    assert outs[1]["steps"] == 2 * outs[0]["steps"]
+    assert outs[0]["steps"] * outs[0]["dt"] == outs[1]["steps"] * outs[1]["dt"]

@@ -214,8 +214,10 @@ def test_stiff_contacts_count_in_the_time_step_check(small2d):
     bonds_only = stable_dt(Simulation(small2d, Double(dt=1e-5)).bonds, *mass_inertia(small2d.radius, 2, 1.0))
     limit = Simulation(small2d, Double(dt=1e-5)).dt_limit
     assert limit < 0.8 * bonds_only
-    with pytest.raises(ValueError, match="its contacts"):
+    with pytest.raises(ValueError, match="set by the glued pairs. contacts"):
         Simulation(small2d, Double(kn=1e30))
+    with pytest.raises(ValueError, match=r"set by the bonds \(young 1e\+09\)"):
+        Simulation(small2d, Double(young=1e9))
 
 
 def test_strains_up_to_where_the_box_would_invert():
