@@ -93,9 +93,14 @@ def ensemble_report(f_groups, v_groups, volume_groups, *, n_cells_total=None, wa
     f_mean, f_iv = cluster_interval(f_groups)
     v_mean, v_iv = cluster_interval(v_groups)
     warnings = list(warnings)
+    filled = [g for g in f_groups if np.size(g)]
+    n_all = sum(int(np.size(g)) for g in f_groups)
     if len(f_groups) == 1 and np.size(f_groups[0]):    # (no fragment: the report says that instead)
         warnings.append("one realization: intervals treat its cells as independent (too narrow); "
                         "use more realizations for honest intervals")
+    elif 0 < n_all < 2 or (len(f_groups) > 1 and len(filled) == 1):
+        warnings.append(f"{n_all} fragment(s) in {len(filled)} of {len(f_groups)} realization(s): the intervals "
+                        "rest on too few to mean anything; use more realizations or planes")
     extra = dict(extra or {})
     extra.setdefault("mass_distribution", mass_distribution(np.concatenate(
         [np.asarray(g, float).ravel() for g in volume_groups]) if volume_groups else []))

@@ -113,14 +113,18 @@ def _sweep(args) -> int:
         report = build_report(res, params, elapsed=time.perf_counter() - t0)
         done = {k: done.get(k, 0) + v for k, v in tasks.items()}
         (flo, fhi), (vlo, vhi) = report.intervals["f_mean"], report.intervals["v_mean"]
-        rows.append({"n_planes": n, "f_mean": report.f_mean, "f_lo": flo, "f_hi": fhi,
-                     "v_mean": report.v_mean, "v_lo": vlo, "v_hi": vhi, "n_fragments": report.n_fragments})
-    report = report.replace(extra={**report.extra, "sweep": rows, "tasks": done})
+        if not report.n_fragments:  # no interior fragment at this N: no mean (blank in the table, no point)
+            flo = fhi = vlo = vhi = float("nan")
+        rows.append({"n_planes": n, "f_mean": report.f_mean if report.n_fragments else float("nan"),
+                     "f_lo": flo, "f_hi": fhi, "v_mean": report.v_mean if report.n_fragments else float("nan"),
+                     "v_lo": vlo, "v_hi": vhi, "n_fragments": report.n_fragments})
+    blank = [{k: None if isinstance(v, float) and v != v else v for k, v in r.items()} for r in rows]
+    report = report.replace(extra={**report.extra, "sweep": blank, "tasks": done})
     if args.table:
         keys = list(rows[0])
         atomic_write_text(args.table, ",".join(keys) + "\n"
-                          + "".join(",".join(f"{r[k]:.6g}" if isinstance(r[k], float) else str(r[k])
-                                             for k in keys) + "\n" for r in rows))
+                          + "".join(",".join(("" if r[k] != r[k] else f"{r[k]:.6g}") if isinstance(r[k], float)
+                                             else str(r[k]) for k in keys) + "\n" for r in rows))
     if args.plot:
         import matplotlib
 
@@ -143,6 +147,9 @@ def _sweep(args) -> int:
             fig.savefig(tmp, dpi=120)
         plt.close(fig)
     for r in rows:
+        if not r["n_fragments"]:
+            print(f"N = {r['n_planes']:3d}: no interior fragment, no mean")
+            continue
         print(f"N = {r['n_planes']:3d}: f̄ = {r['f_mean']:.3f} [{r['f_lo']:.3f}, {r['f_hi']:.3f}], "
               f"v̄ = {r['v_mean']:.3f} [{r['v_lo']:.3f}, {r['v_hi']:.3f}], fragments = {r['n_fragments']}")
     if args.json:

@@ -210,3 +210,27 @@ def test_no_interior_fragment_is_zeros_a_note_and_no_chart_point(tmp_path, capsy
     rc, out, err = _run(["chart", str(rep), str(ok), "--out", str(tmp_path / "c.png")], capsys)
     assert rc == 0 and "(1 of 2 report(s) placed, 1 skipped)" in out
     assert f"skipped {rep}: no interior fragments" in err
+
+
+def test_a_sweep_leaves_an_n_without_interior_fragments_blank(tmp_path, capsys):
+    # N = 2 planes leave no interior fragment: its placeholder zeros are no point of the curve
+    import json
+
+    table, rep = tmp_path / "s.csv", tmp_path / "s.json"
+    rc, out, err = _run(["cut", "--sweep-planes", "2:8:3", "--realizations", "2", "--seed", "1", "--table",
+                         str(table), "--json", str(rep), "--plot", str(tmp_path / "s.png")], capsys)
+    assert rc == 0 and "N =   2: no interior fragment, no mean" in out
+    rows = table.read_text().splitlines()
+    assert rows[1] == "2,,,,,,,0" and rows[2].startswith("5,")
+    sweep = json.loads(rep.read_text())["sweep"]
+    assert sweep[0]["f_mean"] is None and sweep[-1]["f_mean"] > 0
+
+
+def test_intervals_from_a_single_fragment_are_said_to_mean_nothing(tmp_path, capsys):
+    import json
+
+    rep = tmp_path / "r.json"
+    rc, out, err = _run(["cut", "--planes", "5", "--realizations", "3", "--seed", "1", "--json", str(rep)], capsys)
+    data = json.loads(rep.read_text())
+    assert rc == 0 and data["n_fragments"] == 1
+    assert any("too few to mean anything" in w for w in data["warnings"])
