@@ -46,6 +46,11 @@ def run(args) -> int:
             sys.stderr.write(f"note: skipped {p}: the summary of a folder, not a report\n")
             skipped += 1
             continue
+        if isinstance(head, dict) and head.get("kind") == "generator":
+            sys.stderr.write(f"note: skipped {p}: a pattern generator's map, not a mosaic report (its picture is "
+                             "`mosaic generator --plot`)\n")
+            skipped += 1
+            continue
         r = read_report(p)
         empty = empty_reason(r)
         if empty or r.attractor is None:  # means over no interior node, cell or fragment: placeholder zeros
@@ -66,7 +71,9 @@ def run(args) -> int:
     if args.labels:
         given = args.labels.split(",")
         if len(given) != len(reports):
-            raise MosaicValueError(f"--labels has {len(given)} names for {len(reports)} reports")
+            raise MosaicValueError(f"--labels has {len(given)} name(s) for the {len(reports)} report(s) drawn"
+                                   + (f" ({skipped} of the {len(reports) + skipped} given were skipped)"
+                                      if skipped else ""))
         labels = given
     panels = None
     if args.panels:
@@ -76,15 +83,20 @@ def run(args) -> int:
             raise MosaicValueError(f"--panels: unknown chart {bad[0]!r}; choose from {', '.join(PANELS)}")
     fig = chart_figure(reports, panels=panels, labels=labels, title=args.title)
     placed = getattr(fig, "_mosaic_placed", set())
+    off = [i for i in range(len(reports)) if i not in placed]
     for i, r in enumerate(reports):
         if i not in placed:
             sys.stderr.write(f"note: {labels[i] if labels else r.label or f'report {i + 1}'} ({r.kind}) has no "
                              "point on the chosen panels"
                              + (f" ({', '.join(panels)})" if panels else " (a mean is missing or not finite)")
                              + ": not drawn\n")
+    n_placed = len(reports) - len(off)
+    if args.reports and not n_placed:
+        raise MosaicValueError(f"none of the {len(args.reports)} report(s) has a point on the chosen panels; "
+                               "nothing written")
     save_chart(fig, out)
-    print(f"wrote {out} ({len(placed & set(range(len(reports))))} of {len(reports) + skipped} report(s) placed"
-          + (f", {skipped} skipped)" if skipped else ")"))
+    print(f"wrote {out} ({n_placed} of {len(reports) + skipped} report(s) placed"
+          + (f", {skipped} skipped" if skipped else "") + (f", {len(off)} not on these panels" if off else "") + ")")
     return 0
 
 

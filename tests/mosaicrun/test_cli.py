@@ -113,7 +113,7 @@ def test_chart_grows_its_axes_and_names_what_it_cannot_draw(tmp_path, capsys):
     assert read_report(flat).kind == "planar"
     assert main(["chart", str(path), str(flat), "--panels", "euler", "--out", str(tmp_path / "c.png")]) == 0
     cap = capsys.readouterr()
-    assert "(1 of 2 report(s) placed)" in cap.out and "flat (planar) has no point on the chosen panels" in cap.err
+    assert "(1 of 2 report(s) placed, 1 not on these panels)" in cap.out and "flat (planar) has no point on the chosen panels" in cap.err
 
 
 def test_chart_says_why_a_3d_dem_report_is_left_off_and_counts_it(tmp_path, capsys):
@@ -127,3 +127,20 @@ def test_chart_says_why_a_3d_dem_report_is_left_off_and_counts_it(tmp_path, caps
     cap = capsys.readouterr()
     assert "(1 of 2 report(s) placed, 1 skipped)" in cap.out
     assert "3D DEM report gives its pattern (voronoi)" in cap.err
+
+
+def test_chart_skips_a_generator_map_and_refuses_when_nothing_lands_on_the_panels(tmp_path, capsys):
+    import json
+
+    from globalchart.report import Report, write_report
+
+    gen = tmp_path / "gen.json"
+    gen.write_text(json.dumps({"kind": "generator", "points": []}))
+    flat = tmp_path / "flat.json"
+    write_report(Report(kind="planar", label="flat", n_mean=3.0, v_mean=6.0, p=1.0, n_nodes=10, n_cells=5), flat)
+    assert main(["chart", str(gen), str(flat), "--out", str(tmp_path / "c.png")]) == 0
+    cap = capsys.readouterr()
+    assert "(1 of 2 report(s) placed, 1 skipped)" in cap.out and "pattern generator's map" in cap.err
+    # a planar report on the Euler panel alone: nothing to draw, refused like an all-skipped chart
+    assert main(["chart", str(flat), "--panels", "euler", "--out", str(tmp_path / "e.png")]) == 2
+    assert not (tmp_path / "e.png").exists()
