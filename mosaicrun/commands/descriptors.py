@@ -13,7 +13,8 @@ def add_arguments(parser) -> None:
 
     parser.add_argument("files", nargs="*", metavar="FILE",
                         help="meshes (.stl .obj .ply .off: every closed body is a fragment; a non-convex "
-                             "one is replaced by its hull), cells files (.npz) or vertex CSVs (x,y,z[,fragment])")
+                             "one is replaced by its hull), cells files (.npz), vertex CSVs (x,y,z[,fragment]), or "
+                             "a folder of meshes (as `mosaic cut --export DIR` writes)")
     parser.add_argument("--cells", action="append", default=[], metavar="X.npz",
                         help="a cells file of the models (vertices + offsets suffice); repeatable")
     parser.add_argument("--descriptors", metavar="LIST",
@@ -43,7 +44,7 @@ def run(args) -> int:
 
     from .._common import emit_report, progress
 
-    files = list(args.files) + list(args.cells)
+    files = _expand_folders(list(args.files)) + list(args.cells)
     if not files:
         raise MosaicInputError("give at least one FILE or --cells X.npz")
     names = check_descriptors(args.descriptors.split(",")) if args.descriptors else None
@@ -153,3 +154,23 @@ def demo(out_dir):
 
     run(A)
     return [json_path], [out_dir / "descriptors_cut20.png", out_dir / "descriptors_cut20_classes.png"]
+
+
+def _expand_folders(files: list) -> list:
+    """A folder given as FILE stands for the meshes in it (sorted), as `--export DIR` leaves them."""
+    from pathlib import Path
+
+    from globalchart.errors import MosaicInputError
+    from mosaic3d.fragments_io import MESH_SUFFIXES
+
+    out = []
+    for f in files:
+        p = Path(f)
+        if not p.is_dir():
+            out.append(f)
+            continue
+        meshes = sorted(q for q in p.iterdir() if q.is_file() and q.suffix.lower() in MESH_SUFFIXES)
+        if not meshes:
+            raise MosaicInputError(f"folder {p} holds no meshes ({', '.join(MESH_SUFFIXES)})")
+        out += [str(q) for q in meshes]
+    return out

@@ -116,7 +116,7 @@ def _bad(tmp_path):
     ("nancell.npz", "nancell.npz: cell 1 has NaN or infinite vertex coordinates"),
     ("nocells.npz", "nocells.npz holds no cells"),
     ("notzip.npz", "notzip.npz is not a cells file: not a .npz (zip) archive"),
-    ("afolder", "afolder is a folder; give the files in it"),
+    ("afolder", "afolder holds no meshes"),
     ("missing.stl", "no such file"),
 ])
 def test_bad_input_one_line_exit_2(tmp_path, capsys, name, message):
@@ -235,3 +235,17 @@ def test_a_bad_vertex_row_is_named_by_its_line_in_the_file(tmp_path, capsys):
     path.write_text("x,y,z,fragment\n0,0,0,A\n1,0,0,A\n0,1,0,A\n0,0,1,A\n\n5,5,5,B\nfoo,5,6,B\n")
     assert main(["descriptors", str(path)]) == 2
     assert "row 8:" in capsys.readouterr().err          # the blank line counts, as an editor shows it
+
+
+def test_a_folder_of_exported_meshes_is_read_as_its_meshes(tmp_path, capsys):
+    # the step after `mosaic cut --export DIR`: DIR itself, whatever the mesh format
+    exp = tmp_path / "exp"
+    assert main(["cut", "--planes", "15", "--seed", "2", "--export", str(exp), "--format", "obj",
+                 "--limit", "6"]) == 0
+    one, many = tmp_path / "one.json", tmp_path / "many.json"
+    assert main(["descriptors", str(exp), "--json", str(one)]) == 0
+    assert main(["descriptors", *sorted(str(p) for p in exp.glob("*.obj")), "--json", str(many)]) == 0
+    import json
+
+    a, b = json.loads(one.read_text()), json.loads(many.read_text())
+    assert a["n_fragments"] == b["n_fragments"] == 6 and a["f_mean"] == b["f_mean"]
