@@ -231,9 +231,12 @@ def run(args) -> int:
             write_report(report, args.json)
         for w in report.warnings:          # as emit_report does for 2D: on stderr, whatever --json
             sys.stderr.write(f"note: {w}\n")
-        shares = report.extra["pattern_evidence"].get("y_share")
+        ev = report.extra["pattern_evidence"]
+        shares, few = ev.get("y_share"), ev.get("too_few_junctions", {})
         if args.json != "-" and shares:
-            print("Y share of section junctions: " + ", ".join(f"normal to {a}: {v:.2f}" for a, v in shares.items()))
+            print(f"{report.label}: Y share of section junctions: " + ", ".join(
+                f"normal to {a}: {v:.2f}" + (f" (only {few[a]} junctions: not counted)" if a in few else "")
+                for a, v in shares.items()))
     else:
         emit_report(report, args.json)
     if args.json != "-":
@@ -272,11 +275,15 @@ def write_overlay(res, path) -> None:
         mf = r.params["min_fragment"]
         b = sim.bonds
         cracks = r.params.get("reading") == "cracks"
-        images = [(f"middle {'crack map' if cracks else 'section'} normal to {n}\n(Y share of all "
-                   f"{r.params['sections']}: {r.extra['pattern_evidence']['y_share'][n]:.2f})",
-                   section_image(sim.x, sim.box, slab_labels(sim.x, sim.box, b.i, b.j, axis=k, offset=0.5 * sim.box[k],
+        few = r.extra["pattern_evidence"].get("too_few_junctions", {})
+        k_mid = r.params["sections"] // 2  # the measured section nearest the middle (at (k + ½) / sections)
+        mid = (k_mid + 0.5) / r.params["sections"]
+        images = [(f"{'crack map' if cracks else 'section'} normal to {n} at {mid:.3g} of the box\n(Y share of all "
+                   f"{r.params['sections']}: {r.extra['pattern_evidence']['y_share'][n]:.2f}"
+                   + (f", {few[n]} junctions: not counted)" if n in few else ")"),
+                   section_image(sim.x, sim.box, slab_labels(sim.x, sim.box, b.i, b.j, axis=k, offset=mid * sim.box[k],
                                                              slab=r.params["slab"]) if cracks else res.labels,
-                                 axis=k, offset=0.5 * sim.box[k], min_fragment=mf)) for k, n in enumerate("xyz")]
+                                 axis=k, offset=mid * sim.box[k], min_fragment=mf)) for k, n in enumerate("xyz")]
         fig = snapshot_figure(sim.x, sim.box, sim.radius, res.labels, images=images, title=f"pattern: {r.pattern}")
     save_snapshot(fig, path)
 
