@@ -2,9 +2,9 @@
 
 Vertices are merged in two steps: points equal to rounding (written twice,
 the two sides of the antimeridian, the points of a pole) and then points of
-different cells closer than the snapping distance (never the two ends of a
-segment between two vertices three cells share exactly: that is a short edge
-between two nodes, not a mismatch). Rings are cleaned of
+different cells closer than the snapping distance, closest first (never two
+groups that three or more cells each share: two nodes, however close, are not
+a mismatch). Rings are cleaned of
 repeats and zero-width spikes after each step, and every removal is counted.
 A segment used twice by the same cell is the cut of a cell split into parts
 (at the antimeridian) and is not a boundary. Nodes are vertices where three
@@ -45,13 +45,13 @@ def _clean_all(rings, label, pos, counts, tips_out, names, ring_cell, stage: str
 
 
 def _snap_clusters(xyz: np.ndarray, radius: float, ids: np.ndarray, rings, ring_cell):
-    """Group points closer than ``radius``, transitively, never joining the two ends of a short edge.
+    """Group points closer than ``radius``, closest first, never joining two nodes.
 
-    Snapping mends copies of one vertex that two cells wrote apart. A ring segment between two
-    vertices that three or more cells already share exactly is an edge between two nodes, however
-    short (a dense Voronoi map has edges under a km), and its ends stay two; other close points
-    (a digitizing jog, one cell's copy of a node a metre off) merge as before. Closest pairs are
-    joined first. Returns labels (one per point) and cluster centres.
+    Snapping mends copies of one vertex that cells wrote apart. A group that three or more cells
+    share is a node; two nodes stay two however close (a dense Voronoi map has edges under a km, and
+    nodes two short edges apart), while a copy that fewer cells share joins its nearest group first
+    (one cell's copy of a node a few metres off, a digitizing jog). Returns labels (one per point)
+    and cluster centres.
     """
     m = xyz.shape[0]
     pairs = cKDTree(xyz).query_pairs(radius, output_type="ndarray")
@@ -59,16 +59,10 @@ def _snap_clusters(xyz: np.ndarray, radius: float, ids: np.ndarray, rings, ring_
     if len(pairs):
         pos = np.full(int(ids.max()) + 1, -1, np.int64)
         pos[ids] = np.arange(m)
-        a = pos[np.concatenate(rings)]
-        b = pos[np.concatenate([np.roll(r, -1) for r in rings])]
-        cell = np.concatenate([np.full(r.size, ring_cell[k]) for k, r in enumerate(rings)])
-        pc = np.unique(a * (int(cell.max()) + 1) + cell) // (int(cell.max()) + 1)
-        node = np.bincount(pc, minlength=m) >= 3  # met by three or more cells, exactly
-        linked: dict[int, set] = {}
-        for u, v in zip(a.tolist(), b.tolist()):
-            if u != v and node[u] and node[v]:
-                linked.setdefault(u, set()).add(v)
-                linked.setdefault(v, set()).add(u)
+        cells: list = [set() for _ in range(m)]
+        for k, r in enumerate(rings):
+            for u in pos[r].tolist():
+                cells[u].add(int(ring_cell[k]))
         d = np.einsum("ij,ij->i", xyz[pairs[:, 0]] - xyz[pairs[:, 1]], xyz[pairs[:, 0]] - xyz[pairs[:, 1]])
 
         def root(u):
@@ -79,15 +73,10 @@ def _snap_clusters(xyz: np.ndarray, radius: float, ids: np.ndarray, rings, ring_
 
         for u, v in pairs[np.argsort(d, kind="stable")].tolist():
             ru, rv = root(u), root(v)
-            if ru == rv or rv in linked.get(ru, ()):
+            if ru == rv or (len(cells[ru]) >= 3 and len(cells[rv]) >= 3):
                 continue
-            parent[rv] = ru  # the merged cluster is linked to every neighbour of either
-            lu, lv = linked.setdefault(ru, set()), linked.pop(rv, set())
-            for w in lv:
-                lw = linked[w]
-                lw.discard(rv)
-                lw.add(ru)
-            lu |= lv
+            parent[rv] = ru
+            cells[ru] |= cells[rv]
         parent = np.array([root(u) for u in range(m)])
     _, label = np.unique(parent, return_inverse=True)
     k = int(label.max()) + 1

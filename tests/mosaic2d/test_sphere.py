@@ -417,3 +417,29 @@ def test_dense_voronoi_keeps_edges_shorter_than_the_snapping_distance():
         r = m.report()
         assert (r.n_cells, r.n_nodes, r.n_edges, r.euler) == (n, 2 * n - 4, 3 * n - 6, 2)
         assert r.n_mean == 3.0 and r.extra["cleaning"]["vertices merged by snapping"] == 0
+
+
+def test_a_copy_of_a_node_a_few_metres_off_still_merges_without_collapsing_a_short_edge():
+    # one cell wrote its copy of a node 10 m off, at the end of an edge under 1 km: the copy joins its
+    # node, and the node stays apart from the edge's other end (they merged before)
+    from mosaic2d.sphere import EARTH_RADIUS_KM
+
+    n = 4000
+    cells = _voronoi_cells(_random_points(n, 7))
+    moved = 0
+    for rings in cells:
+        r = rings[0]
+        for k in range(len(r)):
+            a, b = r[k], r[(k + 1) % len(r)]
+            if EARTH_RADIUS_KM * np.linalg.norm(a - b) < 1.0:
+                t = (a - b) - np.dot(a - b, a) * a
+                r[k] = a + 0.010 / EARTH_RADIUS_KM * t / np.linalg.norm(t)
+                r[k] /= np.linalg.norm(r[k])
+                moved += 1
+                break
+        if moved == 5:
+            break
+    assert moved == 5
+    r = spherical_mosaic(cells).report()
+    assert (r.n_cells, r.n_nodes, r.n_edges, r.euler) == (n, 2 * n - 4, 3 * n - 6, 2)
+    assert r.extra["cleaning"]["vertices merged by snapping"] == 5
