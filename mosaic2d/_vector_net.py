@@ -40,7 +40,9 @@ class TOL:
     shorter than twice the tolerance) or contract (branches shorter than
     ``min_branch × snap``) before the report warns / the map is refused: a tolerance
     as large as the cells merges them away (a 5 × 5 grid of unit cells at snap 3 was
-    its frame alone, n̄ = v̄ = 0); with the default tolerance the share is nil.
+    its frame alone, n̄ = v̄ = 0; a unit polygon grid at snap 0.7 lost a third of its lines and
+    kept one node, a traced one at 0.99 40 % and four nodes); with the default tolerance the share
+    is nil (KB11: 0.12 % at 5 cm, 17 % at 0.5 m, 42 % at 1 m where n̄ is already 4.9).
     """
 
     snap_traces = 2e-5
@@ -49,7 +51,7 @@ class TOL:
     min_branch = 1.01
     fit = 10.0
     dropped_warn = 0.05
-    dropped_max = 0.5
+    dropped_max = 0.25
 
 
 def too_much_dropped(share: float, snap: float, what: str) -> None:
@@ -57,7 +59,7 @@ def too_much_dropped(share: float, snap: float, what: str) -> None:
     if share > TOL.dropped_max:
         from globalchart.errors import MosaicInputError
 
-        raise MosaicInputError(f"the snapping tolerance ({snap:.3g} map units) merges most of the map: {what}; "
+        raise MosaicInputError(f"the snapping tolerance ({snap:.3g} map units) merges too much of the map: {what}; "
                                "give a smaller --snap (snap= in Python)")
 
 

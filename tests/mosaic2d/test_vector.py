@@ -119,7 +119,7 @@ def test_a_snap_merging_most_of_a_traced_map_in_its_area_is_refused(tmp_path, tr
                                LineString([(0, 0), (5, 0)]), LineString([(0, 5), (5, 5)])] if traces == "grid" else [])
     f, area = _geojson(tmp_path / "t.geojson", lines), _geojson(tmp_path / "a.geojson", [box(0, 0, 5, 5)])
     assert analyze_vector_file(f, area=area, snap=0.3).n_cells == 9      # well below the cells: the grid
-    with pytest.raises(MosaicInputError, match=r"merges most of the map.*smaller --snap") as exc:
+    with pytest.raises(MosaicInputError, match=r"merges too much of the map.*smaller --snap") as exc:
         analyze_vector_file(f, area=area, snap=snap)
     assert "\n" not in str(exc.value)
 
@@ -129,7 +129,7 @@ def test_a_snap_as_large_as_the_cells_of_a_polygon_map_is_refused(tmp_path):
     f = _geojson(tmp_path / "cells.geojson", cells)
     assert analyze_vector_file(f, snap=0.3).n_cells == 9
     for snap in (1.0, 3.0):                                   # collapsed to zeros without an area
-        with pytest.raises(MosaicInputError, match="merges most of the map|nothing is left of the map"):
+        with pytest.raises(MosaicInputError, match="merges too much of the map|nothing is left of the map"):
             analyze_vector_file(f, snap=snap)
 
 

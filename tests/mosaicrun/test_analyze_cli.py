@@ -400,7 +400,7 @@ def test_folder_interrupted_without_store_says_nothing_was_written(photo, tmp_pa
 
 @pytest.mark.parametrize("argv, message", [
     (["--scale", "2"], "--scale applies with --sphere-radius"),
-    (["--snap", "5"], "merges most of the map"),
+    (["--snap", "5"], "merges too much of the map"),
 ])
 def test_vector_options_that_cannot_apply_are_refused(tmp_path, capsys, argv, message):
     import shapely
@@ -472,7 +472,7 @@ def test_a_snap_as_large_as_the_cells_of_a_traced_map_with_its_area_is_one_line(
     out = tmp_path / "r.json"
     assert main(base + ["--snap", "3", "--json", str(out)]) == 2
     err = capsys.readouterr().err.strip().splitlines()
-    assert len(err) == 1 and "merges most of the map" in err[0] and "smaller --snap" in err[0]
+    assert len(err) == 1 and "merges too much of the map" in err[0] and "smaller --snap" in err[0]
     assert not out.exists()
 
 
