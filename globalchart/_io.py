@@ -33,11 +33,53 @@ def check_writable(path) -> Path:
     would; a path on the way that is a file, or the first existing folder not writable, is refused
     here, before any work is done.
     """
-    path = Path(path)
+    path = Path(os.path.normpath(path))  # "a/missing/../b": b, as the user means it (mkdir would stop at "..")
     if path.is_dir():
         raise MosaicInputError(f"cannot write {path}: it is a folder")
     _check_folder_on_the_way(path.parent if str(path.parent) else Path("."), f"cannot write {path}")
     return path
+
+
+#: Files a ``--tables`` folder receives (a file output of the same run must not be one of them).
+TABLE_FILES = ("nodes.csv", "cells.csv", "network_nodes.csv")
+
+
+def check_distinct(files=(), folders=()) -> None:
+    """Refuse, in one line and before any work, two outputs of one run that would overwrite each other.
+
+    ``files``, ``folders``: (option, path) pairs (None or "-" paths are skipped). Two file outputs on
+    one path, a file output that is an output folder, or a file output that is one of a tables
+    folder's own files (:data:`TABLE_FILES`) is refused.
+
+    >>> check_distinct(files=[("--json", "a.json"), ("--overlay", "a.png")], folders=[("--tables", "t")])
+    >>> check_distinct(files=[("--json", "x"), ("--overlay", "./x")])
+    Traceback (most recent call last):
+    ...
+    globalchart.errors.MosaicInputError: --json and --overlay both name x: one would overwrite the other; give each its own file
+    """
+    import os
+
+    def norm(p):
+        return Path(os.path.abspath(os.path.normpath(str(p))))
+
+    seen: dict = {}
+    for opt, p in files:
+        if p is None or str(p) == "-":
+            continue
+        q = norm(p)
+        if q in seen:
+            raise MosaicInputError(f"{seen[q]} and {opt} both name {p}: one would overwrite the other; give each "
+                                   "its own file")
+        seen[q] = opt
+    for opt, d in folders:
+        if d is None or str(d) == "-":
+            continue
+        q = norm(d)
+        for f, fopt in seen.items():
+            if f == q:
+                raise MosaicInputError(f"{fopt} and {opt} both name {d} (a file and a folder); give each its own")
+            if f.parent == q and f.name in TABLE_FILES:
+                raise MosaicInputError(f"{fopt} {f} is one of the files {opt} writes into {d}; name another file")
 
 
 def check_folder(path, option: str) -> Path:
@@ -48,7 +90,7 @@ def check_folder(path, option: str) -> Path:
     """
     if str(path) == "-":
         raise MosaicInputError(f"{option} names a folder; '-' (standard output) is for --json only")
-    path = Path(path)
+    path = Path(os.path.normpath(path))
     if path.exists() and not path.is_dir():
         raise MosaicInputError(f"cannot write {option} {path}: it is a file, not a folder")
     _check_folder_on_the_way(path, f"cannot create {option} folder {path}")

@@ -113,6 +113,10 @@ def check_outputs(args) -> None:
         from globalchart._io import check_folder
 
         check_folder(Path(args.export), "--export")  # made when the meshes are written
+    from globalchart._io import check_distinct
+
+    check_distinct(files=[("--json", args.json), ("--cells", args.cells), ("--plot", getattr(args, "plot", None)),
+                          ("--table", getattr(args, "table", None))], folders=[("--export", args.export)])
 
 
 def check_budget(cells_each: float, args, what: str) -> None:

@@ -125,6 +125,10 @@ def _check_outputs(args, folder: bool = False):
         if out and out != "-" and not folder and Path(out).resolve() == src:
             raise MosaicInputError(f"{opt} {out} is the input itself: it would be overwritten; name another file")
 
+    if not folder:  # (in a folder run the three are folders whose files never share a name)
+        from globalchart._io import check_distinct
+
+        check_distinct(files=[("--json", args.json), ("--overlay", args.overlay)], folders=[("--tables", args.tables)])
     if args.json and args.json != "-" and not folder:
         check_writable(args.json)
     if args.overlay and not folder:

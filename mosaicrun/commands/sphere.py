@@ -47,10 +47,15 @@ def run(args) -> int:
 
     from .._common import emit_report
 
+    from globalchart._io import check_distinct, check_folder
+
     if args.overlay:
         check_picture(args.overlay)
     if args.json and args.json != "-":
         check_writable(args.json)
+    if args.tables:
+        check_folder(args.tables, "--tables")  # an existing file there: refused before the run, not after
+    check_distinct(files=[("--json", args.json), ("--overlay", args.overlay)], folders=[("--tables", args.tables)])
     if args.sphere_radius is None and args.scale != 1.0:
         raise MosaicValueError("--scale applies with --sphere-radius (a planar map on a sphere); a lon/lat map "
                                "needs no scale")

@@ -490,3 +490,24 @@ def test_a_gif_is_read_in_a_folder_as_it_is_alone(photo, tmp_path, capsys):
     assert "2 of 2 image(s) analyzed" in capsys.readouterr().out
     assert json.loads((out / "cracks.json").read_text())["n_mean"] == alone["n_mean"]
     assert (out / "upper.json").exists()
+
+
+def test_two_outputs_that_would_overwrite_each_other_are_refused_before_any_work(photo, tmp_path, capsys):
+    cases = [
+        (["analyze", str(photo), "--json", str(tmp_path / "x"), "--overlay", str(tmp_path / "x")], "both name"),
+        (["analyze", str(photo), "--json", str(tmp_path / "t" / "cells.csv"), "--tables", str(tmp_path / "t")],
+         "one of the files --tables writes"),
+        (["analyze", str(photo), "--json", str(tmp_path / "d"), "--tables", str(tmp_path / "d")],
+         "a file and a folder"),
+        (["cut", "--planes", "5", "--cells", str(tmp_path / "c.npz"), "--json", str(tmp_path / "c.npz")],
+         "both name"),
+    ]
+    for args, message in cases:
+        assert main(args) == 2
+        err = capsys.readouterr().err
+        assert message in err and len(err.strip().splitlines()) == 1
+    assert list(tmp_path.iterdir()) == []  # nothing written, no folder made
+    (tmp_path / "afile").write_text("x")
+    # a '..' through a missing folder is read as meant, and the file on the way refused before the run
+    assert main(["analyze", str(photo), "--json", str(tmp_path / "nd" / ".." / "afile" / "x.json")]) == 2
+    assert "is a file, not a folder" in capsys.readouterr().err and not (tmp_path / "nd").exists()
