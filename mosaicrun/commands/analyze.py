@@ -333,7 +333,20 @@ def _output_names(files) -> dict:
     from collections import Counter
 
     stems = Counter(f.stem for f in files)
-    return {f: f.stem if stems[f.stem] == 1 else f.name.replace(".", "_") for f in files}
+    names = {f: f.stem if stems[f.stem] == 1 else f.name.replace(".", "_") for f in files}
+    # a.png + a.tif + a_png.png: "a_png" twice; number what still repeats, in file order
+    seen: Counter = Counter()
+    taken = Counter(names.values())
+    for f in sorted(files):
+        if taken[names[f]] > 1:
+            seen[names[f]] += 1
+            names[f] = f"{names[f]}_{seen[names[f]]}"
+    if len(set(names.values())) < len(names):  # (a_png_1.png beside the above): never one report for two
+        from globalchart.errors import MosaicInputError
+
+        dup = next(n for n, c in Counter(names.values()).items() if c > 1)
+        raise MosaicInputError(f"two images of the folder would share the report name {dup!r}; rename one")
+    return names
 
 
 def _digest(path) -> str:

@@ -511,3 +511,12 @@ def test_two_outputs_that_would_overwrite_each_other_are_refused_before_any_work
     # a '..' through a missing folder is read as meant, and the file on the way refused before the run
     assert main(["analyze", str(photo), "--json", str(tmp_path / "nd" / ".." / "afile" / "x.json")]) == 2
     assert "is a file, not a folder" in capsys.readouterr().err and not (tmp_path / "nd").exists()
+
+
+def test_folder_names_never_collide():
+    from pathlib import Path
+
+    from mosaicrun.commands.analyze import _output_names
+
+    names = _output_names([Path("a.png"), Path("a.tif"), Path("a_png.png"), Path("b.png")])
+    assert len(set(names.values())) == 4 and names[Path("b.png")] == "b" and names[Path("a.tif")] == "a_tif"
