@@ -79,7 +79,10 @@ def run(args) -> int:
     if skipped:
         warnings.append(f"{skipped} cell(s) of the cells file(s) were skipped: too thin for a 3D hull "
                         f"(slivers below the tolerance {tol:g} of their size)")
-    nonconvex = int((table["hull_excess"] > 1e-6).sum())
+    # a hull larger than its mesh by what the file's rounding allows is the convex body rounded, not a dent
+    tol_of = dict(zip(frags.names, tols))
+    allowed = np.maximum(1e-6, 10 * np.array([tol_of.get(n, _desc_tol.COPLANAR) for n in kept_names]))
+    nonconvex = int((table["hull_excess"] > allowed).sum())
     if nonconvex:
         warnings.append(f"{nonconvex} fragment(s) were not convex and were replaced by their convex hull "
                         f"(largest added volume {100 * table['hull_excess'].max():.2g}%)")

@@ -249,3 +249,18 @@ def test_a_folder_of_exported_meshes_is_read_as_its_meshes(tmp_path, capsys):
 
     a, b = json.loads(one.read_text()), json.loads(many.read_text())
     assert a["n_fragments"] == b["n_fragments"] == 6 and a["f_mean"] == b["f_mean"]
+
+
+def test_exported_model_cells_are_not_called_non_convex_for_their_float32_rounding(tmp_path, capsys):
+    # exact convex cells written as STL (float32): their hulls exceed the rounded meshes by ~1e-5 of
+    # the volume, which is rounding, not a dent
+    exp = tmp_path / "exp"
+    assert main(["cut", "--planes", "25", "--seed", "2", "--export", str(exp), "--format", "stl",
+                 "--limit", "400", "--pick", "first"]) == 0
+    capsys.readouterr()
+    tables = tmp_path / "t"
+    assert main(["descriptors", str(exp), "--tables", str(tables)]) == 0
+    assert "not convex" not in capsys.readouterr().err
+    with open(next(tables.glob("*.csv"))) as fh:
+        excess = [float(r["hull_excess"]) for r in csv.DictReader(fh)]
+    assert max(excess) > 1e-6  # the old fixed threshold would have called them non-convex
