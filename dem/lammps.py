@@ -154,6 +154,12 @@ def check_lammps_config(config) -> list[str]:
         notes.append(f"squeezed bonds hold to compression_strength {config.compression_strength:g} times the limit "
                      "here; bpm/rotational's breaking rule has no such factor (a squeezed bond's normal force "
                      "counts against its limit as in the ratio rule with compression relief 1)")
+    if getattr(config, "failure", "tresca") == "ratio" and config.compression_relief != 1:
+        notes.append(f"compression_relief {config.compression_relief:g} here; bpm/rotational's signed normal term "
+                     "is compression relief 1 (a squeezed bond's normal force counts against its other terms)")
+    if getattr(config, "failure", "tresca") == "ratio":
+        notes.append("the ratio rule's bending term counts the beam's end moments here; bpm/rotational's counts "
+                     "only the ends' relative rotation, so a bond sheared sideways breaks later in LAMMPS")
     if config.tresca_disorder > 0:
         notes.append(f"bond limits spread by tresca_disorder {config.tresca_disorder:g} here; each bond is "
                      "written with its limits without the run's drawn factor")

@@ -106,11 +106,10 @@ def _sweep(args) -> int:
         args.planes = n
         # only the largest N's report is written: the smaller ones need no descriptors
         args.descriptor_sample = sample if n == values[-1] else 0
-        params = _params(args)
-        params["sweep_planes"] = args.sweep_planes
+        params = _params(args)  # (no sweep_planes: an N's tasks are the same in any sweep, and reused)
         res, tasks = run_ensemble(realization, params, args.realizations, seed=args.seed,
                                   desc=f"cut N={n}", **sweep_kwargs(args))
-        report = build_report(res, params, elapsed=time.perf_counter() - t0)
+        report = build_report(res, {**params, "sweep_planes": args.sweep_planes}, elapsed=time.perf_counter() - t0)
         done = {k: done.get(k, 0) + v for k, v in tasks.items()}
         (flo, fhi), (vlo, vhi) = report.intervals["f_mean"], report.intervals["v_mean"]
         if not report.n_fragments:  # no interior fragment at this N: no mean (blank in the table, no point)

@@ -234,3 +234,14 @@ def test_intervals_from_a_single_fragment_are_said_to_mean_nothing(tmp_path, cap
     data = json.loads(rep.read_text())
     assert rc == 0 and data["n_fragments"] == 1
     assert any("too few to mean anything" in w for w in data["warnings"])
+
+
+def test_extending_a_sweep_reuses_the_planes_already_in_the_store(tmp_path, capsys):
+    store = tmp_path / "st"
+    assert _run(["cut", "--sweep-planes", "4:8:2", "--realizations", "2", "--seed", "1", "--store", str(store)],
+                capsys)[0] == 0
+    rc, out, err = _run(["cut", "--sweep-planes", "4:10:2", "--realizations", "2", "--seed", "1",
+                         "--store", str(store)], capsys)
+    counts = [ln for ln in (out + err).splitlines() if "tasks:" in ln]
+    # N = 4 and 6 come back from the store; 8 (no longer the largest: no descriptors) and 10 are computed
+    assert rc == 0 and [("2 reused" in c) for c in counts] == [True, True, False, False]
