@@ -115,6 +115,7 @@ def run(args) -> int:
 
 
 def _check_outputs(args, folder: bool = False):
+    import os
     from pathlib import Path
 
     from globalchart._io import check_writable
@@ -125,6 +126,15 @@ def _check_outputs(args, folder: bool = False):
         if out and out != "-" and not folder and Path(out).resolve() == src:
             raise MosaicInputError(f"{opt} {out} is the input itself: it would be overwritten; name another file")
 
+    for opt, out in (("--json", args.json), ("--overlay", args.overlay)):
+        if not out or out == "-":
+            continue
+        if folder and Path(out).suffix.lower() in (".json", ".png", ".jpg", ".jpeg", ".svg", ".pdf"):
+            raise MosaicInputError(f"with a folder, {opt} names a folder for one file per image; {out} looks like a "
+                                   "file name (give a folder, e.g. reports/)")
+        if not folder and str(out).endswith(("/", os.sep)):
+            raise MosaicInputError(f"{opt} {out} names a folder; give a file name (e.g. {out.rstrip('/')}/report"
+                                   f"{'.json' if opt == '--json' else '.png'})")
     if not folder:  # (in a folder run the three are folders whose files never share a name)
         from globalchart._io import check_distinct
 

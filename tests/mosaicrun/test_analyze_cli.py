@@ -520,3 +520,13 @@ def test_folder_names_never_collide():
 
     names = _output_names([Path("a.png"), Path("a.tif"), Path("a_png.png"), Path("b.png")])
     assert len(set(names.values())) == 4 and names[Path("b.png")] == "b" and names[Path("a.tif")] == "a_tif"
+
+
+def test_file_and_folder_names_are_not_taken_for_each_other(photo, tmp_path, capsys):
+    folder = tmp_path / "imgs"
+    folder.mkdir()
+    (folder / "a.png").write_bytes(photo.read_bytes())
+    assert main(["analyze", str(folder), "--json", str(tmp_path / "out.json")]) == 2
+    assert "looks like a file name" in capsys.readouterr().err and not (tmp_path / "out.json").exists()
+    assert main(["analyze", str(photo), "--json", str(tmp_path / "d") + "/"]) == 2
+    assert "names a folder; give a file name" in capsys.readouterr().err and not (tmp_path / "d").exists()
