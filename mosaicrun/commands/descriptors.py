@@ -79,6 +79,13 @@ def run(args) -> int:
     if skipped:
         warnings.append(f"{skipped} cell(s) of the cells file(s) were skipped: too thin for a 3D hull "
                         f"(slivers below the tolerance {tol:g} of their size)")
+    # faces split by noise: hull edges within a degree of flat (exact polyhedra have next to none)
+    alpha = (ang if ang is not None else angles(polys))["alpha"]
+    flat = float(np.mean(alpha > np.radians(179.0))) if alpha.size else 0.0
+    if flat > NEAR_FLAT_WARN:
+        warnings.append(f"{100 * flat:.0f}% of the hulls' edges are within 1° of flat: such faces may be one face "
+                        f"split by rounding or scanning noise, which raises f and v; --tol (now {tol:.2g} of the "
+                        "size) sets what counts as one face, e.g. --tol 1e-5")
     # a hull larger than its mesh by what the file's rounding allows is the convex body rounded, not a dent
     tol_of = dict(zip(frags.names, tols))
     allowed = np.maximum(1e-6, 10 * np.array([tol_of.get(n, _desc_tol.COPLANAR) for n in kept_names]))
@@ -157,6 +164,10 @@ def demo(out_dir):
 
     run(A)
     return [json_path], [out_dir / "descriptors_cut20.png", out_dir / "descriptors_cut20_classes.png"]
+
+
+#: Share of hull edges within 1° of flat above which the report warns of faces split by noise.
+NEAR_FLAT_WARN = 0.02
 
 
 def _expand_folders(files: list) -> list:

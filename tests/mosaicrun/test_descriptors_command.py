@@ -4,6 +4,7 @@ import csv
 import json
 
 import numpy as np
+import trimesh
 import pytest
 
 from mosaic3d import _solids
@@ -264,3 +265,25 @@ def test_exported_model_cells_are_not_called_non_convex_for_their_float32_roundi
     with open(next(tables.glob("*.csv"))) as fh:
         excess = [float(r["hull_excess"]) for r in csv.DictReader(fh)]
     assert max(excess) > 1e-6  # the old fixed threshold would have called them non-convex
+
+
+def test_faces_split_by_rounding_noise_are_pointed_at_with_the_tolerance(tmp_path, capsys):
+    # STL (float32) cells turned and rewritten as OBJ with many decimals: their faces' triangles are
+    # no longer coplanar to the tolerance the decimals suggest, and f rises; the report says so
+    exp = tmp_path / "exp"
+    assert main(["cut", "--planes", "25", "--seed", "2", "--export", str(exp), "--format", "stl",
+                 "--limit", "60", "--pick", "first"]) == 0
+    rot = tmp_path / "rot"
+    rot.mkdir()
+    rng = np.random.default_rng(3)
+    for f in sorted(exp.glob("*.stl")):
+        m = trimesh.load(f)
+        m.apply_transform(trimesh.transformations.random_rotation_matrix(rng.random(3)))
+        m.apply_scale(37.5)
+        m.export(rot / (f.stem + ".obj"))
+    capsys.readouterr()
+    assert main(["descriptors", str(exp)]) == 0
+    assert "within 1° of flat" not in capsys.readouterr().err
+    assert main(["descriptors", str(rot)]) == 0
+    err = capsys.readouterr().err
+    assert "within 1° of flat" in err and "--tol" in err
