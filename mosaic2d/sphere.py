@@ -99,7 +99,11 @@ class SphericalMosaic:
                          f"{int(inn.sum())} interior nodes ({int(cf.sum())} cells and {int(nf.sum())} nodes "
                          "border the uncovered part); μ̄ from their solid angles")
         if self.euler != 2:
-            warns.append(f"V − E + F = {self.euler}, not 2: the cells do not form a closed sphere")
+            snap = self.params.get("snap_km")
+            warns.append(f"V − E + F = {self.euler}, not 2: the cells do not form a closed sphere (shared outlines "
+                         f"that do not meet within --snap-km {snap:g}: raise it, or check the outlines)"
+                         if snap is not None else
+                         f"V − E + F = {self.euler}, not 2: the cells do not form a closed sphere")
         for what, n in self.cleaning.items():
             if n:
                 warns.append(f"repaired: {n} {what}")
@@ -110,7 +114,8 @@ class SphericalMosaic:
                 warns.append(f"zero-width spike removed from cell {s['cell']} at lon {s['lon']}, lat {s['lat']}")
         for what, n in self.defects.items():
             if n:
-                warns.append(f"defect: {n} {what}")
+                warns.append(f"defect: {n} {what}" + (": the cells' areas and μ̄ from them are not to be trusted"
+                                                       if "oriented" in what else ""))
         r_km = float(self.params.get("radius_km", EARTH_RADIUS_KM))
         mismatch = self.area_mismatch
         if abs(mismatch) > 1e-9 * 4 * np.pi:
