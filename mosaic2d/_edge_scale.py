@@ -24,6 +24,11 @@ import numpy as np
 PIXEL_LENGTH = 4 / np.pi * np.arcsinh(1.0)
 #: Below this many crack widths per mean edge the analysis warns (see the module docstring).
 EDGE_WIDTHS_OK = 8.5
+#: Below this many crack widths per edge no crack network is left: dithering, noise or texture
+#: (the bundled mud photo is at 7.9, a web-palette dithered GIF of it at about 1).
+EDGE_WIDTHS_NOISE = 2.5
+#: ... or this many pixels per mean edge (the dithered GIF's "cracks" are under a pixel wide).
+EDGE_PX_NOISE = 5.0
 #: Cracks this thin (px) are likely as thin as the raster draws them: more pixels give more widths per edge.
 THIN_PX = 4.0
 
@@ -58,6 +63,10 @@ def edge_scale(res, width: float, scale: float = 1.0):
         return info, None
     advice = (": a sharper image of higher resolution reads them better, as the cracks are only "
               f"{width:.1f} px wide" if width <= THIN_PX else "")
+    if k < EDGE_WIDTHS_NOISE or m < EDGE_PX_NOISE:
+        return info, (f"the mosaic's edges are {k:.1f} crack widths ({m:.0f} px) on average, shorter than any crack "
+                      "network shows: the image is more likely dithered (a palette GIF), noise or texture than "
+                      "cracks, and the numbers are not a mosaic's; give the photo itself, or a crack mask")
     return info, (f"the mosaic's edges are short against its cracks: {k:.1f} crack widths ({m:.0f} px) on "
                   f"average; below {EDGE_WIDTHS_OK:g} the junctions of short edges are misread more often "
                   "(synthetic mosaics at 6 widths: n̄ off by up to 0.15, p by up to 0.08, v̄ by up to 0.14; "

@@ -43,3 +43,20 @@ def test_wide_cracks_are_not_told_to_get_more_pixels():
     short = [w for w in res.warnings if "edges are short" in w]
     assert res.info["segmentation"]["crack_width"] > 4 and len(short) == 1
     assert "higher resolution" not in short[0]
+
+
+def test_a_dithered_palette_image_is_said_not_to_be_a_crack_map(tmp_path):
+    # the mud photo saved as a web-palette GIF with dithering: tens of thousands of "junctions" a
+    # pixel apart; the report must not pass that off as a mosaic with a mild note
+    from pathlib import Path
+
+    from PIL import Image
+
+    from mosaic2d import analyze_image
+
+    photo = Path(__file__).resolve().parents[2] / "samples" / "mudcrack_yellow_river.png"
+    gif = tmp_path / "d.gif"
+    Image.open(photo).convert("RGB").convert("P", palette=Image.WEB, dither=Image.FLOYDSTEINBERG).save(gif)
+    rep = analyze_image(gif).report(bootstrap=0)
+    assert any("dithered" in w for w in rep.warnings)
+    assert not any("dithered" in w for w in analyze_image(photo).report(bootstrap=0).warnings)
