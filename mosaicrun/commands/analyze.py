@@ -265,6 +265,10 @@ def _run_folder(folder, args) -> int:
     _check_outputs(args, folder=True)
     outs = {k: Path(v) for k, v in (("json", args.json), ("tables", args.tables), ("overlay", args.overlay))
             if v}
+    if args.store:  # a store that cannot be made is refused before any output folder is
+        from globalchart._io import check_folder
+
+        check_folder(args.store, "--store")
     for d in outs.values():
         d.mkdir(parents=True, exist_ok=True)
     options = {k: getattr(args, k, None) for k in _IMAGE_OPTIONS}

@@ -530,3 +530,12 @@ def test_file_and_folder_names_are_not_taken_for_each_other(photo, tmp_path, cap
     assert "looks like a file name" in capsys.readouterr().err and not (tmp_path / "out.json").exists()
     assert main(["analyze", str(photo), "--json", str(tmp_path / "d") + "/"]) == 2
     assert "names a folder; give a file name" in capsys.readouterr().err and not (tmp_path / "d").exists()
+
+
+def test_a_folder_run_with_an_unusable_store_makes_no_output_folder(photo, tmp_path, capsys):
+    folder = tmp_path / "imgs"
+    folder.mkdir()
+    (folder / "a.png").write_bytes(photo.read_bytes())
+    (tmp_path / "afile").write_text("x")
+    assert main(["analyze", str(folder), "--json", str(tmp_path / "rep"), "--store", str(tmp_path / "afile" / "st")]) == 2
+    assert "is a file, not a folder" in capsys.readouterr().err and not (tmp_path / "rep").exists()
