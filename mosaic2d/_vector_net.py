@@ -59,7 +59,7 @@ def too_much_dropped(share: float, snap: float, what: str) -> None:
     if share > TOL.dropped_max:
         from globalchart.errors import MosaicInputError
 
-        raise MosaicInputError(f"the snapping tolerance ({snap:.3g} map units) merges too much of the map: {what}; "
+        raise MosaicInputError(f"the snapping tolerance ({snap:.4g} map units) merges too much of the map: {what}; "
                                "give a smaller --snap (snap= in Python)")
 
 

@@ -274,6 +274,7 @@ def _polygons(polygons, *, frame, mode, straight_tol, snap, params):
     # shared edges agree is left exactly as it is.
     cleaned, absorbed = {}, 0.0
     if polys.size > 1 and mismatched(polys, snap, grid):
+        size0 = float(np.median(shapely.area(polys))) ** 0.5  # the cells as given, to choose a --snap by
         tol = sliver_width(polys, snap) if not user_snap else snap
         polys, n_moved = snap_to_neighbours(polys, tol)
         polys, cleaned = clean_cells(polys, snap, grid)
@@ -281,7 +282,7 @@ def _polygons(polygons, *, frame, mode, straight_tol, snap, params):
         n_in = polys.size + cleaned["n_polygons_absorbed"]
         absorbed = cleaned["n_polygons_absorbed"] / n_in
         too_much_dropped(absorbed, snap, f"{cleaned['n_polygons_absorbed']} of {n_in} polygons are merged into their "
-                         f"neighbours (the median cell is {float(np.median(shapely.area(polys))) ** 0.5:.3g} across)")
+                         f"neighbours (the median cell of the map as given is {size0:.3g} across)")
         snap_nodes = max(snap, tol)
     else:
         snap_nodes = snap
