@@ -68,8 +68,8 @@ def check_distinct(files=(), folders=()) -> None:
             continue
         q = norm(p)
         if q in seen:
-            raise MosaicInputError(f"{seen[q]} and {opt} both name {p}: one would overwrite the other; give each "
-                                   "its own file")
+            raise MosaicInputError(f"{seen[q]} and {opt} both name {os.path.normpath(str(p))}: one would overwrite the other; give "
+                                   "each its own file")
         seen[q] = opt
     for opt, d in folders:
         if d is None or str(d) == "-":
