@@ -188,8 +188,11 @@ def run_dem(sample: Sample | int, *, dim: int = 2, strain=(0.005, 0.005), steps:
             res.report = planar_report([], [], [], mode="geometric", label=label, params=params,
                                        timings=timings, warnings=[why], extra=extra)
         else:
+            # the crack maps' junction counts are the evidence that there was nothing to read: kept
             res.report = Report(kind="polyhedral", label=label, n_fragments=extra["fragments"], params=params,
-                                timings=timings, warnings=(why,), extra={**extra, "sections": {}})
+                                timings=timings, warnings=(why,),
+                                extra={**extra, "sections": {}, "crack_sections": cracks,
+                                       "crack_pattern_evidence": crack_ev})
         return res
     if dim == 2:
         mos, img, stats, geom = survey2

@@ -256,9 +256,15 @@ def write_overlay(res, path) -> None:
     sim = res.sim
     r = res.report
     if not r.extra["pattern_evidence"]:  # no mosaic (crushed or intact): every piece coloured
+        from dem.pattern import slab_labels
+
+        b = sim.bonds
+        cracks = r.params.get("reading") == "cracks"  # the reading that found nothing is what is drawn
         images = None if sim.dim == 2 else [
-            (f"section normal to {n}", section_image(sim.x, sim.box, res.labels, axis=k, offset=0.5 * sim.box[k],
-                                                     min_fragment=1)) for k, n in enumerate("xyz")]
+            (f"{'crack map' if cracks else 'section'} normal to {n}",
+             section_image(sim.x, sim.box, slab_labels(sim.x, sim.box, b.i, b.j, axis=k, offset=0.5 * sim.box[k],
+                                                       slab=r.params["slab"]) if cracks else res.labels,
+                           axis=k, offset=0.5 * sim.box[k], min_fragment=1)) for k, n in enumerate("xyz")]
         fig = snapshot_figure(sim.x, sim.box, sim.radius, res.labels, images=images, min_fragment=1,
                               title=r.extra["no_mosaic"].split(":")[0])
     elif sim.dim == 2:

@@ -197,3 +197,13 @@ def test_junction_marks_show_what_the_counts_count():
     assert {k: int(np.sum(marks["kind"] == k)) for k in "YTXR"} == stats["junctions"]
     x = marks["x"][marks["kind"] == "X"]
     assert x.tolist() == [0.5]
+
+
+def test_a_3d_run_without_a_mosaic_keeps_its_crack_maps_evidence():
+    # barely strained: nothing to read; the crack maps' junction counts that say so stay in the report
+    from dem.run import run_dem
+
+    res = run_dem(300, dim=3, strain=(0.002, 0.002, 0.002), steps=3200, rng=1)
+    ex = res.report.extra
+    assert ex["no_mosaic"] and res.report.pattern is None
+    assert set(ex["crack_sections"]) == {"x", "y", "z"} and "undecided" in ex["crack_pattern_evidence"]
