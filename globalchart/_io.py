@@ -36,6 +36,8 @@ def check_writable(path) -> Path:
     path = Path(os.path.normpath(path))  # "a/missing/../b": b, as the user means it (mkdir would stop at "..")
     if path.is_dir():
         raise MosaicInputError(f"cannot write {path}: it is a folder")
+    if path.exists() and not os.access(path, os.W_OK):  # a file made read-only is kept, not renamed over
+        raise MosaicInputError(f"cannot write {path}: the file is read-only; remove it or name another")
     _check_folder_on_the_way(path.parent if str(path.parent) else Path("."), f"cannot write {path}")
     return path
 
