@@ -133,6 +133,11 @@ def generator_figure(results: list[dict], *, title: str = ""):
     fig = Figure(figsize=(16, 4.2))
     axes = [fig.add_subplot(1, 4, k + 1) for k in range(4)]
     codes = {"primitive": 0, "columnar": 1, "voronoi": 2}
+    flat = bool(results) and results[0]["params"]["dim"] == 2
+
+    def mark(r):  # undecided points as rings, everywhere (the legend's)
+        return {"color": PATTERN_COLOURS.get(r["pattern"], "k"), "mfc": None if r["pattern"] in codes else "none"}
+
     for ax, leaf in zip(axes[:2], (1, -1)):
         every = [r for r in results if r["params"]["leaf"] == leaf]
         pts = [r for r in every if r["pattern"] in codes]  # the colour field from decided points only
@@ -154,25 +159,35 @@ def generator_figure(results: list[dict], *, title: str = ""):
             ax.plot(p["mu1"], p["mu2"], "o", color=PATTERN_COLOURS.get(r["pattern"], "k"), ms=6,
                     mfc=None if decided else "none")
         ax.set_xlim(-1.05, 1.05)
+        ax.set_title(f"leaf i = {leaf:+d}")
+        if flat:  # 2D: one stress ratio, the points on a line
+            ax.set_ylim(-0.5, 0.5)
+            ax.set_yticks([])
+            ax.set_xlabel("μ = σ2/σ1")
+            continue
         ax.set_ylim(-1.05, 1.05)
         ax.set_xlabel("μ1 = σ2/σ1")
         ax.set_ylabel("μ2 = σ3/σ1")
-        ax.set_title(f"leaf i = {leaf:+d}")
         ax.set_aspect("equal")
     ax = axes[2]
     for r in results:
-        ax.plot(r["sigma_v"], r["sigma_d1"], "o", color=PATTERN_COLOURS.get(r["pattern"], "k"))
+        ax.plot(r["sigma_v"], r["sigma_d1"], "o", **mark(r))
     ax.axhline(0, color="0.6", lw=0.8)
     ax.axvline(0, color="0.6", lw=0.8)
     ax.set_xlabel("σV / |σ1|")
     ax.set_ylabel("σD1 / |σ1|")
     ax.set_title("volumetric vs deviatoric stress")
     ax = axes[3]
-    for r in results:
+    for r in ([] if flat else results):
         if all(e >= 0 for e in r["strain"]) or r["params"]["leaf"] == 1:
             fx, fy = r["flinn"]
             ax.plot([0, fx], [0, fy], "-", color=PATTERN_COLOURS.get(r["pattern"], "k"), lw=0.6, alpha=0.5)
-            ax.plot(fx, fy, "o", color=PATTERN_COLOURS.get(r["pattern"], "k"))
+            ax.plot(fx, fy, "o", **mark(r))
+    if flat:
+        ax.text(0.5, 0.5, "Flinn diagram: 3D runs only\n(three principal stretches)", ha="center", va="center",
+                transform=ax.transAxes, color="0.4")
+        ax.set_xticks([])
+        ax.set_yticks([])
     ax.set_xlabel("log(λ1/λ2)")
     ax.set_ylabel("log(λ2/λ3)")
     ax.set_title("Flinn diagram (tension leaf, trajectories)")
