@@ -225,7 +225,41 @@ def chart_figure(reports: Sequence = (), *, panels: Sequence[str] | None = None,
     if title:
         fig.suptitle(title)
     fig.tight_layout()
+    for ax in axes[0]:
+        _declutter(ax)
     return fig
+
+
+#: Offsets (points) a label may move to, nearest first, when it would cover another.
+_LABEL_OFFSETS = [(0, 0), (0, -11), (0, 11), (-1, 0), (-1, -11), (-1, 11), (0, -22), (0, 22), (-1, -22), (-1, 22)]
+
+
+def _declutter(ax) -> None:
+    """Move each annotation, in drawing order, to the first nearby place where it covers no earlier one.
+
+    ``(-1, dy)`` puts the label on the left of its point. A label that fits nowhere keeps its place.
+    """
+    from matplotlib.text import Annotation
+
+    fig = ax.figure
+    renderer = fig.canvas.get_renderer()
+    placed = []
+    frame = ax.get_window_extent(renderer)
+    for t in [a for a in ax.texts if isinstance(a, Annotation)]:
+        x0, y0 = t.get_position()  # the offset in points (textcoords "offset points")
+        if t.anncoords != "offset points":
+            continue
+        width = t.get_window_extent(renderer).width * 72.0 / fig.dpi
+        for fx, dy in _LABEL_OFFSETS:
+            t.set_position((x0 if fx == 0 else -x0 - width, y0 + dy))
+            box = t.get_window_extent(renderer)
+            inside = frame.x0 <= box.x0 and box.x1 <= frame.x1 and frame.y0 <= box.y0 and box.y1 <= frame.y1
+            if inside and not any(box.overlaps(b) for b in placed):
+                break
+        else:
+            t.set_position((x0, y0))
+            box = t.get_window_extent(renderer)
+        placed.append(box)
 
 
 def save_chart(fig, path) -> Path:
