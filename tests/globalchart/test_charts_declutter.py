@@ -1,8 +1,6 @@
 """Chart labels: each moved, when it would cover an earlier one, to a free place nearby."""
 
 
-
-
 def test_labels_of_points_close_together_do_not_cover_each_other():
     import matplotlib
 
