@@ -1,7 +1,7 @@
 """The paper's 3D strain states run in LAMMPS' BPM package and natively: is the 3D primitive pattern there?
 
     python bench/lammps_patterns.py [--n 4000] [--states tension two compression fig5c] [--rules ratio]
-                                    [--quick] [--variants 0 0.1 0.3]
+                                    [--quick] [--variants 0 0.1 0.3] [--codes native LAMMPS]
 
 The SI ran its DEM in a modified LAMMPS; ours reproduces its 3D Voronoi and columnar patterns but
 crushes the sample diffusely under compression (docs/dem.md). This bench runs one prepared sample
@@ -158,6 +158,7 @@ def main(argv=None) -> int:
     ap.add_argument("--rules", nargs="+", default=["ratio"], choices=("ratio", "tresca"))
     ap.add_argument("--quick", action="store_true")
     ap.add_argument("--variants", nargs="+", type=float, metavar="W")
+    ap.add_argument("--codes", nargs="+", default=["native", "LAMMPS"], choices=("native", "LAMMPS"))
     args = ap.parse_args(argv)
     if args.quick:
         args.n, args.states = 600, ["tension", "compression"]
@@ -171,7 +172,7 @@ def main(argv=None) -> int:
         cfg = config(rule)
         for state in args.states:
             e = STATES[state]
-            for code, run in (("native", native), ("LAMMPS", lammps)):
+            for code, run in [(c, r) for c, r in (("native", native), ("LAMMPS", lammps)) if c in args.codes]:
                 res, secs = run(s, cfg, e)
                 if res is None:
                     continue
@@ -190,8 +191,9 @@ def main(argv=None) -> int:
             "States (strains): " + "; ".join(f"{k} {STATES[k]}" for k in args.states) + ".\n\n")
     body += table(["rule", "state", "code", "strain", "broken %", "fragments", "largest", "crack maps",
                    "fragment sections", "run s"], rows)
-    if not args.quick:
-        update_section("lammps_patterns", body)
+    if not args.quick:  # the default sample's section, or one per other size and choice of codes
+        default = args.n == 4000 and set(args.codes) == {"native", "LAMMPS"}
+        update_section("lammps_patterns" if default else f"lammps_patterns_{args.n}_{'_'.join(args.codes)}", body)
     print(body)
     return 0
 

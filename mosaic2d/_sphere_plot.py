@@ -33,10 +33,14 @@ def plot_sphere_overlay(mosaic, path, *, title: str = "") -> None:
         arc = np.vstack([arc_points(pts[i], pts[i + 1]) for i in range(len(pts) - 1)])
         for part in _split_at_antimeridian(xyz_to_lonlat(arc)):
             ax.plot(np.radians(part[:, 0]), np.radians(part[:, 1]), color="0.25", lw=0.6)
+    import matplotlib
+
     n = mosaic.nodes["n"]
+    lo, hi = int(n.min(initial=3)), int(n.max(initial=3))  # one colour per degree that occurs
+    cmap = matplotlib.colormaps["plasma"].resampled(hi - lo + 1)
     sc = ax.scatter(np.radians(mosaic.nodes["lon"]), np.radians(mosaic.nodes["lat"]), c=n, s=16,
-                    cmap="plasma", vmin=min(3, n.min(initial=3)), vmax=max(4, n.max(initial=4)), zorder=3)
-    fig.colorbar(sc, ax=ax, shrink=0.6, pad=0.02, label="node degree n")
+                    cmap=cmap, vmin=lo - 0.5, vmax=hi + 0.5, zorder=3)
+    fig.colorbar(sc, ax=ax, shrink=0.6, pad=0.02, label="node degree n", ticks=range(lo, hi + 1))
     for name, v, lon, lat in zip(mosaic.cells["name"], mosaic.cells["v"], mosaic.cells["lon"],
                                  mosaic.cells["lat"]):
         ax.text(np.radians(lon), np.radians(lat), f"{name}\n{v}", fontsize=5.5, ha="center", va="center",
