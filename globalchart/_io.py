@@ -95,7 +95,7 @@ def check_folder(path, option: str) -> Path:
     path = Path(os.path.normpath(path))
     if path.exists() and not path.is_dir():
         raise MosaicInputError(f"cannot write {option} {path}: it is a file, not a folder")
-    _check_folder_on_the_way(path, f"cannot create {option} folder {path}")
+    _check_folder_on_the_way(path, f"cannot {'write into' if path.is_dir() else 'create'} {option} folder {path}")
     return path
 
 
