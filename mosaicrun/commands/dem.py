@@ -276,7 +276,7 @@ def write_overlay(res, path) -> None:
         title = f"{r.pattern}: n̄ = {r.n_mean:.2f}, v̄ = {r.v_mean:.2f}, p = {r.p:.2f}"
         fig = snapshot_figure(sim.x, sim.box, sim.radius, res.labels, nodes=nodes, title=title)
     else:
-        from dem.pattern import slab_labels
+        from dem.pattern import SMOOTH, slab_labels
 
         mf = r.params["min_fragment"]
         b = sim.bonds
@@ -289,7 +289,8 @@ def write_overlay(res, path) -> None:
                    + (f", {few[n]} junctions: not counted)" if n in few else ")"),
                    section_image(sim.x, sim.box, slab_labels(sim.x, sim.box, b.i, b.j, axis=k, offset=mid * sim.box[k],
                                                              slab=r.params["slab"]) if cracks else res.labels,
-                                 axis=k, offset=mid * sim.box[k], min_fragment=mf)) for k, n in enumerate("xyz")]
+                                 axis=k, offset=mid * sim.box[k], min_fragment=mf, smooth=SMOOTH))
+                  for k, n in enumerate("xyz")]  # smoothed as the measurement reads it
         fig = snapshot_figure(sim.x, sim.box, sim.radius, res.labels, images=images, title=f"pattern: {r.pattern}")
     save_snapshot(fig, path)
 
