@@ -84,23 +84,15 @@ def reference(sample, steps, strain):
 
 def lammps_times(sample, steps, strain):
     """(CPU seconds, wall seconds) per particle-step of LAMMPS' loop on the same sample; None without LAMMPS."""
-    from dem.lammps import load_lammps, write_lammps
+    from dem.lammps import load_lammps, run_input, write_lammps
     from dem.simulation import DEMConfig
 
-    lmp = load_lammps()
-    if lmp is None:
+    if load_lammps() is None:
         return None
     with tempfile.TemporaryDirectory() as d:
         write_lammps(sample, d, config=DEMConfig(), strain=strain, steps=steps, dump_every=10 * steps)
-        cwd = os.getcwd()
-        os.chdir(d)
-        try:
-            L = lmp.lammps(cmdargs=["-log", "log.lammps", "-screen", "none", "-nocite"])
-            L.file("in.bpm")
-            L.close()
-            log = open("log.lammps").read().splitlines()
-        finally:
-            os.chdir(cwd)
+        run_input(d, log="log.lammps")
+        log = (Path(d) / "log.lammps").read_text().splitlines()
     loop = float(next(line for line in log if line.startswith("Loop time")).split()[3])
     cpu = float(next(line for line in log if "% CPU use" in line).split("%")[0])
     return loop * cpu / 100.0 / (sample.n * steps), loop / (sample.n * steps)

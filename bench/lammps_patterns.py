@@ -96,24 +96,16 @@ def native(sample, cfg, strain):
 
 
 def lammps(sample, cfg, strain):
-    from dem.lammps import load_lammps, read_lammps_dump, write_lammps
+    from dem.lammps import load_lammps, read_lammps_dump, run_input, write_lammps
 
-    lmp = load_lammps()
-    if lmp is None:
+    if load_lammps() is None:
         return None, 0.0
     steps = _steps(strain)
     every = int(round(READS[0] * steps))
     with tempfile.TemporaryDirectory() as d:
         write_lammps(sample, d, config=cfg, strain=strain, steps=steps, dump_every=every)
-        cwd = os.getcwd()
-        os.chdir(d)
         t = time.perf_counter()
-        try:
-            L = lmp.lammps(cmdargs=["-log", "none", "-screen", "none", "-nocite"])
-            L.file("in.bpm")
-            L.close()
-        finally:
-            os.chdir(cwd)
+        run_input(d)
         secs = time.perf_counter() - t
         rows = []
         for f in READS:

@@ -37,7 +37,8 @@ from globalchart.errors import MosaicInputError, MosaicValueError
 
 from .sample import Sample
 
-__all__ = ["write_lammps", "read_lammps_dump", "fragments_from_dump", "load_lammps", "DATA_NAME", "INPUT_NAME"]
+__all__ = ["write_lammps", "run_input", "read_lammps_dump", "fragments_from_dump", "load_lammps", "DATA_NAME",
+           "INPUT_NAME"]
 
 DATA_NAME = "data.bpm"
 INPUT_NAME = "in.bpm"
@@ -384,3 +385,25 @@ def load_lammps():
     import lammps
 
     return lammps
+
+
+def run_input(folder, *, log: str = "none") -> None:
+    """Run the ``in.bpm`` that :func:`write_lammps` wrote into ``folder``, there, in LAMMPS (the pip wheel).
+
+    ``log``: LAMMPS' log file in ``folder`` ("none": no log). Without the wheel a
+    :class:`MosaicInputError` says how to get it.
+    """
+    import os
+
+    lmp = load_lammps()
+    if lmp is None:
+        raise MosaicInputError("LAMMPS' Python module is not importable: pip install -e '.[lammps]', or run "
+                               f"`lmp -in {INPUT_NAME}` in {folder}")
+    cwd = os.getcwd()
+    os.chdir(folder)
+    try:
+        L = lmp.lammps(cmdargs=["-log", log, "-screen", "none", "-nocite"])
+        L.file(INPUT_NAME)
+        L.close()
+    finally:
+        os.chdir(cwd)

@@ -8,7 +8,7 @@ import pytest
 from pathlib import Path
 
 from dem._vec import minimum_image
-from dem.lammps import fragments_from_dump, load_lammps, read_lammps_dump, write_lammps
+from dem.lammps import fragments_from_dump, load_lammps, read_lammps_dump, run_input, write_lammps
 from dem.sample import Sample, lattice_sample, prepare_sample
 from dem.simulation import DEMConfig
 
@@ -41,14 +41,7 @@ def test_round_trip_through_lammps(tmp_path):
         pytest.skip("the lammps pip wheel is not importable (pip install -e '.[lammps]')")
     s = prepare_sample(120, dim=3, rng=2)
     write_lammps(s, tmp_path, strain=[0.0005, 0.0005, 0.0005], steps=200, dump_every=100)
-    cwd = os.getcwd()
-    os.chdir(tmp_path)
-    try:
-        L = lmp.lammps(cmdargs=["-log", "none", "-screen", "none", "-nocite"])
-        L.file("in.bpm")
-        L.close()
-    finally:
-        os.chdir(cwd)
+    run_input(tmp_path)
     fr = read_lammps_dump(tmp_path / "atoms.dump", tmp_path / "bonds.dump", dim=3, frame=0)
     np.testing.assert_allclose(fr["box"], s.box)
     np.testing.assert_allclose(np.sort(fr["radius"]), np.sort(s.radius), atol=1e-5)  # dumps keep 6 digits
@@ -406,14 +399,7 @@ def test_a_2d_dump_reads_back_as_2d(tmp_path):
         pytest.skip("the lammps pip wheel is not importable (pip install -e '.[lammps]')")
     s = prepare_sample(150, dim=2, rng=3)
     write_lammps(s, tmp_path, strain=[0.0005, 0.0005], steps=50, dump_every=50)
-    cwd = os.getcwd()
-    os.chdir(tmp_path)
-    try:
-        L = lmp.lammps(cmdargs=["-log", "none", "-screen", "none", "-nocite"])
-        L.file("in.bpm")
-        L.close()
-    finally:
-        os.chdir(cwd)
+    run_input(tmp_path)
     fr = read_lammps_dump(tmp_path / "atoms.dump", tmp_path / "bonds.dump")
     assert fr["x"].shape == (s.n, 2) and fr["box"].shape == (2,)
     np.testing.assert_allclose(fr["box"], s.box * (1 + 0.0005), rtol=1e-9)
