@@ -24,12 +24,14 @@ import numpy as np
 from globalchart._checks import check_choice
 from globalchart.errors import MosaicInputError, MosaicTypeError, MosaicValueError
 
+from ._vector_area import _no_overlap, _overlaps, _read_area, _within_lonlat, read_area
+from ._vector_counts import network_branch_count, topology_counts
 from ._vector_net import TOL, bbox_diagonal, network_mosaic, too_much_dropped
 from .corners import DEFAULT_STRAIGHT_TOL, MODES
 from .mosaic import PlanarMosaic
 
 __all__ = ["analyze_traces", "analyze_polygons", "analyze_vector_file", "vector_file_mosaic", "write_vector_outputs",
-           "topology_counts", "read_area"]
+           "topology_counts", "network_branch_count", "read_area"]
 
 
 def _check_snap(snap, default: float, floor: float) -> tuple[float, bool]:
@@ -70,46 +72,6 @@ def _shift(geoms: np.ndarray, *others):
     origin = (float(b[0]), float(b[1])) if np.all(np.isfinite(b)) else (0.0, 0.0)
     move = lambda g: None if g is None else shapely.transform(g, lambda c: c - origin)
     return origin, move(geoms), *(move(o) for o in others)
-
-
-def topology_counts(mosaic: PlanarMosaic) -> dict:
-    """Nodes by number of branches, as fracture-network tools count them.
-
-    ``I`` free ends, ``K`` two branches (two traces joined end to end, not a
-    node of the mosaic), ``Y`` three (Y and T junctions together), ``X`` four or
-    more, ``E`` junctions on the frame (traces ending on the area boundary).
-
-    >>> import numpy as np
-    >>> from mosaic2d import from_wedges
-    >>> m = from_wedges([(0, 0)], [0, 0, 0], np.radians([0, 90, 180]), [0, 1, 2], n_cells=3)
-    >>> topology_counts(m)
-    {'I': 0, 'K': 0, 'Y': 1, 'X': 0, 'E': 0}
-    """
-    nb, frame = mosaic.nodes["n_branches"], mosaic.nodes["frame"]
-    inner = ~frame
-    # a free end is a free end wherever it lies: without an area every node of a network that
-    # closes no cell faces the unbounded face (the "frame"), and its tips went uncounted
-    return {"I": int(np.sum(nb == 1)), "K": int(np.sum(inner & (nb == 2))),
-            "Y": int(np.sum(inner & (nb == 3))), "X": int(np.sum(inner & (nb >= 4))),
-            "E": int(np.sum(frame & (nb >= 3)))}
-
-
-def network_branch_count(mosaic: PlanarMosaic) -> int:
-    """Branches of the whole network as fracture-network tools count them (fractopo's branch count).
-
-    A branch runs between two nodes of :func:`topology_counts` other than K (two traces joined end
-    to end are one branch through it); at the frame (E) the frame's own segments are not branches.
-
-    Two crossing traces clipped to a square: one X, four E's, four branches.
-
-    >>> from shapely.geometry import LineString, box
-    >>> network_branch_count(analyze_traces([LineString([(0, 2), (4, 2)]), LineString([(2, 0), (2, 4)])],
-    ...                                     area=box(0, 0, 4, 4), dangles="keep"))
-    4
-    """
-    nb, frame = np.asarray(mosaic.nodes["n_branches"]), np.asarray(mosaic.nodes["frame"])
-    ends = np.where(frame, np.maximum(nb - 2, 0), np.where(nb == 2, 0, nb))
-    return int(ends.sum() // 2)
 
 
 def analyze_traces(traces, *, area=None, snap=None, mode: str = "geometric",
@@ -317,84 +279,6 @@ def _polygons(polygons, *, frame, mode, straight_tol, snap, params):
              "snap_dropped_share": 1 - (1 - absorbed) * (1 - geom["contracted_share"])}
     mosaic.params.update(stats)
     return mosaic, geom, stats, {"node": t1 - t0, "mosaic": time.perf_counter() - t1}
-
-
-def _overlaps(polys, snap: float) -> dict | None:
-    """Pairs of cells overlapping by more than their shared edges' rounding: count, area, the first pair.
-
-    Each face of an overlap goes to one of the cells (the first holding it), so the mosaic is
-    still built; the report warns, as a gap or overlap changes what the cells are.
-    """
-    import shapely
-
-    if polys.size < 2:
-        return None
-    i, j = shapely.STRtree(polys).query(polys, predicate="intersects")  # "overlaps" misses equal cells
-    keep = i < j
-    i, j = i[keep], j[keep]
-    if not i.size:
-        return None
-    area = shapely.area(shapely.intersection(polys[i], polys[j]))
-    # shared edges that differ by rounding overlap by slivers of about snap × length
-    real = area > 10 * snap * np.minimum(shapely.length(polys[i]), shapely.length(polys[j]))
-    if not real.any():
-        return None
-    k = int(np.flatnonzero(real)[0])
-    return {"pairs": int(real.sum()), "area": float(area[real].sum()), "first": [int(i[k]), int(j[k])]}
-
-
-def _within_lonlat(geom) -> bool:
-    """Whether every branch of the map lies within longitude ±180, latitude ±90."""
-    import shapely
-
-    br = geom.get("branches")
-    if br is None or not len(br):
-        return False
-    ox, oy = geom.get("origin", (0.0, 0.0))
-    x0, y0, x1, y1 = shapely.total_bounds(br)
-    return -180 <= x0 + ox and x1 + ox <= 180 and -90 <= y0 + oy and y1 + oy <= 90
-
-
-def _no_overlap(what: str, area, geoms, origin) -> str:
-    """The one line for an area that misses the map (most often: the two in different CRSs or units)."""
-    import shapely
-
-    ox, oy = origin
-    a = shapely.bounds(area) + [ox, oy, ox, oy]
-    g = shapely.total_bounds(geoms) + [ox, oy, ox, oy]
-    box = lambda b: f"x {b[0]:.6g}..{b[2]:.6g}, y {b[1]:.6g}..{b[3]:.6g}"
-    return (f"the area ({box(a)}) overlaps no {what} of the map ({box(g)}): are both in the same "
-            "coordinate system and units?")
-
-
-def read_area(area):
-    """An area polygon from a shapely (Multi)Polygon or a vector file holding one or more polygons."""
-    return _read_area(area)[0]
-
-
-def _read_area(area):
-    """(area polygon, the file's CRS or "") from a geometry or a vector file of polygons."""
-    import shapely
-
-    crs = ""
-    if isinstance(area, (str, Path)):
-        from ._vector_io import read_vector
-
-        if not Path(area).exists():
-            raise MosaicInputError(f"area file {area} does not exist")
-        data = read_vector(area)
-        crs = data.crs
-        if not data.polygons:
-            raise MosaicInputError(f"area file {area} holds lines, not a polygon")
-        area = shapely.union_all(data.polygons)
-    if not isinstance(area, shapely.Geometry) or area.geom_type not in ("Polygon", "MultiPolygon"):
-        raise MosaicTypeError(f"area must be a Polygon, a MultiPolygon or a file of them; got {type(area).__name__}")
-    if area.is_empty or area.area <= 0:
-        raise MosaicValueError("area polygon is empty")
-    if not area.is_valid:
-        area = shapely.make_valid(area)
-        area = shapely.union_all([g for g in shapely.get_parts(area) if g.geom_type == "Polygon"])
-    return area, crs
 
 
 def analyze_vector_file(path, *, area=None, mode: str = "geometric", snap=None,
