@@ -28,7 +28,7 @@ from ._outside import margin, nodata
 from ._input_pixels import mosaic_in_input_pixels, to_input, to_working
 from .cells_raster import cell_labels_stats, cell_polygons, cell_table, wedge_cells
 from .corners import DEFAULT_STRAIGHT_TOL, MODES
-from .image_io import MAX_PIXELS, read_image, read_mask, to_gray
+from .image_io import MAX_PIXELS, photo_mask_line, read_image, read_mask, to_gray
 from .mosaic import PlanarMosaic, from_wedges
 from .segment import clean_mask, crack_width, segment
 from .skeleton import GRAPH_TOL, crack_graph, skeletonize_mask
@@ -253,8 +253,10 @@ def analyze_image(image, *, mask: bool = False, cracks: str = "auto", threshold:
     if cfg["max_megapixels"] and h * w > cfg["max_megapixels"] * 1e6:
         scale = float(np.sqrt(cfg["max_megapixels"] * 1e6 / (h * w)))
     outside = None
+    mask_warning = None
     if mask:
         m = read_mask(arr)
+        mask_warning = photo_mask_line(arr)
         if scale != 1.0:
             m = _resample(m, scale, binary=True)
         if m.all():
@@ -313,6 +315,8 @@ def analyze_image(image, *, mask: bool = False, cracks: str = "auto", threshold:
     if outside is not None:
         seg["outside_fraction"] = round(float(outside.mean()), 5)
         res.warnings.append(warn_outside)
+    if mask_warning:
+        res.warnings.append(mask_warning)
     edges, short = edge_scale(res, seg["crack_width"], scale)
     if edges:
         seg.update(edges)

@@ -14,7 +14,7 @@ import numpy as np
 
 from globalchart.errors import MosaicInputError, MosaicTypeError
 
-__all__ = ["read_image", "read_mask", "to_gray", "pixel_to_xy", "xy_to_pixel", "MAX_PIXELS",
+__all__ = ["read_image", "read_mask", "photo_mask_line", "to_gray", "pixel_to_xy", "xy_to_pixel", "MAX_PIXELS",
            "IMAGE_SUFFIXES"]
 
 #: Largest image (in pixels) read by default: 100 megapixels. A 12 MP photo needs well under
@@ -264,6 +264,43 @@ def _label_image_line(g: np.ndarray, n_values: int) -> str | None:
             "as a segmentation tool writes them), not a binary crack mask; give a mask of two values (cracks "
             "and the rest), pass the photo without --mask (mask=False in Python), or read the labels with "
             "mosaic2d.analyze_labels in Python")
+
+
+#: A "mask" is warned of as a grey photo when at least ``mid_share`` of its pixels lie in the middle of
+#: its range (as :data:`LABEL_MASK`) and under ``plateau`` of them lie within ``band`` of the range from
+#: its commonest level. A binary mask, JPEG'd or blurred (σ up to 1.5 px), keeps a flat background at
+#: one level (39-60% of its pixels there, on a Voronoi render); a photo's texture and noise do not
+#: (the bundled craquelure 12%, a noisy render 10%). A nearly binary photo (the mud-crack photo: 77%)
+#: passes, and a threshold at mid-grey reads it as the segmentation would.
+PHOTO_MASK = {"mid_share": 0.25, "plateau": 0.25, "band": 0.02}
+
+
+def photo_mask_line(image) -> str | None:
+    """The one-line warning for a grey photo given as a crack mask (:data:`PHOTO_MASK`), else None.
+
+    >>> photo_mask_line(np.array([[0, 255, 0], [0, 255, 0]], np.uint8)) is None
+    True
+    """
+    arr = np.asarray(image)
+    g = to_gray(arr) if arr.ndim == 3 else arr.astype(np.float32)
+    lo, hi = float(g.min()), float(g.max())
+    if hi <= lo:
+        return None
+    t = PHOTO_MASK
+    q = (g - lo) / (hi - lo)
+    mid = float(np.mean((q > LABEL_MASK["mid_margin"]) & (q < 1 - LABEL_MASK["mid_margin"])))
+    if mid < t["mid_share"]:
+        return None
+    hist = np.bincount(np.round(q * 255).astype(np.int64).ravel(), minlength=256)
+    mode = int(np.argmax(hist))
+    band = int(round(t["band"] * 255))
+    flat = float(hist[max(mode - band, 0):mode + band + 1].sum()) / g.size
+    if flat >= t["plateau"]:
+        return None
+    return (f"the mask looks like a grey photo ({100 * mid:.0f}% of its pixels mid-grey, no flat background: "
+            f"{100 * flat:.0f}% at its commonest level); it was cut at mid-grey, without the photo "
+            "segmentation's illumination correction and threshold: pass it without --mask (mask=False in "
+            "Python) unless it is a mask")
 
 
 def read_mask(path_or_array, *, max_pixels: int = MAX_PIXELS) -> np.ndarray:

@@ -161,3 +161,30 @@ def test_every_suffix_a_folder_reads_is_read(tmp_path):
             continue
         assert to_gray(read_image(path)).shape == (40, 50), suffix
     assert ".gif" in IMAGE_SUFFIXES
+
+
+def test_a_grey_photo_given_as_a_mask_is_warned_of_and_masks_are_not(tmp_path, shared_data):
+    import cv2
+
+    from mosaic2d.image_io import photo_mask_line
+    from mosaic2d.synthetic import render, voronoi
+
+    photo = read_image(shared_data / "photos" / "craquelure_image_3.jpg")
+    line = photo_mask_line(photo)
+    assert line and "\n" not in line and "without --mask" in line
+    syn = voronoi(60, rng=11)
+    noisy = render(syn, px_per_unit=260, line_width=3, rng=1, blur=1.0, noise=0.05, texture=0.08, uneven=0.5)
+    assert photo_mask_line(noisy)
+    from mosaic2d.image import analyze_image
+
+    assert any("grey photo" in w for w in analyze_image(noisy, mask=True).warnings)
+    assert not any("grey photo" in w for w in analyze_image(noisy).warnings)
+    crack = (render(syn, px_per_unit=260, line_width=3) < 128).astype(np.float32)
+    noisy_mask = np.clip(255 * (1 - crack) + np.random.default_rng(0).normal(0, 20, crack.shape), 0, 255)
+    for sigma in (0.0, 0.7, 1.5):    # soft-edged and JPEG'd masks keep their flat background
+        soft = cv2.GaussianBlur(crack, (0, 0), sigma) if sigma else crack
+        Image.fromarray((255 * soft).astype(np.uint8)).save(tmp_path / "m.jpg", quality=30)
+        assert photo_mask_line(read_image(tmp_path / "m.jpg")) is None, sigma
+    assert photo_mask_line(noisy_mask.astype(np.uint8)) is None
+    # the nearly binary mud-crack photo is read as the mask it almost is
+    assert photo_mask_line(read_image(shared_data / "photos" / "mudcrack_yellow_river.png")) is None
