@@ -203,6 +203,29 @@ def analyze_polygons(polygons, *, frame=None, mode: str = "geometric",
     return _polygons(polygons, frame=frame, mode=mode, straight_tol=straight_tol, snap=snap, params=params)[0]
 
 
+def _refuse_snap_of_branches(polys, frame, snap: float, grid: float) -> None:
+    """Refuse a user's tolerance as long as most branches of the polygon map as given (before any
+    snapping moves them), so that the line quotes the map the user knows."""
+    import shapely
+
+    lines = shapely.boundary(polys)
+    if frame is not None:
+        lines = np.concatenate([lines, [shapely.boundary(frame)]])
+    with np.errstate(divide="ignore", invalid="ignore"):
+        noded = shapely.line_merge(shapely.unary_union(lines, grid_size=grid))
+    parts = shapely.get_parts(noded)
+    length = shapely.length(parts[shapely.get_type_id(parts) == 1])
+    total = float(length.sum())
+    if total <= 0:
+        return
+    tiny = length <= TOL.min_branch * snap
+    too_much_dropped(float(length[tiny].sum()) / total, snap,
+                     f"{int(tiny.sum())} of {tiny.size} branches of the map as given, "
+                     f"{100 * float(length[tiny].sum()) / total:.0f}% of its line work, are no longer than "
+                     f"{TOL.min_branch * snap:.3g} and would contract into their nodes (the median branch "
+                     f"of the map as given is {float(np.median(length)):.3g} long)")
+
+
 def _polygons(polygons, *, frame, mode, straight_tol, snap, params):
     import shapely
 
@@ -230,6 +253,9 @@ def _polygons(polygons, *, frame, mode, straight_tol, snap, params):
         polys = shapely.get_parts(polys)
         polys = polys[(shapely.get_type_id(polys) == 3) & (shapely.area(polys) > 0)]
     from ._vector_clean import clean_cells, mismatched, sliver_width, snap_to_neighbours
+
+    if user_snap and polys.size:
+        _refuse_snap_of_branches(polys, frame_s, snap, TOL.snap_polygons * diag)   # noded at rounding noise
 
     # shared edges that do not quite match (GIS layers): snap each cell onto its neighbours within a
     # sliver's width, then merge the slivers left; nodes closer than that are one node. A map whose

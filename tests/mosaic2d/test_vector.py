@@ -129,8 +129,10 @@ def test_a_snap_as_large_as_the_cells_of_a_polygon_map_is_refused(tmp_path):
     f = _geojson(tmp_path / "cells.geojson", cells)
     assert analyze_vector_file(f, snap=0.3).n_cells == 9
     for snap in (1.0, 3.0):                                   # collapsed to zeros without an area
-        with pytest.raises(MosaicInputError, match="merges too much of the map|nothing is left of the map"):
+        with pytest.raises(MosaicInputError, match="merges too much of the map") as exc:
             analyze_vector_file(f, snap=snap)
+        # the line quotes the map the user gave, not what the snap made of it
+        assert "of the map as given is 1 long" in str(exc.value) and "\n" not in str(exc.value)
 
 
 def test_a_snap_dropping_a_part_of_the_map_is_warned(tmp_path):
