@@ -185,6 +185,80 @@ def node_by_node(syn, px: float, res, w: float = 3.0, radius: float = 8.0):
     return out, pairs
 
 
+def wedge_errors(syn, px: float, w: float = 3.0):
+    """Branch-end directions and wedges read from a clean render against the exact ones.
+
+    Interior exact vertices at least a crack width from any other are matched one to one to image
+    nodes within 6 px, by distance and by how well their branches agree; a pair with the same number of branches is aligned by rotation. Returns one row per wedge: exact wedge °, image
+    wedge °, length (px) of the shorter exact edge bounding it, and for the branch end that opens
+    it (counter-clockwise) its direction error ° and its exact edge's length (px).
+    """
+    from collections import defaultdict
+
+    import numpy as np
+    import shapely
+    from scipy.optimize import linear_sum_assignment
+
+    from mosaic2d.image import analyze_image
+    from mosaic2d.synthetic import render
+
+    res = analyze_image(render(syn, px_per_unit=px, line_width=w, rng=0))
+    nb = defaultdict(set)
+    for p in syn.polygons:
+        c = np.round(np.asarray(shapely.geometry.polygon.orient(p).exterior.coords)[:-1], 9)
+        for a, b in zip(c, np.roll(c, -1, 0)):
+            nb[tuple(a)].add(tuple(b))
+            nb[tuple(b)].add(tuple(a))
+    verts = np.array(list(nb)) * px - 0.5
+    dirs = [np.array(sorted((np.mod(np.arctan2(b[1] - v[1], b[0] - v[0]), 2 * np.pi),
+                             np.hypot(b[0] - v[0], b[1] - v[1]) * px) for b in nb[v])) for v in nb]
+    deg = np.array([len(d) for d in dirs])
+    W, H = syn.width * px, syn.height * px
+    from scipy.spatial import cKDTree
+
+    # vertices within a crack width of another are left out: two T's on the two sides of a crack a
+    # pixel apart read either crack as the one running through, with the same n and v either way
+    gap = cKDTree(verts).query(verts, k=2)[0][:, 1]
+    inner = np.flatnonzero((deg >= 3) & (verts[:, 0] > 3 * w) & (verts[:, 1] > 3 * w)
+                           & (verts[:, 0] < W - 3 * w) & (verts[:, 1] < H - 3 * w) & (gap >= w))
+    nd, g = res.mosaic.nodes, res.graph
+    sel = np.flatnonzero(nd["is_node"])
+    ixy = np.column_stack([nd["x"], nd["y"]])[sel]
+    dist = np.hypot(*(verts[inner][:, None, :] - ixy[None]).transpose(2, 0, 1))
+    bn, ba = np.asarray(g.branch_node), np.asarray(g.branch_angle)
+    own = [np.sort(np.mod(ba[bn == node], 2 * np.pi)) for node in sel]
+
+    def aligned(v, b):
+        # the image node's branches rotated onto the vertex's, and their summed mismatch (radians)
+        img, ta = own[b], dirs[v][:, 0]
+        if img.size != ta.size:
+            return None, np.inf
+        errs = [np.abs(np.angle(np.exp(1j * (np.roll(img, k) - ta)))).sum() for k in range(img.size)]
+        k = int(np.argmin(errs))
+        return np.roll(img, k), errs[k]
+
+    # matched by distance and, for vertices a pixel or two apart, by which one's branches the node has
+    # (1 px per 10° of summed mismatch): two T's a fraction of a pixel apart are not swapped
+    cost = np.full(dist.shape, 1e6)
+    for a, b in zip(*np.nonzero(dist < 6)):
+        cost[a, b] = dist[a, b] + min(np.degrees(aligned(inner[a], b)[1]), 1e3) / 10
+    r, c = linear_sum_assignment(cost)
+    out = []
+    for a, b in zip(r, c):
+        if dist[a, b] >= 6:
+            continue
+        v = inner[a]
+        img, _ = aligned(v, b)
+        if img is None:
+            continue
+        ta, tl = dirs[v][:, 0], dirs[v][:, 1]
+        tw, iw = np.mod(np.roll(ta, -1) - ta, 2 * np.pi), np.mod(np.roll(img, -1) - img, 2 * np.pi)
+        derr = np.degrees(np.angle(np.exp(1j * (img - ta))))
+        for j in range(ta.size):
+            out.append((np.degrees(tw[j]), np.degrees(iw[j]), min(tl[j], tl[(j + 1) % ta.size]), derr[j], tl[j]))
+    return np.array(out).reshape(-1, 5)
+
+
 def main() -> None:
     import numpy as np
 
@@ -238,7 +312,7 @@ def main() -> None:
     draw_rows = []
     for (name, make), (group, draws) in itertools.product((("Voronoi", voronoi), ("breakup", breakup)),
                                                           (("tuning", DRAWS), ("held out", HELD_OUT))):
-        for px in (300, 450, 700):
+        for px in (250, 300, 450, 700):
             errs = []
             for seed in draws:
                 syn = make(150, rng=seed)
@@ -256,8 +330,8 @@ def main() -> None:
             print(draw_rows[-1])
     # the noisy target (|Δv̄| ≤ 0.2) over the held-out draws too: one draw's noise is one sample
     noisy_rows = []
-    for name, make, n_gen, pxs, draws in (("Voronoi", voronoi, 150, (300, 450, 700), HELD_OUT),
-                                          ("breakup", breakup, 150, (300, 450, 700), HELD_OUT),
+    for name, make, n_gen, pxs, draws in (("Voronoi", voronoi, 150, (250, 300, 450, 700), HELD_OUT),
+                                          ("breakup", breakup, 150, (250, 300, 450, 700), HELD_OUT),
                                           ("Poisson lines", poisson_lines, 28, (450, 700, 1400), (5, 7, 11))):
         for px in pxs:
             dv = []
@@ -272,6 +346,20 @@ def main() -> None:
                                f"{int((np.abs(dv) <= 0.2).sum())} of {len(draws)}"])
             print(noisy_rows[-1])
     lines_rows, lines_main = _lines_tables(NOISY)
+    dir_rows = []
+    for name, make in (("Voronoi", voronoi), ("breakup", breakup)):
+        for px in (250, 300):
+            e = np.vstack([wedge_errors(make(150, rng=seed), px) for seed in (3,) + DRAWS + HELD_OUT])
+            for lo, hi in ((3, 6), (6, 9), (9, 12), (12, 18), (18, np.inf)):
+                sel = (e[:, 4] >= lo) & (e[:, 4] < hi)
+                near = (e[:, 2] >= lo) & (e[:, 2] < hi) & (e[:, 0] > 150)
+                d = e[near, 1] - e[near, 0]
+                flips = int(((e[near, 0] < 165) != (e[near, 1] < 165)).sum())
+                dir_rows.append([name, px, f"{lo}–{hi:g}", int(sel.sum()), round(float(np.median(np.abs(e[sel, 3]))), 1),
+                                 int(near.sum()), f"{d.mean():+.1f}" if d.size else "-",
+                                 round(float(d.std()), 1) if d.size else "-",
+                                 f"{flips} ({100 * flips / max(near.sum(), 1):.0f} %)"])
+                print(dir_rows[-1])
     node_tabs = ""
     for (name, px), (tab, pairs) in sorted(diag.items()):
         node_tabs += (f"\n\n{name} node by node at {px} px/unit (clean, balanced; interior truth n → image n: "
@@ -325,6 +413,18 @@ def main() -> None:
             "comparison: it is not meant for Voronoi or breakup mosaics, whose cracks end at every junction):\n\n"
             + table(["mosaic", "px/unit", "Δn̄", "Δv̄", "Δp", "Δcells"], lines_main)
             + node_tabs
+            + "\n\nWhy the targets are missed at 15–18 px per edge: the direction of a branch end, and the wedges "
+            "next to it, against the exact geometry, by the length of the exact edge (px) on which the branch "
+            "end lies (interior vertices at least a crack width from any other, matched one to one within "
+            "6 px by distance and by how well the branches agree, and read with as many branches as they "
+            "have: two vertices closer than that are read either way round with the same n and v; seeds 3, {', '.join(map(str, DRAWS + HELD_OUT))}; clean, balanced). A wedge of more "
+            "than 150° is counted in the row of the shorter of its two edges; *flipped*: read on the other "
+            "side of θ_straight (165°) from the truth. Edges under two or three crack widths (6–9 px) lie "
+            "inside their junctions' blobs: their direction is a prior (convexity, straight cracks through "
+            "T's), not a measurement, and the wedges beside them flip often enough (a few hundred nodes in "
+            "3,000) that a draw's Δp varies by a few hundredths from draw to draw.\n\n"
+            + table(["mosaic", "px/unit", "edge px", "branch ends", "median |direction error| °",
+                     "wedges > 150°", "their mean error °", "sd °", "flipped"], dir_rows)
             + "\n\nNode by node: interior image nodes and exact vertices are matched one to one within 8 px "
             "(least total distance); image nodes left over go to the nearest vertex within 8 px (a vertex read "
             "as several nodes), else 'extra'. Vertices are classed by the first that applies: another vertex within a crack "

@@ -13,7 +13,11 @@ the edge lies within α/2 of the direction opposite their bisector, and at the o
 likewise. The edge takes the middle of the range both ends allow — the direction
 that keeps every one of the four wedges farthest from 180° — when the range is not
 empty. This is a prior about convex crack mosaics: a junction next to a short
-edge is read as a T only when its outer branches leave no room for a Y. Two
+edge is read as a T only when its outer branches leave no room for a Y. Where T's
+are common among the image's resolved junctions (:mod:`mosaic2d._tprior`) that prior
+leans the wrong way (a T beside a short edge read as a Y: binary breakup at 18 px per
+edge, Δp +0.046 over 12 draws), and the edge keeps its measured direction, moved
+into the range only where it falls outside (``keep_measured``). Two
 exceptions come from the other prior of crack patterns, that cracks run straight
 through T's: where an outer branch at each end lies on one line, the edge is the
 piece of that crack between two T's and takes its direction; where one end is a T
@@ -74,7 +78,7 @@ def _stem_through(bangle, meas, o_t, o_o):
 
 
 def convex_short(bangle, be, bnode, short, node_ok, straight_tol, fit_xy=None, max_offset=np.inf,
-                 tight_tol=(THROUGH_TOL, THROUGH_OFFSET)):
+                 tight_tol=(THROUGH_TOL, THROUGH_OFFSET), keep_measured=False):
     """New branch angles: short edges joining two 3-branch junctions point mid-range (see module docstring).
 
     Parameters
@@ -97,6 +101,10 @@ def convex_short(bangle, be, bnode, short, node_ok, straight_tol, fit_xy=None, m
         junctions (two T's on it): the edge takes no convexity prior; within ``tight_tol``
         (θ_straight factor, pixels; default THROUGH_TOL, THROUGH_OFFSET) it is a piece of that
         crack and takes its direction.
+    keep_measured : bool
+        The edge keeps its measured direction where it lies in the range both ends allow, and
+        takes the nearer end of the range where it does not (T's common: see the module docstring);
+        by default it takes the middle of the range.
 
     Returns
     -------
@@ -167,7 +175,8 @@ def convex_short(bangle, be, bnode, short, node_ok, straight_tol, fit_xy=None, m
     lo = np.maximum(-ha, d - hb)
     hi = np.minimum(ha, d + hb)
     free = ~st_a & ~st_b
-    phi = np.where(tight, crack_dir, ca + 0.5 * (lo + hi))
+    rel = np.clip(_wrap(bangle[i0] - ca), lo, hi) if keep_measured else 0.5 * (lo + hi)
+    phi = np.where(tight, crack_dir, ca + rel)
     take = free & (tight | ((lo <= hi) & ~through))
     # one end a T whose stem is the edge: the stem goes on through the other end
     for t_end, o_t, o_o, back in ((st_a & ~st_b & ~tight, oa, ob, 0.0), (st_b & ~st_a & ~tight, ob, oa, np.pi)):

@@ -11,6 +11,13 @@ pair neighbouring branches, the one is taken for which the hidden edge runs
 through the two wedges it must cross. Where the two halves' lines meet at one
 point (closer than half a pixel) the cluster stays one node: there is no
 evidence of an edge between them.
+
+Where T's and crossings are both rare among the image's junctions (a Voronoi-like
+image: ``y_pairs``), every four-branch cluster is split, as two Y's: two Y's whose
+edge is shorter than about 2.9 px (its outer lines 0.87 L apart) pass the X test, and
+a crossing is far rarer there than such an edge. Either pairing gives the same n, v
+and p; the halves' lines place the two nodes where they meet apart, else half a pixel
+apart about the cluster's centre.
 """
 
 from __future__ import annotations
@@ -43,7 +50,7 @@ def line_offset(pts, u, i, j):
 
 
 def split_clusters(node_xy, bnode, bangle, fit_xy, n_junctions, node_frame, *, tol, max_offset, reach=None,
-                   t_pairs=False):
+                   t_pairs=False, y_pairs=False):
     """Split four-branch junctions that are not an X (see the module docstring).
 
     Parameters
@@ -68,6 +75,9 @@ def split_clusters(node_xy, bnode, bangle, fit_xy, n_junctions, node_frame, *, t
         T's dominate the image: a cluster with one straight crack through it (one opposite pair
         anti-parallel within ``tol``, its two lines within ``max_offset``) and the other pair not
         is two T's on that crack, split even where the stems meet it at one point.
+    y_pairs : bool
+        T's and crossings are rare in the image: no cluster is an X; each is split into two
+        junctions (see the module docstring).
 
     Returns
     -------
@@ -99,6 +109,8 @@ def split_clusters(node_xy, bnode, bangle, fit_xy, n_junctions, node_frame, *, t
     angles_x = (dev02 <= tol) & (dev13 <= tol)
     o02, o13 = off(0, 2) <= max_offset, off(1, 3) <= max_offset
     is_x = angles_x & o02 & o13
+    if y_pairs:
+        is_x[:] = False
     # two straight cracks of which one has its two halves apart: two T's on the sides of the other
     crack = np.where(angles_x & o02 & ~o13, 0, np.where(angles_x & o13 & ~o02, 1, -1))
     if t_pairs:
@@ -151,6 +163,15 @@ def split_clusters(node_xy, bnode, bangle, fit_xy, n_junctions, node_frame, *, t
     near = (best_score > 0) & (np.hypot(*(best_p[:, 0] - ctr).T) <= reach) & \
            (np.hypot(*(best_p[:, 1] - ctr).T) <= reach)
     best_p = np.where(near[:, None, None], best_p, ctr[:, None, :])
+    if y_pairs:
+        forced = ~near
+        if forced.any():
+            ctr_f = ctr[forced]
+            # the halves' lines give no two points: half a pixel apart along the hidden edge
+            d = np.stack([np.cos(best_phi[forced]), np.sin(best_phi[forced])], axis=1)
+            best_p[forced, 0] = ctr_f - 0.25 * d
+            best_p[forced, 1] = ctr_f + 0.25 * d
+            near |= forced
     if t_pairs:
         forced = ~near & (crack >= 0)
         if forced.any():
@@ -221,7 +242,7 @@ def fit_points(res):
     return np.column_stack([px[b, 1] + res["fit_mx"], -px[b, 0] + res["fit_my"]])
 
 
-def split_nodes(res, tol, max_offset, ne, reach=None, t_pairs=False):
+def split_nodes(res, tol, max_offset, ne, reach=None, t_pairs=False, y_pairs=False):
     """Split the four-branch junctions of an assembled graph ``res`` that are not an X (in place).
 
     Appends the new nodes and the two ends of each hidden edge (branch label ``ne + i``);
@@ -232,7 +253,7 @@ def split_nodes(res, tol, max_offset, ne, reach=None, t_pairs=False):
     fit = fit_points(res)
     new_xy, parent, bnode, ends = split_clusters(xy, bnode, res["bangle"], fit, res["ng"], res["node_frame"],
                                                  tol=tol, max_offset=max_offset, reach=reach,
-                                                 t_pairs=t_pairs)
+                                                 t_pairs=t_pairs, y_pairs=y_pairs)
     k = parent.size
     if k == 0:
         return 0

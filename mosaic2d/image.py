@@ -357,6 +357,10 @@ def analyze_mask(mask, *, straight_tol: float = DEFAULT_STRAIGHT_TOL, mode: str 
         raise MosaicValueError("reader='lines' reads a rectangular image only; use reader='graph' with outside")
     m = np.asarray(mask, dtype=bool)
     _check_size(m.shape)
+    if outside is not None:
+        outside = np.asarray(outside, dtype=bool)
+        if outside.shape != m.shape:
+            raise MosaicTypeError(f"outside has shape {outside.shape}, the mask {m.shape}")
     timings = dict(_timings or {})
     wid = crack_width(m) if width is None else float(width)
     t = time.perf_counter()
@@ -366,7 +370,7 @@ def analyze_mask(mask, *, straight_tol: float = DEFAULT_STRAIGHT_TOL, mode: str 
     t = time.perf_counter()
     dt = cv2.distanceTransform(np.pad(m.astype(np.uint8), 1, mode="edge"), cv2.DIST_L2, 5)[1:-1, 1:-1]
     tol = {"fit_len": float(fit_len), "convex_len": GRAPH_TOL["convex_len"] if convex else 0.0}
-    g = crack_graph(skel, wid, dt=dt, tol=tol, straight_tol=straight_tol)
+    g = crack_graph(skel, wid, dt=dt, tol=tol, straight_tol=straight_tol, outside=outside)
     timings["graph"] = time.perf_counter() - t
     if reader == "lines":
         from ._lines_mosaic import read_lines
@@ -377,9 +381,7 @@ def analyze_mask(mask, *, straight_tol: float = DEFAULT_STRAIGHT_TOL, mode: str 
     cells = cell_table(labels, n_cells, g.skel, area=c_area, centroid=c_cent)
     node_frame = g.node_frame.copy()
     if outside is not None:
-        out = np.asarray(outside, dtype=bool)
-        if out.shape != m.shape:
-            raise MosaicTypeError(f"outside has shape {out.shape}, the mask {m.shape}")
+        out = outside
         near = cv2.dilate(out.astype(np.uint8), np.ones((3, 3), np.uint8), iterations=int(np.ceil(wid)) + 1) > 0
         # cells reaching into the outside, or lying against it across a crack, are frame cells
         r, c = np.nonzero(labels)

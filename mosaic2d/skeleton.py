@@ -67,6 +67,9 @@ GRAPH_TOL = {
                            # (at the neutral offset) or as a crossing (X merges, X clusters), this
                            # share or more are T's (breakup at 18-27 px per edge, clean and noisy:
                            # 0.86-1.0; a real joint network, KB11 drawn at 40-240 px/m: 0.21-0.68)
+    "y_pairs_x_share": 0.1,  # where T's are rare (t_rare) and under this share of the junctions have
+                             # four branches, every four-branch cluster is two Y's (_junctions): Voronoi at
+                             # 15-27 px per edge 3-8 %, Poisson lines at 20-94 px 33-61 %
     "stem_cont": 25.0,  # degrees: a short branch from a T's stem continues a branch of the junction at its
                         # other end when within stem_cont of straight (see _xpairs._stem_pairs)
     "x_link_far": 3.5,  # ... first tried with links up to x_link_far·w + 2 px (chains of crossings)
@@ -160,7 +163,7 @@ def _topology(sk: np.ndarray):
 
 
 def crack_graph(skel: np.ndarray, width: float, *, dt: np.ndarray | None = None, tol: dict | None = None,
-                straight_tol: float = 15.0) -> CrackGraph:
+                straight_tol: float = 15.0, outside: np.ndarray | None = None) -> CrackGraph:
     """Build the crack graph of a (cropped) skeleton.
 
     Parameters
@@ -176,6 +179,9 @@ def crack_graph(skel: np.ndarray, width: float, *, dt: np.ndarray | None = None,
     straight_tol : float
         θ_straight (degrees): junction clusters closer than the merge length stay one
         node only if their four branches form two straight crossing cracks.
+    outside : (H, W) ndarray of bool, optional
+        Pixels outside the mapped area: junctions on its edge are not evidence for the prior on
+        close junctions (:mod:`mosaic2d._tprior`).
     """
     t = {**GRAPH_TOL, **(tol or {}), "straight_tol": float(straight_tol)}  # joint straight test at junctions
     w = max(float(width), 1.0)
@@ -268,7 +274,7 @@ def crack_graph(skel: np.ndarray, width: float, *, dt: np.ndarray | None = None,
     # twice: in a chain of close T's along one crack, the crack's half at a junction is itself the
     # short branch to the next T, straightened only by the first pass
     pairs = _pair_outer(res, cand_left, ne)
-    t_share, n_resolved = resolved_t_share(res, w, straight_tol)
+    t_share, n_resolved = resolved_t_share(res, w, straight_tol, outside=outside)
     t_rare = n_resolved >= MIN_RESOLVED and t_share < t["t_common"]
     t_common = n_resolved >= MIN_RESOLVED and t_share >= t["t_dominant"]
     x_rare = False
@@ -302,9 +308,13 @@ def crack_graph(skel: np.ndarray, width: float, *, dt: np.ndarray | None = None,
     # (x_cluster·θ_straight) whose fitted lines coincide; otherwise two close Y's or T's
     # there, a four-branch cluster is two T's unless its lines all but coincide
     x_off = (t["x_offset_common"] if t_common else t["offset"]) * w + 1
+    # where T's are rare and so are four-branch junctions, a cluster of four is two Y's, not an X
+    deg = np.bincount(res["bnode"], minlength=ng)[:ng]
+    x_share = float(np.mean(deg[deg >= 3] >= 4)) if np.any(deg >= 3) else 0.0
+    y_pairs = bool(t_rare and x_share < t["y_pairs_x_share"])
     n_split = split_nodes(res, np.radians(t["x_cluster"] * straight_tol), x_off, ne,
                           reach=2 * (t["offset"] * w + 1) + 2,
-                          t_pairs=t_common)
+                          t_pairs=t_common, y_pairs=y_pairs)
     # clusters whose straight cracks cross at several points around a resolved cell: a node at each
     n_cross = split_arrangements(res, arrangements, w)
     n_convex = 0
@@ -324,10 +334,12 @@ def crack_graph(skel: np.ndarray, width: float, *, dt: np.ndarray | None = None,
         res["bangle"], n_convex = convex_short(res["bangle"], be_r, res["bnode"], short, node_ok,
                                                np.radians(straight_tol), fit_xy=fit_points(fitted_part),
                                                max_offset=pair_off,
-                                               tight_tol=THROUGH_COMMON if t_common else (THROUGH_TOL, THROUGH_OFFSET))
+                                               tight_tol=THROUGH_COMMON if t_common else (THROUGH_TOL, THROUGH_OFFSET),
+                                               keep_measured=t_common)
     stats = {"junction_clusters": int(nj - 1), "junctions_merged": int(nj - 1 - ng), "spurs_pruned": n_spurs,
              "x_merges": n_pairs, "fork_merges": int(forks.sum()), "x_clusters": n_xcl, "x_crossings_split": n_cross, "close_junctions_kept": int(cand.sum()) - n_pairs, "bar_pairs": n_tpairs, "stem_pairs": n_stems, "clusters_split": n_split, "convex_short_edges": n_convex,
-             "t_share_resolved": round(t_share, 3), "x_rare": bool(x_rare), "resolved_junctions": n_resolved, "t_rare": bool(t_rare),
+             "t_share_resolved": round(t_share, 3), "x_rare": bool(x_rare), "y_pairs": y_pairs,
+             "x_share_clusters": round(x_share, 3), "resolved_junctions": n_resolved, "t_rare": bool(t_rare),
              "free_tips": int(nt), "branches": int(np.unique(res["be"]).size),
              "merge_len_px": round(float(cand_len), 3), "spur_len_factor": t["spur"],
              "fit_radius_px": [t["fit_inner"] * w, (t["fit_inner"] + t["fit_len"]) * w]}
