@@ -29,8 +29,8 @@ def test_voronoi_clean_meets_targets(vor):
     assert abs(r.n_mean - t.n_mean) <= 0.1
     assert abs(r.p - t.p) <= 0.05
     assert abs(r.n_cells - t.n_cells) <= 0.05 * t.n_cells
-    # measured -0.08 (issue target 0.1), since four-branch junction clusters that are not an X are
-    # split into their two Y's; before, -0.15
+    # measured 0.00 (issue target 0.1) since every four-branch cluster of a Voronoi-like image is
+    # split into two Y's; -0.02 before, -0.15 before clusters that are not an X were split at all
     assert abs(r.v_mean - t.v_mean) <= 0.1
 
 
@@ -46,10 +46,10 @@ def test_breakup_is_t_dominated():
     assert t.p == 0.0
     assert abs(r.v_mean - t.v_mean) <= 0.1
     assert abs(r.n_cells - t.n_cells) <= 0.05 * t.n_cells
-    # T pairs a pixel or two apart on both sides of one crack, stems in line, still read as X's
-    # (no image can tell them apart), and some T's in clusters of close T's as Y's: measured
-    # p = 0.075 (target 0.05) and n̄ 0.10 high (target 0.1); before, p ~0.09 and n̄ ~0.15 high
-    assert r.p <= 0.1 and abs(r.n_mean - t.n_mean) <= 0.15
+    # measured p = 0.016 and n̄ 0.03 high since a T-dominated image keeps a short edge's measured
+    # direction (clipped to keep its cells convex) instead of the middle of that range, which
+    # leaned every junction beside it towards a Y: before, p = 0.075 and n̄ 0.10 high
+    assert r.p <= 0.05 and abs(r.n_mean - t.n_mean) <= 0.1
 
 
 def test_poisson_lines_are_x_dominated():
@@ -282,3 +282,40 @@ def test_a_single_crack_is_named_as_such():
     a[:, 148:151] = 50
     with pytest.raises(MosaicInputError, match="the cracks never meet"):
         analyze_image(a)
+
+
+def test_a_voronoi_image_reads_no_crossing_and_a_line_image_keeps_them():
+    # two Y's closer than ~3 px share one pixel cluster and pass the X test; in an image where T's
+    # and four-branch clusters are both rare every such cluster is two Y's (a Voronoi has no X)
+    res = analyze_image(render(voronoi(150, rng=3), px_per_unit=300, line_width=3, rng=0))
+    nodes = res.mosaic.nodes
+    inner = nodes["is_node"] & ~nodes["frame"]
+    # (clusters of five or more, three vertices within a crack width, are left alone: one here)
+    assert res.info["graph"]["y_pairs"] and not np.any(nodes["n_branches"][inner] == 4)
+    lines = analyze_image(render(poisson_lines(28, rng=3), px_per_unit=700, line_width=3, rng=0),
+                          reader="graph")
+    ln = lines.mosaic.nodes
+    assert not lines.info["graph"]["y_pairs"]
+    assert np.mean(ln["n_branches"][ln["is_node"] & ~ln["frame"]] >= 4) > 0.3
+
+
+@pytest.mark.parametrize("make", [voronoi, breakup])
+def test_most_draws_meet_the_clean_targets_at_18_px_per_edge(make):
+    # issue 3's clean targets at ~18 px per mean edge (300 px/unit), over twelve draws: measured
+    # 10 of 12 (Voronoi) and 11 of 12 (breakup); 9 and 8 before the priors for coarse images
+    met = 0
+    for seed in (1, 3, 5, 7, 11, 13, 17, 19, 23, 29, 31, 37):
+        r, t = _errors(make(150, rng=seed), 300)
+        met += (abs(r.n_mean - t.n_mean) <= 0.1 and abs(r.v_mean - t.v_mean) <= 0.1
+                and abs(r.p - t.p) <= 0.05 and abs(r.n_cells - t.n_cells) <= 0.05 * t.n_cells)
+    assert met >= 10
+
+
+def test_a_margin_is_no_evidence_for_the_prior_on_close_junctions(plain):
+    # cracks ending on a margin's edge are T's whatever the mosaic: counted, a Voronoi-like photo
+    # with a border read as half T's and lost its Y-pair prior
+    img, _ = plain
+    clean = analyze_image(img).info["graph"]
+    padded = analyze_image(np.pad(img, 40, constant_values=0)).info["graph"]
+    assert padded["t_share_resolved"] <= 0.25 and padded["t_rare"] == clean["t_rare"]
+    assert padded["y_pairs"] == clean["y_pairs"]
