@@ -516,7 +516,7 @@ def test_two_outputs_that_would_overwrite_each_other_are_refused_before_any_work
 def test_folder_names_never_collide():
     from pathlib import Path
 
-    from mosaicrun.commands.analyze import _output_names
+    from mosaicrun.commands._analyze_folder import output_names as _output_names
 
     names = _output_names([Path("a.png"), Path("a.tif"), Path("a_png.png"), Path("b.png")])
     assert len(set(names.values())) == 4 and names[Path("b.png")] == "b" and names[Path("a.tif")] == "a_tif"
