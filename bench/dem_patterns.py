@@ -30,24 +30,19 @@ STATES = {"h": ("hydrostatic tension", (0.005, 0.005)), "s": ("pure shear", (0.0
           "h3": ("uniform tension", (0.01, 0.01, 0.01)), "c3": ("tension in two directions", (0.01, 0.01, -0.003)),
           "p3": ("compression", (-0.02, -0.01, -0.005))}
 #: What the 3D table alone does not say (runs of the session that chose the defaults).
-NOTES_3D = ("Every stored final state is re-read with the current junction reader and threshold "
-            "(`--reread`; the simulations are as run). Rows read `fragments` ran before the crack-map reading "
-            "existed and stored no intact bonds, so only their fragments can be read. "
-            "The 4,000-particle 16000-step runs ran before the faster force kernel (dem._fast) was merged, so "
-            "their seconds are not comparable with the others. The 6000-step row is the earlier 3D preset, "
-            "2.7 times the default rate: its fragments (33 particles) are small for the sections, and its Y "
-            "shares sit on the threshold (0.35–0.40: primitive at the threshold 0.44, voronoi at 0.34); at the "
-            "default rate the fragments are twice as big and Y dominates more clearly. Tension in two "
-            "directions at 20,000 particles reads columnar on both seeds; seed 2 is flagged ambiguous (y at 0.35, "
-            "just over the threshold 0.34 since the junction reader's prior on close T pairs, x 0.02 under it), "
-            "its z sections holding 2.3–2.9 times the junctions of the others. The seed-3 rows at 20,000 particles ran in "
-            "mixed precision (the 3D default since the bond pass's float32 arithmetic, docs/dem.md), the others in "
-            "double: uniform tension reads voronoi and tension in two directions columnar, again with a thin margin "
-            "(x at 0.36, over the threshold; z with 3.0–3.8 times the junctions of x or y). Off-table variants at 4,000 particles (same "
-            "sample and defaults, run outside the store): tension in two directions strained twice as far (2 %, 2 %, "
-            "−0.6 %, 32000 steps) broke into 36 fragments of irregular shape, Y shares 0.24 / 0.29 / 0.31 "
-            "(primitive, not columnar); compression at half the SI's strains (−1 %, −0.5 %, −0.25 %) is "
-            "crushed as well (85 % of the bonds broken, 5 fragments of 8 or more particles).")
+NOTES_3D = ("Every row ran again on 2026-12-24 under the current defaults (mixed precision, the five-junction "
+            "floor per orientation, the time-step check that counts the glued pairs' contacts), serially on the "
+            "shared 2-core machine while other work ran (the seconds are wall time), and was re-read with the "
+            "current section reader (`--reread`). Uniform tension reads voronoi on both seeds (273 and 278 "
+            "fragments, Y on all three orientations at 0.45–0.56). Tension in two directions reads columnar on "
+            "both: seed 1 with Y normal to z only (0.48; x 0.29, y 0.32), z holding 2.9–3.1 times the junctions "
+            "of x or y; seed 2 on a thin margin (x 0.36 and z 0.38 over the threshold 0.34, y 0.29 under), "
+            "flagged ambiguous and called columnar about z, whose sections hold 2.9–3.5 times the junctions. "
+            "Compression (−2 %, −1 %, −0.5 %) crushes the sample on both seeds: 93 % of the bonds broken, no "
+            "fragment of 8 or more particles, no junction on any section's crack map, so no pattern where the "
+            "paper has primitive blocks (docs/dem.md, *Status*; LAMMPS' BPM package does the same, "
+            "bench/lammps_patterns.py). The rows of earlier runs (4,000 particles, double precision, the "
+            "readers of their day) are in this file's git history.")
 EXPECTED = {"h": "voronoi", "s": "primitive", "h3": "voronoi", "c3": "columnar", "p3": "primitive"}
 
 
