@@ -350,6 +350,35 @@ def analyze_vector_file(path, *, area=None, mode: str = "geometric", snap=None,
     return report
 
 
+#: A user's --snap on a traced map is compared with the default tolerance: noted when it moves the
+#: interior n̄ or v̄ by at least SNAP_EFFECT (KB11: 5 cm moves n̄ 2.34 → 2.41 with 0.1 % of the line
+#: work dropped, under the warning for dropped line work, as ends join neighbouring traces).
+SNAP_EFFECT = 0.02
+
+
+def _snap_effect(m, topo, lines, area, dangles, mode, straight_tol) -> str | None:
+    """The note on what a user's snapping tolerance changed against the default, or None."""
+    used = float(m.params["snap"])
+    m0, _, stats0, _ = _traces(lines, area=area, params=None, dangles=dangles, mode=mode,
+                               straight_tol=straight_tol, snap=None)
+    default = float(m0.params["snap"])
+    if used <= default:
+        return None
+    inn, inn0 = m.interior_nodes, m0.interior_nodes
+    inc, inc0 = m.interior_cells, m0.interior_cells
+    if not (inn.any() and inn0.any() and inc.any() and inc0.any()):
+        return None
+    n1, n0 = float(m.nodes["n"][inn].mean()), float(m0.nodes["n"][inn0].mean())
+    v1, v0 = float(m.cells["v"][inc].mean()), float(m0.cells["v"][inc0].mean())
+    if max(abs(n1 - n0), abs(v1 - v0)) < SNAP_EFFECT:
+        return None
+    i0 = (stats0.get("topology_counts") or topology_counts(m0))["I"]
+    return (f"the snapping tolerance ({used:.3g} map units) moves n̄ {n0:.3f} → {n1:.3f} and v̄ {v0:.3f} → "
+            f"{v1:.3f} against the default ({default:.3g}): trace ends within it of another trace are read as "
+            f"meeting it ({i0} free ends at the default, {topo['I']} here); keep it only if the map's "
+            "digitising error is that large")
+
+
 def vector_file_mosaic(path, *, area=None, mode: str = "geometric", snap=None,
                        straight_tol: float = DEFAULT_STRAIGHT_TOL, bootstrap: int = 0, seed=0,
                        label: str | None = None, dangles: str = "prune"):
@@ -415,6 +444,10 @@ def vector_file_mosaic(path, *, area=None, mode: str = "geometric", snap=None,
                         "before measuring the closed cells (--dangles keep, dangles='keep' in Python, "
                         "measures the whole network)"
                         if pruned else ", not part of n̄"))
+    if data.lines and snap is not None:
+        note = _snap_effect(m, topo, data.lines, area_geom, dangles, mode, straight_tol)
+        if note:
+            warnings.append(note)
     params = {"file": str(path), "area": None if area is None else str(area) if isinstance(area, (str, Path))
               else "polygon", "seed": seed, "version": __version__}
     timings = {"read": t_read, **timings}

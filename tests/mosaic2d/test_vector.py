@@ -358,3 +358,18 @@ def test_kb11_reproduces_fractopo_node_counts(shared_data, tmp_path):
     assert 0 < r.p < 1 and abs(r.v_mean - r.v_formula) < 0.5
     assert r.params["snap_default"] is True and r.params["snap"] > 0
     assert sum(r.extra["cell_areas"]) < 1237.91  # interior cells lie inside the 1237.9 m² area
+
+
+def test_a_user_snap_that_moves_the_means_is_noted(tmp_path):
+    # KB11 (bundled): 5 cm joins trace ends to their neighbours and moves n̄ 2.34 → 2.41 while it drops
+    # only 0.1 % of the line work, under the dropped-line-work warning; the default says nothing
+    from pathlib import Path
+
+    kb = Path(__file__).resolve().parents[2] / "samples" / "kb11"
+    traces, area = kb / "KB11_traces.geojson", kb / "KB11_area.geojson"
+    default = analyze_vector_file(traces, area=area)
+    assert not any("snapping tolerance" in w for w in default.warnings)
+    r = analyze_vector_file(traces, area=area, snap=0.05)
+    note = [w for w in r.warnings if "snapping tolerance (0.05 map units) moves n̄" in w]
+    assert len(note) == 1 and f"{default.n_mean:.3f} → {r.n_mean:.3f}" in note[0]
+    assert r.n_mean - default.n_mean > 0.05
