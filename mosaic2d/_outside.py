@@ -6,11 +6,16 @@ image's edge), so that they neither bias the interior statistics nor hide cracks
 - no-data pixels of GIS and drone exports: NaN or infinite, or a sentinel at or below
   :data:`NODATA_BELOW` (−9999, −32768, −3.4e38); they are filled with the median of the valid
   pixels before the gray levels are stretched, else one −9999 pixel flattens every crack;
-- a uniform margin: a scanner's or a padded image's border, a microscope's round field of view.
-  Pixels exactly at the image's extreme value (0 or the maximum of its type), surviving an
-  opening of :data:`MARGIN_OPEN` px (thin saturated cracks do not), covering :data:`MARGIN_AREA` of
-  the image, and lying along :data:`MARGIN_SIDE` of a whole side or at all four corners (an
-  overexposed patch of the surface that reaches the frame is not a margin).
+- a uniform margin: a scanner's or a padded image's border, a microscope's round field of view,
+  the fill a rotated (deskewed) photo gets at its corners. Pixels within :data:`MARGIN_TOL` of the
+  range from the image's extreme value (0 or the maximum of its type), surviving an opening of
+  :data:`MARGIN_OPEN` px (thin saturated cracks do not), covering :data:`MARGIN_AREA` of the image,
+  and lying along :data:`MARGIN_SIDE` of a whole side, around all four corners (a round field), or
+  in four corner regions that together run along :data:`MARGIN_SIDE` of every side (a rotation's
+  four triangles). An overexposed patch of the surface that reaches the frame, at one corner or
+  along part of a side, is not a margin;
+- transparent pixels (alpha under half) of an RGBA or grey+alpha image: the cut-out around a
+  photographed sample. They are read as no-data.
 """
 
 from __future__ import annotations
@@ -21,11 +26,36 @@ NODATA_BELOW = -9999.0
 MARGIN_SIDE = 0.9
 MARGIN_OPEN = 5
 MARGIN_AREA = 0.005
+#: Tolerance of a margin's value, as a share of the image's range: a JPEG-saved border rings by a few
+#: levels next to the photo.
+MARGIN_TOL = 0.0
+
+
+def transparent(a: np.ndarray):
+    """(H, W) bool of pixels under half opacity, for images with an alpha channel (2 or 4 channels)."""
+    if a.ndim != 3 or a.shape[2] not in (2, 4) or a.dtype == bool:
+        return None
+    alpha = a[..., -1].astype(np.float64)
+    top = float(np.iinfo(a.dtype).max) if np.issubdtype(a.dtype, np.integer) else 1.0
+    clear = alpha < 0.5 * top
+    return clear if clear.any() else None
 
 
 def nodata(arr: np.ndarray):
     """(array with no-data pixels filled, (H, W) bool no-data mask or None)."""
     a = np.asarray(arr)
+    clear = transparent(a)
+    if clear is not None:
+        if clear.all():
+            from globalchart.errors import MosaicInputError
+
+            raise MosaicInputError("every pixel of the image is transparent (alpha 0): nothing is photographed")
+        out = a[..., :-1].copy()
+        for c in range(out.shape[2]):
+            ch = out[..., c]
+            ch[clear] = np.median(ch[~clear])
+        out, bad = nodata(out)
+        return out, clear if bad is None else bad | clear
     if not np.issubdtype(a.dtype, np.floating) and not (np.issubdtype(a.dtype, np.signedinteger)):
         return a, None
     bad = ~np.isfinite(a) if np.issubdtype(a.dtype, np.floating) else np.zeros(a.shape, bool)
@@ -63,8 +93,10 @@ def margin(arr: np.ndarray):
     else:
         extremes = (0.0, 1.0)
     found = None
+    tol = MARGIN_TOL * (float(extremes[1]) - float(extremes[0]))
+    gf = g.astype(np.float64)
     for e in extremes:
-        cand = np.all(a == e, axis=2) if a.ndim == 3 else (g == e)
+        cand = np.abs(gf - e) <= tol
         if cand.sum() < MARGIN_AREA * g.size:
             continue
         k = cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (MARGIN_OPEN, MARGIN_OPEN))
@@ -83,6 +115,15 @@ def margin(arr: np.ndarray):
             corners[c] += 1
         area = np.bincount(lab.ravel(), minlength=n)
         keep = (along | (corners == 4)) & (area >= MARGIN_AREA * g.size)
+        # a rotated photo's fill: a triangle at each corner, together along every side but for the
+        # points where the photo's corners touch it (corner cells of a crack map leave most of each
+        # side to the cells between them)
+        at_corners = corners > 0
+        at_corners[0] = False
+        if int(corners[at_corners].sum()) == 4 and not keep[at_corners].any():
+            union = at_corners[lab]
+            if all(u.mean() >= MARGIN_SIDE for u in (union[0], union[-1], union[:, 0], union[:, -1])):
+                keep |= at_corners
         keep[0] = False
         if keep.any():
             m = keep[lab]

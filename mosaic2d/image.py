@@ -24,7 +24,7 @@ from globalchart._checks import check_choice
 from globalchart.errors import MosaicInputError, MosaicTypeError, MosaicValueError
 
 from ._edge_scale import edge_scale
-from ._outside import margin, nodata
+from ._outside import transparent, margin, nodata
 from ._input_pixels import mosaic_in_input_pixels, to_input, to_working
 from .cells_raster import cell_labels_stats, cell_polygons, cell_table, wedge_cells
 from .corners import DEFAULT_STRAIGHT_TOL, MODES
@@ -273,13 +273,16 @@ def analyze_image(image, *, mask: bool = False, cracks: str = "auto", threshold:
         gray = None
     else:
         # no-data pixels and a uniform margin are not the photographed surface: outside the map
+        clear = transparent(np.asarray(arr))
         arr, bad = nodata(arr)
         edge = margin(arr)
         outside = bad if edge is None else edge if bad is None else bad | edge
         gray = to_gray(arr)
         if outside is not None:
             gray[outside] = np.median(gray[~outside])      # no step at the margin for the top-hat
-            what = " and ".join(w for w, x in (("no-data", bad), ("a uniform margin", edge)) if x is not None)
+            nod = "transparent" if clear is not None and bad is not None and not (bad & ~clear).any() else \
+                "transparent or no-data" if clear is not None else "no-data"
+            what = " and ".join(w for w, x in ((nod, bad), ("a uniform margin", edge)) if x is not None)
             warn_outside = (f"{100 * outside.mean():.1f}% of the image is {what}: read as outside the mapped "
                             "area (cells reaching it are frame cells)")
         if scale != 1.0:

@@ -319,3 +319,32 @@ def test_a_margin_is_no_evidence_for_the_prior_on_close_junctions(plain):
     padded = analyze_image(np.pad(img, 40, constant_values=0)).info["graph"]
     assert padded["t_share_resolved"] <= 0.25 and padded["t_rare"] == clean["t_rare"]
     assert padded["y_pairs"] == clean["y_pairs"]
+
+
+@pytest.mark.parametrize("fill", [0, 255])
+def test_a_rotated_photo_s_fill_is_outside_the_map(fill):
+    # a deskewed photo gets four fill triangles at its corners, not one margin region: read as
+    # surface, every crack ended on them in a free tip and v̄ came out ~1 low without a word
+    from PIL import Image
+
+    img = render(voronoi(150, rng=1), px_per_unit=500, line_width=3, rng=0)
+    rot = np.asarray(Image.fromarray(img).rotate(30, expand=True, fillcolor=fill, resample=Image.NEAREST))
+    res = analyze_image(rot)
+    r = res.report(bootstrap=0)
+    straight = analyze_image(img).report(bootstrap=0)
+    assert any("uniform margin" in w for w in res.warnings)
+    assert res.info["graph"]["free_tips"] <= 2
+    assert abs(r.v_mean - straight.v_mean) < 0.2 and r.n_cells >= 0.6 * straight.n_cells
+
+
+def test_transparent_pixels_are_outside_the_map(plain):
+    img, clean = plain
+    rgba = np.dstack([img] * 3 + [np.full(img.shape, 255, np.uint8)])
+    rgba[:60, :, 3] = 0                                  # a cut-out: the top strip transparent
+    res = analyze_image(rgba)
+    r = res.report(bootstrap=0)
+    cropped = analyze_image(img[60:]).report(bootstrap=0)
+    assert any("transparent" in w for w in res.warnings) and res.info["graph"]["free_tips"] <= 2
+    assert abs(r.n_cells - cropped.n_cells) <= 2 and abs(r.v_mean - cropped.v_mean) < 0.1
+    with pytest.raises(MosaicInputError, match="transparent"):
+        analyze_image(np.dstack([img] * 3 + [np.zeros(img.shape, np.uint8)]))
