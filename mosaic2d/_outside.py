@@ -7,8 +7,8 @@ image's edge), so that they neither bias the interior statistics nor hide cracks
   :data:`NODATA_BELOW` (−9999, −32768, −3.4e38); they are filled with the median of the valid
   pixels before the gray levels are stretched, else one −9999 pixel flattens every crack;
 - a uniform margin: a scanner's or a padded image's border, a microscope's round field of view,
-  the fill a rotated (deskewed) photo gets at its corners. Pixels within :data:`MARGIN_TOL` of the
-  range from the image's extreme value (0 or the maximum of its type), surviving an opening of
+  the fill a rotated (deskewed) photo gets at its corners. Pixels at the image's extreme value (0 or
+  the maximum of its type; :data:`MARGIN_TOL`), surviving an opening of
   :data:`MARGIN_OPEN` px (thin saturated cracks do not), covering :data:`MARGIN_AREA` of the image,
   and lying along :data:`MARGIN_SIDE` of a whole side, around all four corners (a round field), or
   in four corner regions that together run along :data:`MARGIN_SIDE` of every side (a rotation's
@@ -26,8 +26,9 @@ NODATA_BELOW = -9999.0
 MARGIN_SIDE = 0.9
 MARGIN_OPEN = 5
 MARGIN_AREA = 0.005
-#: Tolerance of a margin's value, as a share of the image's range: a JPEG-saved border rings by a few
-#: levels next to the photo.
+#: Tolerance of a margin's value, as a share of the image's range. Exact: 2 % (for a JPEG-saved
+#: border's ringing) took the mud-crack photo's darkest cracks, joined to a rotation's black fill, for
+#: margin, and left no crack network.
 MARGIN_TOL = 0.0
 
 
