@@ -65,6 +65,9 @@ def run_folder(folder, args) -> int:
             analyze_task(t, args.seed)
         if redo:
             _note(f"note: rebuilt the tables or overlays of {len(redo)} image(s) read back from the store")
+    # every file is written before the first line is printed: a reader that leaves early (`| head`)
+    # cannot cut the run short between two reports, or before the summary
+    lines = []
     rows, failed = [], [{"file": p.name, "error": "a broken link (its target does not exist)"} for p in broken]
     for row in failed:
         _note(f"{row['file']}: skipped: {row['error']}")
@@ -78,7 +81,7 @@ def run_folder(folder, args) -> int:
             rep = rep.replace(label=f.name)
         if "json" in outs:
             write_report(rep, outs["json"] / f"{names[f]}.json")
-        print(summary_line(rep))
+        lines.append(summary_line(rep))
         rows.append({"file": f.name, "n_mean": rep.n_mean, "v_mean": rep.v_mean, "v_formula": rep.v_formula,
                      "p": rep.p, "n_nodes": rep.n_nodes, "n_cells": rep.n_cells, "intervals": rep.intervals,
                      "reader": rep.params.get("reader", ""), "warnings": list(rep.warnings)})
@@ -100,6 +103,8 @@ def run_folder(folder, args) -> int:
             w.writerow([r["file"], "", "", "", "", "", "", "", r["error"], ""])
         atomic_write_text(outs["json"] / "summary.csv", buf.getvalue())
     total = len(files) + len(broken)
+    for line in lines:
+        print(line)
     print(f"{len(rows)} of {total} image(s) analyzed" + (f"; {len(failed)} skipped" if failed else ""))
     if not rows:
         raise MosaicInputError(f"no image in {folder} could be analyzed (first: {failed[0]['error']})")

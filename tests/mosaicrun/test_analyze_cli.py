@@ -539,3 +539,23 @@ def test_a_folder_run_with_an_unusable_store_makes_no_output_folder(photo, tmp_p
     (tmp_path / "afile").write_text("x")
     assert main(["analyze", str(folder), "--json", str(tmp_path / "rep"), "--store", str(tmp_path / "afile" / "st")]) == 2
     assert "is a file, not a folder" in capsys.readouterr().err and not (tmp_path / "rep").exists()
+
+
+def test_a_folder_run_piped_into_head_writes_every_report_first(photo, tmp_path):
+    # `mosaic analyze DIR --json out/ | head -1`: the reader leaves after the first line; the reports
+    # and the summary were written between the lines, so the run stopped after two of them
+    import shutil
+    import subprocess
+    import sys
+
+    folder = tmp_path / "imgs"
+    folder.mkdir()
+    for k in range(4):
+        shutil.copy(photo, folder / f"p{k}.png")
+    out = tmp_path / "reports"
+    cmd = (f"'{sys.executable}' -m mosaicrun analyze '{folder}' --json '{out}' --bootstrap 20 "
+           "| head -c 1 > /dev/null")
+    subprocess.run(["bash", "-c", cmd], check=True, timeout=300)
+    assert sorted(p.name for p in out.glob("*.json")) == ["p0.json", "p1.json", "p2.json", "p3.json",
+                                                          "summary.json"]
+    assert json.loads((out / "summary.json").read_text())["analyzed"] == 4
