@@ -109,11 +109,24 @@ def run(args) -> int:
     if getattr(args, "store", None) or getattr(args, "dask", None) or (getattr(args, "workers", 1) or 1) > 1:
         _note("note: --store, --workers and --dask apply to a folder of images; one file is analysed directly")
     if path.suffix.lower() in VECTOR_SUFFIXES:
+        given = [opt for opt, on in _image_only(args) if on]
+        if given:
+            raise MosaicInputError(f"{', '.join(given)} appl{'ies' if len(given) == 1 else 'y'} to images, not to "
+                                   f"vector maps ({path.suffix}): a traced map's corners are read from its "
+                                   f"geometry; leave {'it' if len(given) == 1 else 'them'} out")
         return _run_vector(path, args)
     if args.area or args.snap is not None or args.dangles != "prune":
         raise MosaicInputError("--area, --snap and --dangles apply to vector maps (.geojson/.json/.wkt/.csv), "
                                "not to images")
     return _run_image(path, args)
+
+
+def _image_only(args):
+    """(option, given) for the options that only images use (a default left as it is: not given)."""
+    return [("--mask", bool(args.mask)), ("--cracks", args.cracks != "auto"),
+            ("--threshold", args.threshold != "auto"), ("--crack-width", args.crack_width is not None),
+            ("--no-convex", getattr(args, "convex", True) is False), ("--reader", args.reader != "auto"),
+            ("--max-megapixels", args.max_megapixels != 100.0), ("--preset", args.preset != "balanced")]
 
 
 def _check_outputs(args, folder: bool = False):

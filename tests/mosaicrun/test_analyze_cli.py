@@ -559,3 +559,16 @@ def test_a_folder_run_piped_into_head_writes_every_report_first(photo, tmp_path)
     assert sorted(p.name for p in out.glob("*.json")) == ["p0.json", "p1.json", "p2.json", "p3.json",
                                                           "summary.json"]
     assert json.loads((out / "summary.json").read_text())["analyzed"] == 4
+
+
+@pytest.mark.parametrize("opt", [["--mask"], ["--reader", "lines"], ["--crack-width", "3"], ["--preset", "fast"],
+                                 ["--cracks", "light"], ["--no-convex"]])
+def test_image_options_on_a_vector_map_are_refused(tmp_path, capsys, opt):
+    # they were ignored without a word: a user asking for --reader lines on traces believed they got it
+    from pathlib import Path
+
+    kb = Path(__file__).resolve().parents[2] / "samples" / "kb11"
+    out = tmp_path / "r.json"
+    assert main(["analyze", str(kb / "KB11_traces.geojson"), "--json", str(out)] + opt) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and opt[0] in err[0] and "vector maps" in err[0] and not out.exists()
