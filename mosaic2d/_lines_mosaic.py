@@ -49,13 +49,13 @@ def read_lines(m, g, wid, mode, straight_tol, fit_len, convex, timings):
     """The ``reader="lines"`` :class:`~mosaic2d.image.ImageAnalysis` of a crack graph ``g`` of mask ``m``."""
     import time
 
-    from .image import ImageAnalysis, _check_network, _tip_warnings
+    from .image import ImageAnalysis, _check_network, _few_corner_warnings, _tip_warnings
 
     t = time.perf_counter()
     mos, labels, traces, stats = lines_mosaic(g, m, wid, mode=mode, straight_tol=straight_tol)
     timings["lines"] = time.perf_counter() - t
     g.stats["lines"] = stats
-    warnings = _tip_warnings(g)
+    warnings = _few_corner_warnings(mos) + _tip_warnings(g)
     _check_network(mos)
     return ImageAnalysis(mosaic=mos, mask=m, graph=g, labels=labels, scale=1.0,
                          info={"graph": g.stats, "reader": {"asked": "lines", "chosen": "lines"}},

@@ -430,12 +430,7 @@ def analyze_mask(mask, *, straight_tol: float = DEFAULT_STRAIGHT_TOL, mode: str 
         res.info["reader"] = {"asked": "auto", "chosen": "lines", "x_share": round(x_share, 3)}
         return res
     _check_network(mos)
-    warnings = []
-    v_in = mos.cells["v"][mos.interior_cells]
-    if v_in.size and np.any(v_in < 3):
-        warnings.append(f"{int(np.sum(v_in < 3))} interior cell(s) have fewer than 3 corners (curved or "
-                        "incomplete cracks)")
-    warnings += _tip_warnings(g)
+    warnings = _few_corner_warnings(mos) + _tip_warnings(g)
     info = {"graph": g.stats, "reader": {"asked": reader, "chosen": "graph", "x_share": round(x_share, 3)}}
     return ImageAnalysis(mosaic=mos, mask=m, graph=g, labels=labels, scale=1.0, info=info,
                          params={"straight_tol": float(straight_tol), "mode": mode, "fit_len": float(fit_len),
@@ -448,6 +443,13 @@ def _check_network(mos) -> None:
     if not mos.interior_nodes.any() and not mos.interior_cells.any():
         raise MosaicInputError("no crack network: the cracks never meet inside the image (a single crack "
                                "or unconnected ones), so there is no node or cell to measure")
+
+
+def _few_corner_warnings(mos) -> list:
+    """The note on interior cells of fewer than 3 corners (either reader)."""
+    v_in = mos.cells["v"][mos.interior_cells]
+    k = int(np.sum(v_in < 3)) if v_in.size else 0
+    return [f"{k} interior cell(s) have fewer than 3 corners (curved or incomplete cracks)"] if k else []
 
 
 def _tip_warnings(g) -> list:

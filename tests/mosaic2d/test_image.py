@@ -348,3 +348,16 @@ def test_transparent_pixels_are_outside_the_map(plain):
     assert abs(r.n_cells - cropped.n_cells) <= 2 and abs(r.v_mean - cropped.v_mean) < 0.1
     with pytest.raises(MosaicInputError, match="transparent"):
         analyze_image(np.dstack([img] * 3 + [np.zeros(img.shape, np.uint8)]))
+
+
+@pytest.mark.parametrize("reader", ["graph", "lines"])
+def test_cells_of_fewer_than_three_corners_are_noted_by_either_reader(shared_data, reader):
+    # the straight-crack reader left the note out: 4 of the craquelure's 6 interior cells have v = 2
+    res = analyze_image(shared_data / "photos" / "craquelure_image_3.jpg", reader=reader)
+    m = res.mosaic
+    k = int(np.sum(m.cells["v"][m.interior_cells] < 3))
+    notes = [w for w in res.warnings if "fewer than 3 corners" in w]
+    assert (notes == [f"{k} interior cell(s) have fewer than 3 corners (curved or incomplete cracks)"]) if k \
+        else not notes
+    if reader == "lines":
+        assert k > 0
