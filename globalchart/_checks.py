@@ -30,6 +30,34 @@ def check_choice(value, choices: Iterable[str], name: str) -> str:
     return value
 
 
+#: Bootstrap resamples: a 95 % percentile interval reads its 2.5 % and 97.5 % points, which fewer than
+#: MIN_BOOTSTRAP resamples do not have (one resample gave an "interval" not containing the estimate);
+#: more than MAX_BOOTSTRAP change the interval's digits no more than its width and fill the memory.
+MIN_BOOTSTRAP = 20
+MAX_BOOTSTRAP = 1_000_000
+
+
+def check_bootstrap(n, name: str = "bootstrap") -> int:
+    """A number of bootstrap resamples: 0 (no intervals) or MIN_BOOTSTRAP .. MAX_BOOTSTRAP.
+
+    >>> check_bootstrap(0), check_bootstrap(1000)
+    (0, 1000)
+    """
+    try:
+        k = int(n)
+    except (TypeError, ValueError):
+        raise MosaicTypeError(f"{name} must be a whole number of resamples, got {n!r:.40}") from None
+    if k != n or k < 0:
+        raise MosaicValueError(f"{name} must be a whole number ≥ 0, got {n!r:.40}")
+    if 0 < k < MIN_BOOTSTRAP:
+        raise MosaicValueError(f"{name} = {k}: a 95 % interval needs at least {MIN_BOOTSTRAP} resamples (its "
+                               "2.5 % and 97.5 % points; 1000 is usual), or 0 for no intervals")
+    if k > MAX_BOOTSTRAP:
+        raise MosaicValueError(f"{name} = {k}: at most {MAX_BOOTSTRAP:,} resamples (more do not sharpen a "
+                               "95 % interval and fill the memory)")
+    return k
+
+
 def _first_bad(arr: np.ndarray, mask: np.ndarray) -> str:
     bad = np.atleast_1d(arr)[np.atleast_1d(mask)]
     more = f" (and {bad.size - 1} more)" if bad.size > 1 else ""

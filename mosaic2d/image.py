@@ -20,7 +20,7 @@ from pathlib import Path
 
 import numpy as np
 
-from globalchart._checks import check_choice
+from globalchart._checks import check_bootstrap, check_choice
 from globalchart.errors import MosaicInputError, MosaicTypeError, MosaicValueError
 
 from ._edge_scale import edge_scale
@@ -134,6 +134,7 @@ def bootstrap_counts(node_degrees, node_regular, cell_degrees, *, n_boot: int = 
     >>> iv["n_mean"][0] <= 2.75 <= iv["n_mean"][1] and iv["p"][0] <= 0.75 <= iv["p"][1]
     True
     """
+    n_boot = check_bootstrap(n_boot, "n_boot")
     gen = np.random.default_rng(rng)
     lo, hi = 100 * (1 - level) / 2, 100 * (1 + level) / 2
     out = {}

@@ -13,6 +13,7 @@ from pathlib import Path
 
 import numpy as np
 
+from globalchart._checks import check_bootstrap
 from globalchart.errors import MosaicValueError
 from globalchart.report import Report, planar_report
 
@@ -182,6 +183,7 @@ def bootstrap_intervals(node_degrees, node_regular, cell_degrees, *, n_boot: int
     >>> iv["n_mean"][0] <= 2.75 <= iv["n_mean"][1]
     True
     """
+    n_boot = check_bootstrap(n_boot, "n_boot")
     gen = np.random.default_rng(rng)
     nd = np.asarray(node_degrees, dtype=float)
     reg = np.asarray(node_regular, dtype=float)

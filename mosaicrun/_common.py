@@ -36,6 +36,18 @@ def nonneg_int(text: str) -> int:
     return value
 
 
+def bootstrap_count(text: str) -> int:
+    """--bootstrap N: 0, or enough resamples for a 95 % interval (globalchart._checks.check_bootstrap)."""
+    from globalchart._checks import check_bootstrap
+    from globalchart.errors import MosaicError
+
+    value = nonneg_int(text)
+    try:
+        return check_bootstrap(value, "--bootstrap")
+    except MosaicError as exc:
+        raise argparse.ArgumentTypeError(str(exc)) from None
+
+
 def nonneg_float(text: str) -> float:
     try:
         value = float(text)

@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import argparse
 
-from .._common import add_json_option, add_seed_option, add_sweep_options, nonneg_int, positive_float
+from .._common import add_json_option, add_seed_option, add_sweep_options, bootstrap_count, positive_float
 
 NAME = "analyze"
 HELP = "measure n̄, v̄, p of a crack photo, crack mask, folder of images or vector map (planar report)"
@@ -41,7 +41,7 @@ def add_arguments(parser) -> None:
     parser.add_argument("--overlay", metavar="PNG", help="write the photo with the extracted network, "
                         "n (red) at nodes and v (blue) in cells; a folder when PATH is a folder")
     add_seed_option(parser)
-    parser.add_argument("--bootstrap", type=nonneg_int, metavar="N",
+    parser.add_argument("--bootstrap", type=bootstrap_count, metavar="N",
                         help="bootstrap resamples for the 95%% intervals (default from --preset; 0 = none)")
     parser.add_argument("--preset", choices=PRESETS, default="balanced",
                         help="resolution and fitting effort (default balanced)")

@@ -572,3 +572,24 @@ def test_image_options_on_a_vector_map_are_refused(tmp_path, capsys, opt):
     assert main(["analyze", str(kb / "KB11_traces.geojson"), "--json", str(out)] + opt) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and opt[0] in err[0] and "vector maps" in err[0] and not out.exists()
+
+
+@pytest.mark.parametrize("n, why", [("1", "at least 20"), ("5", "at least 20"), ("99999999999", "at most 1,000,000")])
+def test_a_bootstrap_count_that_gives_no_interval_is_refused(photo, tmp_path, capsys, n, why):
+    # one resample made a "95 % interval" [6.357, 6.357] that did not contain the estimate 5.571; a huge
+    # count ran out of memory with advice about --preset
+    out = tmp_path / "r.json"
+    assert main(["analyze", str(photo), "--bootstrap", n, "--json", str(out)]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and why in err[0] and not out.exists()
+
+
+def test_the_bootstrap_check_is_the_api_s_too():
+    from globalchart.errors import MosaicValueError
+    from mosaic2d.image import bootstrap_counts
+    from mosaic2d.mosaic import bootstrap_intervals
+
+    for f in (bootstrap_counts, bootstrap_intervals):
+        with pytest.raises(MosaicValueError, match="at least 20"):
+            f([3, 3, 2], [1, 1, 0], [6, 5], n_boot=3)
+        assert f([3, 3, 2], [1, 1, 0], [6, 5], n_boot=20, rng=0)["v_mean"][0] >= 5
