@@ -290,7 +290,10 @@ def analyze_image(image, *, mask: bool = False, cracks: str = "auto", threshold:
             gray = _resample(gray, scale, binary=False)
             outside = None if outside is None else _resample(outside, scale, binary=True)
         hint = None if crack_width_px is None else float(crack_width_px) * scale
-        m, seg = segment(gray, cracks=cracks, threshold=threshold, width_hint=hint)
+        try:
+            m, seg = segment(gray, cracks=cracks, threshold=threshold, width_hint=hint)
+        except MosaicInputError as exc:
+            raise _with_polarity_hint(exc, cracks, mask) from None
         if outside is not None:
             # the outside's edge closes the cells against it, as the image's frame line does
             import cv2
@@ -313,9 +316,12 @@ def analyze_image(image, *, mask: bool = False, cracks: str = "auto", threshold:
     if outside is not None and reader == "lines":
         raise MosaicInputError("reader='lines' reads a whole rectangular image; this one has no-data or a "
                                "uniform margin: crop it, or use the graph reader")
-    res = analyze_mask(m, straight_tol=straight_tol, mode=mode, width=seg["crack_width"],
-                       fit_len=cfg["fit_len"], convex=convex, reader=reader, _timings=timings,
-                       outside=outside)
+    try:
+        res = analyze_mask(m, straight_tol=straight_tol, mode=mode, width=seg["crack_width"],
+                           fit_len=cfg["fit_len"], convex=convex, reader=reader, _timings=timings,
+                           outside=outside)
+    except MosaicInputError as exc:
+        raise _with_polarity_hint(exc, cracks, mask) from None
     if outside is not None:
         seg["outside_fraction"] = round(float(outside.mean()), 5)
         res.warnings.append(warn_outside)
@@ -444,6 +450,16 @@ def _check_network(mos) -> None:
     if not mos.interior_nodes.any() and not mos.interior_cells.any():
         raise MosaicInputError("no crack network: the cracks never meet inside the image (a single crack "
                                "or unconnected ones), so there is no node or cell to measure")
+
+
+def _with_polarity_hint(exc, cracks: str, mask: bool):
+    """``exc``, told of a forced polarity when it found no cracks or no network: read on the photo's
+    ground, the texture's specks never meet."""
+    if mask or cracks == "auto" or not str(exc).startswith(("no crack", "no cracks")):
+        return exc
+    other = "dark" if cracks == "light" else "light"
+    return MosaicInputError(f"{exc}; --cracks {cracks} was given: if the photo's cracks are {other}, "
+                            f"--cracks auto (or {other}) reads them")
 
 
 def _few_corner_warnings(mos) -> list:

@@ -64,7 +64,7 @@ def _header(path: Path, max_pixels: int):
     if w * h > max_pixels:
         img.close()
         raise MosaicInputError(f"image {path.name} is {w}x{h} = {w * h / 1e6:.1f} megapixels, above the "
-                               f"limit of {max_pixels / 1e6:g} megapixels; crop or downscale it, or "
+                               f"limit of {max_pixels / 1e6:.3g} megapixels; crop or downscale it, or "
                                "raise the limit (--max-megapixels; max_pixels in the API)")
     if w == 0 or h == 0:
         img.close()
@@ -123,7 +123,7 @@ def read_image(path, *, max_pixels: int = MAX_PIXELS) -> np.ndarray:
             raise MosaicInputError(f"cannot read {path.name}: not an image format Pillow or OpenCV "
                                    "know (PNG, JPEG, TIFF ...), or the file is damaged")
         if arr.size > max_pixels * (arr.shape[2] if arr.ndim == 3 else 1):
-            raise MosaicInputError(f"image {path.name} is above the limit of {max_pixels / 1e6:g} megapixels")
+            raise MosaicInputError(f"image {path.name} is above the limit of {max_pixels / 1e6:.3g} megapixels")
         if arr.ndim == 3 and arr.shape[2] >= 3:  # OpenCV gives BGR(A)
             arr = arr[..., [2, 1, 0] + list(range(3, arr.shape[2]))]
     if arr.size == 0:

@@ -69,7 +69,8 @@ def positive_float(text: str) -> float:
 
 
 def emit_report(report, json_path) -> None:
-    """Write the report where --json says, or a short summary on stdout; its warnings on stderr.
+    """Write the report where --json says, and a short summary on stdout (on stderr with ``--json -``);
+    its warnings on stderr.
 
     The warnings (no interior cell, free crack tips, a CRS in degrees ...) are what a user must see
     even when the summary looks like numbers; they go to stderr as ``note:`` lines, so stdout and
@@ -83,6 +84,8 @@ def emit_report(report, json_path) -> None:
         write_report(report, json_path)
     if json_path != "-":
         print(summary_line(report))
+    else:  # stdout holds the JSON alone; the line a user reads goes beside the notes
+        sys.stderr.write(summary_line(report) + "\n")
     for w in report.warnings:
         sys.stderr.write(f"note: {w}\n")
 

@@ -29,6 +29,11 @@ def run_folder(folder, args) -> int:
         files = [f for f in files if f.resolve() not in made]
     if not files:
         raise MosaicInputError(f"folder {folder} holds no images ({', '.join(IMAGE_SUFFIXES)})")
+    ours = {Path(d).resolve() for d in (args.json, args.tables, args.overlay, args.store) if d and d != "-"}
+    subs = [p for p in folder.iterdir() if p.is_dir() and not p.name.startswith(".") and p.resolve() not in ours]
+    if subs:  # one level only: a survey's subfolders may hold other runs' outputs
+        _note(f"note: {len(subs)} subfolder(s) of {folder} not read (first: {subs[0].name}); a folder is read "
+              "one level deep: give a subfolder to read its images")
     if args.label:
         raise MosaicInputError("--label names one report; a folder gives one report per image (named by file)")
     if args.json == "-":

@@ -178,7 +178,7 @@ def _analyze(path, args):
 
     return analyze_image(path, mask=args.mask, cracks=args.cracks, threshold=args.threshold,
                          straight_tol=args.straight_tol, mode=args.mode, preset=args.preset,
-                         max_pixels=int(args.max_megapixels * 1e6), crack_width_px=args.crack_width,
+                         max_pixels=max(int(args.max_megapixels * 1e6), 1), crack_width_px=args.crack_width,
                          convex=getattr(args, "convex", True) is not False,
                          reader=getattr(args, "reader", "auto") or "auto")
 

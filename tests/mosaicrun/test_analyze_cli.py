@@ -593,3 +593,31 @@ def test_the_bootstrap_check_is_the_api_s_too():
         with pytest.raises(MosaicValueError, match="at least 20"):
             f([3, 3, 2], [1, 1, 0], [6, 5], n_boot=3)
         assert f([3, 3, 2], [1, 1, 0], [6, 5], n_boot=20, rng=0)["v_mean"][0] >= 5
+
+
+def test_a_folder_s_subfolders_are_named_not_read(photo, tmp_path, capsys):
+    import shutil
+
+    folder = tmp_path / "survey"
+    (folder / "day2").mkdir(parents=True)
+    shutil.copy(photo, folder / "a.png")
+    shutil.copy(photo, folder / "day2" / "b.png")
+    assert main(["analyze", str(folder), "--json", str(folder / "reports"), "--bootstrap", "0"]) == 0
+    err = capsys.readouterr().err
+    assert "1 subfolder(s)" in err and "day2" in err and "reports" not in err.split("subfolder")[1]
+
+
+def test_a_forced_polarity_that_finds_no_network_says_so(tmp_path, capsys):
+    # dark cracks read with --cracks light: "the cracks never meet", and not a word of the option
+    img = render(voronoi(60, rng=11), px_per_unit=260, line_width=3, rng=1)
+    path = tmp_path / "dark.png"
+    Image.fromarray(img).save(path)
+    assert main(["analyze", str(path), "--cracks", "light"]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "--cracks light was given" in err[0] and "--cracks auto" in err[0]
+
+
+def test_json_to_stdout_keeps_the_summary_line_on_stderr(photo, capsys):
+    assert main(["analyze", str(photo), "--json", "-", "--bootstrap", "0"]) == 0
+    cap = capsys.readouterr()
+    assert json.loads(cap.out)["kind"] == "planar" and "n̄ =" in cap.err
