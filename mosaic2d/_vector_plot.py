@@ -54,9 +54,11 @@ def plot_vector_overlay(mosaic, geometry: dict, path, *, title: str = "") -> Non
                    label=f"E, frame ({int(sel.sum())})", zorder=3)
     ax.set_aspect("equal")
     ax.autoscale_view()
-    ax.legend(loc="upper right", fontsize=8, markerscale=1.5,
+    # below the map, never on it (the map fills its axes, whatever its shape)
+    ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.08), ncol=3, fontsize=8, markerscale=1.5,
               title="nodes of the closed mosaic" if net is not None and geometry.get("n_pruned") else None,
-              title_fontsize=8)
+              title_fontsize=8, frameon=False)
+    ax.ticklabel_format(useOffset=False, style="plain")   # map coordinates as they are, not +6.691e6
     head = title or "vector map"
     if net is not None and geometry.get("n_pruned"):  # the counts fracture-network tools compare
         from .vector import topology_counts
