@@ -231,13 +231,16 @@ def chart_figure(reports: Sequence = (), *, panels: Sequence[str] | None = None,
 
 
 #: Offsets (points) a label may move to, nearest first, when it would cover another.
-_LABEL_OFFSETS = [(0, 0), (0, -11), (0, 11), (-1, 0), (-1, -11), (-1, 11), (0, -22), (0, 22), (-1, -22), (-1, 22)]
+_LABEL_OFFSETS = [(0, 0), (0, -11), (0, 11), (-1, 0), (-1, -11), (-1, 11), (0, -22), (0, 22), (-1, -22), (-1, 22),
+                  (0, -33), (0, 33), (-1, -33), (-1, 33)]
 
 
 def _declutter(ax) -> None:
     """Move each annotation, in drawing order, to the first nearby place where it covers no earlier one.
 
-    ``(-1, dy)`` puts the label on the left of its point. A label that fits nowhere keeps its place.
+    ``(-1, dy)`` puts the label on the left of its point. A label that fits nowhere takes the place
+    where it covers least (three reports' labels on one cluster of points used to keep their first
+    place, each on top of the others).
     """
     from matplotlib.text import Annotation
 
@@ -250,16 +253,28 @@ def _declutter(ax) -> None:
         if t.anncoords != "offset points":
             continue
         width = t.get_window_extent(renderer).width * 72.0 / fig.dpi
+        best = None
         for fx, dy in _LABEL_OFFSETS:
-            t.set_position((x0 if fx == 0 else -x0 - width, y0 + dy))
+            pos = (x0 if fx == 0 else -x0 - width, y0 + dy)
+            t.set_position(pos)
             box = t.get_window_extent(renderer)
             inside = frame.x0 <= box.x0 and box.x1 <= frame.x1 and frame.y0 <= box.y0 and box.y1 <= frame.y1
-            if inside and not any(box.overlaps(b) for b in placed):
+            cover = sum(_overlap_area(box, b) for b in placed)
+            if inside and cover == 0:
                 break
+            if inside and (best is None or cover < best[0]):
+                best = (cover, pos)
         else:
-            t.set_position((x0, y0))
+            t.set_position(best[1] if best else (x0, y0))
             box = t.get_window_extent(renderer)
         placed.append(box)
+
+
+def _overlap_area(a, b) -> float:
+    """Area (display units²) two bounding boxes share."""
+    w = min(a.x1, b.x1) - max(a.x0, b.x0)
+    h = min(a.y1, b.y1) - max(a.y0, b.y0)
+    return w * h if w > 0 and h > 0 else 0.0
 
 
 def save_chart(fig, path) -> Path:
