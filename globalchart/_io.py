@@ -22,7 +22,7 @@ from pathlib import Path
 from .errors import MosaicInputError
 
 __all__ = ["atomic_path", "atomic_write_text", "atomic_write_bytes", "check_writable", "check_picture", "check_folder",
-           "read_text_bounded", "load_npz_safe", "check_image_header"]
+           "check_distinct", "read_text_bounded", "load_npz_safe", "check_image_header"]
 
 
 def check_writable(path) -> Path:
@@ -46,42 +46,83 @@ def check_writable(path) -> Path:
 TABLE_FILES = ("nodes.csv", "cells.csv", "network_nodes.csv")
 
 
-def check_distinct(files=(), folders=()) -> None:
-    """Refuse, in one line and before any work, two outputs of one run that would overwrite each other.
+def check_distinct(files=(), folders=(), inputs=()) -> None:
+    """Refuse, in one line and before any work, outputs of one run that would overwrite each other or an input.
 
-    ``files``, ``folders``: (option, path) pairs (None or "-" paths are skipped). Two file outputs on
-    one path, a file output that is an output folder, or a file output that is one of a tables
-    folder's own files (:data:`TABLE_FILES`) is refused.
+    ``files``: (option, path) pairs of file outputs; ``folders``: (option, path) or (option, path,
+    names) triples of folder outputs, ``names`` the files (shell patterns) the folder receives
+    (default :data:`TABLE_FILES`); ``inputs``: (option, path) pairs of the files the run reads, the
+    option None for the positional input. None or "-" paths are skipped. Refused: two file outputs
+    on one file, a file output that is an output folder or one of the files a folder output writes,
+    and any output that is an input or would write over one. Paths are compared as the files they
+    reach: through symbolic links, and hard links of an existing file count as the file.
 
     >>> check_distinct(files=[("--json", "a.json"), ("--overlay", "a.png")], folders=[("--tables", "t")])
     >>> check_distinct(files=[("--json", "x"), ("--overlay", "./x")])
     Traceback (most recent call last):
     ...
     globalchart.errors.MosaicInputError: --json and --overlay both name x: one would overwrite the other; give each its own file
+    >>> check_distinct(files=[("--json", "field.csv")], inputs=[(None, "./field.csv")])
+    Traceback (most recent call last):
+    ...
+    globalchart.errors.MosaicInputError: --json field.csv is the input itself: it would be overwritten; name another file
     """
-    import os
+    import fnmatch
 
-    def norm(p):
-        return Path(os.path.abspath(os.path.normpath(str(p))))
-
+    given = [(opt, p) for opt, p in inputs if p is not None and str(p) != "-"]
     seen: dict = {}
     for opt, p in files:
         if p is None or str(p) == "-":
             continue
-        q = norm(p)
+        q = _reached(p)
         if q in seen:
-            raise MosaicInputError(f"{seen[q]} and {opt} both name {os.path.normpath(str(p))}: one would overwrite the other; give "
-                                   "each its own file")
-        seen[q] = opt
-    for opt, d in folders:
+            raise MosaicInputError(f"{seen[q][0]} and {opt} both name {os.path.normpath(str(p))}: one would overwrite the "
+                                   "other; give each its own file")
+        _check_not_input(opt, p, q, given)
+        seen[q] = (opt, os.path.normpath(str(p)))
+    for opt, d, *names in folders:
         if d is None or str(d) == "-":
             continue
-        q = norm(d)
-        for f, fopt in seen.items():
+        q = _reached(d)
+        names = names[0] if names else TABLE_FILES
+        _check_not_input(opt, d, q, given)
+        for f, (fopt, shown) in seen.items():
             if f == q:
                 raise MosaicInputError(f"{fopt} and {opt} both name {d} (a file and a folder); give each its own")
-            if f.parent == q and f.name in TABLE_FILES:
-                raise MosaicInputError(f"{fopt} {f} is one of the files {opt} writes into {d}; name another file")
+            if f.parent == q and any(fnmatch.fnmatch(f.name, n) for n in names):
+                raise MosaicInputError(f"{fopt} {shown} is one of the files {opt} writes into {d}; name another file")
+        for iopt, i in given:
+            r = _reached(i)
+            if r.parent == q and any(fnmatch.fnmatch(r.name, n) for n in names):
+                raise MosaicInputError(f"{opt} {d} would write {r.name} over the input {_input_name(iopt, i)}; "
+                                       "name another folder")
+
+
+def _reached(path) -> Path:
+    """The file ``path`` reaches: "a/missing/../b" as the user means it (as :func:`check_writable`), links followed."""
+    return Path(os.path.realpath(os.path.normpath(str(path))))
+
+
+def _input_name(opt, path) -> str:
+    return f"{opt} {path}" if opt else str(path)
+
+
+def _check_not_input(opt: str, out, reached: Path, inputs) -> None:
+    """Refuse output ``out`` (``reached`` its :func:`_reached`) when it is one of ``inputs``."""
+    for iopt, i in inputs:
+        r = _reached(i)
+        if r == reached or _same_existing_file(r, reached):
+            what = f"the {iopt} input" if iopt else "the input itself"
+            raise MosaicInputError(f"{opt} {os.path.normpath(str(out))} is {what}: it would be overwritten; name "
+                                   "another file")
+
+
+def _same_existing_file(a: Path, b: Path) -> bool:
+    """Two paths of one existing file (a hard link); False when either is missing."""
+    try:
+        return os.path.samefile(a, b)
+    except OSError:
+        return False
 
 
 def check_folder(path, option: str) -> Path:

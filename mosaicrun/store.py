@@ -55,7 +55,8 @@ FORMAT_VERSION = 1
 _PREFIX = '{"sha256":"'
 _MIDDLE = '","record":'
 _MARKER_BYTES = 4096
-_PARTS = ("store.json", "tasks", "claims", "sweeps")
+#: what a store folder holds at its top (no other output of a run may be one of them)
+STORE_PARTS = ("store.json", "tasks", "claims", "sweeps")
 _HOST = socket.gethostname().replace("~", "-")
 
 
@@ -157,7 +158,7 @@ class SweepStore:
         elif not create:
             raise MosaicInputError(f"{self.path} is not a sweep store (no store.json in it)")
         # a folder holding only a store's own parts is one being created by a concurrent runner
-        elif self.path.is_dir() and any(p.name not in _PARTS and not p.name.startswith(".tmp~")
+        elif self.path.is_dir() and any(p.name not in STORE_PARTS and not p.name.startswith(".tmp~")
                                         for p in self.path.iterdir()):
             raise MosaicInputError(f"{self.path} is not a sweep store and not empty; "
                                    "give --store a new or empty folder")

@@ -115,8 +115,12 @@ def check_outputs(args) -> None:
         check_folder(Path(args.export), "--export")  # made when the meshes are written
     from globalchart._io import check_distinct
 
+    from ..store import STORE_PARTS
+
     check_distinct(files=[("--json", args.json), ("--cells", args.cells), ("--plot", getattr(args, "plot", None)),
-                          ("--table", getattr(args, "table", None))], folders=[("--export", args.export)])
+                          ("--table", getattr(args, "table", None))],
+                   folders=[("--export", args.export, (f"fragment_*.{args.format}",)),
+                            ("--store", getattr(args, "store", None), STORE_PARTS)])
 
 
 def check_budget(cells_each: float, args, what: str) -> None:

@@ -123,11 +123,6 @@ def _check_outputs(args, folder: bool = False):
     from globalchart._io import check_writable
     from globalchart.errors import MosaicInputError
 
-    src = Path(args.input).resolve()
-    for opt, out in (("--json", args.json), ("--overlay", args.overlay), ("--tables", args.tables)):
-        if out and out != "-" and not folder and Path(out).resolve() == src:
-            raise MosaicInputError(f"{opt} {out} is the input itself: it would be overwritten; name another file")
-
     for opt, out in (("--json", args.json), ("--overlay", args.overlay)):
         if not out or out == "-":
             continue
@@ -140,7 +135,8 @@ def _check_outputs(args, folder: bool = False):
     if not folder:  # (in a folder run the three are folders whose files never share a name)
         from globalchart._io import check_distinct
 
-        check_distinct(files=[("--json", args.json), ("--overlay", args.overlay)], folders=[("--tables", args.tables)])
+        check_distinct(files=[("--json", args.json), ("--overlay", args.overlay)], folders=[("--tables", args.tables)],
+                       inputs=[(None, args.input), ("--area", getattr(args, "area", None))])
     if args.json and args.json != "-" and not folder:
         check_writable(args.json)
     if args.overlay and not folder:

@@ -30,9 +30,10 @@ def run(args) -> int:
     out = Path(args.out)
     if out.suffix.lower() not in (".png", ".svg"):
         raise MosaicValueError(f"--out must end in .png or .svg; got {out.name!r}")
-    from globalchart._io import check_writable
+    from globalchart._io import check_distinct, check_writable
 
     check_writable(out)   # a file where a folder should be: refused before the reports are read
+    check_distinct(files=[("--out", out)], inputs=[(None, p) for p in args.reports])
     import json
     import sys
 

@@ -119,18 +119,11 @@ def run(args) -> int:
 
     import numpy as np
 
-    from globalchart._io import check_writable
     from globalchart.errors import MosaicValueError
 
     from .._common import emit_report, progress
 
-    for path in (args.json, args.overlay, args.save_sample):
-        if path and path != "-":
-            check_writable(path)
-    if args.overlay:
-        from globalchart._io import check_picture
-
-        check_picture(args.overlay, suffixes=(".png", ".svg"))
+    check_outputs(args)
     config = config_from_args(args)
     strain = args.strain if args.strain is not None else [0.005] * args.dim
     if len(strain) != args.dim:
@@ -145,13 +138,6 @@ def run(args) -> int:
         # falls apart into single particles, and the crack maps read nothing
         raise MosaicValueError(f"--slab {args.slab:g} is thinner than a particle's radius (0.5 diameters): its "
                                "sections hold almost no intact bond; use --slab 0.5 or more (default 1)")
-    if args.tables:
-        from globalchart._io import check_folder
-
-        if args.dim == 3:
-            raise MosaicValueError("--tables writes a 2D run's crack mosaic (nodes.csv, cells.csv); a 3D run's "
-                                   "sections are in its report (--json)")
-        check_folder(args.tables, "--tables")
     lammps_notes = []
     if args.lammps:
         from dem.lammps import check_lammps_config
@@ -244,6 +230,31 @@ def run(args) -> int:
         print(f"pattern: {pattern}; fragments: {report.extra['fragments']}; "
               f"broken bonds: {100 * report.extra['broken_fraction']:.1f} %")
     return 0
+
+
+def check_outputs(args) -> None:
+    """Every output of the run, checked before the (possibly long) sample and run: one line, nothing made.
+
+    A path that cannot be written, two outputs on one file (a ``--lammps`` or ``--tables`` folder's own
+    files included) and an output over the ``--sample`` it runs are refused.
+    """
+    from dem.lammps import DATA_NAME, INPUT_NAME
+    from globalchart._io import check_distinct, check_folder, check_picture, check_writable
+    from globalchart.errors import MosaicValueError
+
+    for path in (args.json, args.save_sample):
+        if path and path != "-":
+            check_writable(path)
+    if args.overlay:
+        check_picture(args.overlay, suffixes=(".png", ".svg"))
+    if args.tables:
+        if args.dim == 3:
+            raise MosaicValueError("--tables writes a 2D run's crack mosaic (nodes.csv, cells.csv); a 3D run's "
+                                   "sections are in its report (--json)")
+        check_folder(args.tables, "--tables")
+    check_distinct(files=[("--json", args.json), ("--overlay", args.overlay), ("--save-sample", args.save_sample)],
+                   folders=[("--tables", args.tables), ("--lammps", args.lammps, (DATA_NAME, INPUT_NAME))],
+                   inputs=[("--sample", args.sample)])
 
 
 def write_overlay(res, path) -> None:

@@ -49,14 +49,10 @@ def run(args) -> int:
         raise MosaicInputError("give at least one FILE or --cells X.npz")
     names = check_descriptors(args.descriptors.split(",")) if args.descriptors else None
     tables = _check_tables(args.tables)
-    from globalchart._io import check_writable
-
     class_plot = getattr(args, "class_plot", None)
     if class_plot and names is not None and "class" not in names:
         raise MosaicInputError("--class-plot needs the class descriptor: add class to --descriptors")
-    for out in (None if args.json == "-" else args.json, getattr(args, "plot", None), class_plot):
-        if out:
-            check_writable(out)
+    _check_outputs(args, files)
     t0 = time.perf_counter()
     frags = FragmentSet()
     for f in files:
@@ -111,6 +107,21 @@ def run(args) -> int:
         save_figure(class_figure(table["class_code"], title=label), class_plot)
     emit_report(report, args.json)
     return 0
+
+
+def _check_outputs(args, files) -> None:
+    """Refuse before any work an output that cannot be written, is another output, or is one of ``files``."""
+    from globalchart._io import check_distinct, check_writable
+
+    plots = (("--plot", getattr(args, "plot", None)), ("--class-plot", getattr(args, "class_plot", None)))
+    if args.json and args.json != "-":
+        check_writable(args.json)
+    for _, out in plots:
+        if out:
+            check_writable(out)
+    cells = set(args.cells)
+    check_distinct(files=[("--json", args.json), *plots], folders=[("--tables", args.tables, ("fragments.csv",))],
+                   inputs=[("--cells" if f in cells else None, f) for f in files])
 
 
 def _check_tables(path):

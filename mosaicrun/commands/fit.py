@@ -75,13 +75,25 @@ def _grid(text: str, name: str, *, log_range: bool = False):
     return sorted(set(vals))
 
 
+def _check_outputs(args) -> None:
+    """Refuse before any work an output that cannot be written, is another output, or is the field data."""
+    from globalchart._io import check_distinct, check_writable
+
+    if args.json and args.json != "-":
+        check_writable(args.json)
+    for path in (args.plot, args.chart):
+        if path:
+            check_writable(path)
+    check_distinct(files=[("--json", args.json), ("--plot", args.plot), ("--chart", args.chart)],
+                   inputs=[(None, args.field)])
+
+
 def run(args) -> int:
     import time
 
     import numpy as np
 
     from globalchart import __version__
-    from globalchart._io import check_writable
     from globalchart.report import polyhedral_report
     from mosaic3d.fit import fit_model, model_polyhedra, prepare_model, read_field_csv
 
@@ -90,9 +102,7 @@ def run(args) -> int:
     m0_grid = _grid(args.m0, "m0", log_range=True)
     sigmas = _grid(args.sigma0, "sigma0")
     a0s = _grid(args.A0, "A0")
-    for path in (args.plot, args.chart, None if args.json == "-" else args.json):
-        if path:
-            check_writable(path)
+    _check_outputs(args)
     field = read_field_csv(args.field)
     models = ["cut", "break"] if args.model == "both" else [args.model]
     _check_size(args, models)

@@ -48,12 +48,16 @@ def run_points(points, seed, *, workers: int = 1, store=None, dask=None) -> tupl
 def run(args) -> int:
     import json
 
-    from globalchart._io import atomic_write_text, check_writable
+    from globalchart._io import atomic_write_text, check_distinct, check_writable
     from globalchart.errors import MosaicValueError
 
-    for path in (args.json, args.out):
-        if path and path != "-":
-            check_writable(path)
+    from ..store import STORE_PARTS
+
+    if args.json and args.json != "-":
+        check_writable(args.json)
+    if args.out:
+        check_writable(args.out)
+    check_distinct(files=[("--json", args.json), ("--out", args.out)], folders=[("--store", args.store, STORE_PARTS)])
     if not 0 < args.magnitude < 0.5:
         raise MosaicValueError(f"--magnitude must lie in (0, 0.5); got {args.magnitude}")
     if args.steps is None:

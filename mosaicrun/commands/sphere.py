@@ -55,7 +55,8 @@ def run(args) -> int:
         check_writable(args.json)
     if args.tables:
         check_folder(args.tables, "--tables")  # an existing file there: refused before the run, not after
-    check_distinct(files=[("--json", args.json), ("--overlay", args.overlay)], folders=[("--tables", args.tables)])
+    check_distinct(files=[("--json", args.json), ("--overlay", args.overlay)], folders=[("--tables", args.tables)],
+                   inputs=[(None, args.file), ("--area", args.area)])
     if args.sphere_radius is None and args.scale != 1.0:
         raise MosaicValueError("--scale applies with --sphere-radius (a planar map on a sphere); a lon/lat map "
                                "needs no scale")

@@ -29,11 +29,16 @@ def run(args) -> int:
 
     from globalchart.errors import MosaicInputError
 
-    from ..store import SweepStore
+    from ..store import STORE_PARTS, SweepStore
 
     path = Path(args.store)
     if not path.is_dir():
         raise MosaicInputError(f"no sweep store at {path} (not a folder)")
+    if getattr(args, "json", None) and args.json != "-":  # (status only) a report over the store's own files
+        from globalchart._io import check_distinct, check_writable
+
+        check_writable(args.json)
+        check_distinct(files=[("--json", args.json)], inputs=[(None, path / part) for part in STORE_PARTS])
     store = SweepStore(path, create=False)
     if args.action == "clean":
         removed = store.clean_stale()

@@ -75,3 +75,35 @@ def test_a_file_where_a_folder_should_be_is_one_line(tmp_path, where):
     with pytest.raises(MosaicInputError, match=r"x\.txt is a file, not a folder"):
         check_folder(p, "--tables")
     assert (tmp_path / "x.txt").read_text() == "a file"
+
+
+def test_an_output_reaching_an_input_is_refused_through_links(tmp_path, monkeypatch):
+    from globalchart._io import check_distinct
+    from globalchart.errors import MosaicInputError
+
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "field.csv").write_text("m\n1\n")
+    os.symlink("field.csv", "soft.csv")
+    os.link("field.csv", "hard.csv")
+    (tmp_path / "d").mkdir()
+    os.symlink("d", "dlink")
+    for out in ("field.csv", "./field.csv", "soft.csv", "hard.csv", "d/../field.csv"):
+        with pytest.raises(MosaicInputError, match="is the input itself: it would be overwritten"):
+            check_distinct(files=[("--json", out)], inputs=[(None, "field.csv")])
+    with pytest.raises(MosaicInputError, match="is the --sample input: it would be overwritten"):
+        check_distinct(files=[("--json", "dlink/s.npz")], inputs=[("--sample", "d/s.npz")])
+    check_distinct(files=[("--json", "other.json")], inputs=[(None, "field.csv"), ("--area", None)])
+
+
+def test_a_folder_output_that_would_write_over_an_input_or_another_output_is_refused(tmp_path):
+    from globalchart._io import check_distinct
+    from globalchart.errors import MosaicInputError
+
+    tb = tmp_path / "tb"
+    with pytest.raises(MosaicInputError, match="would write fragments.csv over the input"):
+        check_distinct(folders=[("--tables", tb, ("fragments.csv",))], inputs=[(None, tb / "fragments.csv")])
+    with pytest.raises(MosaicInputError, match="one of the files --export writes"):
+        check_distinct(files=[("--json", tb / "fragment_000003.stl")], folders=[("--export", tb, ("fragment_*.stl",))])
+    # a folder's own names only: a report beside the tables is no collision
+    check_distinct(files=[("--json", tb / "report.json")], folders=[("--tables", tb, ("fragments.csv",))],
+                   inputs=[(None, tb / "nodes.csv")])
