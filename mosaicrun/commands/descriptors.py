@@ -26,7 +26,8 @@ def add_arguments(parser) -> None:
                              "(default 1e-9, or what the file's float32 or decimal coordinates need; "
                              "~1e-3 for noisy scans)")
     parser.add_argument("--tables", metavar="DIR", help="write fragments.csv (one row per fragment) here")
-    parser.add_argument("--plot", metavar="PNG", help="histograms of f, v, S, U, y1, y2 and of all angles α, β")
+    parser.add_argument("--plot", metavar="PNG", help="histograms of f, v, S, U, y1, y2 and of all angles α, β "
+                        "(.png, .jpg, .jpeg, .svg or .pdf)")
     parser.add_argument("--class-plot", metavar="PNG",
                         help="bar chart of the combinatorial classes with f ≤ 8 by catalogue code f.v.k")
     add_json_option(parser)
@@ -111,14 +112,14 @@ def run(args) -> int:
 
 def _check_outputs(args, files) -> None:
     """Refuse before any work an output that cannot be written, is another output, or is one of ``files``."""
-    from globalchart._io import check_distinct, check_writable
+    from globalchart._io import check_distinct, check_picture, check_writable
 
     plots = (("--plot", getattr(args, "plot", None)), ("--class-plot", getattr(args, "class_plot", None)))
     if args.json and args.json != "-":
         check_writable(args.json)
-    for _, out in plots:
+    for opt, out in plots:
         if out:
-            check_writable(out)
+            check_picture(out, opt)   # matplotlib picks the format by suffix: a wrong one fails only at the end
     cells = set(args.cells)
     check_distinct(files=[("--json", args.json), *plots], folders=[("--tables", args.tables, ("fragments.csv",))],
                    inputs=[("--cells" if f in cells else None, f) for f in files])

@@ -31,8 +31,8 @@ def add_arguments(parser) -> None:
 
     parser.add_argument("--max-cells", type=big_int, default=DEFAULT_MAX_CELLS, metavar="B",
                         help=f"refuse model runs estimated above B cells in all (default {DEFAULT_MAX_CELLS:.0e})")
-    parser.add_argument("--plot", metavar="PNG", help="field against fitted model histograms")
-    parser.add_argument("--chart", metavar="PNG", help="the Euler plane with the field and the fitted models")
+    parser.add_argument("--plot", metavar="PNG", help="field against fitted model histograms (.png, .jpg, .jpeg, .svg or .pdf)")
+    parser.add_argument("--chart", metavar="PNG", help="the Euler plane with the field and the fitted models (.png or .svg)")
     add_seed_option(parser)
     add_json_option(parser)
 
@@ -77,13 +77,14 @@ def _grid(text: str, name: str, *, log_range: bool = False):
 
 def _check_outputs(args) -> None:
     """Refuse before any work an output that cannot be written, is another output, or is the field data."""
-    from globalchart._io import check_distinct, check_writable
+    from globalchart._io import check_distinct, check_picture, check_writable
 
     if args.json and args.json != "-":
         check_writable(args.json)
-    for path in (args.plot, args.chart):
-        if path:
-            check_writable(path)
+    if args.plot:
+        check_picture(args.plot, "--plot")
+    if args.chart:
+        check_picture(args.chart, "--chart", suffixes=(".png", ".svg"))   # what save_chart writes
     check_distinct(files=[("--json", args.json), ("--plot", args.plot), ("--chart", args.chart)],
                    inputs=[(None, args.field)])
 

@@ -21,7 +21,8 @@ def add_arguments(parser) -> None:
     parser.add_argument("--leaf", type=int, choices=(1, -1), help="only this leaf (default both)")
     parser.add_argument("--limit", type=positive_int, help="run only the first K grid points (a quick look)")
     add_sweep_options(parser)
-    parser.add_argument("--out", metavar="PNG", help="picture: the map, the (σV, σD1) and the Flinn diagrams")
+    parser.add_argument("--out", metavar="PNG", help="picture (.png, .jpg, .jpeg, .svg or .pdf): the map, the (σV, σD1) "
+                        "and the Flinn diagrams")
     add_seed_option(parser)
     add_json_option(parser)
 
@@ -48,15 +49,15 @@ def run_points(points, seed, *, workers: int = 1, store=None, dask=None) -> tupl
 def run(args) -> int:
     import json
 
-    from globalchart._io import atomic_write_text, check_distinct, check_writable
+    from globalchart._io import atomic_write_text, check_distinct, check_picture, check_writable
     from globalchart.errors import MosaicValueError
 
     from ..store import STORE_PARTS
 
     if args.json and args.json != "-":
         check_writable(args.json)
-    if args.out:
-        check_writable(args.out)
+    if args.out:  # matplotlib picks the format by suffix: a wrong one failed only after every run
+        check_picture(args.out, "--out")
     check_distinct(files=[("--json", args.json), ("--out", args.out)], folders=[("--store", args.store, STORE_PARTS)])
     if not 0 < args.magnitude < 0.5:
         raise MosaicValueError(f"--magnitude must lie in (0, 0.5); got {args.magnitude}")

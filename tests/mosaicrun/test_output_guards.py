@@ -125,3 +125,17 @@ def test_sweep_status_json_never_replaces_the_store_marker(work, capsys):
     assert main(["cut", "--planes", "4", "--store", "st"]) == 0
     capsys.readouterr()
     _refused(["sweep", "status", "st", "--json", "st/store.json"], work, "is the input itself", capsys)
+
+
+# ---- a picture's format, from its suffix, checked before the work ------------------------------
+
+@pytest.mark.parametrize("argv, match", [
+    (["generator", "--dim", "2", "--limit", "1", "--out", "x.json", "--json", "gen.json"],
+     "--out must end in .png, .jpg, .jpeg, .svg or .pdf; got 'x.json'"),
+    (["fit", "g.csv", "--plot", "h.json"], "--plot must end in"),
+    (["fit", "g.csv", "--chart", "e.pdf"], "--chart must end in .png or .svg; got 'e.pdf'"),
+    (["descriptors", "m.stl", "--plot", "d.txt"], "--plot must end in"),
+    (["descriptors", "m.stl", "--class-plot", "c"], "--class-plot must end in"),
+])
+def test_a_picture_with_a_suffix_matplotlib_cannot_write_is_refused_before_any_work(work, capsys, argv, match):
+    _refused(argv, work, match, capsys)
