@@ -188,7 +188,7 @@ def write_lammps(sample: Sample, folder, *, config=None, strain=None, steps: int
     >>> [p.name for p in write_lammps(lattice_sample("fcc", (2, 2, 2)), d, strain=[0.01] * 3, steps=100)]
     ['data.bpm', 'in.bpm']
     """
-    from globalchart._io import atomic_write_text
+    from globalchart._io import atomic_write_text, check_folder
 
     from .simulation import DEMConfig, check_strain
 
@@ -201,11 +201,8 @@ def write_lammps(sample: Sample, folder, *, config=None, strain=None, steps: int
     run_steps = int(steps) if run_steps is None else int(run_steps)
     if run_steps < 1:
         raise MosaicValueError(f"run_steps must be a positive integer; got {run_steps}")
-    folder = Path(folder)
-    try:
-        folder.mkdir(parents=True, exist_ok=True)
-    except OSError as exc:
-        raise MosaicInputError(f"cannot create {folder}: {exc.strerror or exc}") from None
+    # a file where the folder should be, before the data are built (the files make the folder, mkdir -p)
+    folder = check_folder(folder, "LAMMPS folder")
     x = np.mod(sample.x, sample.box)
     n, nb = sample.n, len(sample.bonds)
     box = np.append(sample.box, 1.0) if dim == 2 else sample.box

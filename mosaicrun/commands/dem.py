@@ -252,6 +252,8 @@ def check_outputs(args) -> None:
             raise MosaicValueError("--tables writes a 2D run's crack mosaic (nodes.csv, cells.csv); a 3D run's "
                                    "sections are in its report (--json)")
         check_folder(args.tables, "--tables")
+    if args.lammps:  # (a file there was refused only once the sample was made and saved)
+        check_folder(args.lammps, "--lammps")
     check_distinct(files=[("--json", args.json), ("--overlay", args.overlay), ("--save-sample", args.save_sample)],
                    folders=[("--tables", args.tables), ("--lammps", args.lammps, (DATA_NAME, INPUT_NAME))],
                    inputs=[("--sample", args.sample)])

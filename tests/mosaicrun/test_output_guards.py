@@ -139,3 +139,22 @@ def test_sweep_status_json_never_replaces_the_store_marker(work, capsys):
 ])
 def test_a_picture_with_a_suffix_matplotlib_cannot_write_is_refused_before_any_work(work, capsys, argv, match):
     _refused(argv, work, match, capsys)
+
+
+def test_dem_lammps_on_a_file_is_refused_before_the_sample_is_made_or_saved(work, capsys):
+    (work / "lmp").write_text("not a folder\n")
+    # 3000 particles: seconds of sample preparation the refusal must not wait for
+    _refused(["dem", "--particles", "3000", "--steps", "10", "--save-sample", "newdir/s.npz", "--lammps", "lmp"],
+             work, "cannot write --lammps lmp: it is a file, not a folder", capsys)
+
+
+def test_write_lammps_names_a_file_in_the_way_in_one_line(tmp_path):
+    from dem.lammps import write_lammps
+    from dem.sample import lattice_sample
+    from globalchart.errors import MosaicInputError
+
+    (tmp_path / "f").write_text("x")
+    with pytest.raises(MosaicInputError, match="it is a file, not a folder"):
+        write_lammps(lattice_sample("fcc", (2, 2, 2)), tmp_path / "f", strain=[0.01] * 3, steps=10)
+    assert [p.name for p in write_lammps(lattice_sample("fcc", (2, 2, 2)), tmp_path / "new" / "d",
+                                         strain=[0.01] * 3, steps=10)] == ["data.bpm", "in.bpm"]
