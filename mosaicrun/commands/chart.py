@@ -49,7 +49,7 @@ def run(args) -> int:
             continue
         if isinstance(head, dict) and head.get("kind") == "generator":
             sys.stderr.write(f"note: skipped {p}: a pattern generator's map, not a mosaic report (its picture is "
-                             "`mosaic generator --plot`)\n")
+                             "`mosaic generator --out`)\n")
             skipped += 1
             continue
         r = read_report(p)

@@ -141,6 +141,42 @@ def test_chart_skips_a_generator_map_and_refuses_when_nothing_lands_on_the_panel
     assert main(["chart", str(gen), str(flat), "--out", str(tmp_path / "c.png")]) == 0
     cap = capsys.readouterr()
     assert "(1 of 2 report(s) placed, 1 skipped)" in cap.out and "pattern generator's map" in cap.err
+    assert "its picture is `mosaic generator --out`" in cap.err   # the option that draws it
     # a planar report on the Euler panel alone: nothing to draw, refused like an all-skipped chart
     assert main(["chart", str(flat), "--panels", "euler", "--out", str(tmp_path / "e.png")]) == 2
     assert not (tmp_path / "e.png").exists()
+
+
+def test_messages_and_docs_name_only_options_the_command_has():
+    # `mosaic chart` once pointed at `mosaic generator --plot`, an option that never existed
+    import argparse
+    import re
+    from pathlib import Path
+
+    from mosaicrun.cli import build_parser
+
+    parser, _ = build_parser()
+    sub = next(a for a in parser._actions if isinstance(a, argparse._SubParsersAction))
+
+    def options(p):
+        found = {"--help"}
+        for a in p._actions:
+            found.update(a.option_strings)
+            if isinstance(a, argparse._SubParsersAction):
+                for q in a.choices.values():
+                    found |= options(q)
+        return found
+
+    known = {name: options(p) for name, p in sub.choices.items()}
+    root = Path(__file__).resolve().parents[2]
+    packages = ("globalchart", "mosaic2d", "mosaic3d", "dem", "mosaicrun")
+    files = [root / "README.md", *(root / "docs").glob("*.md"), *(f for p in packages for f in (root / p).rglob("*.py"))]
+    wrong = []
+    for f in files:
+        for i, line in enumerate(f.read_text(encoding="utf-8").splitlines(), 1):
+            # a command line quoted in a message or a doc: up to the closing quote, backtick or pipe
+            for cmd, rest in re.findall(r"mosaic (\w+)([^`'\"|;)\n]*)", line):
+                if cmd in known:
+                    wrong += [f"{f.relative_to(root)}:{i}: mosaic {cmd} has no {o}"
+                              for o in re.findall(r"(?<![\w-])--[a-zA-Z][\w-]*", rest) if o not in known[cmd]]
+    assert not wrong, "\n".join(wrong)
