@@ -18,7 +18,10 @@ from ._index import offsets_from_counts, ranges
 from .cells import Cells
 from .cut import _count
 
-__all__ = ["voronoi_polygons_2d", "columnar_cells"]
+__all__ = ["voronoi_polygons_2d", "columnar_cells", "MIN_COLUMNS"]
+
+#: Fewest seeds of the periodic 2D Voronoi base (fewer cannot enclose every cell on the torus).
+MIN_COLUMNS = 4
 
 
 def voronoi_polygons_2d(points, size: float = 1.0) -> list[np.ndarray]:
@@ -72,8 +75,8 @@ def columnar_cells(n_columns: int, *, layers: int = 1, rng=None, size: float = 1
     """
     n_columns = _count(n_columns, "n_columns")
     layers = _count(layers, "layers")
-    if n_columns < 4:
-        raise MosaicValueError(f"a periodic Voronoi base needs at least 4 seeds; got {n_columns}")
+    if n_columns < MIN_COLUMNS:
+        raise MosaicValueError(f"a periodic Voronoi base needs at least {MIN_COLUMNS} seeds; got {n_columns}")
     rng = np.random.default_rng(rng)
     seeds = rng.random((n_columns, 2)) * size
     polys = voronoi_polygons_2d(seeds, size)

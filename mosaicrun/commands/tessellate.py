@@ -84,6 +84,18 @@ def realization(params: dict, seed) -> dict:
     return out
 
 
+def _check_size(args) -> None:
+    """The fewest seeds each kind's generator takes, refused here rather than in every realization."""
+    from globalchart.errors import MosaicValueError
+    from mosaic3d.columnar import MIN_COLUMNS
+
+    if args.kind == "voronoi" and args.n < 8:
+        raise MosaicValueError(f"a periodic Voronoi mosaic needs at least 8 seeds; got --n {args.n}")
+    if args.kind == "columnar" and args.n < MIN_COLUMNS:
+        raise MosaicValueError(f"a columnar mosaic's periodic Voronoi base needs at least {MIN_COLUMNS} columns; "
+                               f"got --n {args.n}")
+
+
 def run(args) -> int:
     import time
 
@@ -115,8 +127,7 @@ def run(args) -> int:
                                f"would make about {total:.2g} cells (~{hours:.2g} h), above --max-cells "
                                f"{args.max_cells:.2g}; lower --n{', --layers' if layers else ''} or "
                                "--realizations, or raise --max-cells")
-    if args.kind == "voronoi" and args.n < 8:
-        raise MosaicValueError(f"a periodic Voronoi mosaic needs at least 8 seeds; got --n {args.n}")
+    _check_size(args)
     args.export, args.format = None, "stl"
     check_outputs(args)
     params = {"model": args.kind, "kind": args.kind, "n": args.n, "layers": args.layers,

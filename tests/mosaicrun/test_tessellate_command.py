@@ -30,6 +30,8 @@ def test_reports_land_on_the_chart(tmp_path, capsys):
     (["--kind", "voronoi", "--n", "10", "--section", "0.5", "--cells", "x.npz"], "--cells"),
     (["--kind", "cube"], "invalid choice"),
     (["--kind", "voronoi", "--n", "3"], "needs at least 8 seeds; got --n 3"),
+    (["--kind", "columnar", "--n", "1"], "base needs at least 4 columns; got --n 1"),
+    (["--kind", "columnar", "--n", "3", "--section", "0.5", "--realizations", "2"], "at least 4 columns; got --n 3"),
     (["--kind", "columnar", "--n", "10", "--layers", "100000000"], "lower --n, --layers or --realizations"),
 ])
 def test_bad_input(args, match, capsys):
@@ -49,3 +51,14 @@ def test_3d_tessellations_report_descriptor_means(tmp_path):
     assert c["descriptors_sample"]["fragments"] == c["n_fragments"] == 40   # fewer than the default 50
     assert c["descriptors"]["f"] == 8.0 and c["descriptors"]["simple"] == 1.0
     assert "descriptors" not in s and "descriptor_sample" not in s["params"]   # a planar section
+
+
+def test_too_few_columns_are_refused_before_any_realization(tmp_path, capsys):
+    # it failed only inside each realization: the store was made and the failures recorded first
+    argv = ["tessellate", "--kind", "columnar", "--n", "2", "--store", str(tmp_path / "st"),
+            "--json", str(tmp_path / "c.json")]
+    assert main(argv) == 2
+    err = capsys.readouterr()
+    assert err.err.strip().splitlines() == ["mosaic: error: a columnar mosaic's periodic Voronoi base needs at least "
+                                            "4 columns; got --n 2"]
+    assert err.out == "" and list(tmp_path.iterdir()) == []
