@@ -16,7 +16,12 @@ import numpy as np
 
 from .polyhedra import Polyhedra
 
-__all__ = ["mass_filter", "collapse_small_faces"]
+__all__ = ["mass_filter", "collapse_small_faces", "A0_BELOW"]
+
+#: A0 is a fraction of the smallest shadow P: 0 ≤ A0 < 1. A face as large as P is no face anyone
+#: overlooks (a cube's faces are each as large as its shadow), and past 1 so many faces vanish that
+#: bodies fall back to their exact counts: a larger A0 would overlook fewer faces, not more.
+A0_BELOW = 1.0
 
 
 def mass_filter(mass, m0: float, *, parent: float = 1.0) -> np.ndarray:
@@ -41,7 +46,7 @@ def collapse_small_faces(p: Polyhedra, A0: float, *, areas=None, P=None) -> dict
     ----------
     p : Polyhedra
     A0 : float
-        Threshold relative to P (0: nothing is overlooked).
+        Threshold relative to P, in [0, 1) (:data:`A0_BELOW`; 0: nothing is overlooked).
     areas : (F,) array_like, optional
         Face areas (computed if not given).
     P : (K,) array_like, optional
@@ -68,8 +73,12 @@ def collapse_small_faces(p: Polyhedra, A0: float, *, areas=None, P=None) -> dict
     from scipy.sparse import coo_matrix
     from scipy.sparse.csgraph import connected_components
 
+    from globalchart.errors import MosaicValueError
+
     from ._mass import face_areas
 
+    if not 0 <= float(A0) < A0_BELOW:
+        raise MosaicValueError(f"A0 must lie in [0, {A0_BELOW:g}) (a fraction of the smallest shadow P); got {A0}")
     areas = face_areas(p) if areas is None else np.asarray(areas, float)
     if P is None:
         from .axes import min_projected_area

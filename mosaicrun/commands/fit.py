@@ -26,7 +26,8 @@ def add_arguments(parser) -> None:
                         help="m0 values: a comma list or LO:HI:N (log-spaced); default 1e-6:1e-2:17")
     parser.add_argument("--sigma0", default="0,0.02,0.05,0.1", metavar="LIST",
                         help="σ0 values (default 0,0.02,0.05,0.1)")
-    parser.add_argument("--A0", default="0,0.05,0.1,0.2", metavar="LIST", help="A0 values (default 0,0.05,0.1,0.2)")
+    parser.add_argument("--A0", default="0,0.05,0.1,0.2", metavar="LIST", help="A0 values, each in [0, 1): faces smaller than A0 times the fragment's smallest shadow "
+                        "are overlooked (default 0,0.05,0.1,0.2)")
     from ._solid import DEFAULT_MAX_CELLS, big_int
 
     parser.add_argument("--max-cells", type=big_int, default=DEFAULT_MAX_CELLS, metavar="B",
@@ -54,7 +55,7 @@ def _check_size(args, models) -> None:
                  f"--planes {args.planes}" + (f" --generations {args.generations}" if "break" in models else ""))
 
 
-def _grid(text: str, name: str, *, log_range: bool = False):
+def _grid(text: str, name: str, *, log_range: bool = False, below: float | None = None, why: str = ""):
     import numpy as np
 
     from globalchart.errors import MosaicValueError
@@ -72,6 +73,8 @@ def _grid(text: str, name: str, *, log_range: bool = False):
                                + (" or LO:HI:N with 0 < LO < HI" if log_range else "") + f"; got {text!r}") from None
     if not vals or any(not np.isfinite(v) or v < 0 for v in vals):
         raise MosaicValueError(f"--{name}: values must be finite and ≥ 0; got {text!r}")
+    if below is not None and max(vals) >= below:
+        raise MosaicValueError(f"--{name}: values must lie in [0, {below:g}){why}; got {text!r}")
     return sorted(set(vals))
 
 
@@ -96,13 +99,15 @@ def run(args) -> int:
 
     from globalchart import __version__
     from globalchart.report import polyhedral_report
+    from mosaic3d.biases import A0_BELOW
     from mosaic3d.fit import fit_model, model_polyhedra, prepare_model, read_field_csv
 
     from .._common import emit_report, progress
 
     m0_grid = _grid(args.m0, "m0", log_range=True)
     sigmas = _grid(args.sigma0, "sigma0")
-    a0s = _grid(args.A0, "A0")
+    a0s = _grid(args.A0, "A0", below=A0_BELOW, why=", a fraction of the fragment's smallest shadow P "
+                "(docs/descriptors.md)")
     _check_outputs(args)
     field = read_field_csv(args.field)
     models = ["cut", "break"] if args.model == "both" else [args.model]

@@ -87,3 +87,11 @@ def test_fit_recovers_known_biases():
         assert fit.r2_min > 0.75 and set(fit.r2) == {"m", "f", "v", "y1", "y2", "S", "U"}
         assert fit.r2_min == pytest.approx(min(fit.r2.values()))
         assert fit.r2_min == pytest.approx(max(g[3] for g in fit.grid))
+
+
+@pytest.mark.parametrize("a0", [-0.1, 1.0, 2.0])
+def test_collapse_refuses_an_A0_outside_0_1(cut_cells, a0):
+    from globalchart.errors import MosaicValueError
+
+    with pytest.raises(MosaicValueError, match=r"A0 must lie in \[0, 1\)"):
+        collapse_small_faces(cut_cells, a0)

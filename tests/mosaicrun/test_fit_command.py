@@ -109,3 +109,15 @@ def test_fit_reads_column_names_in_any_case(tmp_path):
     p.write_text("M,F,V,Y1,Y2\n1.5,6,8,0.4,0.7\n")
     data = read_field_csv(p)
     assert sorted(data) == ["f", "m", "v", "y1", "y2"] and data["f"].tolist() == [6]
+
+
+@pytest.mark.parametrize("a0", ["2", "0,0.1,1", "1.0"])
+def test_fit_refuses_an_A0_outside_its_range_before_any_work(field_csv, tmp_path, capsys, a0):
+    # A0 = 2 was searched, and reported as the best fit: past 1 bodies fall back to their exact counts
+    out = tmp_path / "fit.json"
+    assert main(["fit", str(field_csv), "--model", "cut", "--planes", "15", "--trials", "5", "--A0", a0,
+                 "--json", str(out)]) == 2
+    err = capsys.readouterr().err
+    assert err.strip().splitlines() == [f"mosaic: error: --A0: values must lie in [0, 1), a fraction of the "
+                                        f"fragment's smallest shadow P (docs/descriptors.md); got {a0!r}"]
+    assert not out.exists()
