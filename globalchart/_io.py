@@ -76,8 +76,8 @@ def check_distinct(files=(), folders=(), inputs=()) -> None:
             continue
         q = _reached(p)
         if q in seen:
-            raise MosaicInputError(f"{seen[q][0]} and {opt} both name {os.path.normpath(str(p))}: one would overwrite the "
-                                   "other; give each its own file")
+            raise MosaicInputError(f"{seen[q][0]} and {opt} both name {os.path.normpath(str(p))}: one would "
+                                   "overwrite the other; give each its own file")
         _check_not_input(opt, p, q, given)
         seen[q] = (opt, os.path.normpath(str(p)))
     for opt, d, *names in folders:

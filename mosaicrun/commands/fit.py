@@ -26,14 +26,17 @@ def add_arguments(parser) -> None:
                         help="m0 values: a comma list or LO:HI:N (log-spaced); default 1e-6:1e-2:17")
     parser.add_argument("--sigma0", default="0,0.02,0.05,0.1", metavar="LIST",
                         help="σ0 values (default 0,0.02,0.05,0.1)")
-    parser.add_argument("--A0", default="0,0.05,0.1,0.2", metavar="LIST", help="A0 values, each in [0, 1): faces smaller than A0 times the fragment's smallest shadow "
-                        "are overlooked (default 0,0.05,0.1,0.2)")
+    parser.add_argument("--A0", default="0,0.05,0.1,0.2", metavar="LIST",
+                        help="A0 values, each in [0, 1): faces smaller than A0 times the fragment's smallest "
+                             "shadow are overlooked (default 0,0.05,0.1,0.2)")
     from ._solid import DEFAULT_MAX_CELLS, big_int
 
     parser.add_argument("--max-cells", type=big_int, default=DEFAULT_MAX_CELLS, metavar="B",
                         help=f"refuse model runs estimated above B cells in all (default {DEFAULT_MAX_CELLS:.0e})")
-    parser.add_argument("--plot", metavar="PNG", help="field against fitted model histograms (.png, .jpg, .jpeg, .svg or .pdf)")
-    parser.add_argument("--chart", metavar="PNG", help="the Euler plane with the field and the fitted models (.png or .svg)")
+    parser.add_argument("--plot", metavar="PNG",
+                        help="field against fitted model histograms (.png, .jpg, .jpeg, .svg or .pdf)")
+    parser.add_argument("--chart", metavar="PNG",
+                        help="the Euler plane with the field and the fitted models (.png or .svg)")
     add_seed_option(parser)
     add_json_option(parser)
 

@@ -21,8 +21,8 @@ def add_arguments(parser) -> None:
     parser.add_argument("--leaf", type=int, choices=(1, -1), help="only this leaf (default both)")
     parser.add_argument("--limit", type=positive_int, help="run only the first K grid points (a quick look)")
     add_sweep_options(parser)
-    parser.add_argument("--out", metavar="PNG", help="picture (.png, .jpg, .jpeg, .svg or .pdf): the map, the (σV, σD1) "
-                        "and the Flinn diagrams")
+    parser.add_argument("--out", metavar="PNG",
+                        help="picture (.png, .jpg, .jpeg, .svg or .pdf): the map, the (σV, σD1) and the Flinn diagrams")
     add_seed_option(parser)
     add_json_option(parser)
 

@@ -170,7 +170,8 @@ def test_messages_and_docs_name_only_options_the_command_has():
     known = {name: options(p) for name, p in sub.choices.items()}
     root = Path(__file__).resolve().parents[2]
     packages = ("globalchart", "mosaic2d", "mosaic3d", "dem", "mosaicrun")
-    files = [root / "README.md", *(root / "docs").glob("*.md"), *(f for p in packages for f in (root / p).rglob("*.py"))]
+    files = [root / "README.md", *(root / "docs").glob("*.md"),
+             *(f for p in packages for f in (root / p).rglob("*.py"))]
     wrong = []
     for f in files:
         for i, line in enumerate(f.read_text(encoding="utf-8").splitlines(), 1):
