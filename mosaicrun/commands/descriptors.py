@@ -29,7 +29,8 @@ def add_arguments(parser) -> None:
     parser.add_argument("--plot", metavar="PNG", help="histograms of f, v, S, U, y1, y2 and of all angles α, β "
                         "(.png, .jpg, .jpeg, .svg or .pdf)")
     parser.add_argument("--class-plot", metavar="PNG",
-                        help="bar chart of the combinatorial classes with f ≤ 8 by catalogue code f.v.k")
+                        help="bar chart of the combinatorial classes with f ≤ 8 by catalogue code f.v.k "
+                             "(.png, .jpg, .jpeg, .svg or .pdf)")
     add_json_option(parser)
 
 
