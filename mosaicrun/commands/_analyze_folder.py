@@ -36,14 +36,20 @@ def run_folder(folder, args) -> int:
     _check_outputs(args, folder=True)
     outs = {k: Path(v) for k, v in (("json", args.json), ("tables", args.tables), ("overlay", args.overlay))
             if v}
+    names = output_names(files)
     if args.store:  # a store that cannot be made is refused before any output folder is
-        from globalchart._io import check_folder
+        from globalchart._io import check_distinct, check_folder
+
+        from ..store import STORE_PARTS
 
         check_folder(args.store, "--store")
+        # reports beside the store: one of store.png's, a report named store.json, would replace its marker
+        reports = [f"{n}.json" for n in names.values()] + ["summary.json", "summary.csv"]
+        check_distinct(files=[("--json", outs["json"] / r) for r in reports] if "json" in outs else [],
+                       folders=[("--store", args.store, STORE_PARTS)])
     for d in outs.values():
         d.mkdir(parents=True, exist_ok=True)
     options = {k: getattr(args, k, None) for k in _IMAGE_OPTIONS}
-    names = output_names(files)
     # the file's content is part of the task: an image replaced under the same name is analysed again
     tasks = [{"file": str(f.resolve()), "sha256": _digest(f), "options": options,
               "tables": str((outs["tables"] / names[f]).resolve()) if "tables" in outs else None,

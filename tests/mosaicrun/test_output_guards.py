@@ -158,3 +158,18 @@ def test_write_lammps_names_a_file_in_the_way_in_one_line(tmp_path):
         write_lammps(lattice_sample("fcc", (2, 2, 2)), tmp_path / "f", strain=[0.01] * 3, steps=10)
     assert [p.name for p in write_lammps(lattice_sample("fcc", (2, 2, 2)), tmp_path / "new" / "d",
                                          strain=[0.01] * 3, steps=10)] == ["data.bpm", "in.bpm"]
+
+
+def test_a_folder_runs_report_never_replaces_the_store_beside_it(tmp_path, capsys):
+    # store.png's report is store.json: in the store's own folder it would replace the store's marker
+    from PIL import Image
+
+    from mosaic2d.synthetic import render, voronoi
+
+    imgs = tmp_path / "imgs"
+    imgs.mkdir()
+    Image.fromarray(render(voronoi(30, rng=1), px_per_unit=150, line_width=3, rng=1)).save(imgs / "store.png")
+    out = tmp_path / "out"
+    _refused(["analyze", imgs, "--json", out, "--store", out, "--bootstrap", "0"], tmp_path,
+             "--json " + str(out / "store.json") + " is one of the files --store writes into", capsys)
+    assert main(["analyze", str(imgs), "--json", str(tmp_path / "rep"), "--store", str(out), "--bootstrap", "0"]) == 0
