@@ -26,13 +26,17 @@ def add_arguments(parser) -> None:
                         help="m0 values: a comma list or LO:HI:N (log-spaced); default 1e-6:1e-2:17")
     parser.add_argument("--sigma0", default="0,0.02,0.05,0.1", metavar="LIST",
                         help="σ0 values (default 0,0.02,0.05,0.1)")
-    parser.add_argument("--A0", default="0,0.05,0.1,0.2", metavar="LIST", help="A0 values (default 0,0.05,0.1,0.2)")
+    parser.add_argument("--A0", default="0,0.05,0.1,0.2", metavar="LIST",
+                        help="A0 values, each in [0, 1): faces smaller than A0 times the fragment's smallest "
+                             "shadow are overlooked (default 0,0.05,0.1,0.2)")
     from ._solid import DEFAULT_MAX_CELLS, big_int
 
     parser.add_argument("--max-cells", type=big_int, default=DEFAULT_MAX_CELLS, metavar="B",
                         help=f"refuse model runs estimated above B cells in all (default {DEFAULT_MAX_CELLS:.0e})")
-    parser.add_argument("--plot", metavar="PNG", help="field against fitted model histograms")
-    parser.add_argument("--chart", metavar="PNG", help="the Euler plane with the field and the fitted models")
+    parser.add_argument("--plot", metavar="PNG",
+                        help="field against fitted model histograms (.png, .jpg, .jpeg, .svg or .pdf)")
+    parser.add_argument("--chart", metavar="PNG",
+                        help="the Euler plane with the field and the fitted models (.png or .svg)")
     add_seed_option(parser)
     add_json_option(parser)
 
@@ -54,7 +58,7 @@ def _check_size(args, models) -> None:
                  f"--planes {args.planes}" + (f" --generations {args.generations}" if "break" in models else ""))
 
 
-def _grid(text: str, name: str, *, log_range: bool = False):
+def _grid(text: str, name: str, *, log_range: bool = False, below: float | None = None, why: str = ""):
     import numpy as np
 
     from globalchart.errors import MosaicValueError
@@ -72,7 +76,23 @@ def _grid(text: str, name: str, *, log_range: bool = False):
                                + (" or LO:HI:N with 0 < LO < HI" if log_range else "") + f"; got {text!r}") from None
     if not vals or any(not np.isfinite(v) or v < 0 for v in vals):
         raise MosaicValueError(f"--{name}: values must be finite and ≥ 0; got {text!r}")
+    if below is not None and max(vals) >= below:
+        raise MosaicValueError(f"--{name}: values must lie in [0, {below:g}){why}; got {text!r}")
     return sorted(set(vals))
+
+
+def _check_outputs(args) -> None:
+    """Refuse before any work an output that cannot be written, is another output, or is the field data."""
+    from globalchart._io import check_distinct, check_picture, check_writable
+
+    if args.json and args.json != "-":
+        check_writable(args.json)
+    if args.plot:
+        check_picture(args.plot, "--plot")
+    if args.chart:
+        check_picture(args.chart, "--chart", suffixes=(".png", ".svg"))   # what save_chart writes
+    check_distinct(files=[("--json", args.json), ("--plot", args.plot), ("--chart", args.chart)],
+                   inputs=[(None, args.field)])
 
 
 def run(args) -> int:
@@ -81,18 +101,17 @@ def run(args) -> int:
     import numpy as np
 
     from globalchart import __version__
-    from globalchart._io import check_writable
     from globalchart.report import polyhedral_report
+    from mosaic3d.biases import A0_BELOW
     from mosaic3d.fit import fit_model, model_polyhedra, prepare_model, read_field_csv
 
     from .._common import emit_report, progress
 
     m0_grid = _grid(args.m0, "m0", log_range=True)
     sigmas = _grid(args.sigma0, "sigma0")
-    a0s = _grid(args.A0, "A0")
-    for path in (args.plot, args.chart, None if args.json == "-" else args.json):
-        if path:
-            check_writable(path)
+    a0s = _grid(args.A0, "A0", below=A0_BELOW, why=", a fraction of the fragment's smallest shadow P "
+                "(docs/descriptors.md)")
+    _check_outputs(args)
     field = read_field_csv(args.field)
     models = ["cut", "break"] if args.model == "both" else [args.model]
     _check_size(args, models)
