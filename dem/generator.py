@@ -147,7 +147,10 @@ def generator_figure(results: list[dict], *, title: str = ""):
             xy = np.array([[r["params"]["mu1"], r["params"]["mu2"]] for r in pts])
             val = np.array([codes.get(r["pattern"], 0) for r in pts], float)
             gx, gy = np.meshgrid(np.linspace(-1, 1, 121), np.linspace(-1, 1, 121))
-            gz = griddata(xy, val, (gx, gy), method="linear")
+            # patterns are categories: each grid point takes its nearest run's (a linear blend of
+            # primitive 0 and voronoi 2 drew a columnar band between them), inside the runs' hull
+            gz = griddata(xy, val, (gx, gy), method="nearest")
+            gz[np.isnan(griddata(xy, val, (gx, gy), method="linear"))] = np.nan
             gz[np.abs(gy) > np.abs(gx) + 1e-9] = np.nan
             from matplotlib.colors import ListedColormap
 
@@ -194,7 +197,8 @@ def generator_figure(results: list[dict], *, title: str = ""):
     handles = [Line2D([], [], marker="o", ls="", color=PATTERN_COLOURS[k], label=k) for k in codes]
     handles.append(Line2D([], [], marker="o", ls="", color=PATTERN_COLOURS["undecided"], mfc="none",
                           label="undecided"))
-    axes[3].legend(handles=handles, fontsize=8, loc="upper left")
+    # beside the Flinn panel, never on its trajectories
+    axes[3].legend(handles=handles, fontsize=8, loc="upper left", bbox_to_anchor=(1.02, 1.0), frameon=False)
     if title:
         fig.suptitle(title)
     fig.tight_layout()
