@@ -69,8 +69,9 @@ def _grid(text: str, name: str, *, log_range: bool = False, below: float | None 
             lo, hi, n = float(lo), float(hi), int(n)
             if not (0 < lo < hi) or n < 1:
                 raise ValueError
-            return [float(x) for x in np.geomspace(lo, hi, n)]
-        vals = [float(x) for x in text.split(",") if x.strip()]
+            vals = [float(x) for x in np.geomspace(lo, hi, n)]
+        else:
+            vals = [float(x) for x in text.split(",") if x.strip()]
     except ValueError:
         raise MosaicValueError(f"--{name}: expected a comma list of numbers"
                                + (" or LO:HI:N with 0 < LO < HI" if log_range else "") + f"; got {text!r}") from None
@@ -107,7 +108,9 @@ def run(args) -> int:
 
     from .._common import emit_report, progress
 
-    m0_grid = _grid(args.m0, "m0", log_range=True)
+    m0_grid = _grid(args.m0, "m0", log_range=True, below=1.0,
+                    why=", a fraction of the parent's mass (fragments lighter than m0 × parent are not "
+                        "collected: 1 or more leaves none)")
     sigmas = _grid(args.sigma0, "sigma0")
     a0s = _grid(args.A0, "A0", below=A0_BELOW, why=", a fraction of the fragment's smallest shadow P "
                 "(docs/descriptors.md)")

@@ -121,3 +121,13 @@ def test_fit_refuses_an_A0_outside_its_range_before_any_work(field_csv, tmp_path
     assert err.strip().splitlines() == [f"mosaic: error: --A0: values must lie in [0, 1), a fraction of the "
                                         f"fragment's smallest shadow P (docs/descriptors.md); got {a0!r}"]
     assert not out.exists()
+
+
+@pytest.mark.parametrize("m0", ["1", "0.001,2", "1e-3:1.5:4"])
+def test_fit_refuses_an_m0_that_collects_no_fragment(field_csv, tmp_path, capsys, m0):
+    # m0 ≥ 1 keeps no fragment: a grid of such values failed only after the model work
+    out = tmp_path / "fit.json"
+    assert main(["fit", str(field_csv), "--model", "cut", "--planes", "15", "--trials", "5", "--m0", m0,
+                 "--json", str(out)]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "--m0: values must lie in [0, 1)" in err[0] and not out.exists()
