@@ -99,7 +99,7 @@ def _sweep(args) -> int:
             if not path.endswith(suffix):
                 raise MosaicValueError(f"expected a {suffix} file; got {path!r}")
             check_writable(path)
-    rows, report, done = [], None, {}
+    rows, report, done, notes = [], None, {}, {}
     t0 = time.perf_counter()
     sample = args.descriptor_sample
     for n in values:
@@ -111,12 +111,13 @@ def _sweep(args) -> int:
                                   desc=f"cut N={n}", **sweep_kwargs(args))
         report = build_report(res, {**params, "sweep_planes": args.sweep_planes}, elapsed=time.perf_counter() - t0)
         done = {k: done.get(k, 0) + v for k, v in tasks.items()}
-        (flo, fhi), (vlo, vhi) = report.intervals["f_mean"], report.intervals["v_mean"]
-        if not report.n_fragments:  # no interior fragment at this N: no mean (blank in the table, no point)
-            flo = fhi = vlo = vhi = float("nan")
+        # no interval (one fragment) or no interior fragment at all: blank in the table, no bar or point
+        nan2 = [float("nan")] * 2
+        (flo, fhi), (vlo, vhi) = report.intervals.get("f_mean", nan2), report.intervals.get("v_mean", nan2)
         rows.append({"n_planes": n, "f_mean": report.f_mean if report.n_fragments else float("nan"),
                      "f_lo": flo, "f_hi": fhi, "v_mean": report.v_mean if report.n_fragments else float("nan"),
                      "v_lo": vlo, "v_hi": vhi, "n_fragments": report.n_fragments})
+        notes[n] = report.extra.get("no_interval", "")
     blank = [{k: None if isinstance(v, float) and v != v else v for k, v in r.items()} for r in rows]
     report = report.replace(extra={**report.extra, "sweep": blank, "tasks": done})
     if args.table:
@@ -148,6 +149,10 @@ def _sweep(args) -> int:
     for r in rows:
         if not r["n_fragments"]:
             print(f"N = {r['n_planes']:3d}: no interior fragment, no mean")
+            continue
+        if notes[r["n_planes"]]:  # a mean without an interval: the row says why
+            print(f"N = {r['n_planes']:3d}: f̄ = {r['f_mean']:.3f}, v̄ = {r['v_mean']:.3f}, "
+                  f"fragments = {r['n_fragments']} ({notes[r['n_planes']]})")
             continue
         print(f"N = {r['n_planes']:3d}: f̄ = {r['f_mean']:.3f} [{r['f_lo']:.3f}, {r['f_hi']:.3f}], "
               f"v̄ = {r['v_mean']:.3f} [{r['v_lo']:.3f}, {r['v_hi']:.3f}], fragments = {r['n_fragments']}")

@@ -233,7 +233,36 @@ def test_intervals_from_a_single_fragment_are_said_to_mean_nothing(tmp_path, cap
     rc, out, err = _run(["cut", "--planes", "5", "--realizations", "3", "--seed", "1", "--json", str(rep)], capsys)
     data = json.loads(rep.read_text())
     assert rc == 0 and data["n_fragments"] == 1
-    assert any("too few to mean anything" in w for w in data["warnings"])
+    # one fragment has no spread: no interval (it was a zero-width [4, 4]), and the warning says why
+    assert data["intervals"] == {} and "no interval" in data["no_interval"]
+    assert any("no interval (a spread needs two or more fragments)" in w for w in data["warnings"])
+
+
+def test_a_sweep_row_on_one_fragment_has_no_interval_and_says_why(tmp_path, capsys):
+    table = tmp_path / "s.csv"
+    rc, out, err = _run(["cut", "--sweep-planes", "5:10:5", "--realizations", "2", "--seed", "1",
+                         "--table", str(table)], capsys)
+    first, second = out.splitlines()[:2]
+    assert rc == 0 and first.startswith("N =   5: f̄ = 4.000, v̄ = 4.000, fragments = 1 (1 fragment")
+    assert "no interval" in first and "[" not in first and "[" in second
+    assert table.read_text().splitlines()[1] == "5,4,,,4,,,1"
+
+
+def test_two_realizations_get_students_interval(tmp_path, capsys):
+    # the interval of f̄ over 2 realizations is t(0.975, 1) = 12.7 standard errors wide each side
+    from scipy import stats
+
+    from mosaic3d.cells import load_cells
+
+    rep, npz = tmp_path / "r.json", tmp_path / "c.npz"
+    assert _run(["cut", "--planes", "10", "--realizations", "2", "--seed", "1", "--json", str(rep),
+                 "--cells", str(npz)], capsys)[0] == 0
+    data, cells = json.loads(rep.read_text()), load_cells(npz)
+    f = [cells.f[cells.realization == r] for r in (0, 1)]
+    m = data["f_mean"]
+    se = np.sqrt(2 * sum((g.sum() - m * g.size) ** 2 for g in f)) / sum(g.size for g in f)  # the sandwich
+    want = (m - stats.t.ppf(0.975, 1) * se, m + stats.t.ppf(0.975, 1) * se)
+    assert data["intervals"]["f_mean"] == pytest.approx(list(want), rel=1e-12)
 
 
 def test_extending_a_sweep_reuses_the_planes_already_in_the_store(tmp_path, capsys):
