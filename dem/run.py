@@ -16,7 +16,7 @@ from globalchart.report import Report, planar_report
 
 from .fragments import DEFAULT_PIXEL, fragment_labels, fragment_sizes
 from .pattern import MIN_FRAGMENT, SLAB, Y_SHARE, crack_survey, decide_pattern, section_survey, survey_2d
-from .sample import Sample, prepare_sample
+from .sample import Sample, check_run_particles, prepare_sample
 from .simulation import DEMConfig, Simulation, check_strain
 
 __all__ = ["DEMResult", "run_dem", "steps_for", "READINGS", "V_SPLIT_2D"]
@@ -127,8 +127,9 @@ def run_dem(sample: Sample | int, *, dim: int = 2, strain=(0.005, 0.005), steps:
     if isinstance(sample, Sample):
         dim = sample.dim
     else:
-        if int(sample) != sample or sample < 2:
-            raise MosaicValueError(f"a DEM run needs at least 2 particles; got {sample}")
+        if int(sample) != sample:
+            raise MosaicValueError(f"the particles of a DEM run are a whole number; got {sample}")
+        check_run_particles(sample, dim)
     e = check_strain(strain, dim)
     if int(steps) != steps or steps < 1:
         raise MosaicValueError(f"steps must be a positive integer; got {steps}")

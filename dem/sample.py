@@ -22,12 +22,34 @@ from .contacts import ContactModel, contact_forces
 from .integrate import kick, mass_inertia
 from .neighbors import NeighborList
 
-__all__ = ["Sample", "prepare_sample", "lattice_sample", "deposit"]
+__all__ = ["Sample", "prepare_sample", "lattice_sample", "deposit", "check_run_particles", "MIN_PARTICLES"]
 
 #: Initial packing fraction of the deposition (below the RSA jamming limits 0.547 / 0.38).
 DEPOSIT_FRACTION = {2: 0.45, 3: 0.30}
 #: Mean contacts per particle at which compaction stops (the SI's 4 in 2D, 6 in 3D).
 TARGET_CONTACTS = {2: 4.0, 3: 6.0}
+#: The fewest particles a run takes. Fewer pack, at the target contacts, into a periodic box narrower
+#: than twice the interaction range (2 × (largest diameter + neighbour skin) ≈ 2.8 diameters), where
+#: the minimum-image rule no longer finds every neighbour. Measured on 200 seeds (prepare_sample):
+#: 2D 9 particles leave 6 boxes too narrow, 10 none; 3D 29 leave 2, 30 none.
+MIN_PARTICLES = {2: 10, 3: 30}
+
+
+def check_run_particles(n, dim: int, *, option: str = "") -> None:
+    """Refuse a run of fewer than :data:`MIN_PARTICLES` particles, before anything is prepared.
+
+    ``option`` names the setting to change in the message (a command's ``--particles``).
+
+    >>> check_run_particles(3, 2, option="--particles")
+    Traceback (most recent call last):
+    ...
+    globalchart.errors.MosaicValueError: a 2D run needs at least 10 particles; got 3 (fewer pack into a periodic box narrower than twice the interaction range, about 2.8 diameters); use --particles 10 or more
+    """
+    least = MIN_PARTICLES.get(dim, max(MIN_PARTICLES.values()))
+    if n < least:
+        raise MosaicValueError(f"a {dim}D run needs at least {least} particles; got {n} (fewer pack into a periodic "
+                               f"box narrower than twice the interaction range, about 2.8 diameters); "
+                               f"use {option + ' ' if option else ''}{least} or more")
 
 
 @dataclass
@@ -152,7 +174,9 @@ def deposit(radius, box, rng, *, batch: int = 4096, max_rounds: int = 10000):
         x[placed:placed + take] = cand[good]
         radius[placed:placed + take] = rc[good]
         placed += take
-    raise MosaicValueError("random sequential deposition did not finish; lower the packing fraction")
+    # the fraction is fixed below the jamming limit, but a small box can still jam: the seed decides
+    raise MosaicValueError(f"random sequential deposition jammed before all {n} particles were placed (small "
+                           "samples can); use another seed or more particles")
 
 
 def prepare_sample(n: int, *, dim: int = 2, rng=None, contacts: float | None = None,
@@ -179,6 +203,9 @@ def prepare_sample(n: int, *, dim: int = 2, rng=None, contacts: float | None = N
     _check_n_dim(n, dim)
     gen = np.random.default_rng(rng)
     target = TARGET_CONTACTS[dim] if contacts is None else float(contacts)
+    if n <= target:  # under the minimum image a particle touches at most the n - 1 others
+        raise MosaicValueError(f"compaction to {target:g} contacts per particle needs more than {target:g} "
+                               f"particles (a particle touches at most the N - 1 others); got {n}")
     radius = gen.uniform(0.45, 0.55, size=int(n))
     vol = np.sum(np.pi * radius**2) if dim == 2 else np.sum(4 / 3 * np.pi * radius**3)
     side = (vol / DEPOSIT_FRACTION[dim]) ** (1.0 / dim)
@@ -197,7 +224,8 @@ def prepare_sample(n: int, *, dim: int = 2, rng=None, contacts: float | None = N
     while z < target:
         cycles += 1
         if cycles > 2000:
-            raise MosaicValueError(f"compaction stopped at {z:.2f} contacts per particle")
+            raise MosaicValueError(f"compaction of {n} particles stopped at {z:.2f} contacts per particle, short "
+                                   f"of {target:g}; use more particles or another seed")
         # big steps while the particles barely touch, small ones near the target
         shrink = 0.01 if z < 1.0 else (0.004 if z < 0.75 * target else 0.0015)
         x *= 1.0 - shrink

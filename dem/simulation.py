@@ -23,7 +23,7 @@ from .contacts import ContactModel, contact_energy
 from ._localize import fragment_drag, soften
 from .integrate import check_finite, kick, mass_inertia, stable_dt
 from .neighbors import NeighborList
-from .sample import Sample
+from .sample import MIN_PARTICLES, Sample
 
 __all__ = ["DEMConfig", "Simulation", "DRAG_FRAMES", "PRECISIONS"]
 
@@ -242,6 +242,7 @@ class Simulation:
             raise MosaicValueError(f"steps must be a positive integer; got {steps}")
         self.erate = self.strain_target / (int(steps) * config.dt)  # engineering rate
         self.cutoff = 2.0 * self.radius.max()
+        self._check_box_fits()
         self.neighbors = NeighborList(self.cutoff, skin=config.skin)
         self._pair_key = None
         self._contact_pairs = np.zeros((0, 2), np.int64)
@@ -271,6 +272,19 @@ class Simulation:
         if not config.glued_contact:  # the glued pairs' contacts start when their bonds break
             c = self._kernel.c
             c["rs0_pair"], c["rs0"] = c["rs0"], np.full_like(c["rs0"], -np.inf)
+
+    def _check_box_fits(self) -> None:
+        """Refuse a sample whose box is already narrower than twice the interaction range.
+
+        Said here, before any step: the check in :meth:`step` would otherwise blame the strain of a
+        run in tension for what is a sample of too few particles.
+        """
+        need = 2.0 * (self.cutoff + self.config.skin)
+        if np.any(self.box0 < need):
+            raise MosaicValueError(
+                f"the sample's box ({self.box0.min():.2f} across) is narrower than twice the interaction range "
+                f"({need:.2f}): {self.n} particles are too few for a periodic {self.dim}D run; use a sample of at "
+                f"least {MIN_PARTICLES[self.dim]} particles")
 
     def _contact_stiffness(self, config):
         """Normal stiffness dF/dδ = 1.5 kn √R* √δ of each glued pair's Hertz contact, for the step check.
@@ -384,8 +398,10 @@ class Simulation:
         self.t += dt
         new_box = self.box0 * (1.0 + self.erate * self.t)
         if np.any(new_box < 2.0 * (self.cutoff + self.config.skin)):
-            raise MosaicValueError("the box has shrunk below twice the interaction range; use smaller "
-                                   "compressive strains or more particles")
+            # the box fitted at the start (_check_box_fits): only a compressive strain shrinks it
+            raise MosaicValueError(f"the compressive strain has shrunk the box to {new_box.min():.3f} across, below "
+                                   f"twice the interaction range ({2.0 * (self.cutoff + self.config.skin):.3f}); "
+                                   "use smaller compressive strains or more particles")
         self.x *= new_box / self.box
         self.box = new_box
         self._force = f, tq = self.forces()

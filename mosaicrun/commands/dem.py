@@ -176,6 +176,10 @@ def run(args) -> int:
     if args.particles is None:
         args.particles = DEFAULT_PARTICLES
     n = args.particles if not args.sample else None
+    if n is not None:  # too few would fail only once the sample is prepared, with a message about it
+        from dem.sample import check_run_particles
+
+        check_run_particles(n, args.dim, option="--particles")
     if n is not None and n > MAX_PARTICLES:
         raise MosaicValueError(f"--particles {n:.3g} is above {MAX_PARTICLES:.0e}, what one machine holds (~3 kB a "
                                "particle); write the run for LAMMPS (--lammps DIR) on a cluster instead")

@@ -108,7 +108,7 @@ def test_same_seed_same_report():
 def test_bad_strain_and_particles():
     with pytest.raises(MosaicValueError, match="invert the box"):
         run_dem(50, dim=2, strain=(-1.2, 0.0), steps=10)
-    with pytest.raises(MosaicValueError, match="at least 2 particles"):
+    with pytest.raises(MosaicValueError, match="a 2D run needs at least 10 particles; got 0"):
         run_dem(0, dim=2)
 
 

@@ -143,3 +143,43 @@ def test_a_smaller_dt_keeps_the_protocols_rate_in_time(tmp_path):
         outs.append(json.loads(out.read_text())["params"])
     assert outs[1]["steps"] == 2 * outs[0]["steps"]
     assert outs[0]["steps"] * outs[0]["dt"] == outs[1]["steps"] * outs[1]["dt"]
+
+
+@pytest.mark.parametrize("dim, n, least", [(2, 3, 10), (2, 5, 10), (2, 9, 10), (3, 20, 30)])
+def test_too_few_particles_are_refused_up_front_with_the_number(capsys, dim, n, least):
+    # 3 once gave "compaction stopped at 2.00 contacts per particle", 5 (in tension) "use smaller
+    # compressive strains": neither said that the sample was too small, nor how large it must be
+    rc = main(["dem", "--dim", str(dim), "--particles", str(n)])
+    err = capsys.readouterr().err
+    assert rc == 2 and err.count("\n") == 1
+    assert f"a {dim}D run needs at least {least} particles; got {n}" in err and f"--particles {least}" in err
+    assert "compressive" not in err and "compaction" not in err
+
+
+def test_the_minimum_is_what_a_run_needs():
+    # the box of a prepared sample must be twice the interaction range (2 x (largest diameter + skin))
+    from dem.sample import MIN_PARTICLES, prepare_sample
+    from dem.simulation import DEMConfig
+
+    skin = DEMConfig().skin
+    for dim in (2, 3):
+        for seed in range(4):
+            s = prepare_sample(MIN_PARTICLES[dim], dim=dim, rng=seed)
+            assert s.box.min() >= 2 * (2 * s.radius.max() + skin)
+
+
+def test_a_saved_sample_of_too_few_particles_is_named_as_such(tmp_path, capsys):
+    from dem.sample import prepare_sample
+
+    small = tmp_path / "small.npz"
+    prepare_sample(8, dim=2, rng=2).save(small)      # 2.62 across, under the 2.69 its radii need
+    assert main(["dem", "--sample", str(small), "--steps", "10"]) == 2
+    err = capsys.readouterr().err
+    assert "8 particles are too few for a periodic 2D run; use a sample of at least 10" in err
+    assert "compressive" not in err and err.count("\n") == 1
+
+
+def test_a_compressed_box_below_the_interaction_range_blames_the_compression(capsys):
+    assert main(["dem", "--particles", "10", "--strain", "-0.2", "-0.2", "--steps", "20"]) == 2
+    err = capsys.readouterr().err
+    assert "the compressive strain has shrunk the box" in err and err.count("\n") == 1
