@@ -95,17 +95,15 @@ def run_point(params: dict, seed) -> dict:
     cfg = DEMConfig(**params.get("config", {}))
     eps = strain_for_stress(params["mu1"], params["mu2"], params["leaf"], dim=dim,
                             magnitude=params.get("magnitude", 0.005), poisson=cfg.poisson)
-    from globalchart.errors import MosaicError
-
     sv, sd = stress_coordinates(params["mu1"], params["mu2"], params["leaf"])
     base = {"params": dict(params), "seed": seed, "strain": eps.tolist(), "sigma_v": sv, "sigma_d1": sd,
             "flinn": flinn_coordinates(eps)}
-    try:
-        res = run_dem(int(params["particles"]), dim=dim, strain=eps, steps=int(params.get("steps", 8000)),
-                      config=cfg, rng=seed, sections=int(params.get("sections", 3)), bootstrap=0,
-                      label=f"mu=({params['mu1']}, {params['mu2']}), i={params['leaf']}")
-    except MosaicError as exc:  # e.g. a 2D sample that never fractured: recorded, the sweep goes on
-        return {**base, "pattern": "unfractured", "error": str(exc)}
+    # a run that fails (a sample that cannot be prepared, a box crushed below the interaction range)
+    # raises: the sweep counts the point as failed, and a rerun with the store retries it. A run that
+    # left no pattern is no failure: run_dem reports it, and it is an undecided point below.
+    res = run_dem(int(params["particles"]), dim=dim, strain=eps, steps=int(params.get("steps", 8000)),
+                  config=cfg, rng=seed, sections=int(params.get("sections", 3)), bootstrap=0,
+                  label=f"mu=({params['mu1']}, {params['mu2']}), i={params['leaf']}")
     rep = res.report
     stress = np.asarray(res.sim.history.as_arrays()["stress"])
     peak = stress[np.argmax(np.abs(np.einsum("kii->k", stress)))] if stress.size else np.zeros((dim, dim))

@@ -62,8 +62,15 @@ def run(args) -> int:
 
     from globalchart.errors import MosaicValueError
 
-    if args.particles < 2:  # else every point would be recorded as a run that did not fracture
-        raise MosaicValueError(f"--particles must be at least 2; got {args.particles}")
+    # what `mosaic dem` refuses for any strain is refused here before the first of the points runs
+    from dem.sample import check_run_particles
+
+    from .dem import MAX_PARTICLES
+
+    check_run_particles(args.particles, args.dim, option="--particles")
+    if args.particles > MAX_PARTICLES:
+        raise MosaicValueError(f"--particles {args.particles:.3g} is above {MAX_PARTICLES:.0e}, what one machine "
+                               "holds (~3 kB a particle); write the runs for LAMMPS (mosaic dem --lammps DIR) instead")
     points = grid(args.dim, args.step)
     if args.leaf:
         points = [p for p in points if p["leaf"] == args.leaf]

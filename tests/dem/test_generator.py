@@ -58,7 +58,7 @@ def test_run_point_is_picklable_and_reports_pattern():
     assert pickle.loads(pickle.dumps(run_point)) is run_point
     res = run_point({"dim": 2, "mu1": 1.0, "mu2": 0.0, "leaf": 1, "particles": 150, "steps": 600,
                      "magnitude": 0.006}, 1)
-    assert res["pattern"] in ("primitive", "voronoi", "unfractured")
+    assert res["pattern"] in ("primitive", "voronoi", "undecided")
     json.dumps(res)
 
 
@@ -73,3 +73,37 @@ def test_undecided_points_are_kept_counted_and_drawn(tmp_path, capsys):
     assert rec["patterns"] == {"undecided": 2} and all(p["undecided"] for p in rec["points"])
     assert pic.stat().st_size > 10_000 and "undecided 2" in capsys.readouterr().out
     assert main(["generator", "--dim", "2", "--particles", "1", "--limit", "1"]) == 2
+
+
+def test_too_few_particles_are_refused_before_any_point_runs(tmp_path, capsys):
+    # --particles 3 ran every point, each failing to compact, and printed "2 runs: unfractured 2"
+    from mosaicrun.cli import main
+
+    store = tmp_path / "store"
+    assert main(["generator", "--dim", "2", "--step", "1", "--particles", "3", "--store", str(store)]) == 2
+    err = capsys.readouterr().err
+    assert "a 2D run needs at least 10 particles; got 3" in err and err.count("\n") == 1
+    assert not store.exists()          # refused before the sweep started
+
+
+def test_points_whose_run_failed_count_as_failed(tmp_path, capsys):
+    # a strong compression of a small sample shrinks the box below the interaction range: those runs
+    # fail (as `mosaic dem` fails them), so the sweep is no success and a rerun retries only them
+    from mosaicrun.cli import main
+
+    store = tmp_path / "store"
+    argv = ["generator", "--dim", "2", "--step", "1", "--particles", "10", "--magnitude", "0.3", "--steps", "50",
+            "--store", str(store), "--json", str(tmp_path / "g.json")]
+    assert main(argv) == 2
+    err = capsys.readouterr().err
+    assert "5 of 6 DEM runs failed, the first with: the compressive strain has shrunk the box" in err
+    assert not (tmp_path / "g.json").exists()
+    assert len(list((store / "tasks").glob("*.failed.json"))) == 5   # retried by a rerun, not reused
+
+
+def test_run_point_raises_where_the_run_fails():
+    from globalchart.errors import MosaicError
+
+    with pytest.raises(MosaicError, match="compressive strain has shrunk the box"):
+        run_point({"dim": 2, "mu1": 1.0, "mu2": 0.0, "leaf": -1, "particles": 10, "steps": 50,
+                   "magnitude": 0.3}, 1)
