@@ -54,8 +54,11 @@ def steps_for(strain, steps: int, until_strain: float | None) -> int:
     if until_strain is None:
         return int(steps)
     big = float(np.max(np.abs(strain)))
-    if not (until_strain > 0 and big > 0):
-        raise MosaicValueError(f"--until-strain needs a positive strain and a nonzero --strain; got {until_strain}")
+    if not (until_strain > 0 and np.isfinite(until_strain)):
+        raise MosaicValueError(f"--until-strain must be a positive finite strain; got {until_strain}")
+    if not big > 0:  # the rate is --strain over the steps: a zero strain sets none to run at
+        raise MosaicValueError(f"--until-strain {until_strain:g} runs at the rate of --strain, but every --strain is "
+                               "zero, which gives no loading rate; give a nonzero --strain")
     return max(int(round(steps * until_strain / big)), 1)
 
 

@@ -90,7 +90,14 @@ class Sample:
         from globalchart.errors import MosaicInputError
 
         import zipfile
+        from pathlib import Path
 
+        if not Path(path).exists():        # is_zipfile would call it a damaged archive
+            raise MosaicInputError(f"cannot read sample {path}: it does not exist; give a file saved with "
+                                   "'mosaic dem --save-sample' (or Sample.save)")
+        if Path(path).is_dir():
+            raise MosaicInputError(f"cannot read sample {path}: it is a folder; give the .npz file saved with "
+                                   "'mosaic dem --save-sample' (or Sample.save)")
         if not zipfile.is_zipfile(path):   # numpy would try it as a pickle and say so
             raise MosaicInputError(f"cannot read sample {path}: not a .npz archive (written by 'mosaic dem "
                                    "--save-sample' or Sample.save), or a truncated one")

@@ -183,3 +183,21 @@ def test_a_compressed_box_below_the_interaction_range_blames_the_compression(cap
     assert main(["dem", "--particles", "10", "--strain", "-0.2", "-0.2", "--steps", "20"]) == 2
     err = capsys.readouterr().err
     assert "the compressive strain has shrunk the box" in err and err.count("\n") == 1
+
+
+def test_a_missing_sample_file_is_said_not_to_exist(tmp_path, capsys):
+    gone = tmp_path / "gone.npz"
+    assert main(["dem", "--sample", str(gone)]) == 2
+    err = capsys.readouterr().err
+    assert f"cannot read sample {gone}: it does not exist" in err and "truncated" not in err
+
+
+@pytest.mark.parametrize("argv, msg", [
+    (["--strain", "0", "0", "--until-strain", "0.01"], "but every --strain is zero"),
+    (["--until-strain", "-0.01"], "--until-strain must be a positive finite strain; got -0.01"),
+    (["--until-strain", "inf"], "--until-strain must be a positive finite strain; got inf"),
+])
+def test_until_strain_says_which_value_is_wrong(capsys, argv, msg):
+    assert main(["dem", "--particles", "30"] + argv) == 2
+    err = capsys.readouterr().err
+    assert msg in err and err.count("\n") == 1
