@@ -30,6 +30,12 @@ V_SPLIT_2D = 5.0
 #: a 2D pattern is read off at least this many interior cells of the crack mosaic (as 3D asks for
 #: 5 junctions an orientation): v̄ of one or two cells is no evidence
 MIN_CELLS_2D = 5
+#: the default loading rate (``mosaic dem --loading fast``): 0.5 % strain per 8000 steps of dt 1e-3
+DEFAULT_RATE = 0.005 / (8000 * 1e-3)
+#: a run that broke this share of its bonds or more is damaged throughout, not barely fractured:
+#: straining it further cannot make the crack network it lacks (runs that read a pattern break
+#: up to about 60 %, bench/RESULTS.md)
+HEAVY_DAMAGE = 0.5
 
 
 @dataclass
@@ -161,7 +167,8 @@ def run_dem(sample: Sample | int, *, dim: int = 2, strain=(0.005, 0.005), steps:
              "dt_limit": sim.dt_limit, "strain_final": sim.strain.tolist(),
              "stress_final": sim.stress().round(8).tolist(), "history": _history(sim)}
     res = DEMResult(sim=sim, labels=labels, report=None)
-    why = _no_mosaic(sizes, min_fragment)
+    advice = fracture_advice(sim.broken_fraction, e, steps, config.dt)
+    why = _no_mosaic(sizes, min_fragment, advice)
     if dim == 3:  # the crack maps of the sections: also where the fragments are joined elsewhere
         cracks = crack_survey(sim.x, sim.box, b.i, b.j, slab=slab, sections=sections, pixel=pixel,
                               min_fragment=min_fragment, straight_tol=straight_tol)
@@ -171,8 +178,7 @@ def run_dem(sample: Sample | int, *, dim: int = 2, strain=(0.005, 0.005), steps:
             if crack_pattern is not None:
                 why = ""
             elif not why:
-                why = (f"no crack network on the sections to read a pattern from ({crack_ev['undecided']}); "
-                       "strain it further (--strain, --steps) or lower --tresca")
+                why = f"no crack network on the sections to read a pattern from ({crack_ev['undecided']}); {advice}"
     survey2 = None
     if dim == 2 and not why:
         try:
@@ -184,7 +190,7 @@ def run_dem(sample: Sample | int, *, dim: int = 2, strain=(0.005, 0.005), steps:
             n_cells = int(np.sum(survey2[0].interior_cells))
             if n_cells < MIN_CELLS_2D:
                 why = (f"too few cells to read a pattern from: {n_cells} interior cell(s) of the crack mosaic "
-                       f"(at least {MIN_CELLS_2D}); strain it further or use more particles")
+                       f"(at least {MIN_CELLS_2D}); {advice}, or use more particles")
     if why:  # crushed or intact: report the run (history, broken bonds) instead of failing after it
         timings["analyze"] = time.perf_counter() - t0
         extra = {**extra, "pattern_evidence": {}, "no_mosaic": why}
@@ -220,8 +226,7 @@ def run_dem(sample: Sample | int, *, dim: int = 2, strain=(0.005, 0.005), steps:
         else:
             extra["crack_sections"], extra["crack_pattern_evidence"] = cracks, crack_ev
         timings["analyze"] = time.perf_counter() - t0
-        warnings = [] if pattern is not None else \
-            [f"pattern undecided: {evidence['undecided']}; the sample barely fractured, strain it further"]
+        warnings = [] if pattern is not None else [f"pattern undecided: {evidence['undecided']}; {advice}"]
         res.report = Report(kind="polyhedral", label=label, n_fragments=extra["fragments"], pattern=pattern,
                             params=params, timings=timings, warnings=tuple(warnings),
                             extra={**extra, "sections": survey, "pattern_evidence": evidence})
@@ -229,14 +234,37 @@ def run_dem(sample: Sample | int, *, dim: int = 2, strain=(0.005, 0.005), steps:
     return res
 
 
-def _no_mosaic(sizes, min_fragment: int) -> str:
-    """Why the fragments form no crack mosaic to measure ("" when they do)."""
+def _no_mosaic(sizes, min_fragment: int, advice: str) -> str:
+    """Why the fragments form no crack mosaic to measure ("" when they do); ``advice`` what to do."""
     big = sizes >= min_fragment
     if not big.any():
         return (f"crushed to debris: no fragment has {min_fragment} or more particles (largest "
-                f"{int(sizes.max())}); there is no crack mosaic to measure (--min-fragment sets the size)")
+                f"{int(sizes.max())}); there is no crack mosaic to measure (--min-fragment sets the size); {advice}")
     if big.sum() == 1:
         share = sizes.max() / sizes.sum()
-        return (f"not fractured into pieces: one fragment holds {100 * share:.0f} % of the particles; "
-                "strain it further (--strain, --steps) or lower --tresca")
+        if share < 0.5:  # one piece left among debris: crushed, whatever the one piece
+            return (f"crushed: one fragment of {int(sizes.max())} particles ({100 * share:.0f} %) among debris "
+                    f"of fewer than {min_fragment}; there is no crack mosaic to measure; {advice}")
+        return f"not fractured into pieces: one fragment holds {100 * share:.0f} % of the particles; {advice}"
     return ""
+
+
+def fracture_advice(broken: float, strain, steps: int, dt: float) -> str:
+    """What to do about a run that left no pattern, fitting what happened to it.
+
+    A run that broke few bonds is strained further; one that broke most of them (at a loading
+    rate far above the default, the likely cause) is loaded more slowly or strained less.
+
+    >>> fracture_advice(0.02, [0.002, 0.002], 8000, 1e-3)
+    '2 % of the bonds broke: strain it further (--strain, --steps) or lower --tresca'
+    >>> fracture_advice(0.8, [0.01, 0.01], 300, 1e-3)[:73]
+    '80 % of the bonds broke, at 53x the default loading rate (0.5 % per 8000 '
+    """
+    pct = f"{100 * broken:.0f} % of the bonds broke"
+    if broken < HEAVY_DAMAGE:
+        return f"{pct}: strain it further (--strain, --steps) or lower --tresca"
+    rate = float(np.max(np.abs(strain))) / (int(steps) * dt) / DEFAULT_RATE
+    if rate > 2:
+        return (f"{pct}, at {rate:.0f}x the default loading rate (0.5 % per 8000 steps of dt 1e-3): damage "
+                "everywhere rather than cracks; load it more slowly (more --steps) or strain it less")
+    return f"{pct}: damage everywhere rather than cracks; strain it less (--strain) or raise --tresca"

@@ -201,3 +201,32 @@ def test_until_strain_says_which_value_is_wrong(capsys, argv, msg):
     assert main(["dem", "--particles", "30"] + argv) == 2
     err = capsys.readouterr().err
     assert msg in err and err.count("\n") == 1
+
+
+def test_a_run_broken_throughout_is_not_told_to_strain_further(tmp_path):
+    # 1 % in 300 steps (53x the default rate) breaks 80 % of the bonds and leaves one 8-particle piece
+    # in debris: it was "not fractured into pieces ... strain it further"
+    out = tmp_path / "d.json"
+    assert main(["dem", "--dim", "3", "--particles", "400", "--strain", "0.01", "0.01", "0.01", "--steps", "300",
+                 "--json", str(out)]) == 0
+    rep = json.loads(out.read_text())
+    assert rep["broken_fraction"] > 0.7
+    why = rep["no_mosaic"]
+    assert why.startswith("crushed") and "strain it further" not in why and "not fractured" not in why
+    assert "53x the default loading rate" in why and "load it more slowly" in why
+
+
+def test_the_advice_fits_the_damage():
+    import numpy as np
+
+    from dem.run import _no_mosaic, fracture_advice
+
+    light = fracture_advice(0.1, [0.005, 0.005], 8000, 1e-3)
+    assert "strain it further" in light
+    fast = fracture_advice(0.9, [0.01, 0.01], 300, 1e-3)
+    assert "strain it further" not in fast and "load it more slowly" in fast
+    slow = fracture_advice(0.9, [0.05, 0.05], 80000, 1e-3)
+    assert "strain it less" in slow and "more slowly" not in slow
+    sizes = np.array([8] + [1] * 392)
+    assert _no_mosaic(sizes, 8, fast).startswith("crushed: one fragment of 8 particles (2 %)")
+    assert _no_mosaic(np.array([390, 2, 1]), 8, light).startswith("not fractured into pieces")
