@@ -197,8 +197,13 @@ def run(args) -> int:
         sample = Sample.load(args.sample)
         if sample.dim != args.dim:
             raise MosaicValueError(f"--sample {args.sample} is {sample.dim}D but --dim is {args.dim}")
-    else:
-        sample = prepare_sample(args.particles, dim=args.dim, rng=args.seed, kn=config.kn, density=config.density)
+    else:  # seconds to a minute of compaction at 10⁴ particles: a bar, as for the time steps
+        bar = progress(total=100, desc="sample", unit="%")
+        try:
+            sample = prepare_sample(args.particles, dim=args.dim, rng=args.seed, kn=config.kn,
+                                    density=config.density, progress=fraction_hook(bar))
+        finally:
+            bar.close()
     prep = time.perf_counter() - t0
     if args.save_sample:
         sample.save(args.save_sample)
@@ -248,6 +253,20 @@ def run(args) -> int:
         print(f"pattern: {pattern}; fragments: {report.extra['fragments']}; "
               f"broken bonds: {100 * report.extra['broken_fraction']:.1f} %")
     return 0
+
+
+def fraction_hook(bar):
+    """``prepare_sample``'s progress hook for a bar of 100 %: it reports the fraction reached so far
+    (contacts over their target), the bar counts increments; it never goes back."""
+    done = [0]
+
+    def hook(fraction: float) -> None:
+        pct = int(100 * min(max(float(fraction), 0.0), 1.0))
+        if pct > done[0]:
+            bar.update(pct - done[0])
+            done[0] = pct
+
+    return hook
 
 
 def write_overlay(res, path) -> None:

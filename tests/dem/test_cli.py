@@ -230,3 +230,17 @@ def test_the_advice_fits_the_damage():
     sizes = np.array([8] + [1] * 392)
     assert _no_mosaic(sizes, 8, fast).startswith("crushed: one fragment of 8 particles (2 %)")
     assert _no_mosaic(np.array([390, 2, 1]), 8, light).startswith("not fractured into pieces")
+
+
+def test_the_sample_preparation_shows_a_progress_bar_on_a_terminal(capsys, monkeypatch):
+    import sys
+
+    monkeypatch.setattr(sys.stderr, "isatty", lambda: True)
+    assert main(["dem", "--particles", "200", "--steps", "10"]) == 0
+    err = capsys.readouterr().err
+    assert "\rsample: " in err and "/100 [" in err and "\rdem: " in err   # the sample's bar, then the steps'
+
+
+def test_no_progress_bar_off_a_terminal(capsys):
+    assert main(["dem", "--particles", "200", "--steps", "10"]) == 0
+    assert "sample:" not in capsys.readouterr().err
