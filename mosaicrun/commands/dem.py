@@ -162,6 +162,10 @@ def run(args) -> int:
     if args.particles is None:
         args.particles = DEFAULT_PARTICLES
     n = args.particles if not args.sample else None
+    if n is not None:  # too few would fail only once the sample is prepared, with a message about it
+        from dem.sample import check_run_particles
+
+        check_run_particles(n, args.dim, option="--particles")
     if n is not None and n > MAX_PARTICLES:
         raise MosaicValueError(f"--particles {n:.3g} is above {MAX_PARTICLES:.0e}, what one machine holds (~3 kB a "
                                "particle); write the run for LAMMPS (--lammps DIR) on a cluster instead")
@@ -179,8 +183,13 @@ def run(args) -> int:
         sample = Sample.load(args.sample)
         if sample.dim != args.dim:
             raise MosaicValueError(f"--sample {args.sample} is {sample.dim}D but --dim is {args.dim}")
-    else:
-        sample = prepare_sample(args.particles, dim=args.dim, rng=args.seed, kn=config.kn, density=config.density)
+    else:  # seconds to a minute of compaction at 10⁴ particles: a bar, as for the time steps
+        bar = progress(total=100, desc="sample", unit="%")
+        try:
+            sample = prepare_sample(args.particles, dim=args.dim, rng=args.seed, kn=config.kn,
+                                    density=config.density, progress=fraction_hook(bar))
+        finally:
+            bar.close()
     prep = time.perf_counter() - t0
     if args.save_sample:
         sample.save(args.save_sample)
@@ -257,6 +266,20 @@ def check_outputs(args) -> None:
     check_distinct(files=[("--json", args.json), ("--overlay", args.overlay), ("--save-sample", args.save_sample)],
                    folders=[("--tables", args.tables), ("--lammps", args.lammps, (DATA_NAME, INPUT_NAME))],
                    inputs=[("--sample", args.sample)])
+
+
+def fraction_hook(bar):
+    """``prepare_sample``'s progress hook for a bar of 100 %: it reports the fraction reached so far
+    (contacts over their target), the bar counts increments; it never goes back."""
+    done = [0]
+
+    def hook(fraction: float) -> None:
+        pct = int(100 * min(max(float(fraction), 0.0), 1.0))
+        if pct > done[0]:
+            bar.update(pct - done[0])
+            done[0] = pct
+
+    return hook
 
 
 def write_overlay(res, path) -> None:

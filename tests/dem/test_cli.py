@@ -143,3 +143,104 @@ def test_a_smaller_dt_keeps_the_protocols_rate_in_time(tmp_path):
         outs.append(json.loads(out.read_text())["params"])
     assert outs[1]["steps"] == 2 * outs[0]["steps"]
     assert outs[0]["steps"] * outs[0]["dt"] == outs[1]["steps"] * outs[1]["dt"]
+
+
+@pytest.mark.parametrize("dim, n, least", [(2, 3, 10), (2, 5, 10), (2, 9, 10), (3, 20, 30)])
+def test_too_few_particles_are_refused_up_front_with_the_number(capsys, dim, n, least):
+    # 3 once gave "compaction stopped at 2.00 contacts per particle", 5 (in tension) "use smaller
+    # compressive strains": neither said that the sample was too small, nor how large it must be
+    rc = main(["dem", "--dim", str(dim), "--particles", str(n)])
+    err = capsys.readouterr().err
+    assert rc == 2 and err.count("\n") == 1
+    assert f"a {dim}D run needs at least {least} particles; got {n}" in err and f"--particles {least}" in err
+    assert "compressive" not in err and "compaction" not in err
+
+
+def test_the_minimum_is_what_a_run_needs():
+    # the box of a prepared sample must be twice the interaction range (2 x (largest diameter + skin))
+    from dem.sample import MIN_PARTICLES, prepare_sample
+    from dem.simulation import DEMConfig
+
+    skin = DEMConfig().skin
+    for dim in (2, 3):
+        for seed in range(4):
+            s = prepare_sample(MIN_PARTICLES[dim], dim=dim, rng=seed)
+            assert s.box.min() >= 2 * (2 * s.radius.max() + skin)
+
+
+def test_a_saved_sample_of_too_few_particles_is_named_as_such(tmp_path, capsys):
+    from dem.sample import prepare_sample
+
+    small = tmp_path / "small.npz"
+    prepare_sample(8, dim=2, rng=2).save(small)      # 2.62 across, under the 2.69 its radii need
+    assert main(["dem", "--sample", str(small), "--steps", "10"]) == 2
+    err = capsys.readouterr().err
+    assert "8 particles are too few for a periodic 2D run; use a sample of at least 10" in err
+    assert "compressive" not in err and err.count("\n") == 1
+
+
+def test_a_compressed_box_below_the_interaction_range_blames_the_compression(capsys):
+    assert main(["dem", "--particles", "10", "--strain", "-0.2", "-0.2", "--steps", "20"]) == 2
+    err = capsys.readouterr().err
+    assert "the compressive strain has shrunk the box" in err and err.count("\n") == 1
+
+
+def test_a_missing_sample_file_is_said_not_to_exist(tmp_path, capsys):
+    gone = tmp_path / "gone.npz"
+    assert main(["dem", "--sample", str(gone)]) == 2
+    err = capsys.readouterr().err
+    assert f"cannot read sample {gone}: it does not exist" in err and "truncated" not in err
+
+
+@pytest.mark.parametrize("argv, msg", [
+    (["--strain", "0", "0", "--until-strain", "0.01"], "but every --strain is zero"),
+    (["--until-strain", "-0.01"], "--until-strain must be a positive finite strain; got -0.01"),
+    (["--until-strain", "inf"], "--until-strain must be a positive finite strain; got inf"),
+])
+def test_until_strain_says_which_value_is_wrong(capsys, argv, msg):
+    assert main(["dem", "--particles", "30"] + argv) == 2
+    err = capsys.readouterr().err
+    assert msg in err and err.count("\n") == 1
+
+
+def test_a_run_broken_throughout_is_not_told_to_strain_further(tmp_path):
+    # 1 % in 300 steps (53x the default rate) breaks 80 % of the bonds and leaves one 8-particle piece
+    # in debris: it was "not fractured into pieces ... strain it further"
+    out = tmp_path / "d.json"
+    assert main(["dem", "--dim", "3", "--particles", "400", "--strain", "0.01", "0.01", "0.01", "--steps", "300",
+                 "--json", str(out)]) == 0
+    rep = json.loads(out.read_text())
+    assert rep["broken_fraction"] > 0.7
+    why = rep["no_mosaic"]
+    assert why.startswith("crushed") and "strain it further" not in why and "not fractured" not in why
+    assert "53x the default loading rate" in why and "load it more slowly" in why
+
+
+def test_the_advice_fits_the_damage():
+    import numpy as np
+
+    from dem.run import _no_mosaic, fracture_advice
+
+    light = fracture_advice(0.1, [0.005, 0.005], 8000, 1e-3)
+    assert "strain it further" in light
+    fast = fracture_advice(0.9, [0.01, 0.01], 300, 1e-3)
+    assert "strain it further" not in fast and "load it more slowly" in fast
+    slow = fracture_advice(0.9, [0.05, 0.05], 80000, 1e-3)
+    assert "strain it less" in slow and "more slowly" not in slow
+    sizes = np.array([8] + [1] * 392)
+    assert _no_mosaic(sizes, 8, fast).startswith("crushed: one fragment of 8 particles (2 %)")
+    assert _no_mosaic(np.array([390, 2, 1]), 8, light).startswith("not fractured into pieces")
+
+
+def test_the_sample_preparation_shows_a_progress_bar_on_a_terminal(capsys, monkeypatch):
+    import sys
+
+    monkeypatch.setattr(sys.stderr, "isatty", lambda: True)
+    assert main(["dem", "--particles", "200", "--steps", "10"]) == 0
+    err = capsys.readouterr().err
+    assert "\rsample: " in err and "/100 [" in err and "\rdem: " in err   # the sample's bar, then the steps'
+
+
+def test_no_progress_bar_off_a_terminal(capsys):
+    assert main(["dem", "--particles", "200", "--steps", "10"]) == 0
+    assert "sample:" not in capsys.readouterr().err
