@@ -76,7 +76,7 @@ def main() -> None:
     body = "\n".join(["### Cut model convergence (`bench/cut_convergence.py`)", "",
                       table(["N", "realizations", "interior fragments", "f̄", "95% f̄", "v̄", "95% v̄",
                             "distance from [6, 8]", "s", "ms per fragment"], rows),
-                      "", f"Intervals are cluster-robust (realizations as clusters). Plot: `bench/{out.name}`. "
+                      "", f"Intervals are cluster-robust (realizations as clusters; Student's t at realizations − 1 degrees of freedom). Plot: `bench/{out.name}`. "
                       f"Total {time.perf_counter() - t_all:.0f} s on {args.workers} workers."])
     update_section("cut_convergence", body)
 
