@@ -28,6 +28,8 @@ from _results import table, update_section  # noqa: E402
 DRAWS = (1, 5, 7, 11, 13)
 #: draws no rule was tuned on
 HELD_OUT = (17, 19, 23, 29, 31, 37)
+#: draws first looked at after the priors for coarse images were set (2026-12-24)
+FRESH = (41, 43, 47, 53, 59, 61, 67, 71)
 #: Poisson-line draws for the straight-crack reader (reader="lines"): looked at while it was built,
 #: and never looked at
 LINES_TUNING = (3, 5, 7, 11, 13, 17, 19, 23, 29)
@@ -311,7 +313,8 @@ def main() -> None:
     # method or of one draw?
     draw_rows = []
     for (name, make), (group, draws) in itertools.product((("Voronoi", voronoi), ("breakup", breakup)),
-                                                          (("tuning", DRAWS), ("held out", HELD_OUT))):
+                                                          (("tuning", DRAWS), ("held out", HELD_OUT),
+                                                           ("fresh", FRESH))):
         for px in (250, 300, 450, 700):
             errs = []
             for seed in draws:
@@ -389,7 +392,10 @@ def main() -> None:
                     seeds_rows)
             + f"\n\nVoronoi and breakup over other draws (clean, balanced): seeds {', '.join(map(str, DRAWS))} "
             f"(`tuning`: the rules' thresholds were checked on these while they were developed) and seeds "
-            f"{', '.join(map(str, HELD_OUT))} (`held out`: no rule was tuned on them). Mean error (largest "
+            f"{', '.join(map(str, HELD_OUT))} (`held out`: no rule was tuned on them until the priors for coarse images, set on these and the "
+            "tuning draws together), and seeds "
+            f"{', '.join(map(str, FRESH))} (`fresh`: first looked at after the priors for coarse images were set). "
+            "Mean error (largest "
             "|error| in brackets) and the draws meeting all four clean targets:\n\n"
             + table(["mosaic", "draws", "px/unit", "px per mean edge (first draw)", "Δn̄", "Δv̄", "Δp", "Δcells",
                      "targets met"], draw_rows)
